@@ -1,0 +1,629 @@
+//! One ballast tank actuator: DC motor, pump, captive air and vent valve (MODEL.md §1).
+//!
+//! Continuous state `x = [ω, i, Vw]`: pump shaft speed [rad/s], motor current [A], water
+//! volume in the tank [m³]. Inputs: motor voltage `E ≥ 0` [V], vent area ratio `0 ≤ κ < 1`,
+//! and the depth `Z` of the tank [m].
+//!
+//! The constraints of MODEL.md §1 are modes with state events:
+//! - the rotor turns one way only: once `ω` reaches 0 it is *held* (by the check valve or
+//!   stalled) while `Ke i − τ(ω = 0) < 0`, and released when the motor torque exceeds the load;
+//! - the bladder cannot hold less than nothing: at `Vw = 0` venting stops (*empty*) until the
+//!   net flow turns inward;
+//! - the practical *stall* of a powered pump: its speed falls below 1 % of the no-load speed
+//!   `E/Kb` after having exceeded 10 % of it (MODEL.md §6; both fractions are parameters of
+//!   [`StallCriterion`]);
+//! - warnings: the tank pressure reaching its rating `Pg,f`, and the ambient exceeding the
+//!   tank pressure (reverse vent flow, and water driving the pump forward).
+
+use crate::params::{Environment, Params};
+use std::f64::consts::PI;
+
+/// Index of the pump speed ω in the state.
+pub const OMEGA: usize = 0;
+/// Index of the motor current i in the state.
+pub const CURRENT: usize = 1;
+/// Index of the water volume Vw in the state.
+pub const VOLUME: usize = 2;
+
+/// Number of event slots of one actuator.
+pub const EVENT_SLOTS: usize = 5;
+/// Event slot: rotor stops (free) / is released (held).
+pub const SLOT_ROTOR: usize = 0;
+/// Event slot: bladder empties (normal) / refills (empty).
+pub const SLOT_BLADDER: usize = 1;
+/// Event slot: powered pump arms (speed above the run fraction) / stalls (below the stall fraction).
+pub const SLOT_STALL: usize = 2;
+/// Event slot: tank pressure crosses its rating.
+pub const SLOT_PRESSURE: usize = 3;
+/// Event slot: ambient pressure crosses the tank pressure.
+pub const SLOT_AMBIENT: usize = 4;
+
+/// When a powered pump counts as stalled (MODEL.md §6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StallCriterion {
+    /// The pump must first exceed this fraction of its no-load speed `E/Kb` (default 0.10).
+    pub run_fraction: f64,
+    /// It has stalled when its speed then falls below this fraction (default 0.01).
+    pub stall_fraction: f64,
+}
+
+impl Default for StallCriterion {
+    fn default() -> Self {
+        Self {
+            run_fraction: 0.10,
+            stall_fraction: 0.01,
+        }
+    }
+}
+
+/// The actuator's constants, resolved to SI (precharge derived, environment included).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Actuator {
+    /// Water density ρ [kg/m³].
+    pub rho: f64,
+    /// Gravitational acceleration g [m/s²].
+    pub g: f64,
+    /// Atmospheric pressure [Pa].
+    pub p_atm: f64,
+    /// Tank volume Vt [m³].
+    pub tank_volume: f64,
+    /// Tank cross-section At [m²].
+    pub tank_area: f64,
+    /// Precharge Pg0 [Pa].
+    pub precharge: f64,
+    /// Tank pressure rating Pg,f [Pa].
+    pub pressure_limit: f64,
+    /// Tubing cross-section Ap [m²].
+    pub tubing_area: f64,
+    /// Vent nozzle efficiency η [1].
+    pub nozzle_efficiency: f64,
+    /// Vent ratio of the fully open valve [1].
+    pub vent_ratio_max: f64,
+    /// Pump displacement δ [m³/rev].
+    pub pump_displacement: f64,
+    /// Volumetric efficiency μ [1].
+    pub volumetric_efficiency: f64,
+    /// Torque constant Ke [N m/A].
+    pub ke: f64,
+    /// Speed constant Kb [V s/rad].
+    pub kb: f64,
+    /// Resistance R [Ω].
+    pub r: f64,
+    /// Inductance L [H].
+    pub l: f64,
+    /// Inertia J [kg m²].
+    pub j: f64,
+    /// Viscous damping Bv [N m s/rad].
+    pub bv: f64,
+    /// Initial fill fraction [1].
+    pub initial_fill: f64,
+    /// Nominal voltage [V].
+    pub nominal_voltage: f64,
+    /// The stall criterion.
+    pub stall: StallCriterion,
+}
+
+/// The actuator's inputs.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Input {
+    /// Motor voltage E [V], ≥ 0.
+    pub voltage: f64,
+    /// Vent area ratio κ = Av/At [1], in `[0, 1)`.
+    pub vent_ratio: f64,
+}
+
+/// The rotor's mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Rotor {
+    /// Turning (or free to turn): `J dω/dt = Ke i − Bv ω − τ`.
+    Free,
+    /// Held at ω = 0 by the check valve (or stalled): `dω/dt = 0`.
+    #[default]
+    Held,
+}
+
+/// The discrete state of one actuator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Modes {
+    /// Rotor free or held.
+    pub rotor: Rotor,
+    /// Bladder empty (Vw held at 0 while the net flow is outward).
+    pub empty: bool,
+    /// The powered pump has exceeded the run fraction of its no-load speed.
+    pub armed: bool,
+    /// The powered pump has stalled (until re-armed or re-powered).
+    pub stalled: bool,
+    /// The tank pressure is above its rating.
+    pub over_pressure: bool,
+    /// The ambient pressure is above the tank pressure.
+    pub ambient_above: bool,
+}
+
+/// What happened at an event (the `kind` of INTERFACES.md's event records).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum EventKind {
+    /// The rotor was released and starts turning.
+    PumpStart,
+    /// The rotor came to rest and is held by the check valve (or stalled at ω = 0).
+    PumpStop,
+    /// The powered pump stalled: speed below the stall fraction of `E/Kb` after the run fraction.
+    Stall,
+    /// The voltage was removed (at a stall, by the scenario's `cut_at_stall`).
+    VoltageCut,
+    /// The bladder is empty: venting stopped at Vw = 0.
+    Empty,
+    /// The tank pressure reached its rating Pg,f (warning; the model goes on).
+    PressureLimit,
+    /// The ambient pressure exceeds the tank pressure: water can drive the pump forward and
+    /// the vent flows backwards (warning: deeper than the precharge supports).
+    InflowThroughPump,
+}
+
+impl EventKind {
+    /// The name used in JSON and logs.
+    pub fn name(self) -> &'static str {
+        match self {
+            EventKind::PumpStart => "pump_start",
+            EventKind::PumpStop => "pump_stop",
+            EventKind::Stall => "stall",
+            EventKind::VoltageCut => "voltage_cut",
+            EventKind::Empty => "empty",
+            EventKind::PressureLimit => "pressure_limit",
+            EventKind::InflowThroughPump => "inflow_through_pump",
+        }
+    }
+
+    /// Whether the event is a warning about the model's validity or the hardware's limits.
+    pub fn is_warning(self) -> bool {
+        matches!(self, EventKind::PressureLimit | EventKind::InflowThroughPump)
+    }
+}
+
+/// Instantaneous derived quantities.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outputs {
+    /// Water volume Vw [m³].
+    pub water_volume: f64,
+    /// Fill fraction h = Vw/Vt [1].
+    pub fill_fraction: f64,
+    /// Net water flow into the tank dVw/dt [m³/s].
+    pub flow_rate: f64,
+    /// Pump flow Qp [m³/s].
+    pub pump_flow: f64,
+    /// Vent flow out of the tank Qv [m³/s] (negative: backwards into the tank).
+    pub vent_flow: f64,
+    /// Captive-air pressure Pg [Pa].
+    pub tank_pressure: f64,
+    /// Ambient pressure Pz [Pa].
+    pub ambient_pressure: f64,
+    /// Motor current i [A].
+    pub current: f64,
+    /// Pump speed ω [rad/s].
+    pub pump_speed: f64,
+    /// Pump load torque τ [N m].
+    pub pump_torque: f64,
+    /// Water mass ρ Vw [kg].
+    pub water_mass: f64,
+    /// Electrical power E i [W].
+    pub power: f64,
+    /// Fluid power Qp (Pg − Patm) [W].
+    pub fluid_power: f64,
+    /// Instantaneous efficiency β = dVw/dt (Pg − Patm)/(E i) (eq. 15), 0 when E i ≤ 0.
+    pub efficiency: f64,
+    /// Whether the pump is stalled (held while powered, or past the stall criterion).
+    pub stalled: bool,
+}
+
+impl Actuator {
+    /// The actuator of a parameter set (its precharge resolved by eq. 3 where not given).
+    pub fn from_params(p: &Params) -> Self {
+        let a = &p.actuator;
+        Self::with_environment(p, &p.environment, a.pump_displacement)
+    }
+
+    fn with_environment(p: &Params, env: &Environment, displacement: f64) -> Self {
+        let a = &p.actuator;
+        Self {
+            rho: env.rho,
+            g: env.g,
+            p_atm: env.p_atm,
+            tank_volume: a.tank_volume,
+            tank_area: a.tank_area,
+            precharge: p.precharge(),
+            pressure_limit: a.pressure_limit,
+            tubing_area: a.tubing_area,
+            nozzle_efficiency: a.nozzle_efficiency,
+            vent_ratio_max: a.vent_ratio_max,
+            pump_displacement: displacement,
+            volumetric_efficiency: a.volumetric_efficiency,
+            ke: a.motor_torque_constant,
+            kb: a.motor_speed_constant,
+            r: a.motor_resistance,
+            l: a.motor_inductance,
+            j: a.inertia,
+            bv: a.viscous_damping,
+            initial_fill: a.initial_fill,
+            nominal_voltage: a.nominal_voltage,
+            stall: StallCriterion::default(),
+        }
+    }
+
+    /// Ambient pressure at depth `z`: `Patm + ρ g max(Z, 0)`.
+    #[inline]
+    pub fn ambient_pressure(&self, z: f64) -> f64 {
+        self.p_atm + self.rho * self.g * z.max(0.0)
+    }
+
+    /// Eq. 2: captive-air pressure `Pg0 Vt / (Vt − Vw)`; infinite at and beyond a full tank.
+    #[inline]
+    pub fn gas_pressure(&self, vw: f64) -> f64 {
+        let air = self.tank_volume - vw;
+        if air > 0.0 {
+            self.precharge * self.tank_volume / air
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Eq. 8: pump flow `δ ω μ / 2π`.
+    #[inline]
+    pub fn pump_flow(&self, omega: f64) -> f64 {
+        self.pump_displacement * omega * self.volumetric_efficiency / (2.0 * PI)
+    }
+
+    /// Eqs. 6–7: pump load torque `δ (Pg − ρ/2 (Qp/Ap)² − Pz) / 2π`.
+    #[inline]
+    pub fn pump_torque(&self, omega: f64, pg: f64, pz: f64) -> f64 {
+        let v = self.pump_flow(omega) / self.tubing_area;
+        self.pump_displacement * (pg - 0.5 * self.rho * v * v - pz) / (2.0 * PI)
+    }
+
+    /// Eqs. 4–5: vent flow out of the tank,
+    /// `κ At sign(Pg − Pz) sqrt(2 η |Pg − Pz| / (ρ (1 − κ²)))`.
+    #[inline]
+    pub fn vent_flow(&self, kappa: f64, pg: f64, pz: f64) -> f64 {
+        if kappa <= 0.0 {
+            return 0.0;
+        }
+        let dp = pg - pz;
+        let q = kappa
+            * self.tank_area
+            * (2.0 * self.nozzle_efficiency * dp.abs() / (self.rho * (1.0 - kappa * kappa))).sqrt();
+        q.copysign(dp)
+    }
+
+    /// The no-load speed `E/Kb` [rad/s].
+    #[inline]
+    pub fn no_load_speed(&self, voltage: f64) -> f64 {
+        voltage / self.kb
+    }
+
+    /// Eq. 14: the stall fill-fraction limit at voltage `E` and depth `Z`,
+    /// `1 − Pg0 / (2π Ke E / (R δ) + Patm + ρ g Z)`. Negative: the pump cannot start.
+    pub fn stall_fill_limit(&self, voltage: f64, z: f64) -> f64 {
+        1.0 - self.precharge / (self.stall_pressure(voltage) + self.ambient_pressure(z) - self.p_atm)
+    }
+
+    /// The highest tank pressure the stalled pump holds at the surface,
+    /// `2π Ke E / (R δ) + Patm` [Pa].
+    pub fn stall_pressure(&self, voltage: f64) -> f64 {
+        2.0 * PI * self.ke * voltage / (self.r * self.pump_displacement) + self.p_atm
+    }
+
+    /// The tank-rating fill limit `1 − Pg0 / Pg,f`.
+    pub fn pressure_fill_limit(&self) -> f64 {
+        1.0 - self.precharge / self.pressure_limit
+    }
+
+    /// Eq. 18: isothermal compression work `Pg0 Vt ln(Vt / (Vt − Vw))` [J].
+    pub fn compression_work(&self, vw: f64) -> f64 {
+        self.precharge * self.tank_volume * (self.tank_volume / (self.tank_volume - vw)).ln()
+    }
+
+    /// Characteristic magnitudes of `[ω, i, Vw]` for error control at voltage scale `e`.
+    pub fn scales(&self) -> [f64; 3] {
+        let e = self.nominal_voltage.max(1e-3);
+        [e / self.kb, e / self.r, self.tank_volume]
+    }
+
+    /// Load torque at rest, τ(ω = 0) [N m].
+    #[inline]
+    fn rest_torque(&self, vw: f64, z: f64) -> f64 {
+        self.pump_torque(0.0, self.gas_pressure(vw), self.ambient_pressure(z))
+    }
+
+    /// The right-hand side of eqs. 9–11 in the given modes.
+    #[inline]
+    pub fn derivatives(&self, m: &Modes, u: &Input, z: f64, x: &[f64; 3]) -> [f64; 3] {
+        let (omega, i, vw) = (x[OMEGA], x[CURRENT], x[VOLUME]);
+        let pz = self.ambient_pressure(z);
+        let pg = self.gas_pressure(vw);
+        let domega = match m.rotor {
+            Rotor::Held => 0.0,
+            Rotor::Free => {
+                (self.ke * i - self.bv * omega - self.pump_torque(omega, pg, pz)) / self.j
+            }
+        };
+        let di = (u.voltage - self.r * i - self.kb * omega) / self.l;
+        let dvw = if m.empty {
+            0.0
+        } else {
+            self.pump_flow(omega) - self.vent_flow(u.vent_ratio, pg, pz)
+        };
+        [domega, di, dvw]
+    }
+
+    /// The event functions of the five slots (see the `SLOT_*` constants); each fires when it
+    /// crosses from `≥ 0` to `< 0`. Values are normalised to order one.
+    pub fn event_functions(&self, m: &Modes, u: &Input, z: f64, x: &[f64; 3], g: &mut [f64]) {
+        let (omega, i, vw) = (x[OMEGA], x[CURRENT], x[VOLUME]);
+        let pz = self.ambient_pressure(z);
+        let pg = self.gas_pressure(vw);
+        let [w_scale, i_scale, v_scale] = self.scales();
+        let torque_scale = self.ke * i_scale;
+        g[SLOT_ROTOR] = match m.rotor {
+            Rotor::Free => omega / w_scale,
+            Rotor::Held => (self.rest_torque(vw, z) - self.ke * i) / torque_scale,
+        };
+        g[SLOT_BLADDER] = if m.empty {
+            let q_scale = self.pump_flow(w_scale).max(f64::MIN_POSITIVE);
+            (self.vent_flow(u.vent_ratio, pg, pz) - self.pump_flow(omega)) / q_scale
+        } else {
+            vw / v_scale
+        };
+        g[SLOT_STALL] = if u.voltage > 0.0 {
+            let nl = self.no_load_speed(u.voltage);
+            if m.armed {
+                (omega - self.stall.stall_fraction * nl) / nl
+            } else {
+                (self.stall.run_fraction * nl - omega) / nl
+            }
+        } else {
+            1.0
+        };
+        g[SLOT_PRESSURE] = if m.over_pressure {
+            (pg - self.pressure_limit) / self.pressure_limit
+        } else {
+            (self.pressure_limit - pg) / self.pressure_limit
+        };
+        g[SLOT_AMBIENT] = if m.ambient_above {
+            (pz - pg) / self.p_atm
+        } else {
+            (pg - pz) / self.p_atm
+        };
+    }
+
+    /// Handle slot `slot` having fired: switch modes, fix the state exactly onto the boundary
+    /// where one applies, and say what happened (`None` for internal transitions).
+    pub fn handle_event(
+        &self,
+        slot: usize,
+        m: &mut Modes,
+        u: &Input,
+        z: f64,
+        x: &mut [f64; 3],
+    ) -> Option<EventKind> {
+        match slot {
+            SLOT_ROTOR => match m.rotor {
+                Rotor::Free => {
+                    x[OMEGA] = 0.0;
+                    if self.ke * x[CURRENT] - self.rest_torque(x[VOLUME], z) < 0.0 {
+                        m.rotor = Rotor::Held;
+                        Some(EventKind::PumpStop)
+                    } else {
+                        None
+                    }
+                }
+                Rotor::Held => {
+                    m.rotor = Rotor::Free;
+                    Some(EventKind::PumpStart)
+                }
+            },
+            SLOT_BLADDER => {
+                if m.empty {
+                    m.empty = false;
+                    None
+                } else {
+                    x[VOLUME] = 0.0;
+                    let pg = self.gas_pressure(0.0);
+                    let pz = self.ambient_pressure(z);
+                    if self.pump_flow(x[OMEGA]) - self.vent_flow(u.vent_ratio, pg, pz) < 0.0 {
+                        m.empty = true;
+                        Some(EventKind::Empty)
+                    } else {
+                        None
+                    }
+                }
+            }
+            SLOT_STALL => {
+                if m.armed {
+                    m.armed = false;
+                    m.stalled = true;
+                    Some(EventKind::Stall)
+                } else {
+                    m.armed = true;
+                    m.stalled = false;
+                    None
+                }
+            }
+            SLOT_PRESSURE => {
+                m.over_pressure = !m.over_pressure;
+                m.over_pressure.then_some(EventKind::PressureLimit)
+            }
+            SLOT_AMBIENT => {
+                m.ambient_above = !m.ambient_above;
+                m.ambient_above.then_some(EventKind::InflowThroughPump)
+            }
+            _ => None,
+        }
+    }
+
+    /// The modes consistent with a state and inputs, for a start or after an input change
+    /// (`previous`: the modes before the change). Returns the warnings that newly apply
+    /// (none at a start: the rest state is no event).
+    pub fn resolve_modes(
+        &self,
+        previous: Option<(&Modes, &Input)>,
+        u: &Input,
+        z: f64,
+        x: &mut [f64; 3],
+    ) -> (Modes, Vec<EventKind>) {
+        let pz = self.ambient_pressure(z);
+        if x[OMEGA] < 0.0 {
+            x[OMEGA] = 0.0;
+        }
+        if x[VOLUME] < 0.0 {
+            x[VOLUME] = 0.0;
+        }
+        let pg = self.gas_pressure(x[VOLUME]);
+        let mut m = previous.map(|(m, _)| *m).unwrap_or_default();
+        m.rotor = if x[OMEGA] == 0.0 && self.ke * x[CURRENT] - self.rest_torque(x[VOLUME], z) < 0.0 {
+            Rotor::Held
+        } else {
+            Rotor::Free
+        };
+        m.empty = x[VOLUME] == 0.0
+            && self.pump_flow(x[OMEGA]) - self.vent_flow(u.vent_ratio, pg, pz) < 0.0;
+        let voltage_changed = previous.is_none_or(|(_, pu)| pu.voltage != u.voltage);
+        if voltage_changed {
+            m.stalled = false;
+            m.armed = u.voltage > 0.0
+                && x[OMEGA] > self.stall.run_fraction * self.no_load_speed(u.voltage);
+        }
+        let over = pg > self.pressure_limit;
+        let above = pz > pg;
+        let mut warnings = Vec::new();
+        if previous.is_some() {
+            if over && !m.over_pressure {
+                warnings.push(EventKind::PressureLimit);
+            }
+            if above && !m.ambient_above {
+                warnings.push(EventKind::InflowThroughPump);
+            }
+        }
+        m.over_pressure = over;
+        m.ambient_above = above;
+        (m, warnings)
+    }
+
+    /// The state at rest with fill fraction `h`.
+    pub fn rest_state(&self, h: f64) -> [f64; 3] {
+        [0.0, 0.0, h * self.tank_volume]
+    }
+
+    /// Derived outputs.
+    pub fn outputs(&self, m: &Modes, u: &Input, z: f64, x: &[f64; 3]) -> Outputs {
+        let (omega, i, vw) = (x[OMEGA], x[CURRENT], x[VOLUME]);
+        let pz = self.ambient_pressure(z);
+        let pg = self.gas_pressure(vw);
+        let qp = self.pump_flow(omega);
+        let qv = if m.empty { 0.0 } else { self.vent_flow(u.vent_ratio, pg, pz) };
+        let flow = if m.empty { 0.0 } else { qp - qv };
+        let power = u.voltage * i;
+        let efficiency = if power > 0.0 && u.voltage > 0.0 {
+            flow * (pg - self.p_atm) / power
+        } else {
+            0.0
+        };
+        Outputs {
+            water_volume: vw,
+            fill_fraction: vw / self.tank_volume,
+            flow_rate: flow,
+            pump_flow: qp,
+            vent_flow: qv,
+            tank_pressure: pg,
+            ambient_pressure: pz,
+            current: i,
+            pump_speed: omega,
+            pump_torque: self.pump_torque(omega, pg, pz),
+            water_mass: self.rho * vw,
+            power,
+            fluid_power: qp * (pg - self.p_atm),
+            efficiency,
+            stalled: m.stalled || (m.rotor == Rotor::Held && u.voltage > 0.0),
+        }
+    }
+
+    /// A copy with another pump displacement (for the displacement studies).
+    pub fn with_displacement(&self, delta: f64) -> Self {
+        Self {
+            pump_displacement: delta,
+            ..*self
+        }
+    }
+
+    /// A copy with another precharge.
+    pub fn with_precharge(&self, pg0: f64) -> Self {
+        Self {
+            precharge: pg0,
+            ..*self
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn notional() -> Actuator {
+        Actuator::from_params(&Params::notional().unwrap())
+    }
+
+    #[test]
+    fn eq14_fill_limit_is_0_800_at_18v_surface() {
+        // MODEL.md §7: Ke = 17.72 mN m/A makes the stall limit 0.80 at 18 V, 4.35 bar, surface.
+        let a = notional();
+        let h = a.stall_fill_limit(18.0, 0.0);
+        assert!((h - 0.800).abs() < 5e-4, "h_lim = {h}");
+    }
+
+    #[test]
+    fn stall_limit_is_the_static_balance_of_the_model() {
+        // At h_lim the rest torque equals Ke E/R exactly: the derivative of ω at rest with
+        // i = E/R vanishes there (the dynamic-pressure term is zero at ω = 0).
+        let a = notional();
+        for (e, z) in [(12.0, 0.0), (18.0, 10.0), (28.0, 30.0)] {
+            let h = a.stall_fill_limit(e, z);
+            let x = [0.0, e / a.r, h * a.tank_volume];
+            let m = Modes {
+                rotor: Rotor::Free,
+                ..Modes::default()
+            };
+            let d = a.derivatives(&m, &Input { voltage: e, vent_ratio: 0.0 }, z, &x);
+            let torque_scale = a.ke * e / a.r;
+            assert!((d[OMEGA] * a.j / torque_scale).abs() < 1e-12, "{e} V {z} m: {}", d[OMEGA]);
+        }
+    }
+
+    #[test]
+    fn vent_flow_is_signed_and_zero_when_closed() {
+        let a = notional();
+        assert_eq!(a.vent_flow(0.0, 5e5, 1e5), 0.0);
+        let out = a.vent_flow(1e-4, 5e5, 1e5);
+        let back = a.vent_flow(1e-4, 1e5, 5e5);
+        assert!(out > 0.0);
+        assert_eq!(back, -out);
+        // Eq. 4 by hand: κ At sqrt(2 η ΔP / (ρ (1 − κ²))).
+        let expect = 1e-4 * 3.02e-3 * (2.0f64 * 0.9 * 4e5 / (1000.0 * (1.0 - 1e-8))).sqrt();
+        assert!((out - expect).abs() < 1e-15);
+    }
+
+    #[test]
+    fn modes_at_rest() {
+        let a = notional();
+        let mut x = a.rest_state(0.4);
+        let (m, w) = a.resolve_modes(None, &Input::default(), 5.0, &mut x);
+        assert_eq!(m.rotor, Rotor::Held, "the check valve holds the rotor against 7 bar");
+        assert!(!m.empty && !m.over_pressure && !m.ambient_above);
+        assert!(w.is_empty());
+        // Empty and venting: the bladder is held empty.
+        let mut x0 = a.rest_state(0.0);
+        let (m, _) = a.resolve_modes(None, &Input { voltage: 0.0, vent_ratio: 1e-4 }, 0.0, &mut x0);
+        assert!(m.empty);
+        // Below the design depth (precharge 4.35 bar, ambient 6 bar at 50 m) at a low fill.
+        let mut x1 = a.rest_state(0.1);
+        let (m, _) = a.resolve_modes(None, &Input::default(), 50.0, &mut x1);
+        assert!(m.ambient_above);
+        assert_eq!(m.rotor, Rotor::Free, "water drives the pump forward");
+    }
+}
