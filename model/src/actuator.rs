@@ -58,7 +58,7 @@ impl Default for StallCriterion {
 
 /// The actuator's constants, resolved to SI (precharge derived, environment included).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Actuator {
+pub struct Constants {
     /// Water density ρ [kg/m³].
     pub rho: f64,
     /// Gravitational acceleration g [m/s²].
@@ -101,6 +101,41 @@ pub struct Actuator {
     pub nominal_voltage: f64,
     /// The stall criterion.
     pub stall: StallCriterion,
+}
+
+/// Coefficients derived once from the constants, for the right-hand side.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Derived {
+    /// Pg0 Vt [Pa m³].
+    pg0_vt: f64,
+    /// δ μ / 2π [m³/rad].
+    k_flow: f64,
+    /// δ / 2π [m³/rad].
+    k_tau: f64,
+    /// ρ / (2 Ap²) [kg/m⁷].
+    dyn_coef: f64,
+    /// ρ g [Pa/m].
+    rho_g: f64,
+    /// 1/J, 1/L.
+    inv_j: f64,
+    inv_l: f64,
+    /// At sqrt(2 η / ρ) [m³/s/√Pa].
+    vent_coef: f64,
+}
+
+/// One actuator: its [`Constants`] (readable through `Deref`) and the coefficients derived
+/// from them. Build it with [`Actuator::new`]; change a constant by building a new one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Actuator {
+    c: Constants,
+    d: Derived,
+}
+
+impl std::ops::Deref for Actuator {
+    type Target = Constants;
+    fn deref(&self) -> &Constants {
+        &self.c
+    }
 }
 
 /// The actuator's inputs.
@@ -179,6 +214,23 @@ impl EventKind {
     }
 }
 
+/// The right-hand side and its intermediates at one state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evaluation {
+    /// `d[ω, i, Vw]/dt`.
+    pub dx: [f64; 3],
+    /// Pg [Pa].
+    pub tank_pressure: f64,
+    /// Pz [Pa].
+    pub ambient_pressure: f64,
+    /// Qp [m³/s].
+    pub pump_flow: f64,
+    /// Qv [m³/s] (0 while empty).
+    pub vent_flow: f64,
+    /// Pump load torque τ [N m].
+    pub torque: f64,
+}
+
 /// Instantaneous derived quantities.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Outputs {
@@ -215,15 +267,34 @@ pub struct Outputs {
 }
 
 impl Actuator {
-    /// The actuator of a parameter set (its precharge resolved by eq. 3 where not given).
-    pub fn from_params(p: &Params) -> Self {
-        let a = &p.actuator;
-        Self::with_environment(p, &p.environment, a.pump_displacement)
+    /// An actuator with these constants.
+    pub fn new(c: Constants) -> Self {
+        let d = Derived {
+            pg0_vt: c.precharge * c.tank_volume,
+            k_flow: c.pump_displacement * c.volumetric_efficiency / (2.0 * PI),
+            k_tau: c.pump_displacement / (2.0 * PI),
+            dyn_coef: 0.5 * c.rho / (c.tubing_area * c.tubing_area),
+            rho_g: c.rho * c.g,
+            inv_j: 1.0 / c.j,
+            inv_l: 1.0 / c.l,
+            vent_coef: c.tank_area * (2.0 * c.nozzle_efficiency / c.rho).sqrt(),
+        };
+        Self { c, d }
     }
 
-    fn with_environment(p: &Params, env: &Environment, displacement: f64) -> Self {
+    /// The constants.
+    pub fn constants(&self) -> &Constants {
+        &self.c
+    }
+
+    /// The actuator of a parameter set (its precharge resolved by eq. 3 where not given).
+    pub fn from_params(p: &Params) -> Self {
+        Self::new(Self::constants_of(p, &p.environment))
+    }
+
+    fn constants_of(p: &Params, env: &Environment) -> Constants {
         let a = &p.actuator;
-        Self {
+        Constants {
             rho: env.rho,
             g: env.g,
             p_atm: env.p_atm,
@@ -234,7 +305,7 @@ impl Actuator {
             tubing_area: a.tubing_area,
             nozzle_efficiency: a.nozzle_efficiency,
             vent_ratio_max: a.vent_ratio_max,
-            pump_displacement: displacement,
+            pump_displacement: a.pump_displacement,
             volumetric_efficiency: a.volumetric_efficiency,
             ke: a.motor_torque_constant,
             kb: a.motor_speed_constant,
@@ -251,7 +322,7 @@ impl Actuator {
     /// Ambient pressure at depth `z`: `Patm + ρ g max(Z, 0)`.
     #[inline]
     pub fn ambient_pressure(&self, z: f64) -> f64 {
-        self.p_atm + self.rho * self.g * z.max(0.0)
+        self.p_atm + self.d.rho_g * z.max(0.0)
     }
 
     /// Eq. 2: captive-air pressure `Pg0 Vt / (Vt − Vw)`; infinite at and beyond a full tank.
@@ -259,7 +330,7 @@ impl Actuator {
     pub fn gas_pressure(&self, vw: f64) -> f64 {
         let air = self.tank_volume - vw;
         if air > 0.0 {
-            self.precharge * self.tank_volume / air
+            self.d.pg0_vt / air
         } else {
             f64::INFINITY
         }
@@ -268,14 +339,14 @@ impl Actuator {
     /// Eq. 8: pump flow `δ ω μ / 2π`.
     #[inline]
     pub fn pump_flow(&self, omega: f64) -> f64 {
-        self.pump_displacement * omega * self.volumetric_efficiency / (2.0 * PI)
+        self.d.k_flow * omega
     }
 
     /// Eqs. 6–7: pump load torque `δ (Pg − ρ/2 (Qp/Ap)² − Pz) / 2π`.
     #[inline]
     pub fn pump_torque(&self, omega: f64, pg: f64, pz: f64) -> f64 {
-        let v = self.pump_flow(omega) / self.tubing_area;
-        self.pump_displacement * (pg - 0.5 * self.rho * v * v - pz) / (2.0 * PI)
+        let q = self.pump_flow(omega);
+        self.d.k_tau * (pg - self.d.dyn_coef * q * q - pz)
     }
 
     /// Eqs. 4–5: vent flow out of the tank,
@@ -286,10 +357,37 @@ impl Actuator {
             return 0.0;
         }
         let dp = pg - pz;
-        let q = kappa
-            * self.tank_area
-            * (2.0 * self.nozzle_efficiency * dp.abs() / (self.rho * (1.0 - kappa * kappa))).sqrt();
+        let q = kappa * self.d.vent_coef * (dp.abs() / (1.0 - kappa * kappa)).sqrt();
         q.copysign(dp)
+    }
+
+    /// Everything the right-hand side computes, for callers that also need the intermediates.
+    #[inline]
+    pub fn evaluate(&self, m: &Modes, u: &Input, z: f64, x: &[f64; 3]) -> Evaluation {
+        let (omega, i, vw) = (x[OMEGA], x[CURRENT], x[VOLUME]);
+        let pz = self.ambient_pressure(z);
+        let pg = self.gas_pressure(vw);
+        let qp = self.pump_flow(omega);
+        let torque = self.d.k_tau * (pg - self.d.dyn_coef * qp * qp - pz);
+        let domega = match m.rotor {
+            Rotor::Held => 0.0,
+            Rotor::Free => (self.ke * i - self.bv * omega - torque) * self.d.inv_j,
+        };
+        let di = (u.voltage - self.r * i - self.kb * omega) * self.d.inv_l;
+        let (qv, dvw) = if m.empty {
+            (0.0, 0.0)
+        } else {
+            let qv = self.vent_flow(u.vent_ratio, pg, pz);
+            (qv, qp - qv)
+        };
+        Evaluation {
+            dx: [domega, di, dvw],
+            tank_pressure: pg,
+            ambient_pressure: pz,
+            pump_flow: qp,
+            vent_flow: qv,
+            torque,
+        }
     }
 
     /// The no-load speed `E/Kb` [rad/s].
@@ -335,22 +433,43 @@ impl Actuator {
     /// The right-hand side of eqs. 9–11 in the given modes.
     #[inline]
     pub fn derivatives(&self, m: &Modes, u: &Input, z: f64, x: &[f64; 3]) -> [f64; 3] {
-        let (omega, i, vw) = (x[OMEGA], x[CURRENT], x[VOLUME]);
+        self.evaluate(m, u, z, x).dx
+    }
+
+    /// The Jacobian `∂f/∂x` of [`Actuator::derivatives`] (rows and columns `[ω, i, Vw]`).
+    pub fn jacobian(&self, m: &Modes, u: &Input, z: f64, x: &[f64; 3]) -> [[f64; 3]; 3] {
+        let (omega, vw) = (x[OMEGA], x[VOLUME]);
         let pz = self.ambient_pressure(z);
         let pg = self.gas_pressure(vw);
-        let domega = match m.rotor {
-            Rotor::Held => 0.0,
-            Rotor::Free => {
-                (self.ke * i - self.bv * omega - self.pump_torque(omega, pg, pz)) / self.j
-            }
-        };
-        let di = (u.voltage - self.r * i - self.kb * omega) / self.l;
-        let dvw = if m.empty {
-            0.0
-        } else {
-            self.pump_flow(omega) - self.vent_flow(u.vent_ratio, pg, pz)
-        };
-        [domega, di, dvw]
+        let dpg_dvw = pg * pg / self.d.pg0_vt;
+        let dqp_domega = self.d.k_flow;
+        let qp = dqp_domega * omega;
+        let k_tau = self.d.k_tau;
+        let dtau_domega = -k_tau * 2.0 * self.d.dyn_coef * qp * dqp_domega;
+        let dtau_dvw = k_tau * dpg_dvw;
+        let mut jac = [[0.0; 3]; 3];
+        if m.rotor == Rotor::Free {
+            jac[OMEGA][OMEGA] = (-self.bv - dtau_domega) / self.j;
+            jac[OMEGA][CURRENT] = self.ke / self.j;
+            jac[OMEGA][VOLUME] = -dtau_dvw / self.j;
+        }
+        jac[CURRENT][OMEGA] = -self.kb / self.l;
+        jac[CURRENT][CURRENT] = -self.r / self.l;
+        if !m.empty {
+            jac[VOLUME][OMEGA] = dqp_domega;
+            jac[VOLUME][VOLUME] = -self.vent_flow_slope(u.vent_ratio, pg, pz) * dpg_dvw;
+        }
+        jac
+    }
+
+    /// `∂Qv/∂Pg` (the slope is unbounded where Pg = Pz: it is capped at a 1 Pa difference).
+    #[inline]
+    fn vent_flow_slope(&self, kappa: f64, pg: f64, pz: f64) -> f64 {
+        if kappa <= 0.0 {
+            return 0.0;
+        }
+        let c = kappa * self.d.vent_coef / (1.0 - kappa * kappa).sqrt();
+        c / (2.0 * (pg - pz).abs().max(1.0).sqrt())
     }
 
     /// The event functions of the five slots (see the `SLOT_*` constants); each fires when it
@@ -546,18 +665,18 @@ impl Actuator {
 
     /// A copy with another pump displacement (for the displacement studies).
     pub fn with_displacement(&self, delta: f64) -> Self {
-        Self {
+        Self::new(Constants {
             pump_displacement: delta,
-            ..*self
-        }
+            ..self.c
+        })
     }
 
     /// A copy with another precharge.
     pub fn with_precharge(&self, pg0: f64) -> Self {
-        Self {
+        Self::new(Constants {
             precharge: pg0,
-            ..*self
-        }
+            ..self.c
+        })
     }
 }
 
@@ -592,6 +711,47 @@ mod tests {
             let d = a.derivatives(&m, &Input { voltage: e, vent_ratio: 0.0 }, z, &x);
             let torque_scale = a.ke * e / a.r;
             assert!((d[OMEGA] * a.j / torque_scale).abs() < 1e-12, "{e} V {z} m: {}", d[OMEGA]);
+        }
+    }
+
+    /// The analytic Jacobian against central differences of the right-hand side, in every
+    /// mode, venting and pumping, at the surface and at depth.
+    #[test]
+    fn analytic_jacobian_matches_finite_differences() {
+        let a = notional();
+        let states = [[800.0, 0.3, 1.2e-4], [50.0, 1.1, 1.9e-4], [0.0, 0.0, 0.5e-4]];
+        let inputs = [
+            Input { voltage: 18.0, vent_ratio: 0.0 },
+            Input { voltage: 0.0, vent_ratio: 2e-4 },
+            Input { voltage: 12.0, vent_ratio: 1e-4 },
+        ];
+        for x in states {
+            for u in inputs {
+                for rotor in [Rotor::Free, Rotor::Held] {
+                    for z in [0.0, 20.0] {
+                        let m = Modes { rotor, ..Modes::default() };
+                        let jac = a.jacobian(&m, &u, z, &x);
+                        let scales = a.scales();
+                        for j in 0..3 {
+                            let d = 1e-6 * scales[j];
+                            let (mut xp, mut xm) = (x, x);
+                            xp[j] += d;
+                            xm[j] -= d;
+                            let fp = a.derivatives(&m, &u, z, &xp);
+                            let fm = a.derivatives(&m, &u, z, &xm);
+                            for i in 0..3 {
+                                let fd = (fp[i] - fm[i]) / (2.0 * d);
+                                let tol = 1e-6 * fd.abs().max(jac[i][j].abs()) + 1e-9;
+                                assert!(
+                                    (fd - jac[i][j]).abs() <= tol,
+                                    "x {x:?} u {u:?} {rotor:?} z {z}: J[{i}][{j}] = {} vs {fd}",
+                                    jac[i][j]
+                                );
+                            }
+                        }
+                    }
+                }
+            }
         }
     }
 

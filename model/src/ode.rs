@@ -171,27 +171,45 @@ pub fn finite_difference_jacobian<const N: usize, const M: usize, D: Dynamics<N,
     nf as u64
 }
 
-/// An LU decomposition with partial pivoting of a small dense matrix (Doolittle, in place).
+/// An LU decomposition with partial pivoting of a small dense matrix (Doolittle, in place),
+/// aware of trailing quadrature components: with `nf` feedback components the matrix
+/// `W = I/(γh) − J` has zero entries in its trailing columns off the diagonal, so only the
+/// leading `nf × nf` block is factored and the trailing rows are solved by substitution.
 /// Hand-written because nalgebra's generic `lu()` on `Const<N>` needs type-level bounds that
-/// would leak into every signature here; for N ≤ 16 this is as fast.
+/// would leak into every signature here, and it cannot use that structure.
 #[derive(Clone, Copy, Debug)]
 pub struct Lu<const N: usize> {
-    lu: Matrix<N>,
+    /// Row-major factors; the diagonal holds reciprocals of the pivots.
+    lu: [[f64; N]; N],
     perm: [usize; N],
+    nf: usize,
 }
 
 impl<const N: usize> Lu<N> {
     /// Factor `a`; `None` if it is singular (a zero or non-finite pivot).
-    pub fn factor(mut a: Matrix<N>) -> Option<Self> {
+    pub fn factor(a: Matrix<N>) -> Option<Self> {
+        Self::factor_block(a, N)
+    }
+
+    /// Factor `a` whose columns `nf..N` are zero off the diagonal.
+    #[inline]
+    pub fn factor_block(a: Matrix<N>, nf: usize) -> Option<Self> {
+        let nf = nf.min(N);
+        let mut lu = [[0.0; N]; N];
+        for (i, row) in lu.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = a[(i, j)];
+            }
+        }
         let mut perm = [0usize; N];
         for (i, p) in perm.iter_mut().enumerate() {
             *p = i;
         }
-        for k in 0..N {
+        for k in 0..nf {
             let mut p = k;
-            let mut max = a[(k, k)].abs();
-            for i in k + 1..N {
-                let v = a[(i, k)].abs();
+            let mut max = lu[k][k].abs();
+            for (i, row) in lu.iter().enumerate().take(nf).skip(k + 1) {
+                let v = row[k].abs();
                 if v > max {
                     max = v;
                     p = i;
@@ -201,41 +219,62 @@ impl<const N: usize> Lu<N> {
                 return None;
             }
             if p != k {
-                a.swap_rows(p, k);
+                lu.swap(p, k);
                 perm.swap(p, k);
             }
-            let pivot = a[(k, k)];
-            for i in k + 1..N {
-                let m = a[(i, k)] / pivot;
-                a[(i, k)] = m;
+            let inv_pivot = 1.0 / lu[k][k];
+            lu[k][k] = inv_pivot;
+            let pivot_row = lu[k];
+            for row in lu.iter_mut().take(nf).skip(k + 1) {
+                let m = row[k] * inv_pivot;
+                row[k] = m;
                 if m != 0.0 {
-                    for j in k + 1..N {
-                        a[(i, j)] -= m * a[(k, j)];
+                    for (v, pv) in row[k + 1..nf].iter_mut().zip(&pivot_row[k + 1..nf]) {
+                        *v -= m * pv;
                     }
                 }
             }
         }
-        Some(Self { lu: a, perm })
+        for (i, row) in lu.iter_mut().enumerate().skip(nf) {
+            let d = row[i];
+            if d == 0.0 || !d.is_finite() {
+                return None;
+            }
+            row[i] = 1.0 / d;
+        }
+        Some(Self { lu, perm, nf })
     }
 
     /// Solve `A x = b`.
+    #[inline]
     pub fn solve(&self, b: Vector<N>) -> Vector<N> {
-        let mut x = Vector::<N>::zeros();
-        for i in 0..N {
+        let nf = self.nf;
+        let mut x = [0.0; N];
+        for i in 0..nf {
+            let row = &self.lu[i];
             let mut s = b[self.perm[i]];
-            for j in 0..i {
-                s -= self.lu[(i, j)] * x[j];
+            for (l, xj) in row[..i].iter().zip(&x[..i]) {
+                s -= l * xj;
             }
             x[i] = s;
         }
-        for i in (0..N).rev() {
+        for i in (0..nf).rev() {
+            let row = &self.lu[i];
             let mut s = x[i];
-            for j in i + 1..N {
-                s -= self.lu[(i, j)] * x[j];
+            for (u, xj) in row[i + 1..nf].iter().zip(&x[i + 1..nf]) {
+                s -= u * xj;
             }
-            x[i] = s / self.lu[(i, i)];
+            x[i] = s * row[i];
         }
-        x
+        for i in nf..N {
+            let row = &self.lu[i];
+            let mut s = b[i];
+            for (l, xj) in row[..nf].iter().zip(&x[..nf]) {
+                s -= l * xj;
+            }
+            x[i] = s * row[i];
+        }
+        Vector::<N>::from(x)
     }
 }
 
@@ -482,7 +521,7 @@ impl<const N: usize> Rodas<N> {
         for i in 0..N {
             w[(i, i)] += fac;
         }
-        let lu = Lu::factor(w)?;
+        let lu = Lu::factor_block(w, sys.feedback_states())?;
         let y = self.y;
         let mut f = Vector::<N>::zeros();
         let solve = |b: Vector<N>| -> Option<Vector<N>> { Some(lu.solve(b)) };
@@ -956,6 +995,17 @@ mod tests {
         assert_relative_eq!(got, x, epsilon = 1e-14);
         let singular = Matrix::<2>::new(1.0, 2.0, 2.0, 4.0);
         assert!(Lu::factor(singular).is_none());
+        // Block form: the last two columns are zero off the diagonal (quadratures).
+        let b = Matrix::<4>::new(
+            0.0, 3.0, 0.0, 0.0, //
+            2.0, 1.0, 0.0, 0.0, //
+            5.0, -1.0, 4.0, 0.0, //
+            -2.0, 7.0, 0.0, 0.5,
+        );
+        let x4 = Vector::<4>::new(1.0, 2.0, -3.0, 4.0);
+        let got = Lu::factor_block(b, 2).unwrap().solve(b * x4);
+        assert_relative_eq!(got, x4, epsilon = 1e-13);
+        assert_relative_eq!(Lu::factor(b).unwrap().solve(b * x4), x4, epsilon = 1e-13);
     }
 
     #[test]

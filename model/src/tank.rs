@@ -3,16 +3,19 @@
 //!
 //! State `[ω, i, Vw, ∫E i dt, ∫R i² dt, ∫Bv ω² dt, ∫τ ω dt, ∫β dh]`: the three actuator states
 //! and five quadratures (nothing feeds back from them, so they cost no Jacobian columns).
+//! `TankRun<3>` carries the actuator states alone, for speed where no energies are needed.
 
 use crate::actuator::{
     Actuator, CURRENT, EVENT_SLOTS, EventKind, Input, Modes, OMEGA, Outputs, Rotor, VOLUME,
 };
-use crate::ode::{Dynamics, Options, Rodas, Stats, Vector};
+use crate::ode::{Dynamics, Matrix, Options, Rodas, Stats, Vector};
 use crate::params::Tank;
 use crate::sim::{Ended, Flow, Grid, Hybrid, SimError, advance};
 
-/// Number of states of a [`TankRun`].
+/// Number of states of a [`TankRun`] with its energy bookkeeping.
 pub const STATES: usize = 8;
+/// Number of states of a bare [`TankRun<3>`].
+pub const CORE_STATES: usize = 3;
 /// Number of event slots of a [`TankRun`]: the actuator's, four fill markers, the speed floor.
 pub const SLOTS: usize = EVENT_SLOTS + MARKERS + 1;
 /// Number of fill markers.
@@ -63,9 +66,10 @@ pub struct StopOn {
     pub stall: bool,
 }
 
-/// One actuator at a fixed depth with piecewise-constant inputs.
+/// One actuator at a fixed depth with piecewise-constant inputs. `N` is [`STATES`] (with
+/// energy bookkeeping, the default) or [`CORE_STATES`] (without).
 #[derive(Debug, Clone)]
-pub struct TankRun {
+pub struct TankRun<const N: usize = STATES> {
     /// The actuator.
     pub act: Actuator,
     /// Depth of the tank [m] (fixed).
@@ -82,18 +86,18 @@ pub struct TankRun {
     /// (the approach to a stall is exponential: this is "at stall" for practical purposes).
     pub speed_floor: Option<f64>,
     markers: [Option<Marker>; MARKERS],
-    hits: [Option<(f64, Vector<STATES>)>; MARKERS],
+    hits: [Option<(f64, Vector<N>)>; MARKERS],
     /// Events so far.
     pub events: Vec<EventRecord>,
 }
 
 /// A sample of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sample {
+pub struct Sample<const N: usize = STATES> {
     /// Time [s].
     pub t: f64,
     /// The full state.
-    pub y: Vector<STATES>,
+    pub y: Vector<N>,
     /// Inputs in force.
     pub input: Input,
     /// Derived outputs.
@@ -102,24 +106,25 @@ pub struct Sample {
 
 /// The outcome of [`TankRun::run`].
 #[derive(Debug, Clone)]
-pub struct RunResult {
+pub struct RunResult<const N: usize = STATES> {
     /// The final sample.
-    pub last: Sample,
+    pub last: Sample<N>,
     /// Samples at t = 0, every output interval and at the end (if asked for).
-    pub samples: Vec<Sample>,
+    pub samples: Vec<Sample<N>>,
     /// Every event.
     pub events: Vec<EventRecord>,
     /// Marker crossings: time and state, in the order the markers were given.
-    pub marker_hits: [Option<(f64, Vector<STATES>)>; MARKERS],
+    pub marker_hits: [Option<(f64, Vector<N>)>; MARKERS],
     /// Whether an end condition stopped it before the end time.
     pub stopped_early: bool,
     /// Integrator work.
     pub stats: Stats,
 }
 
-impl TankRun {
+impl<const N: usize> TankRun<N> {
     /// A run at depth `depth` starting from the actuator's state `x0` with inputs `input`.
     pub fn new(act: Actuator, depth: f64, input: Input) -> Self {
+        let () = Self::LAYOUT;
         Self {
             act,
             depth,
@@ -141,12 +146,19 @@ impl TankRun {
         Some(i)
     }
 
-    fn core(y: &Vector<STATES>) -> [f64; 3] {
+    const ACCOUNTING: bool = N >= STATES;
+    /// Only the two layouts exist (checked when `new` is instantiated).
+    const LAYOUT: () = assert!(
+        N == STATES || N == CORE_STATES,
+        "TankRun<N> exists for N = 3 and N = 8"
+    );
+
+    fn core(y: &Vector<N>) -> [f64; 3] {
         [y[OMEGA], y[CURRENT], y[VOLUME]]
     }
 
     /// Derived outputs at state `y`.
-    pub fn outputs(&self, y: &Vector<STATES>) -> Outputs {
+    pub fn outputs(&self, y: &Vector<N>) -> Outputs {
         self.act
             .outputs(&self.modes, &self.input, self.depth, &Self::core(y))
     }
@@ -160,18 +172,18 @@ impl TankRun {
         changes: &[(f64, Input)],
         opts: Options,
         output_interval: Option<f64>,
-    ) -> Result<RunResult, SimError> {
+    ) -> Result<RunResult<N>, SimError> {
         let mut x = x0;
         let (m, _) = self.act.resolve_modes(None, &self.input, self.depth, &mut x);
         self.modes = m;
-        let mut y0 = Vector::<STATES>::zeros();
+        let mut y0 = Vector::<N>::zeros();
         y0[OMEGA] = x[OMEGA];
         y0[CURRENT] = x[CURRENT];
         y0[VOLUME] = x[VOLUME];
         let mut integ = Rodas::new(0.0, y0, opts)?;
         let mut samples = Vec::new();
         let mut grid = output_interval.map(Grid::new);
-        let sample = |run: &TankRun, t: f64, y: Vector<STATES>| Sample {
+        let sample = |run: &TankRun<N>, t: f64, y: Vector<N>| Sample {
             t,
             y,
             input: run.input,
@@ -214,7 +226,7 @@ impl TankRun {
         })
     }
 
-    fn set_input(&mut self, t: f64, u: Input, integ: &mut Rodas<STATES>) {
+    fn set_input(&mut self, t: f64, u: Input, integ: &mut Rodas<N>) {
         let mut y = *integ.y();
         let mut x = Self::core(&y);
         let previous = (self.modes, self.input);
@@ -233,44 +245,95 @@ impl TankRun {
     }
 }
 
-impl Dynamics<STATES, SLOTS> for TankRun {
-    fn rhs(&self, y: &Vector<STATES>, dy: &mut Vector<STATES>) {
+impl<const N: usize> Dynamics<N, SLOTS> for TankRun<N> {
+    fn rhs(&self, y: &Vector<N>, dy: &mut Vector<N>) {
         let a = &self.act;
         let x = Self::core(y);
-        let d = a.derivatives(&self.modes, &self.input, self.depth, &x);
-        dy[OMEGA] = d[0];
-        dy[CURRENT] = d[1];
-        dy[VOLUME] = d[2];
-        let (omega, i, vw) = (x[OMEGA], x[CURRENT], x[VOLUME]);
-        let pg = a.gas_pressure(vw);
-        let pz = a.ambient_pressure(self.depth);
+        let ev = a.evaluate(&self.modes, &self.input, self.depth, &x);
+        dy[OMEGA] = ev.dx[0];
+        dy[CURRENT] = ev.dx[1];
+        dy[VOLUME] = ev.dx[2];
+        if !Self::ACCOUNTING {
+            return;
+        }
+        let (omega, i) = (x[OMEGA], x[CURRENT]);
         let power = self.input.voltage * i;
         dy[Q_ELECTRICAL] = power;
         dy[Q_RESISTIVE] = a.r * i * i;
         dy[Q_VISCOUS] = a.bv * omega * omega;
         dy[Q_SHAFT] = match self.modes.rotor {
             Rotor::Held => 0.0,
-            Rotor::Free => a.pump_torque(omega, pg, pz) * omega,
+            Rotor::Free => ev.torque * omega,
         };
-        let flow = d[2];
+        let flow = ev.dx[2];
         dy[Q_EFFICIENCY] = if power > 0.0 {
-            flow * (pg - a.p_atm) / power * flow / a.tank_volume
+            flow * flow * (ev.tank_pressure - a.p_atm) / (power * a.tank_volume)
         } else {
             0.0
         };
     }
 
-    fn scales(&self) -> Vector<STATES> {
+    fn scales(&self) -> Vector<N> {
         let [w, i, v] = self.act.scales();
         let energy = self.act.nominal_voltage * i; // 1 s at the stall power
-        Vector::<STATES>::from([w, i, v, energy, energy, energy, energy, 1.0])
+        let mut s = Vector::<N>::repeat(energy);
+        s[OMEGA] = w;
+        s[CURRENT] = i;
+        s[VOLUME] = v;
+        if Self::ACCOUNTING {
+            s[Q_EFFICIENCY] = 1.0;
+        }
+        s
     }
 
     fn feedback_states(&self) -> usize {
         3
     }
 
-    fn event_functions(&self, y: &Vector<STATES>, g: &mut [f64; SLOTS]) {
+    fn jacobian(&self, y: &Vector<N>, _f0: &Vector<N>, jac: &mut Matrix<N>) -> u64 {
+        let a = &self.act;
+        let x = Self::core(y);
+        let core = a.jacobian(&self.modes, &self.input, self.depth, &x);
+        jac.fill(0.0);
+        for i in 0..3 {
+            for j in 0..3 {
+                jac[(i, j)] = core[i][j];
+            }
+        }
+        if !Self::ACCOUNTING {
+            return 0;
+        }
+        let (omega, i, vw) = (x[OMEGA], x[CURRENT], x[VOLUME]);
+        let e = self.input.voltage;
+        let pg = a.gas_pressure(vw);
+        let pz = a.ambient_pressure(self.depth);
+        let dpg_dvw = pg * pg / (a.precharge * a.tank_volume);
+        jac[(Q_ELECTRICAL, CURRENT)] = e;
+        jac[(Q_RESISTIVE, CURRENT)] = 2.0 * a.r * i;
+        jac[(Q_VISCOUS, OMEGA)] = 2.0 * a.bv * omega;
+        if self.modes.rotor == Rotor::Free {
+            let k = a.pump_displacement / (2.0 * std::f64::consts::PI);
+            let dqp = k * a.volumetric_efficiency;
+            let tau = a.pump_torque(omega, pg, pz);
+            let dtau_domega = -k * a.rho * dqp * omega * dqp / (a.tubing_area * a.tubing_area);
+            jac[(Q_SHAFT, OMEGA)] = tau + omega * dtau_domega;
+            jac[(Q_SHAFT, VOLUME)] = omega * k * dpg_dvw;
+        }
+        let power = e * i;
+        if power > 0.0 {
+            // φ = flow² (Pg − Patm) / (E i Vt), flow = dVw/dt.
+            let flow = a.derivatives(&self.modes, &self.input, self.depth, &x)[2];
+            let c = 1.0 / (power * a.tank_volume);
+            let gauge = pg - a.p_atm;
+            jac[(Q_EFFICIENCY, OMEGA)] = 2.0 * flow * core[VOLUME][OMEGA] * gauge * c;
+            jac[(Q_EFFICIENCY, CURRENT)] = -flow * flow * gauge * c / i;
+            jac[(Q_EFFICIENCY, VOLUME)] =
+                (2.0 * flow * core[VOLUME][VOLUME] * gauge + flow * flow * dpg_dvw) * c;
+        }
+        0
+    }
+
+    fn event_functions(&self, y: &Vector<N>, g: &mut [f64; SLOTS]) {
         let x = Self::core(y);
         self.act
             .event_functions(&self.modes, &self.input, self.depth, &x, &mut g[..EVENT_SLOTS]);
@@ -291,8 +354,8 @@ impl Dynamics<STATES, SLOTS> for TankRun {
     }
 }
 
-impl Hybrid<STATES, SLOTS> for TankRun {
-    fn on_event(&mut self, slot: usize, t: f64, y: &mut Vector<STATES>) -> Flow {
+impl<const N: usize> Hybrid<N, SLOTS> for TankRun<N> {
+    fn on_event(&mut self, slot: usize, t: f64, y: &mut Vector<N>) -> Flow {
         if slot < EVENT_SLOTS {
             let mut x = Self::core(y);
             let kind = self
@@ -344,14 +407,34 @@ impl Hybrid<STATES, SLOTS> for TankRun {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ode::finite_difference_jacobian;
     use crate::params::Params;
+
+    /// The hand-written Jacobian, quadrature rows included, against forward differences.
+    #[test]
+    fn jacobian_matches_finite_differences() {
+        let mut run = TankRun::<STATES>::new(act(), 3.0, Input { voltage: 14.0, vent_ratio: 5e-5 });
+        run.modes.rotor = Rotor::Free;
+        let y = Vector::<STATES>::from([600.0, 0.45, 1.1e-4, 3.0, 1.0, 0.1, 1.5, 0.2]);
+        let mut f0 = Vector::<STATES>::zeros();
+        run.rhs(&y, &mut f0);
+        let (mut ja, mut jf) = (Matrix::<STATES>::zeros(), Matrix::<STATES>::zeros());
+        run.jacobian(&y, &f0, &mut ja);
+        finite_difference_jacobian(&run, &y, &f0, &mut jf);
+        for i in 0..STATES {
+            for j in 0..STATES {
+                let tol = 1e-5 * ja[(i, j)].abs().max(jf[(i, j)].abs()) + 1e-7;
+                assert!((ja[(i, j)] - jf[(i, j)]).abs() <= tol, "J[{i}][{j}]: {} vs {}", ja[(i, j)], jf[(i, j)]);
+            }
+        }
+    }
 
     fn act() -> Actuator {
         Actuator::from_params(&Params::notional().unwrap())
     }
 
     fn fill(rtol: f64, interval: Option<f64>) -> RunResult {
-        let mut run = TankRun::new(act(), 0.0, Input { voltage: 18.0, vent_ratio: 0.0 });
+        let mut run = TankRun::<STATES>::new(act(), 0.0, Input { voltage: 18.0, vent_ratio: 0.0 });
         run.stop_on.stall = true;
         run.run([0.0; 3], 200.0, &[], Options::with_rtol(rtol), interval)
             .unwrap()
