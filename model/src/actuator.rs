@@ -210,7 +210,10 @@ impl EventKind {
 
     /// Whether the event is a warning about the model's validity or the hardware's limits.
     pub fn is_warning(self) -> bool {
-        matches!(self, EventKind::PressureLimit | EventKind::InflowThroughPump)
+        matches!(
+            self,
+            EventKind::PressureLimit | EventKind::InflowThroughPump
+        )
     }
 }
 
@@ -399,7 +402,8 @@ impl Actuator {
     /// Eq. 14: the stall fill-fraction limit at voltage `E` and depth `Z`,
     /// `1 − Pg0 / (2π Ke E / (R δ) + Patm + ρ g Z)`. Negative: the pump cannot start.
     pub fn stall_fill_limit(&self, voltage: f64, z: f64) -> f64 {
-        1.0 - self.precharge / (self.stall_pressure(voltage) + self.ambient_pressure(z) - self.p_atm)
+        1.0 - self.precharge
+            / (self.stall_pressure(voltage) + self.ambient_pressure(z) - self.p_atm)
     }
 
     /// The highest tank pressure the stalled pump holds at the surface,
@@ -596,7 +600,8 @@ impl Actuator {
         }
         let pg = self.gas_pressure(x[VOLUME]);
         let mut m = previous.map(|(m, _)| *m).unwrap_or_default();
-        m.rotor = if x[OMEGA] == 0.0 && self.ke * x[CURRENT] - self.rest_torque(x[VOLUME], z) < 0.0 {
+        m.rotor = if x[OMEGA] == 0.0 && self.ke * x[CURRENT] - self.rest_torque(x[VOLUME], z) < 0.0
+        {
             Rotor::Held
         } else {
             Rotor::Free
@@ -636,7 +641,11 @@ impl Actuator {
         let pz = self.ambient_pressure(z);
         let pg = self.gas_pressure(vw);
         let qp = self.pump_flow(omega);
-        let qv = if m.empty { 0.0 } else { self.vent_flow(u.vent_ratio, pg, pz) };
+        let qv = if m.empty {
+            0.0
+        } else {
+            self.vent_flow(u.vent_ratio, pg, pz)
+        };
         let flow = if m.empty { 0.0 } else { qp - qv };
         let power = u.voltage * i;
         let efficiency = if power > 0.0 && u.voltage > 0.0 {
@@ -708,9 +717,21 @@ mod tests {
                 rotor: Rotor::Free,
                 ..Modes::default()
             };
-            let d = a.derivatives(&m, &Input { voltage: e, vent_ratio: 0.0 }, z, &x);
+            let d = a.derivatives(
+                &m,
+                &Input {
+                    voltage: e,
+                    vent_ratio: 0.0,
+                },
+                z,
+                &x,
+            );
             let torque_scale = a.ke * e / a.r;
-            assert!((d[OMEGA] * a.j / torque_scale).abs() < 1e-12, "{e} V {z} m: {}", d[OMEGA]);
+            assert!(
+                (d[OMEGA] * a.j / torque_scale).abs() < 1e-12,
+                "{e} V {z} m: {}",
+                d[OMEGA]
+            );
         }
     }
 
@@ -719,17 +740,33 @@ mod tests {
     #[test]
     fn analytic_jacobian_matches_finite_differences() {
         let a = notional();
-        let states = [[800.0, 0.3, 1.2e-4], [50.0, 1.1, 1.9e-4], [0.0, 0.0, 0.5e-4]];
+        let states = [
+            [800.0, 0.3, 1.2e-4],
+            [50.0, 1.1, 1.9e-4],
+            [0.0, 0.0, 0.5e-4],
+        ];
         let inputs = [
-            Input { voltage: 18.0, vent_ratio: 0.0 },
-            Input { voltage: 0.0, vent_ratio: 2e-4 },
-            Input { voltage: 12.0, vent_ratio: 1e-4 },
+            Input {
+                voltage: 18.0,
+                vent_ratio: 0.0,
+            },
+            Input {
+                voltage: 0.0,
+                vent_ratio: 2e-4,
+            },
+            Input {
+                voltage: 12.0,
+                vent_ratio: 1e-4,
+            },
         ];
         for x in states {
             for u in inputs {
                 for rotor in [Rotor::Free, Rotor::Held] {
                     for z in [0.0, 20.0] {
-                        let m = Modes { rotor, ..Modes::default() };
+                        let m = Modes {
+                            rotor,
+                            ..Modes::default()
+                        };
                         let jac = a.jacobian(&m, &u, z, &x);
                         let scales = a.scales();
                         for j in 0..3 {
@@ -773,12 +810,24 @@ mod tests {
         let a = notional();
         let mut x = a.rest_state(0.4);
         let (m, w) = a.resolve_modes(None, &Input::default(), 5.0, &mut x);
-        assert_eq!(m.rotor, Rotor::Held, "the check valve holds the rotor against 7 bar");
+        assert_eq!(
+            m.rotor,
+            Rotor::Held,
+            "the check valve holds the rotor against 7 bar"
+        );
         assert!(!m.empty && !m.over_pressure && !m.ambient_above);
         assert!(w.is_empty());
         // Empty and venting: the bladder is held empty.
         let mut x0 = a.rest_state(0.0);
-        let (m, _) = a.resolve_modes(None, &Input { voltage: 0.0, vent_ratio: 1e-4 }, 0.0, &mut x0);
+        let (m, _) = a.resolve_modes(
+            None,
+            &Input {
+                voltage: 0.0,
+                vent_ratio: 1e-4,
+            },
+            0.0,
+            &mut x0,
+        );
         assert!(m.empty);
         // Below the design depth (precharge 4.35 bar, ambient 6 bar at 50 m) at a low fill.
         let mut x1 = a.rest_state(0.1);

@@ -339,7 +339,9 @@ pub enum StepResult {
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum OdeError {
     /// The step size fell below the minimum: the problem is too stiff, singular or not finite.
-    #[error("step size {h:e} s fell below the minimum at t = {t} s (right-hand side singular or not finite?)")]
+    #[error(
+        "step size {h:e} s fell below the minimum at t = {t} s (right-hand side singular or not finite?)"
+    )]
     StepSizeTooSmall {
         /// Time at which it happened.
         t: f64,
@@ -546,14 +548,11 @@ impl<const N: usize> Rodas<N> {
         let k6 = solve(f + (k1 * C61 + k2 * C62 + k3 * C63 + k4 * C64 + k5 * C65) * hi)?;
         let y7 = y6 + k6;
         sys.rhs(&y7, &mut f);
-        let k7 = solve(
-            f + (k1 * C71 + k2 * C72 + k3 * C73 + k4 * C74 + k5 * C75 + k6 * C76) * hi,
-        )?;
+        let k7 = solve(f + (k1 * C71 + k2 * C72 + k3 * C73 + k4 * C74 + k5 * C75 + k6 * C76) * hi)?;
         let y8 = y7 + k7;
         sys.rhs(&y8, &mut f);
         let k8 = solve(
-            f + (k1 * C81 + k2 * C82 + k3 * C83 + k4 * C84 + k5 * C85 + k6 * C86 + k7 * C87)
-                * hi,
+            f + (k1 * C81 + k2 * C82 + k3 * C83 + k4 * C84 + k5 * C85 + k6 * C86 + k7 * C87) * hi,
         )?;
         self.stats.rhs_evaluations += 7;
         let y_new = y8 + k8;
@@ -574,10 +573,10 @@ impl<const N: usize> Rodas<N> {
         self.t_prev = self.t;
         self.y_prev = self.y;
         for (c, coef) in self.cont.iter_mut().zip([&H2, &H3, &H4]) {
-            *c = a.k[0] * coef[0];
-            for j in 1..8 {
-                *c += a.k[j] * coef[j];
-            }
+            *c =
+                a.k.iter()
+                    .zip(coef)
+                    .fold(Vector::zeros(), |acc, (k, w)| acc + k * *w);
         }
         self.y = a.y_new;
         self.t += h;
@@ -612,7 +611,11 @@ impl<const N: usize> Rodas<N> {
 
         if self.fresh || self.h_next <= 0.0 {
             let h0 = self.initial_step(sys, &f0);
-            self.h_next = if self.h_next > 0.0 { self.h_next.min(h0) } else { h0 };
+            self.h_next = if self.h_next > 0.0 {
+                self.h_next.min(h0)
+            } else {
+                h0
+            };
         }
         let h_min = self.opts.h_min_relative * self.t.abs().max(1.0);
         let mut h_proposal = self.h_next.min(self.opts.h_max);
@@ -627,9 +630,12 @@ impl<const N: usize> Rodas<N> {
                 Some(a) if a.err <= 1.0 => {
                     // Controller: next step proposal.
                     let err = a.err.max(1e-10);
-                    let mut fac = (err.powf(1.0 / ERROR_ORDER) / SAFETY).clamp(1.0 / MAX_GROWTH, 1.0 / MAX_SHRINK);
+                    let mut fac = (err.powf(1.0 / ERROR_ORDER) / SAFETY)
+                        .clamp(1.0 / MAX_GROWTH, 1.0 / MAX_SHRINK);
                     if !self.fresh && self.h_old > 0.0 {
-                        let pred = (self.h_old / h) * (err * err / self.err_old).powf(1.0 / ERROR_ORDER) / SAFETY;
+                        let pred = (self.h_old / h)
+                            * (err * err / self.err_old).powf(1.0 / ERROR_ORDER)
+                            / SAFETY;
                         fac = fac.max(pred.clamp(1.0 / MAX_GROWTH, 1.0 / MAX_SHRINK));
                     }
                     let mut h_new = h / fac;
@@ -810,7 +816,8 @@ mod tests {
     fn decay_matches_exponential_to_tolerance() {
         for rtol in [1e-6, 1e-8, 1e-10] {
             let sys = Decay(-1.0);
-            let mut integ = Rodas::new(0.0, Vector::<1>::new(1.0), Options::with_rtol(rtol)).unwrap();
+            let mut integ =
+                Rodas::new(0.0, Vector::<1>::new(1.0), Options::with_rtol(rtol)).unwrap();
             run_to(&sys, &mut integ, 5.0);
             assert_eq!(integ.t(), 5.0, "must land exactly on t_stop");
             let exact = (-5.0f64).exp();
@@ -836,7 +843,8 @@ mod tests {
     #[test]
     fn stiff_linear_system_is_cheap_and_accurate() {
         let sys = StiffLinear;
-        let mut integ = Rodas::new(0.0, Vector::<2>::new(0.0, 1.0), Options::with_rtol(1e-8)).unwrap();
+        let mut integ =
+            Rodas::new(0.0, Vector::<2>::new(0.0, 1.0), Options::with_rtol(1e-8)).unwrap();
         run_to(&sys, &mut integ, 10.0);
         let lam = 1e5;
         let exact1 = lam / (lam - 1.0) * (-10.0f64).exp();
@@ -892,7 +900,10 @@ mod tests {
         let e1 = err_at(0.1);
         let e2 = err_at(0.05);
         let order = (e1 / e2).log2();
-        assert!((4.6..5.6).contains(&order), "observed order {order} (errors {e1:e}, {e2:e})");
+        assert!(
+            (4.6..5.6).contains(&order),
+            "observed order {order} (errors {e1:e}, {e2:e})"
+        );
     }
 
     #[test]
@@ -913,7 +924,9 @@ mod tests {
             for i in 1..20 {
                 let t = h * i as f64 / 20.0;
                 let y = integ.interpolate(t);
-                worst = worst.max((y[0] - t.cos()).abs()).max((y[1] + t.sin()).abs());
+                worst = worst
+                    .max((y[0] - t.cos()).abs())
+                    .max((y[1] + t.sin()).abs());
             }
             worst
         };
@@ -921,7 +934,10 @@ mod tests {
         // by about 32.
         let (e1, e2) = (worst_at(0.4), worst_at(0.2));
         let ratio = e1 / e2;
-        assert!((20.0..50.0).contains(&ratio), "ratio {ratio} ({e1:e}, {e2:e})");
+        assert!(
+            (20.0..50.0).contains(&ratio),
+            "ratio {ratio} ({e1:e}, {e2:e})"
+        );
     }
 
     /// Falling at constant speed: y' = −1 from y = 1; the event y = 0 is at t = 1 exactly.
@@ -1025,7 +1041,11 @@ mod tests {
     struct Blowup;
     impl Dynamics<1, 0> for Blowup {
         fn rhs(&self, y: &Vector<1>, dy: &mut Vector<1>) {
-            dy[0] = if y[0] < 2.0 { (2.0 - y[0]).sqrt() } else { f64::NAN };
+            dy[0] = if y[0] < 2.0 {
+                (2.0 - y[0]).sqrt()
+            } else {
+                f64::NAN
+            };
         }
         fn scales(&self) -> Vector<1> {
             Vector::<1>::new(1.0)

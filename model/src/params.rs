@@ -385,7 +385,13 @@ impl KeySpec {
 
 impl fmt::Debug for KeySpec {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "KeySpec({}.{} [{}])", self.section.name(), self.key, self.unit)
+        write!(
+            f,
+            "KeySpec({}.{} [{}])",
+            self.section.name(),
+            self.key,
+            self.unit
+        )
     }
 }
 
@@ -430,34 +436,242 @@ macro_rules! key {
 
 /// Every numeric parameter of the `[environment]`, `[actuator]` and `[hull]` sections.
 pub static KEYS: [KeySpec; 29] = [
-    key!(Environment, "rho", "kg/m^3", Positive, req, "Water density", environment.rho),
-    key!(Environment, "g", "m/s^2", Positive, req, "Gravitational acceleration", environment.g),
-    key!(Environment, "p_atm", "Pa", Positive, req, "Atmospheric pressure at the surface", environment.p_atm),
-    key!(Actuator, "tank_volume", "m^3", Positive, req, "Tank volume Vt", actuator.tank_volume),
-    key!(Actuator, "tank_area", "m^2", Positive, req, "Tank cross-section At (vent nozzle inlet)", actuator.tank_area),
-    key!(Actuator, "safety_factor", "1", AtLeastOne, opt, "Safety factor sigma of the precharge rule (eq. 3)", actuator.safety_factor),
-    key!(Actuator, "depth_limit", "m", NonNegative, opt, "Design depth limit Zmax of the precharge rule (eq. 3)", actuator.depth_limit),
-    key!(Actuator, "precharge", "Pa", Positive, opt, "Captive-air precharge Pg0 (absolute); wins over eq. 3", actuator.precharge_given),
-    key!(Actuator, "pressure_limit", "Pa", Positive, req, "Tank pressure rating Pg,f (absolute)", actuator.pressure_limit),
-    key!(Actuator, "initial_fill", "1", UnitInterval, req, "Initial fill fraction Vw/Vt", actuator.initial_fill),
-    key!(Actuator, "nominal_voltage", "V", Positive, req, "Nominal motor voltage (default of the analyses)", actuator.nominal_voltage),
-    key!(Actuator, "tubing_area", "m^2", Positive, req, "Tubing cross-section Ap (pump outlet)", actuator.tubing_area),
-    key!(Actuator, "nozzle_efficiency", "1", Efficiency, req, "Vent nozzle efficiency eta", actuator.nozzle_efficiency),
-    key!(Actuator, "vent_ratio_max", "1", UnitInterval, req, "Vent area ratio Av/At of the fully open valve", actuator.vent_ratio_max),
-    key!(Actuator, "pump_displacement", "m^3/rev", Positive, req, "Pump displacement delta per revolution", actuator.pump_displacement),
-    key!(Actuator, "volumetric_efficiency", "1", Efficiency, req, "Pump volumetric efficiency mu", actuator.volumetric_efficiency),
-    key!(Actuator, "motor_torque_constant", "N m/A", Positive, req, "Motor torque constant Ke", actuator.motor_torque_constant),
-    key!(Actuator, "motor_speed_constant", "V s/rad", Positive, req, "Motor speed (back-EMF) constant Kb", actuator.motor_speed_constant),
-    key!(Actuator, "motor_resistance", "ohm", Positive, req, "Motor resistance R", actuator.motor_resistance),
-    key!(Actuator, "motor_inductance", "H", Positive, req, "Motor inductance L", actuator.motor_inductance),
-    key!(Actuator, "inertia", "kg m^2", Positive, req, "Motor and pump inertia J", actuator.inertia),
-    key!(Actuator, "viscous_damping", "N m s/rad", NonNegative, req, "Motor viscous damping Bv", actuator.viscous_damping),
-    key!(Actuator, "supply_voltage", "V", Positive, opt, "Pump supply voltage at full throttle", actuator.supply_voltage),
+    key!(
+        Environment,
+        "rho",
+        "kg/m^3",
+        Positive,
+        req,
+        "Water density",
+        environment.rho
+    ),
+    key!(
+        Environment,
+        "g",
+        "m/s^2",
+        Positive,
+        req,
+        "Gravitational acceleration",
+        environment.g
+    ),
+    key!(
+        Environment,
+        "p_atm",
+        "Pa",
+        Positive,
+        req,
+        "Atmospheric pressure at the surface",
+        environment.p_atm
+    ),
+    key!(
+        Actuator,
+        "tank_volume",
+        "m^3",
+        Positive,
+        req,
+        "Tank volume Vt",
+        actuator.tank_volume
+    ),
+    key!(
+        Actuator,
+        "tank_area",
+        "m^2",
+        Positive,
+        req,
+        "Tank cross-section At (vent nozzle inlet)",
+        actuator.tank_area
+    ),
+    key!(
+        Actuator,
+        "safety_factor",
+        "1",
+        AtLeastOne,
+        opt,
+        "Safety factor sigma of the precharge rule (eq. 3)",
+        actuator.safety_factor
+    ),
+    key!(
+        Actuator,
+        "depth_limit",
+        "m",
+        NonNegative,
+        opt,
+        "Design depth limit Zmax of the precharge rule (eq. 3)",
+        actuator.depth_limit
+    ),
+    key!(
+        Actuator,
+        "precharge",
+        "Pa",
+        Positive,
+        opt,
+        "Captive-air precharge Pg0 (absolute); wins over eq. 3",
+        actuator.precharge_given
+    ),
+    key!(
+        Actuator,
+        "pressure_limit",
+        "Pa",
+        Positive,
+        req,
+        "Tank pressure rating Pg,f (absolute)",
+        actuator.pressure_limit
+    ),
+    key!(
+        Actuator,
+        "initial_fill",
+        "1",
+        UnitInterval,
+        req,
+        "Initial fill fraction Vw/Vt",
+        actuator.initial_fill
+    ),
+    key!(
+        Actuator,
+        "nominal_voltage",
+        "V",
+        Positive,
+        req,
+        "Nominal motor voltage (default of the analyses)",
+        actuator.nominal_voltage
+    ),
+    key!(
+        Actuator,
+        "tubing_area",
+        "m^2",
+        Positive,
+        req,
+        "Tubing cross-section Ap (pump outlet)",
+        actuator.tubing_area
+    ),
+    key!(
+        Actuator,
+        "nozzle_efficiency",
+        "1",
+        Efficiency,
+        req,
+        "Vent nozzle efficiency eta",
+        actuator.nozzle_efficiency
+    ),
+    key!(
+        Actuator,
+        "vent_ratio_max",
+        "1",
+        UnitInterval,
+        req,
+        "Vent area ratio Av/At of the fully open valve",
+        actuator.vent_ratio_max
+    ),
+    key!(
+        Actuator,
+        "pump_displacement",
+        "m^3/rev",
+        Positive,
+        req,
+        "Pump displacement delta per revolution",
+        actuator.pump_displacement
+    ),
+    key!(
+        Actuator,
+        "volumetric_efficiency",
+        "1",
+        Efficiency,
+        req,
+        "Pump volumetric efficiency mu",
+        actuator.volumetric_efficiency
+    ),
+    key!(
+        Actuator,
+        "motor_torque_constant",
+        "N m/A",
+        Positive,
+        req,
+        "Motor torque constant Ke",
+        actuator.motor_torque_constant
+    ),
+    key!(
+        Actuator,
+        "motor_speed_constant",
+        "V s/rad",
+        Positive,
+        req,
+        "Motor speed (back-EMF) constant Kb",
+        actuator.motor_speed_constant
+    ),
+    key!(
+        Actuator,
+        "motor_resistance",
+        "ohm",
+        Positive,
+        req,
+        "Motor resistance R",
+        actuator.motor_resistance
+    ),
+    key!(
+        Actuator,
+        "motor_inductance",
+        "H",
+        Positive,
+        req,
+        "Motor inductance L",
+        actuator.motor_inductance
+    ),
+    key!(
+        Actuator,
+        "inertia",
+        "kg m^2",
+        Positive,
+        req,
+        "Motor and pump inertia J",
+        actuator.inertia
+    ),
+    key!(
+        Actuator,
+        "viscous_damping",
+        "N m s/rad",
+        NonNegative,
+        req,
+        "Motor viscous damping Bv",
+        actuator.viscous_damping
+    ),
+    key!(
+        Actuator,
+        "supply_voltage",
+        "V",
+        Positive,
+        opt,
+        "Pump supply voltage at full throttle",
+        actuator.supply_voltage
+    ),
     key!(Hull, "length", "m", Positive, req, "Hull length l", length),
     key!(Hull, "width", "m", Positive, req, "Hull width d", width),
-    key!(Hull, "centre_x", "m", Finite, req, "Hull centre from the aft end", centre_x),
-    key!(Hull, "axial_drag_coefficient", "1", NonNegative, req, "Axial drag coefficient CA0", axial_drag_coefficient),
-    key!(Hull, "crossflow_drag_coefficient", "1", NonNegative, req, "Crossflow drag coefficient Cdn = CDq", crossflow_drag_coefficient),
+    key!(
+        Hull,
+        "centre_x",
+        "m",
+        Finite,
+        req,
+        "Hull centre from the aft end",
+        centre_x
+    ),
+    key!(
+        Hull,
+        "axial_drag_coefficient",
+        "1",
+        NonNegative,
+        req,
+        "Axial drag coefficient CA0",
+        axial_drag_coefficient
+    ),
+    key!(
+        Hull,
+        "crossflow_drag_coefficient",
+        "1",
+        NonNegative,
+        req,
+        "Crossflow drag coefficient Cdn = CDq",
+        crossflow_drag_coefficient
+    ),
     KeySpec {
         section: Section::Actuator,
         key: "topology",
@@ -535,12 +749,18 @@ fn as_number(v: &toml::Value) -> Option<f64> {
 impl Params {
     /// The built-in notional vehicle (`data/notional_vehicle.toml`).
     pub fn notional() -> Result<Self, ParamError> {
-        Self::parse(NOTIONAL_VEHICLE_TOML, "built-in notional vehicle (data/notional_vehicle.toml)")
+        Self::parse(
+            NOTIONAL_VEHICLE_TOML,
+            "built-in notional vehicle (data/notional_vehicle.toml)",
+        )
     }
 
     /// The built-in pool prototype (`data/demo_platform.toml`).
     pub fn demo_platform() -> Result<Self, ParamError> {
-        Self::parse(DEMO_PLATFORM_TOML, "built-in demo platform (data/demo_platform.toml)")
+        Self::parse(
+            DEMO_PLATFORM_TOML,
+            "built-in demo platform (data/demo_platform.toml)",
+        )
     }
 
     /// Parse and validate a parameter file.
@@ -554,10 +774,12 @@ impl Params {
         source_name: &str,
         overrides: &[String],
     ) -> Result<Self, ParamError> {
-        let doc: toml::Table = text.parse().map_err(|e: toml::de::Error| ParamError::Toml {
-            source_name: source_name.to_string(),
-            message: e.to_string().trim().to_string(),
-        })?;
+        let doc: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| ParamError::Toml {
+                source_name: source_name.to_string(),
+                message: e.to_string().trim().to_string(),
+            })?;
         let mut p = Params {
             environment: Environment {
                 rho: f64::NAN,
@@ -662,7 +884,11 @@ impl Params {
             if !seen.contains(&full) {
                 return Err(ParamError::Missing {
                     key: full,
-                    why: format!("[{}] needs every one of: {}", spec.section.name(), allowed_required(spec.section)),
+                    why: format!(
+                        "[{}] needs every one of: {}",
+                        spec.section.name(),
+                        allowed_required(spec.section)
+                    ),
                 });
             }
         }
@@ -684,10 +910,13 @@ impl Params {
         let key = key.trim();
         let value = value.trim();
         if key == "actuator.topology" {
-            self.actuator.topology = Topology::parse(value).ok_or_else(|| ParamError::BadOverride {
-                arg: arg.to_string(),
-                message: format!("\"{value}\" is not a topology (allowed: pump_per_tank, shared_pump)"),
-            })?;
+            self.actuator.topology =
+                Topology::parse(value).ok_or_else(|| ParamError::BadOverride {
+                    arg: arg.to_string(),
+                    message: format!(
+                        "\"{value}\" is not a topology (allowed: pump_per_tank, shared_pump)"
+                    ),
+                })?;
             self.provenance
                 .insert(key.to_string(), "set on the command line".to_string());
             return Ok(());
@@ -763,7 +992,9 @@ impl Params {
             "environment" => allowed_keys(Section::Environment),
             "actuator" => allowed_keys(Section::Actuator),
             "hull" => allowed_keys(Section::Hull),
-            _ => format!("section.key with a section among {SECTIONS} (scenarios are set in a scenario file)"),
+            _ => format!(
+                "section.key with a section among {SECTIONS} (scenarios are set in a scenario file)"
+            ),
         };
         Err(ParamError::UnknownKey {
             key: key.to_string(),
@@ -771,7 +1002,11 @@ impl Params {
         })
     }
 
-    fn component_field<'k>(&self, key: &str, rest: &'k str) -> Result<(usize, &'k str), ParamError> {
+    fn component_field<'k>(
+        &self,
+        key: &str,
+        rest: &'k str,
+    ) -> Result<(usize, &'k str), ParamError> {
         let names = || {
             self.components
                 .iter()
@@ -861,7 +1096,8 @@ impl Params {
         if a.precharge_given.is_none() && !pg0.is_finite() {
             return Err(ParamError::Missing {
                 key: "actuator.precharge".to_string(),
-                why: "give it, or both actuator.safety_factor and actuator.depth_limit (eq. 3)".to_string(),
+                why: "give it, or both actuator.safety_factor and actuator.depth_limit (eq. 3)"
+                    .to_string(),
             });
         }
         let precharge_key = if a.precharge_given.is_some() {
@@ -874,7 +1110,8 @@ impl Params {
                 key: precharge_key.to_string(),
                 value: pg0,
                 unit: "Pa".to_string(),
-                why: "the precharge is an absolute pressure and cannot be below atmospheric".to_string(),
+                why: "the precharge is an absolute pressure and cannot be below atmospheric"
+                    .to_string(),
                 allowed: format!(">= environment.p_atm = {} Pa", env.p_atm),
             });
         }
@@ -883,7 +1120,9 @@ impl Params {
                 key: "actuator.pressure_limit".to_string(),
                 value: a.pressure_limit,
                 unit: "Pa".to_string(),
-                why: "the tank pressure limit is below the precharge: no water could ever be pumped".to_string(),
+                why:
+                    "the tank pressure limit is below the precharge: no water could ever be pumped"
+                        .to_string(),
                 allowed: format!(">= the precharge, {pg0} Pa"),
             });
         }
@@ -894,7 +1133,9 @@ impl Params {
                 key: "hull.width".to_string(),
                 value: h.width,
                 unit: "m".to_string(),
-                why: "the hull is modelled as a prolate ellipsoid, so it must be narrower than long".to_string(),
+                why:
+                    "the hull is modelled as a prolate ellipsoid, so it must be narrower than long"
+                        .to_string(),
                 allowed: format!("< hull.length = {} m", h.length),
             });
         }
@@ -1012,7 +1253,8 @@ fn parse_vehicle(content: &toml::Value) -> Result<Vec<Component>, ParamError> {
         let toml::Value::Array(items) = value else {
             return Err(ParamError::Form {
                 key: "vehicle.component".to_string(),
-                message: "must be an array of tables { name, mass, buoyancy, x, z, tank }".to_string(),
+                message: "must be an array of tables { name, mass, buoyancy, x, z, tank }"
+                    .to_string(),
             });
         };
         for (i, item) in items.iter().enumerate() {
@@ -1031,7 +1273,9 @@ fn parse_component(index: usize, item: &toml::Value) -> Result<Component, ParamE
         });
     };
     let name = match t.get("name") {
-        Some(toml::Value::String(s)) if !s.is_empty() && !s.contains('.') && !s.contains('=') => s.clone(),
+        Some(toml::Value::String(s)) if !s.is_empty() && !s.contains('.') && !s.contains('=') => {
+            s.clone()
+        }
         Some(_) => {
             return Err(ParamError::Form {
                 key: format!("{here}.name"),
@@ -1140,9 +1384,7 @@ fn validate_components(components: &[Component]) -> Result<(), ParamError> {
         if n != 1 {
             return Err(ParamError::Form {
                 key: "vehicle.component".to_string(),
-                message: format!(
-                    "exactly one component must be tank = \"{t}\", found {n}"
-                ),
+                message: format!("exactly one component must be tank = \"{t}\", found {n}"),
             });
         }
     }
@@ -1197,7 +1439,10 @@ mod tests {
 
     /// The text of the notional file with one line replaced.
     fn edited(from: &str, to: &str) -> String {
-        assert!(NOTIONAL_VEHICLE_TOML.contains(from), "fixture line not found: {from}");
+        assert!(
+            NOTIONAL_VEHICLE_TOML.contains(from),
+            "fixture line not found: {from}"
+        );
         NOTIONAL_VEHICLE_TOML.replacen(from, to, 1)
     }
 
@@ -1229,8 +1474,14 @@ mod tests {
     #[test]
     fn unknown_keys_and_sections_are_named() {
         let e = load(&edited("tank_area        =", "tank_aera        =")).unwrap_err();
-        assert!(matches!(&e, ParamError::UnknownKey { key, .. } if key == "actuator.tank_aera"), "{e}");
-        assert!(e.to_string().contains("tank_area"), "the message lists what is allowed: {e}");
+        assert!(
+            matches!(&e, ParamError::UnknownKey { key, .. } if key == "actuator.tank_aera"),
+            "{e}"
+        );
+        assert!(
+            e.to_string().contains("tank_area"),
+            "the message lists what is allowed: {e}"
+        );
         let e = load(&format!("{NOTIONAL_VEHICLE_TOML}\n[motor]\nx = 1\n")).unwrap_err();
         assert!(matches!(e, ParamError::UnknownSection { .. }), "{e}");
     }
@@ -1238,7 +1489,12 @@ mod tests {
     #[test]
     fn a_wrong_unit_is_refused_with_both_units() {
         let e = load(&edited("[250e-6,  \"m^3\"", "[250.0,  \"ml\"")).unwrap_err();
-        let ParamError::Unit { key, found, expected } = &e else {
+        let ParamError::Unit {
+            key,
+            found,
+            expected,
+        } = &e
+        else {
             panic!("{e}")
         };
         assert_eq!(key, "actuator.tank_volume");
@@ -1249,14 +1505,33 @@ mod tests {
     #[test]
     fn non_positive_volumes_and_areas_are_refused() {
         for (from, to, key) in [
-            ("[250e-6,  \"m^3\"", "[0.0,  \"m^3\"", "actuator.tank_volume"),
-            ("[250e-6,  \"m^3\"", "[-1e-4,  \"m^3\"", "actuator.tank_volume"),
-            ("[3.02e-3, \"m^2\"", "[-3.02e-3, \"m^2\"", "actuator.tank_area"),
+            (
+                "[250e-6,  \"m^3\"",
+                "[0.0,  \"m^3\"",
+                "actuator.tank_volume",
+            ),
+            (
+                "[250e-6,  \"m^3\"",
+                "[-1e-4,  \"m^3\"",
+                "actuator.tank_volume",
+            ),
+            (
+                "[3.02e-3, \"m^2\"",
+                "[-3.02e-3, \"m^2\"",
+                "actuator.tank_area",
+            ),
             ("[5.7e-6,  \"m^2\"", "[0,  \"m^2\"", "actuator.tubing_area"),
-            ("[7e-8,    \"m^3/rev\"", "[0.0, \"m^3/rev\"", "actuator.pump_displacement"),
+            (
+                "[7e-8,    \"m^3/rev\"",
+                "[0.0, \"m^3/rev\"",
+                "actuator.pump_displacement",
+            ),
         ] {
             let e = load(&edited(from, to)).unwrap_err();
-            assert!(matches!(&e, ParamError::OutOfRange { key: k, .. } if k == key), "{to}: {e}");
+            assert!(
+                matches!(&e, ParamError::OutOfRange { key: k, .. } if k == key),
+                "{to}: {e}"
+            );
             assert!(e.to_string().contains("> 0"), "{e}");
         }
     }
@@ -1264,30 +1539,71 @@ mod tests {
     #[test]
     fn vent_ratio_and_efficiencies_have_their_ranges() {
         for (from, to, key) in [
-            ("[3e-4,    \"1\"", "[1.0,    \"1\"", "actuator.vent_ratio_max"),
-            ("[3e-4,    \"1\"", "[-1e-5,    \"1\"", "actuator.vent_ratio_max"),
-            ("[0.9,     \"1\",     \"thesis: Table 1\"]", "[0.0, \"1\", \"x\"]", "actuator.nozzle_efficiency"),
-            ("[0.9,     \"1\",     \"thesis: Table 1\"]", "[1.2, \"1\", \"x\"]", "actuator.nozzle_efficiency"),
-            ("[1.0,\"1\",", "[1.0001,\"1\",", "actuator.volumetric_efficiency"),
+            (
+                "[3e-4,    \"1\"",
+                "[1.0,    \"1\"",
+                "actuator.vent_ratio_max",
+            ),
+            (
+                "[3e-4,    \"1\"",
+                "[-1e-5,    \"1\"",
+                "actuator.vent_ratio_max",
+            ),
+            (
+                "[0.9,     \"1\",     \"thesis: Table 1\"]",
+                "[0.0, \"1\", \"x\"]",
+                "actuator.nozzle_efficiency",
+            ),
+            (
+                "[0.9,     \"1\",     \"thesis: Table 1\"]",
+                "[1.2, \"1\", \"x\"]",
+                "actuator.nozzle_efficiency",
+            ),
+            (
+                "[1.0,\"1\",",
+                "[1.0001,\"1\",",
+                "actuator.volumetric_efficiency",
+            ),
         ] {
             let e = load(&edited(from, to)).unwrap_err();
-            assert!(matches!(&e, ParamError::OutOfRange { key: k, .. } if k == key), "{to}: {e}");
+            assert!(
+                matches!(&e, ParamError::OutOfRange { key: k, .. } if k == key),
+                "{to}: {e}"
+            );
         }
         // The closed ends are allowed: κ = 0 (a vent that never opens), η = 1.
         assert!(load(&edited("[3e-4,    \"1\"", "[0.0,    \"1\"")).is_ok());
-        assert!(load(&edited("[0.9,     \"1\",     \"thesis: Table 1\"]", "[1.0, \"1\", \"x\"]")).is_ok());
+        assert!(
+            load(&edited(
+                "[0.9,     \"1\",     \"thesis: Table 1\"]",
+                "[1.0, \"1\", \"x\"]"
+            ))
+            .is_ok()
+        );
     }
 
     #[test]
     fn pressures_must_be_ordered() {
         // Precharge below atmospheric.
-        let t = edited("safety_factor    = [1.1,", "precharge = [9e4, \"Pa\", \"test\"]\nsafety_factor    = [1.1,");
+        let t = edited(
+            "safety_factor    = [1.1,",
+            "precharge = [9e4, \"Pa\", \"test\"]\nsafety_factor    = [1.1,",
+        );
         let e = load(&t).unwrap_err();
-        assert!(matches!(&e, ParamError::OutOfRange { key, .. } if key == "actuator.precharge"), "{e}");
+        assert!(
+            matches!(&e, ParamError::OutOfRange { key, .. } if key == "actuator.precharge"),
+            "{e}"
+        );
         // Pressure limit below the (derived) precharge of 4.35 bar.
         let e = load(&edited("[25e5,    \"Pa\"", "[4e5,    \"Pa\"")).unwrap_err();
-        assert!(matches!(&e, ParamError::OutOfRange { key, .. } if key == "actuator.pressure_limit"), "{e}");
-        assert!(e.to_string().contains("435187.5"), "names the precharge: {e}");
+        assert!(
+            matches!(&e, ParamError::OutOfRange { key, .. } if key == "actuator.pressure_limit"),
+            "{e}"
+        );
+        assert!(
+            e.to_string().contains("435187.5"),
+            "names the precharge: {e}"
+        );
     }
 
     #[test]
@@ -1303,24 +1619,48 @@ mod tests {
 
     #[test]
     fn malformed_entries_are_explained() {
-        let e = load(&edited("[13.8,   \"ohm\",     \"thesis: Table 1\"]", "13.8")).unwrap_err();
-        assert!(matches!(&e, ParamError::Form { key, .. } if key == "actuator.motor_resistance"), "{e}");
-        let e = load(&edited("[13.8,   \"ohm\",     \"thesis: Table 1\"]", "[13.8, \"ohm\"]")).unwrap_err();
+        let e = load(&edited(
+            "[13.8,   \"ohm\",     \"thesis: Table 1\"]",
+            "13.8",
+        ))
+        .unwrap_err();
+        assert!(
+            matches!(&e, ParamError::Form { key, .. } if key == "actuator.motor_resistance"),
+            "{e}"
+        );
+        let e = load(&edited(
+            "[13.8,   \"ohm\",     \"thesis: Table 1\"]",
+            "[13.8, \"ohm\"]",
+        ))
+        .unwrap_err();
         assert!(e.to_string().contains("3 items"), "{e}");
         let e = load(&edited("[13.8,   \"ohm\"", "[\"13.8\",   \"ohm\"")).unwrap_err();
         assert!(e.to_string().contains("must be a number"), "{e}");
         let e = load("this is = not [toml").unwrap_err();
         assert!(matches!(e, ParamError::Toml { .. }), "{e}");
-        let e = load(&edited("motor_inductance      = [0.89e-3,\"H\",       \"thesis: Table 1\"]\n", "")).unwrap_err();
-        assert!(matches!(&e, ParamError::Missing { key, .. } if key == "actuator.motor_inductance"), "{e}");
+        let e = load(&edited(
+            "motor_inductance      = [0.89e-3,\"H\",       \"thesis: Table 1\"]\n",
+            "",
+        ))
+        .unwrap_err();
+        assert!(
+            matches!(&e, ParamError::Missing { key, .. } if key == "actuator.motor_inductance"),
+            "{e}"
+        );
     }
 
     #[test]
     fn precharge_rules() {
         // Without precharge and without safety factor there is no way to get it.
-        let t = edited("safety_factor    = [1.1,     \"1\",     \"assumed: reproduces 2.7/4.4/7.6 bar at 15/30/60 m (Fig. 3)\"]\n", "");
+        let t = edited(
+            "safety_factor    = [1.1,     \"1\",     \"assumed: reproduces 2.7/4.4/7.6 bar at 15/30/60 m (Fig. 3)\"]\n",
+            "",
+        );
         let e = load(&t).unwrap_err();
-        assert!(matches!(&e, ParamError::Missing { key, .. } if key == "actuator.precharge"), "{e}");
+        assert!(
+            matches!(&e, ParamError::Missing { key, .. } if key == "actuator.precharge"),
+            "{e}"
+        );
         // A given precharge wins over eq. 3.
         let p = Params::parse_with_overrides(
             NOTIONAL_VEHICLE_TOML,
@@ -1334,7 +1674,10 @@ mod tests {
         assert!((q.precharge() - 758_917.5).abs() < 1e-6);
         // The demo platform has no safety factor: a depth limit alone cannot set a precharge.
         let d = Params::demo_platform().unwrap();
-        assert!(matches!(d.with_depth_limit(10.0, None), Err(ParamError::Missing { .. })));
+        assert!(matches!(
+            d.with_depth_limit(10.0, None),
+            Err(ParamError::Missing { .. })
+        ));
         assert!(d.with_depth_limit(10.0, Some(1.1)).is_ok());
     }
 
@@ -1355,7 +1698,10 @@ mod tests {
         assert_eq!(p.get("vehicle.electronics.buoyancy").unwrap(), 10.4);
         assert_eq!(p.hull.unwrap().length, 0.7);
         assert_eq!(p.actuator.topology, Topology::SharedPump);
-        assert_eq!(p.provenance["actuator.initial_fill"], "set on the command line");
+        assert_eq!(
+            p.provenance["actuator.initial_fill"],
+            "set on the command line"
+        );
         for (arg, needle) in [
             ("actuator.initial_fil=0.5", "unknown key"),
             ("actuator.initial_fill", "section.key=value"),
@@ -1376,11 +1722,28 @@ mod tests {
         let e = load(&edited("tank = \"aft\"", "tank = \"fore\"")).unwrap_err();
         assert!(e.to_string().contains("exactly one component"), "{e}");
         let e = load(&edited("mass = 0.650", "mass = -0.650")).unwrap_err();
-        assert!(matches!(&e, ParamError::OutOfRange { key, .. } if key == "vehicle.electronics.mass"), "{e}");
-        let e = load(&edited("{ name = \"keel\",", "{ name = \"keel\", colour = 1,")).unwrap_err();
-        assert!(matches!(&e, ParamError::UnknownKey { key, .. } if key == "vehicle.keel.colour"), "{e}");
-        let e = load(&edited("width    = [0.10, \"m\"", "width    = [0.90, \"m\"")).unwrap_err();
-        assert!(matches!(&e, ParamError::OutOfRange { key, .. } if key == "hull.width"), "{e}");
+        assert!(
+            matches!(&e, ParamError::OutOfRange { key, .. } if key == "vehicle.electronics.mass"),
+            "{e}"
+        );
+        let e = load(&edited(
+            "{ name = \"keel\",",
+            "{ name = \"keel\", colour = 1,",
+        ))
+        .unwrap_err();
+        assert!(
+            matches!(&e, ParamError::UnknownKey { key, .. } if key == "vehicle.keel.colour"),
+            "{e}"
+        );
+        let e = load(&edited(
+            "width    = [0.10, \"m\"",
+            "width    = [0.90, \"m\"",
+        ))
+        .unwrap_err();
+        assert!(
+            matches!(&e, ParamError::OutOfRange { key, .. } if key == "hull.width"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -1390,8 +1753,15 @@ mod tests {
             p.scenarios.keys().cloned().collect::<Vec<_>>(),
             ["depth", "pitch", "pitch_depth"]
         );
-        let e = load(&edited("initial_depth = 5.0\nduration = 60.0\nfore = { voltage = 18.0", "initial_depht = 5.0\nduration = 60.0\nfore = { voltage = 18.0")).unwrap_err();
-        assert!(matches!(&e, ParamError::UnknownKey { key, .. } if key == "scenario.pitch.initial_depht"), "{e}");
+        let e = load(&edited(
+            "initial_depth = 5.0\nduration = 60.0\nfore = { voltage = 18.0",
+            "initial_depht = 5.0\nduration = 60.0\nfore = { voltage = 18.0",
+        ))
+        .unwrap_err();
+        assert!(
+            matches!(&e, ParamError::UnknownKey { key, .. } if key == "scenario.pitch.initial_depht"),
+            "{e}"
+        );
     }
 
     #[test]

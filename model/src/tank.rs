@@ -91,6 +91,18 @@ pub struct TankRun<const N: usize = STATES> {
     pub events: Vec<EventRecord>,
 }
 
+/// Which samples a run records.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Output {
+    /// Only the final state.
+    None,
+    /// t = 0, every `dt` seconds on the grid `k dt`, and the end.
+    Every(f64),
+    /// t = 0, `k` points evenly inside every accepted step (on the dense output), and the end:
+    /// a curve whose density follows the solution, for plots of runs of unknown length.
+    PerStep(usize),
+}
+
 /// A sample of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample<const N: usize = STATES> {
@@ -163,18 +175,20 @@ impl<const N: usize> TankRun<N> {
             .outputs(&self.modes, &self.input, self.depth, &Self::core(y))
     }
 
-    /// Integrate from `x0 = [ω, i, Vw]` at rest or otherwise to `t_end`, with `changes`
-    /// (time, inputs) applied in order, sampling every `output_interval` if given.
+    /// Integrate from `x0 = [ω, i, Vw]` to `t_end`, with `changes` (time, inputs) applied in
+    /// order, recording the samples `output` asks for.
     pub fn run(
         mut self,
         x0: [f64; 3],
         t_end: f64,
         changes: &[(f64, Input)],
         opts: Options,
-        output_interval: Option<f64>,
+        output: Output,
     ) -> Result<RunResult<N>, SimError> {
         let mut x = x0;
-        let (m, _) = self.act.resolve_modes(None, &self.input, self.depth, &mut x);
+        let (m, _) = self
+            .act
+            .resolve_modes(None, &self.input, self.depth, &mut x);
         self.modes = m;
         let mut y0 = Vector::<N>::zeros();
         y0[OMEGA] = x[OMEGA];
@@ -182,14 +196,22 @@ impl<const N: usize> TankRun<N> {
         y0[VOLUME] = x[VOLUME];
         let mut integ = Rodas::new(0.0, y0, opts)?;
         let mut samples = Vec::new();
-        let mut grid = output_interval.map(Grid::new);
+        let mut grid = match output {
+            Output::Every(dt) => Some(Grid::new(dt)),
+            _ => None,
+        };
+        let per_step = match output {
+            Output::PerStep(k) => k.max(1),
+            _ => 0,
+        };
+        let sampling = output != Output::None;
         let sample = |run: &TankRun<N>, t: f64, y: Vector<N>| Sample {
             t,
             y,
             input: run.input,
             out: run.outputs(&y),
         };
-        if grid.is_some() {
+        if sampling {
             samples.push(sample(&self, 0.0, y0));
         }
         let mut stopped_early = false;
@@ -200,7 +222,14 @@ impl<const N: usize> TankRun<N> {
             if t_stop > integ.t() {
                 let ended = advance(&mut self, &mut integ, t_stop.min(t_end), |integ, run| {
                     if let Some(g) = grid.as_mut() {
-                        g.take_until(integ.t(), |t| samples.push(sample(run, t, integ.interpolate(t))));
+                        g.take_until(integ.t(), |t| {
+                            samples.push(sample(run, t, integ.interpolate(t)))
+                        });
+                    }
+                    for k in 1..=per_step {
+                        let t = integ.t_prev()
+                            + (integ.t() - integ.t_prev()) * k as f64 / per_step as f64;
+                        samples.push(sample(run, t, integ.interpolate(t)));
                     }
                 })?;
                 if ended == Ended::Stopped {
@@ -213,7 +242,7 @@ impl<const N: usize> TankRun<N> {
             }
         }
         let last = sample(&self, integ.t(), *integ.y());
-        if grid.is_some() && samples.last().is_none_or(|s| s.t < last.t) {
+        if sampling && samples.last().is_none_or(|s| s.t < last.t) {
             samples.push(last);
         }
         Ok(RunResult {
@@ -236,7 +265,11 @@ impl<const N: usize> TankRun<N> {
                 .resolve_modes(Some((&previous.0, &previous.1)), &u, self.depth, &mut x);
         self.modes = m;
         for kind in warnings {
-            self.events.push(EventRecord { t, kind, tank: None });
+            self.events.push(EventRecord {
+                t,
+                kind,
+                tank: None,
+            });
         }
         y[OMEGA] = x[OMEGA];
         y[CURRENT] = x[CURRENT];
@@ -335,8 +368,13 @@ impl<const N: usize> Dynamics<N, SLOTS> for TankRun<N> {
 
     fn event_functions(&self, y: &Vector<N>, g: &mut [f64; SLOTS]) {
         let x = Self::core(y);
-        self.act
-            .event_functions(&self.modes, &self.input, self.depth, &x, &mut g[..EVENT_SLOTS]);
+        self.act.event_functions(
+            &self.modes,
+            &self.input,
+            self.depth,
+            &x,
+            &mut g[..EVENT_SLOTS],
+        );
         let h = x[VOLUME] / self.act.tank_volume;
         for k in 0..MARKERS {
             g[EVENT_SLOTS + k] = match (self.markers[k], self.hits[k]) {
@@ -358,16 +396,20 @@ impl<const N: usize> Hybrid<N, SLOTS> for TankRun<N> {
     fn on_event(&mut self, slot: usize, t: f64, y: &mut Vector<N>) -> Flow {
         if slot < EVENT_SLOTS {
             let mut x = Self::core(y);
-            let kind = self
-                .act
-                .handle_event(slot, &mut self.modes, &self.input, self.depth, &mut x);
+            let kind =
+                self.act
+                    .handle_event(slot, &mut self.modes, &self.input, self.depth, &mut x);
             y[OMEGA] = x[OMEGA];
             y[CURRENT] = x[CURRENT];
             y[VOLUME] = x[VOLUME];
             let Some(kind) = kind else {
                 return Flow::Continue;
             };
-            self.events.push(EventRecord { t, kind, tank: None });
+            self.events.push(EventRecord {
+                t,
+                kind,
+                tank: None,
+            });
             let stop = match kind {
                 EventKind::Empty => self.stop_on.empty,
                 EventKind::PressureLimit => self.stop_on.pressure_limit,
@@ -413,7 +455,14 @@ mod tests {
     /// The hand-written Jacobian, quadrature rows included, against forward differences.
     #[test]
     fn jacobian_matches_finite_differences() {
-        let mut run = TankRun::<STATES>::new(act(), 3.0, Input { voltage: 14.0, vent_ratio: 5e-5 });
+        let mut run = TankRun::<STATES>::new(
+            act(),
+            3.0,
+            Input {
+                voltage: 14.0,
+                vent_ratio: 5e-5,
+            },
+        );
         run.modes.rotor = Rotor::Free;
         let y = Vector::<STATES>::from([600.0, 0.45, 1.1e-4, 3.0, 1.0, 0.1, 1.5, 0.2]);
         let mut f0 = Vector::<STATES>::zeros();
@@ -424,7 +473,12 @@ mod tests {
         for i in 0..STATES {
             for j in 0..STATES {
                 let tol = 1e-5 * ja[(i, j)].abs().max(jf[(i, j)].abs()) + 1e-7;
-                assert!((ja[(i, j)] - jf[(i, j)]).abs() <= tol, "J[{i}][{j}]: {} vs {}", ja[(i, j)], jf[(i, j)]);
+                assert!(
+                    (ja[(i, j)] - jf[(i, j)]).abs() <= tol,
+                    "J[{i}][{j}]: {} vs {}",
+                    ja[(i, j)],
+                    jf[(i, j)]
+                );
             }
         }
     }
@@ -433,28 +487,44 @@ mod tests {
         Actuator::from_params(&Params::notional().unwrap())
     }
 
-    fn fill(rtol: f64, interval: Option<f64>) -> RunResult {
-        let mut run = TankRun::<STATES>::new(act(), 0.0, Input { voltage: 18.0, vent_ratio: 0.0 });
+    fn fill(rtol: f64, output: Output) -> RunResult {
+        let mut run = TankRun::<STATES>::new(
+            act(),
+            0.0,
+            Input {
+                voltage: 18.0,
+                vent_ratio: 0.0,
+            },
+        );
         run.stop_on.stall = true;
-        run.run([0.0; 3], 200.0, &[], Options::with_rtol(rtol), interval)
+        run.run([0.0; 3], 200.0, &[], Options::with_rtol(rtol), output)
             .unwrap()
     }
 
     #[test]
     fn a_fill_at_18v_starts_runs_and_stalls() {
-        let r = fill(1e-8, None);
+        let r = fill(1e-8, Output::None);
         let kinds: Vec<_> = r.events.iter().map(|e| e.kind).collect();
         assert_eq!(kinds, [EventKind::PumpStart, EventKind::Stall]);
         // The rotor is released once Ke i exceeds the rest torque δ (Pg0 − Patm)/2π:
         // i(t) = (E/R)(1 − e^{−tR/L}) ⇒ t = −(L/R) ln(1 − i*/(E/R)).
         let a = act();
-        let i_star = a.pump_displacement * (a.precharge - a.p_atm) / (2.0 * std::f64::consts::PI) / a.ke;
+        let i_star =
+            a.pump_displacement * (a.precharge - a.p_atm) / (2.0 * std::f64::consts::PI) / a.ke;
         let t_release = -(a.l / a.r) * (1.0 - i_star / (18.0 / a.r)).ln();
-        assert!((r.events[0].t - t_release).abs() < 1e-9 * t_release.max(1.0), "{} vs {t_release}", r.events[0].t);
+        assert!(
+            (r.events[0].t - t_release).abs() < 1e-9 * t_release.max(1.0),
+            "{} vs {t_release}",
+            r.events[0].t
+        );
         // Independent reference: diffsol 0.19 BDF at rtol 1e-12 on the same equations gave
         // t_stall = 42.3941455 s and Vw/Vt = 0.798077415381 (evaluation recorded in the README).
         let t_stall = r.events[1].t;
         assert!((t_stall - 42.394_145_5).abs() < 2e-5, "t_stall = {t_stall}");
-        assert!((r.last.out.fill_fraction - 0.798_077_415_381).abs() < 1e-7, "h = {}", r.last.out.fill_fraction);
+        assert!(
+            (r.last.out.fill_fraction - 0.798_077_415_381).abs() < 1e-7,
+            "h = {}",
+            r.last.out.fill_fraction
+        );
     }
 }

@@ -1,0 +1,3 @@
+//! `vbs`: the VBS model on the desktop.
+mod plot;
+fn main() {}
