@@ -1,3 +1,29 @@
 //! `vbs`: the VBS model on the desktop.
+//!
+//! Results go to stdout (JSON with `--json`), diagnostics and progress to stderr. Exit codes:
+//! 0 success, 1 a failure of the work, 2 bad usage or bad input.
+
+mod cli;
+mod commands;
+mod error;
+mod figures;
 mod plot;
-fn main() {}
+
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let args = cli::Cli::parse();
+    let outcome = match args.command {
+        cli::Command::Analyze(a) => commands::analyze::run(a),
+        cli::Command::Figures(f) => commands::figures::run(&f),
+        cli::Command::Params(p) => commands::params::run(&p),
+    };
+    match outcome {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("vbs: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

@@ -38,10 +38,21 @@ pub struct Efficiency {
     pub energy_j: Option<f64>,
     /// β against h, on an even grid of fills from 0 to h_end.
     pub curve: Option<EfficiencyCurve>,
+    /// Beyond the interface, only where the pump can start (so that, where it cannot, every
+    /// field but `fill_fraction_limit` is null as INTERFACES.md says).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub details: Option<EfficiencyDetails>,
+}
+
+/// What else the efficiency analysis reports.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EfficiencyDetails {
     /// The stall limit h_lim (eq. 14) at the surface.
     pub stall_fill_limit: f64,
     /// The tank-rating limit h_p.
     pub pressure_fill_limit: f64,
+    /// What ends the fill.
+    pub limited_by: crate::analysis::force::LimitedBy,
     /// The voltage [V].
     pub voltage_v: f64,
     /// The pump displacement [m³/rev].
@@ -67,14 +78,22 @@ pub fn efficiency(
         fill_time_s: None,
         energy_j: None,
         curve: None,
-        stall_fill_limit: h_lim,
-        pressure_fill_limit: h_p,
-        voltage_v: voltage,
-        displacement_m3_per_rev: act.pump_displacement,
+        details: None,
     };
     if h_end <= 0.0 {
         return Ok(result);
     }
+    result.details = Some(EfficiencyDetails {
+        stall_fill_limit: h_lim,
+        pressure_fill_limit: h_p,
+        limited_by: if h_p <= h_lim {
+            crate::analysis::force::LimitedBy::Pressure
+        } else {
+            crate::analysis::force::LimitedBy::Stall
+        },
+        voltage_v: voltage,
+        displacement_m3_per_rev: act.pump_displacement,
+    });
     let mut run = TankRun::<STATES>::new(
         *act,
         0.0,

@@ -14,8 +14,11 @@ use serde::Serialize;
 pub struct VentTime {
     /// Time from the start fill to the end fill [s].
     pub vent_time_s: f64,
-    /// The trajectory: time [s] and fill fraction.
+    /// The trajectory: time [s] and fill fraction (for plots; not in the JSON).
+    #[serde(skip_serializing)]
     pub curve: VentCurve,
+    /// The lowest fill the tank can vent to at this depth.
+    pub equilibrium_fill: f64,
 }
 
 /// Fill fraction against time while venting.
@@ -119,6 +122,7 @@ pub fn vent_time(
     Ok(VentTime {
         vent_time_s: t,
         curve,
+        equilibrium_fill: h_eq,
     })
 }
 

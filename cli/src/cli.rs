@@ -1,0 +1,205 @@
+//! The command line: clap types only. Parsing turns into validated configurations in the
+//! command modules; `main.rs` alone maps outcomes to exit codes.
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// The VBS model on the desktop: design analyses, simulations, the thesis' figures, fitting.
+#[derive(Debug, Parser)]
+#[command(name = "vbs", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Design analyses of one actuator (MODEL.md §2–4).
+    #[command(subcommand)]
+    Analyze(Analyze),
+    /// Draw the thesis' figures (PNG and SVG, each beside a CSV of its data).
+    Figures(FiguresArgs),
+    /// Print the parameter set in use, with units and provenance.
+    Params(ParamsArgs),
+}
+
+/// Parameter selection, shared by every command.
+#[derive(Debug, Args, Clone, Default)]
+pub struct ParamsSel {
+    /// Parameter file (TOML, values with units and provenance); default: the built-in
+    /// notional vehicle (data/notional_vehicle.toml).
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Override one value, `section.key=value` (repeatable), e.g.
+    /// `--set actuator.initial_fill=0.5` or `--set vehicle.keel.mass=0.02`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Output selection, shared by the analyses.
+#[derive(Debug, Args, Clone, Default)]
+pub struct OutputSel {
+    /// Print the result as JSON on stdout (else a readable summary).
+    #[arg(long)]
+    pub json: bool,
+    /// Also draw the analysis' plot to this file (.png or .svg).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
+}
+
+/// The analyses.
+#[derive(Debug, Subcommand)]
+pub enum Analyze {
+    /// Stall fill-fraction limit, eq. 14.
+    FillLimit {
+        /// Motor voltage [V] (default: the params' nominal_voltage).
+        #[arg(long, allow_negative_numbers = true)]
+        voltage: Option<f64>,
+        /// Depth of the tank [m].
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        depth: f64,
+        #[command(flatten)]
+        p: ParamsSel,
+        #[command(flatten)]
+        out: OutputSel,
+    },
+    /// Maximum bidirectional force, eq. 13 (Fig. 2).
+    Force {
+        /// Design depth limit Zmax [m]: sets the precharge by eq. 3.
+        #[arg(long, allow_negative_numbers = true)]
+        depth_limit: f64,
+        /// Tank pressure limit Pg,f [Pa] (absolute).
+        #[arg(long, allow_negative_numbers = true)]
+        pressure_limit: f64,
+        /// Safety factor of eq. 3 (default: the params' safety_factor).
+        #[arg(long, allow_negative_numbers = true)]
+        safety_factor: Option<f64>,
+        /// Motor voltage [V] (default: the params' nominal_voltage).
+        #[arg(long, allow_negative_numbers = true)]
+        voltage: Option<f64>,
+        /// Depth of the tank [m].
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        depth: f64,
+        #[command(flatten)]
+        p: ParamsSel,
+        #[command(flatten)]
+        out: OutputSel,
+    },
+    /// Venting time between two fills (Fig. 5).
+    VentTime {
+        /// Vent valve area ratio K = Av/At (0 < K < 1).
+        #[arg(long, allow_negative_numbers = true)]
+        vent_ratio: f64,
+        /// Start fill fraction.
+        #[arg(long, default_value_t = 0.8, allow_negative_numbers = true)]
+        from_fill: f64,
+        /// End fill fraction (0: until empty).
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        to_fill: f64,
+        /// Depth of the tank [m].
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        depth: f64,
+        /// Relative tolerance of the integration.
+        #[arg(long, default_value_t = 1e-8)]
+        rtol: f64,
+        #[command(flatten)]
+        p: ParamsSel,
+        #[command(flatten)]
+        out: OutputSel,
+    },
+    /// Efficiency along a fill at constant voltage, eqs. 15–16 (Figs. 6–7).
+    Efficiency {
+        /// Motor voltage [V] (default: the params' nominal_voltage).
+        #[arg(long, allow_negative_numbers = true)]
+        voltage: Option<f64>,
+        /// Pump displacement [m^3/rev] (default: the params' pump_displacement).
+        #[arg(long, allow_negative_numbers = true)]
+        displacement: Option<f64>,
+        /// Points of the returned curve.
+        #[arg(long, default_value_t = 101)]
+        curve_points: usize,
+        /// Relative tolerance of the integration.
+        #[arg(long, default_value_t = 1e-8)]
+        rtol: f64,
+        #[command(flatten)]
+        p: ParamsSel,
+        #[command(flatten)]
+        out: OutputSel,
+    },
+    /// Against a consumable compressed-air system, eqs. 19–21 (Figs. 8–9).
+    Cabs {
+        /// Cycle depth Z [m] (the precharge follows eq. 3 at this depth).
+        #[arg(long, allow_negative_numbers = true)]
+        depth: f64,
+        /// VBS fill-fraction limit H (0 < H < 1).
+        #[arg(long, allow_negative_numbers = true)]
+        fill: f64,
+        /// Compressed-air tank pressure limit [Pa].
+        #[arg(long, allow_negative_numbers = true)]
+        cabs_pressure: f64,
+        /// Number of cycles N.
+        #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+        cycles: f64,
+        /// Average VBS efficiency (default: the average efficiency of a fill at the nominal
+        /// voltage, with the precharge of this depth).
+        #[arg(long, allow_negative_numbers = true)]
+        efficiency: Option<f64>,
+        /// Water volume limit Vw,max [m^3] (results are per this volume).
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+        water_volume: f64,
+        /// Safety factor of eq. 3 (default: the params' safety_factor, else 1.1).
+        #[arg(long, allow_negative_numbers = true)]
+        safety_factor: Option<f64>,
+        #[command(flatten)]
+        p: ParamsSel,
+        #[command(flatten)]
+        out: OutputSel,
+    },
+    /// Size the tank from two of V0,NB, Fmax, Vt: eq. 29 (Fig. 11).
+    Size {
+        /// Neutral-buoyancy water displacement V0,NB [m^3] (eq. 24).
+        #[arg(long, allow_negative_numbers = true)]
+        neutral_volume: Option<f64>,
+        /// Maximum bidirectional force Fmax [N].
+        #[arg(long, allow_negative_numbers = true)]
+        max_force: Option<f64>,
+        /// Tank volume Vt [m^3].
+        #[arg(long, allow_negative_numbers = true)]
+        tank_volume: Option<f64>,
+        /// Motor voltage for the pump requirement [V] (default: nominal_voltage).
+        #[arg(long, allow_negative_numbers = true)]
+        voltage: Option<f64>,
+        #[command(flatten)]
+        p: ParamsSel,
+        #[command(flatten)]
+        out: OutputSel,
+    },
+}
+
+/// `vbs figures`.
+#[derive(Debug, Args)]
+pub struct FiguresArgs {
+    /// Directory to write the figures into (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "out/figures")]
+    pub out: PathBuf,
+    /// Only these figures (comma-separated numbers, e.g. `3,5,11`).
+    #[arg(long, value_delimiter = ',')]
+    pub only: Vec<u32>,
+    /// No progress on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+    #[command(flatten)]
+    pub p: ParamsSel,
+}
+
+/// `vbs params`.
+#[derive(Debug, Args)]
+pub struct ParamsArgs {
+    /// Print as JSON.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub p: ParamsSel,
+}

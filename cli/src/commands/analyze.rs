@@ -1,0 +1,208 @@
+//! `vbs analyze …`: the design analyses, as JSON or a summary, each with an optional plot.
+
+use crate::cli::{Analyze, OutputSel};
+use crate::commands::{load_params, print_result};
+use crate::error::CliError;
+use crate::figures::analysis_plots;
+use crate::plot;
+use vbs_model::actuator::Actuator;
+use vbs_model::analysis::{self, cabs, efficiency, force, size, vent};
+use vbs_model::params::Params;
+
+/// Run one analysis.
+pub fn run(a: Analyze) -> Result<(), CliError> {
+    match a {
+        Analyze::FillLimit {
+            voltage,
+            depth,
+            p,
+            out,
+        } => {
+            let params = load_params(&p)?;
+            let act = Actuator::from_params(&params);
+            let v = voltage.unwrap_or(params.actuator.nominal_voltage);
+            let r = analysis::fill_limit(&act, v, depth)?;
+            finish(&r, &out, || analysis_plots::fill_limit(&act, v, depth))
+        }
+        Analyze::Force {
+            depth_limit,
+            pressure_limit,
+            safety_factor,
+            voltage,
+            depth,
+            p,
+            out,
+        } => {
+            let params = force_params(
+                &load_params(&p)?,
+                depth_limit,
+                pressure_limit,
+                safety_factor,
+            )?;
+            let act = Actuator::from_params(&params);
+            let v = voltage.unwrap_or(params.actuator.nominal_voltage);
+            let r = force::max_force(&act, v, depth)?;
+            finish(&r, &out, || {
+                analysis_plots::force(&params, v, depth, depth_limit, pressure_limit)
+            })
+        }
+        Analyze::VentTime {
+            vent_ratio,
+            from_fill,
+            to_fill,
+            depth,
+            rtol,
+            p,
+            out,
+        } => {
+            let params = load_params(&p)?;
+            check_rtol(rtol)?;
+            let act = Actuator::from_params(&params);
+            let r = vent::vent_time(&act, vent_ratio, from_fill, to_fill, depth, rtol)?;
+            finish(&r, &out, || Ok(analysis_plots::vent(&r, vent_ratio)))
+        }
+        Analyze::Efficiency {
+            voltage,
+            displacement,
+            curve_points,
+            rtol,
+            p,
+            out,
+        } => {
+            let mut params = load_params(&p)?;
+            check_rtol(rtol)?;
+            if let Some(d) = displacement {
+                params.actuator.pump_displacement = d;
+                params
+                    .provenance
+                    .insert("actuator.pump_displacement".into(), "--displacement".into());
+                params
+                    .validate()
+                    .map_err(|e| CliError::BadInput(format!("--displacement {d}: {e}")))?;
+            }
+            let act = Actuator::from_params(&params);
+            let v = voltage.unwrap_or(params.actuator.nominal_voltage);
+            let r = efficiency::efficiency(&act, v, rtol, curve_points)?;
+            finish(&r, &out, || Ok(analysis_plots::efficiency(&r)))
+        }
+        Analyze::Cabs {
+            depth,
+            fill,
+            cabs_pressure,
+            cycles,
+            efficiency: beta,
+            water_volume,
+            safety_factor,
+            p,
+            out,
+        } => {
+            let params = load_params(&p)?;
+            let sigma = safety_factor
+                .or(params.actuator.safety_factor)
+                .unwrap_or(1.1);
+            let beta = match beta {
+                Some(b) => b,
+                None => default_efficiency(&params, depth, sigma)?,
+            };
+            let input = cabs::CabsInput {
+                depth,
+                fill,
+                cabs_pressure,
+                cycles,
+                efficiency: beta,
+                water_volume,
+                safety_factor: sigma,
+                energy_density: cabs::LIPO_ENERGY_DENSITY,
+                r_air: cabs::R_AIR,
+                temperature: cabs::T_AIR,
+            };
+            let r = cabs::compare(&params.environment, &input)?;
+            finish(&r, &out, || {
+                analysis_plots::cabs(&params.environment, &input)
+            })
+        }
+        Analyze::Size {
+            neutral_volume,
+            max_force,
+            tank_volume,
+            voltage,
+            p,
+            out,
+        } => {
+            let params = load_params(&p)?;
+            let act = Actuator::from_params(&params);
+            let v = voltage.unwrap_or(params.actuator.nominal_voltage);
+            let input = size::SizeInput {
+                neutral_volume,
+                max_force,
+                tank_volume,
+            };
+            let r = size::size(&act, v, &input)?;
+            finish(&r, &out, || Ok(analysis_plots::size(&act, &r)))
+        }
+    }
+}
+
+/// Print the result, then draw the plot if asked.
+fn finish<T: serde::Serialize>(
+    result: &T,
+    out: &OutputSel,
+    figure: impl FnOnce() -> Result<plot::Figure, CliError>,
+) -> Result<(), CliError> {
+    if let Some(path) = &out.plot {
+        let fig = figure()?;
+        plot::render_to(&fig, path)
+            .map_err(|e| CliError::BadInput(format!("--plot {}: {e}", path.display())))?;
+    }
+    print_result(result, out.json)
+}
+
+fn check_rtol(rtol: f64) -> Result<(), CliError> {
+    if (1e-14..=1e-2).contains(&rtol) {
+        Ok(())
+    } else {
+        Err(CliError::BadInput(format!(
+            "--rtol {rtol}: outside what the integrator accepts (allowed: 1e-14 <= rtol <= 1e-2)"
+        )))
+    }
+}
+
+/// The params with the precharge of eq. 3 at `depth_limit` and the given tank pressure limit.
+pub fn force_params(
+    params: &Params,
+    depth_limit: f64,
+    pressure_limit: f64,
+    safety_factor: Option<f64>,
+) -> Result<Params, CliError> {
+    if !depth_limit.is_finite() || depth_limit < 0.0 {
+        return Err(CliError::BadInput(format!(
+            "--depth-limit {depth_limit}: a design depth must be a finite number of metres (allowed: >= 0)"
+        )));
+    }
+    let mut p = params.clone();
+    p.actuator.pressure_limit = pressure_limit;
+    p.with_depth_limit(depth_limit, safety_factor).map_err(|e| {
+        CliError::BadInput(format!(
+            "--depth-limit {depth_limit} --pressure-limit {pressure_limit}: {e}"
+        ))
+    })
+}
+
+/// β̄ at the nominal voltage of a VBS whose precharge follows eq. 3 at the cycle depth.
+fn default_efficiency(params: &Params, depth: f64, sigma: f64) -> Result<f64, CliError> {
+    if !depth.is_finite() || depth < 0.0 {
+        return Err(CliError::BadInput(format!(
+            "--depth {depth}: the cycle depth must be a finite number of metres (allowed: >= 0)"
+        )));
+    }
+    let p = params.with_depth_limit(depth, Some(sigma))?;
+    let act = Actuator::from_params(&p);
+    let e = efficiency::efficiency(&act, p.actuator.nominal_voltage, 1e-8, 0)?;
+    e.average_efficiency.ok_or_else(|| {
+        CliError::BadInput(format!(
+            "at {} V the pump cannot fill a tank precharged for {depth} m, so there is no \
+             average efficiency to use: give --efficiency",
+            p.actuator.nominal_voltage
+        ))
+    })
+}

@@ -1,0 +1,60 @@
+//! `vbs figures --out DIR`: every figure this model can make, each as PNG, SVG and CSV.
+
+use crate::cli::FiguresArgs;
+use crate::commands::load_params;
+use crate::error::CliError;
+use crate::figures::{ALL, Ctx};
+use crate::plot;
+use std::time::Instant;
+
+/// Run it.
+pub fn run(args: &FiguresArgs) -> Result<(), CliError> {
+    let ctx = Ctx::new(load_params(&args.p)?);
+    for n in &args.only {
+        if !ALL.iter().any(|s| s.number == *n) {
+            let known: Vec<String> = ALL.iter().map(|s| s.number.to_string()).collect();
+            return Err(CliError::BadInput(format!(
+                "--only {n}: no such figure (this model makes figures {})",
+                known.join(", ")
+            )));
+        }
+    }
+    std::fs::create_dir_all(&args.out).map_err(|e| {
+        CliError::BadInput(format!(
+            "--out {}: cannot create the directory: {e}",
+            args.out.display()
+        ))
+    })?;
+    let chosen: Vec<_> = ALL
+        .iter()
+        .filter(|s| args.only.is_empty() || args.only.contains(&s.number))
+        .collect();
+    let start = Instant::now();
+    for (i, spec) in chosen.iter().enumerate() {
+        let t0 = Instant::now();
+        let fig = (spec.build)(&ctx)?;
+        let files = plot::render(&fig, &args.out)?;
+        if !args.quiet {
+            eprintln!(
+                "[{}/{}] Fig. {:>2} {:<30} {:>6.0} ms",
+                i + 1,
+                chosen.len(),
+                spec.number,
+                spec.name,
+                t0.elapsed().as_secs_f64() * 1e3
+            );
+        }
+        for f in files {
+            println!("{}", f.display());
+        }
+    }
+    if !args.quiet {
+        eprintln!(
+            "{} figures in {} ({:.2} s)",
+            chosen.len(),
+            args.out.display(),
+            start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}

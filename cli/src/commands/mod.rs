@@ -1,0 +1,50 @@
+//! One module per command.
+
+pub mod analyze;
+pub mod figures;
+pub mod params;
+
+use crate::cli::ParamsSel;
+use crate::error::CliError;
+use vbs_model::params::{NOTIONAL_VEHICLE_TOML, Params};
+
+/// The parameter set a command runs on: the file given (or the built-in notional vehicle),
+/// with the `--set` overrides applied, validated.
+pub fn load_params(sel: &ParamsSel) -> Result<Params, CliError> {
+    match &sel.params {
+        None => Ok(Params::parse_with_overrides(
+            NOTIONAL_VEHICLE_TOML,
+            "built-in notional vehicle (data/notional_vehicle.toml)",
+            &sel.set,
+        )?),
+        Some(path) => {
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                CliError::BadInput(format!("--params {}: cannot read it: {e}", path.display()))
+            })?;
+            Ok(Params::parse_with_overrides(
+                &text,
+                &path.display().to_string(),
+                &sel.set,
+            )?)
+        }
+    }
+}
+
+/// Print a result: pretty JSON with `--json`, else one `name = value` line per field.
+pub fn print_result<T: serde::Serialize>(value: &T, json: bool) -> Result<(), CliError> {
+    let v = serde_json::to_value(value)
+        .map_err(|e| CliError::Failed(format!("cannot encode the result: {e}")))?;
+    if json {
+        let text = serde_json::to_string_pretty(&v)
+            .map_err(|e| CliError::Failed(format!("cannot encode the result: {e}")))?;
+        println!("{text}");
+    } else if let serde_json::Value::Object(map) = v {
+        for (k, v) in map {
+            match v {
+                serde_json::Value::Object(_) | serde_json::Value::Array(_) => {}
+                other => println!("{k} = {other}"),
+            }
+        }
+    }
+    Ok(())
+}

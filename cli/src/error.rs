@@ -1,0 +1,49 @@
+//! The command line's error: what went wrong, and whether it was the input (exit 2) or the
+//! work (exit 1).
+
+use crate::plot::PlotError;
+use vbs_model::analysis::AnalysisError;
+use vbs_model::params::ParamError;
+
+/// An error to report on stderr.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// Bad usage or bad input: the message names the value, why, and what is allowed.
+    #[error("{0}")]
+    BadInput(String),
+    /// The work failed.
+    #[error("{0}")]
+    Failed(String),
+}
+
+impl CliError {
+    /// The process exit code.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::BadInput(_) => 2,
+            CliError::Failed(_) => 1,
+        }
+    }
+}
+
+impl From<ParamError> for CliError {
+    fn from(e: ParamError) -> Self {
+        CliError::BadInput(e.to_string())
+    }
+}
+
+impl From<AnalysisError> for CliError {
+    fn from(e: AnalysisError) -> Self {
+        if e.is_bad_input() {
+            CliError::BadInput(e.to_string())
+        } else {
+            CliError::Failed(e.to_string())
+        }
+    }
+}
+
+impl From<PlotError> for CliError {
+    fn from(e: PlotError) -> Self {
+        CliError::Failed(e.to_string())
+    }
+}

@@ -1,0 +1,438 @@
+//! The `vbs` command line as users call it: JSON contracts of INTERFACES.md §1, exit codes,
+//! error messages, figures on disk.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a failed unwrap is a failed test
+
+use serde_json::Value;
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn vbs(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vbs"))
+        .args(args)
+        .output()
+        .expect("vbs runs")
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = vbs(args);
+    assert!(
+        out.status.success(),
+        "vbs {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
+}
+
+fn fails_with(args: &[&str], code: i32, needle: &str) {
+    let out = vbs(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(code), "vbs {args:?}: {err}");
+    assert!(
+        err.contains(needle),
+        "vbs {args:?}: stderr lacks {needle:?}: {err}"
+    );
+    assert!(out.stdout.is_empty(), "nothing on stdout when failing");
+}
+
+fn num(v: &Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{key} is not a number in {v}"))
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("vbs-cli-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn fill_limit_json() {
+    // MODEL.md §2: 0.800 at 18 V (the nominal voltage), 4.35 bar, surface.
+    let v = json(&["analyze", "fill-limit", "--json"]);
+    assert!((num(&v, "fill_fraction_limit") - 0.800).abs() < 5e-4, "{v}");
+    assert_eq!(v["can_pump"], Value::Bool(true));
+    let v = json(&[
+        "analyze",
+        "fill-limit",
+        "--voltage",
+        "18",
+        "--depth",
+        "0",
+        "--json",
+    ]);
+    assert!((num(&v, "fill_fraction_limit") - 0.800).abs() < 5e-4);
+    // Ten times the displacement at 2 V: negative, reported as such.
+    let v = json(&[
+        "analyze",
+        "fill-limit",
+        "--voltage",
+        "2",
+        "--set",
+        "actuator.pump_displacement=7e-7",
+        "--json",
+    ]);
+    assert!(num(&v, "fill_fraction_limit") < 0.0);
+    assert_eq!(v["can_pump"], Value::Bool(false));
+}
+
+#[test]
+fn force_json() {
+    // Pressure-limited: Zmax 30 m (Pg0 = 435187.5 Pa), 9 bar: ρ g Vt (1 − Pg0/Pg,f)/2.
+    let v = json(&[
+        "analyze",
+        "force",
+        "--depth-limit",
+        "30",
+        "--pressure-limit",
+        "9e5",
+        "--json",
+    ]);
+    let expect = 1000.0 * 9.81 * 250e-6 * (1.0 - 435_187.5 / 9e5) / 2.0;
+    assert!((num(&v, "max_force_n") - expect).abs() < 1e-12, "{v}");
+    assert!((num(&v, "water_volume_max_m3") - 250e-6 * (1.0 - 435_187.5 / 9e5)).abs() < 1e-15);
+    assert_eq!(v["limited_by"], "pressure");
+    let v = json(&[
+        "analyze",
+        "force",
+        "--depth-limit",
+        "30",
+        "--pressure-limit",
+        "25e5",
+        "--json",
+    ]);
+    assert_eq!(v["limited_by"], "stall");
+    fails_with(
+        &[
+            "analyze",
+            "force",
+            "--depth-limit",
+            "60",
+            "--pressure-limit",
+            "5e5",
+            "--json",
+        ],
+        2,
+        "pressure_limit",
+    );
+}
+
+#[test]
+fn vent_time_json() {
+    let v = json(&["analyze", "vent-time", "--vent-ratio", "1e-4", "--json"]);
+    let t = num(&v, "vent_time_s");
+    let v2 = json(&[
+        "analyze",
+        "vent-time",
+        "--vent-ratio",
+        "2e-4",
+        "--from-fill",
+        "0.8",
+        "--to-fill",
+        "0",
+        "--json",
+    ]);
+    assert!(t > num(&v2, "vent_time_s") && t > 0.0);
+    fails_with(
+        &["analyze", "vent-time", "--vent-ratio", "0", "--json"],
+        2,
+        "--vent-ratio",
+    );
+    fails_with(
+        &[
+            "analyze",
+            "vent-time",
+            "--vent-ratio",
+            "1e-4",
+            "--to-fill",
+            "0.1",
+            "--depth",
+            "50",
+            "--json",
+        ],
+        2,
+        "venting stops",
+    );
+}
+
+#[test]
+fn efficiency_json() {
+    let v = json(&["analyze", "efficiency", "--json"]);
+    for key in [
+        "average_efficiency",
+        "average_efficiency_04_08",
+        "fill_fraction_limit",
+        "fill_time_s",
+        "energy_j",
+    ] {
+        assert!(v[key].is_f64(), "{key}: {v}");
+    }
+    let curve = &v["curve"];
+    assert_eq!(
+        curve["fill"].as_array().unwrap().len(),
+        curve["efficiency"].as_array().unwrap().len()
+    );
+    // Where the pump cannot start every field but fill_fraction_limit is null.
+    let v = json(&[
+        "analyze",
+        "efficiency",
+        "--voltage",
+        "2",
+        "--displacement",
+        "7e-7",
+        "--json",
+    ]);
+    let obj = v.as_object().unwrap();
+    for (k, val) in obj {
+        if k == "fill_fraction_limit" {
+            assert!(val.as_f64().unwrap() < 0.0);
+        } else {
+            assert!(val.is_null(), "{k} should be null: {v}");
+        }
+    }
+    assert!(obj.contains_key("curve") && obj.contains_key("average_efficiency_04_08"));
+}
+
+#[test]
+fn cabs_json() {
+    let v = json(&[
+        "analyze",
+        "cabs",
+        "--depth",
+        "30",
+        "--fill",
+        "0.8",
+        "--cabs-pressure",
+        "350e5",
+        "--efficiency",
+        "0.5",
+        "--json",
+    ]);
+    // Per m³ of water: CABS storage N Pg0 Vw/(P − Pg0), eq. 20.
+    assert!(
+        (num(&v, "cabs_storage_volume_m3") - 20.0 * 435_187.5 / (350e5 - 435_187.5)).abs() < 1e-12
+    );
+    for key in [
+        "vbs_energy_per_cycle_j",
+        "cabs_energy_per_cycle_j",
+        "vbs_storage_volume_m3",
+    ] {
+        assert!(num(&v, key) > 0.0);
+    }
+    assert!(v.as_object().unwrap().contains_key("break_even_efficiency"));
+    // Without --efficiency: the average efficiency of the nominal fill is used.
+    let v = json(&[
+        "analyze",
+        "cabs",
+        "--depth",
+        "30",
+        "--fill",
+        "0.8",
+        "--cabs-pressure",
+        "350e5",
+        "--json",
+    ]);
+    let b = num(&v, "efficiency_used");
+    assert!(b > 0.5 && b < 1.0, "{v}");
+}
+
+#[test]
+fn size_json_and_bounds() {
+    let v = json(&[
+        "analyze",
+        "size",
+        "--neutral-volume",
+        "200e-6",
+        "--tank-volume",
+        "250e-6",
+        "--json",
+    ]);
+    assert!((num(&v, "max_force_n") - 0.4905).abs() < 1e-12);
+    assert!((num(&v, "pressure_ratio") - 5.0 / 3.0).abs() < 1e-9);
+    assert!((num(&v, "tank_volume_m3") - 250e-6).abs() < 1e-18);
+    assert!((num(&v, "neutral_volume_m3") - 200e-6).abs() < 1e-18);
+    fails_with(
+        &[
+            "analyze",
+            "size",
+            "--neutral-volume",
+            "200e-6",
+            "--tank-volume",
+            "500e-6",
+            "--json",
+        ],
+        2,
+        "Vt < 2 V0,NB",
+    );
+    fails_with(
+        &["analyze", "size", "--neutral-volume", "200e-6", "--json"],
+        2,
+        "exactly two",
+    );
+}
+
+#[test]
+fn bad_params_are_exit_2_naming_the_key() {
+    fails_with(
+        &[
+            "analyze",
+            "fill-limit",
+            "--set",
+            "actuator.tank_volume=-1",
+            "--json",
+        ],
+        2,
+        "actuator.tank_volume",
+    );
+    fails_with(
+        &[
+            "analyze",
+            "fill-limit",
+            "--set",
+            "actuator.nozzle_efficiency=1.5",
+            "--json",
+        ],
+        2,
+        "(0, 1]",
+    );
+    fails_with(
+        &[
+            "analyze",
+            "fill-limit",
+            "--params",
+            "/nonexistent/x.toml",
+            "--json",
+        ],
+        2,
+        "/nonexistent/x.toml",
+    );
+    let dir = tmpdir("badparams");
+    let bad = dir.join("bad.toml");
+    let text = vbs_model::params::NOTIONAL_VEHICLE_TOML.replacen("\"ohm\"", "\"kohm\"", 1);
+    std::fs::write(&bad, text).unwrap();
+    fails_with(
+        &[
+            "analyze",
+            "fill-limit",
+            "--params",
+            bad.to_str().unwrap(),
+            "--json",
+        ],
+        2,
+        "\"kohm\" where \"ohm\"",
+    );
+    // The demo platform file loads and gives its own limit (no precharge, 11.1 V).
+    let demo = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/demo_platform.toml");
+    let v = json(&["analyze", "fill-limit", "--params", demo, "--json"]);
+    assert!(num(&v, "fill_fraction_limit") > 0.9);
+}
+
+#[test]
+fn plots_are_drawn_on_request() {
+    let dir = tmpdir("plots");
+    for (args, file) in [
+        (vec!["analyze", "fill-limit"], "fill.png"),
+        (
+            vec![
+                "analyze",
+                "force",
+                "--depth-limit",
+                "30",
+                "--pressure-limit",
+                "9e5",
+            ],
+            "force.svg",
+        ),
+        (
+            vec!["analyze", "vent-time", "--vent-ratio", "1e-4"],
+            "vent.png",
+        ),
+        (vec!["analyze", "efficiency"], "eff.svg"),
+        (
+            vec![
+                "analyze",
+                "cabs",
+                "--depth",
+                "30",
+                "--fill",
+                "0.8",
+                "--cabs-pressure",
+                "350e5",
+            ],
+            "cabs.png",
+        ),
+        (
+            vec![
+                "analyze",
+                "size",
+                "--neutral-volume",
+                "2e-4",
+                "--max-force",
+                "0.4",
+            ],
+            "size.png",
+        ),
+    ] {
+        let path = dir.join(file);
+        let mut a = args.clone();
+        let p = path.to_str().unwrap().to_string();
+        a.extend(["--plot", &p, "--json"]);
+        let _ = json(&a);
+        let bytes = std::fs::read(&path).unwrap_or_else(|_| panic!("{file} written"));
+        assert!(bytes.len() > 1000, "{file}");
+    }
+    fails_with(
+        &[
+            "analyze",
+            "fill-limit",
+            "--plot",
+            dir.join("x.jpg").to_str().unwrap(),
+        ],
+        2,
+        ".jpg",
+    );
+}
+
+#[test]
+fn figures_are_written_with_their_data() {
+    let dir = tmpdir("figures");
+    let out = vbs(&[
+        "figures",
+        "--out",
+        dir.to_str().unwrap(),
+        "--only",
+        "3,5,11",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for stem in [
+        "fig03_fill_limit_vs_depth",
+        "fig05_venting",
+        "fig11_tank_sizing",
+    ] {
+        for ext in ["png", "svg", "csv"] {
+            assert!(dir.join(format!("{stem}.{ext}")).exists(), "{stem}.{ext}");
+        }
+    }
+    // Fig. 3's CSV holds eq. 14 for 12–28 V: its first row (2.7 bar panel, 12 V, Z = 0) is
+    // 1 − Pg0/(2π Ke E/(R δ) + Patm) with Pg0 = 1.1 × (101325 + 9810 × 15) by hand.
+    let csv = std::fs::read_to_string(dir.join("fig03_fill_limit_vs_depth.csv")).unwrap();
+    assert!(csv.contains("12 V") && csv.contains("28 V"));
+    let first = csv
+        .lines()
+        .find(|l| !l.starts_with('#') && !l.starts_with("panel"))
+        .unwrap();
+    let y: f64 = first.rsplit(',').next().unwrap().parse().unwrap();
+    let pg0 = 1.1 * (101_325.0 + 9810.0 * 15.0);
+    let stall = 2.0 * std::f64::consts::PI * 0.01772 * 12.0 / (13.8 * 7e-8) + 101_325.0;
+    assert!((y - (1.0 - pg0 / stall)).abs() < 1e-12, "{first}");
+    fails_with(
+        &["figures", "--out", dir.to_str().unwrap(), "--only", "10"],
+        2,
+        "no such figure",
+    );
+}

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Sets up and runs every test of the project (the README's test command; CI runs it).
+# Needs only the Rust toolchain for now; later issues add a Python venv (fmpy, pymavlink,
+# mcap) and socat here, installed by this script itself.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+step() { printf '\n== %s\n' "$*" >&2; }
+
+step "format"
+cargo fmt --all --check
+
+step "lints"
+cargo clippy --workspace --all-targets --release -- -D warnings
+
+step "tests"
+cargo test --workspace --release
+
+step "end-to-end: vbs figures on the built-in defaults"
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+./target/release/vbs figures --out "$out" --quiet >/dev/null
+n=$(ls "$out"/*.png | wc -l)
+[ "$n" -ge 9 ] || { echo "expected at least 9 figures, found $n" >&2; exit 1; }
+echo "all tests passed" >&2
