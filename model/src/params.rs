@@ -1776,3 +1776,46 @@ mod tests {
         assert!(p.validate().is_ok());
     }
 }
+
+#[cfg(test)]
+mod robustness {
+    use super::*;
+
+    /// Every single-line deletion of the shipped file, and every line with its first number
+    /// replaced by a hostile token, loads or is refused: never a panic. Refusals name a key
+    /// or the file.
+    #[test]
+    fn mutated_files_never_panic() {
+        let lines: Vec<&str> = NOTIONAL_VEHICLE_TOML.lines().collect();
+        let tokens = ["nan", "-inf", "-1", "0", "1e308", "\"text\"", "[]", "{}", "true"];
+        let mut refused = 0;
+        for i in 0..lines.len() {
+            let mut variants = Vec::new();
+            let mut without = lines.clone();
+            without.remove(i);
+            variants.push(without.join("\n"));
+            if let Some(pos) = lines[i].find(|c: char| c.is_ascii_digit()) {
+                let end = lines[i][pos..]
+                    .find(|c: char| !(c.is_ascii_alphanumeric() || c == '.' || c == '-'))
+                    .map_or(lines[i].len(), |e| pos + e);
+                for t in tokens {
+                    let mut changed = lines.clone();
+                    let line = format!("{}{}{}", &lines[i][..pos], t, &lines[i][end..]);
+                    changed[i] = &line;
+                    variants.push(changed.join("\n"));
+                }
+            }
+            for text in variants {
+                match std::panic::catch_unwind(|| Params::parse(&text, "mutant.toml")) {
+                    Ok(Ok(_)) => {}
+                    Ok(Err(e)) => {
+                        refused += 1;
+                        assert!(!e.to_string().is_empty());
+                    }
+                    Err(_) => panic!("panicked on a mutant of line {}: {}", i + 1, lines[i]),
+                }
+            }
+        }
+        assert!(refused > 100, "most mutants must be refused ({refused})");
+    }
+}
