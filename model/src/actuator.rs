@@ -25,18 +25,33 @@ pub const CURRENT: usize = 1;
 /// Index of the water volume Vw in the state.
 pub const VOLUME: usize = 2;
 
-/// Number of event slots of one actuator.
-pub const EVENT_SLOTS: usize = 5;
-/// Event slot: rotor stops (free) / is released (held).
-pub const SLOT_ROTOR: usize = 0;
-/// Event slot: bladder empties (normal) / refills (empty).
-pub const SLOT_BLADDER: usize = 1;
-/// Event slot: powered pump arms (speed above the run fraction) / stalls (below the stall fraction).
-pub const SLOT_STALL: usize = 2;
-/// Event slot: tank pressure crosses its rating.
-pub const SLOT_PRESSURE: usize = 3;
-/// Event slot: ambient pressure crosses the tank pressure.
-pub const SLOT_AMBIENT: usize = 4;
+/// Event slots of a pump (its rotor and its stall), in [`Actuator::pump_event_functions`].
+pub const PUMP_SLOTS: usize = 2;
+/// Pump slot: rotor stops (free) / is released (held).
+pub const PUMP_SLOT_ROTOR: usize = 0;
+/// Pump slot: powered pump arms (speed above the run fraction) / stalls (below the stall fraction).
+pub const PUMP_SLOT_STALL: usize = 1;
+/// Event slots of a tank (bladder, rating, ambient), in [`Actuator::tank_event_functions`].
+pub const TANK_SLOTS: usize = 3;
+/// Tank slot: bladder empties (normal) / refills (empty).
+pub const TANK_SLOT_BLADDER: usize = 0;
+/// Tank slot: tank pressure crosses its rating.
+pub const TANK_SLOT_PRESSURE: usize = 1;
+/// Tank slot: ambient pressure crosses the tank pressure.
+pub const TANK_SLOT_AMBIENT: usize = 2;
+
+/// Number of event slots of one actuator (its pump's, then its tank's).
+pub const EVENT_SLOTS: usize = PUMP_SLOTS + TANK_SLOTS;
+/// Actuator slot of the rotor.
+pub const SLOT_ROTOR: usize = PUMP_SLOT_ROTOR;
+/// Actuator slot of the stall.
+pub const SLOT_STALL: usize = PUMP_SLOT_STALL;
+/// Actuator slot of the bladder.
+pub const SLOT_BLADDER: usize = PUMP_SLOTS + TANK_SLOT_BLADDER;
+/// Actuator slot of the tank rating.
+pub const SLOT_PRESSURE: usize = PUMP_SLOTS + TANK_SLOT_PRESSURE;
+/// Actuator slot of the ambient pressure.
+pub const SLOT_AMBIENT: usize = PUMP_SLOTS + TANK_SLOT_AMBIENT;
 
 /// When a powered pump counts as stalled (MODEL.md §6).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -157,21 +172,57 @@ pub enum Rotor {
     Held,
 }
 
-/// The discrete state of one actuator.
+/// The discrete state of a motor and pump.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Modes {
+pub struct PumpModes {
     /// Rotor free or held.
     pub rotor: Rotor,
-    /// Bladder empty (Vw held at 0 while the net flow is outward).
-    pub empty: bool,
     /// The powered pump has exceeded the run fraction of its no-load speed.
     pub armed: bool,
     /// The powered pump has stalled (until re-armed or re-powered).
     pub stalled: bool,
+}
+
+/// The discrete state of a tank.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct TankModes {
+    /// Bladder empty (Vw held at 0 while the net flow is outward).
+    pub empty: bool,
     /// The tank pressure is above its rating.
     pub over_pressure: bool,
     /// The ambient pressure is above the tank pressure.
     pub ambient_above: bool,
+}
+
+/// The discrete state of one actuator: its pump and its tank.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Modes {
+    /// The pump.
+    pub pump: PumpModes,
+    /// The tank.
+    pub tank: TankModes,
+}
+
+/// The pressures of the tank a pump feeds, as its load sees them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Feed {
+    /// Tank pressure Pg [Pa].
+    pub pg: f64,
+    /// Ambient pressure at the tank Pz [Pa].
+    pub pz: f64,
+}
+
+/// The motor and pump's right-hand side and intermediates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotorEval {
+    /// dω/dt [rad/s²].
+    pub domega: f64,
+    /// di/dt [A/s].
+    pub di: f64,
+    /// Pump flow Qp [m³/s].
+    pub flow: f64,
+    /// Load torque τ [N m].
+    pub torque: f64,
 }
 
 /// What happened at an event (the `kind` of INTERFACES.md's event records).
@@ -364,32 +415,56 @@ impl Actuator {
         q.copysign(dp)
     }
 
-    /// Everything the right-hand side computes, for callers that also need the intermediates.
+    /// The pressures a pump feeding a tank with `vw` at depth `z` works against.
     #[inline]
-    pub fn evaluate(&self, m: &Modes, u: &Input, z: f64, x: &[f64; 3]) -> Evaluation {
-        let (omega, i, vw) = (x[OMEGA], x[CURRENT], x[VOLUME]);
-        let pz = self.ambient_pressure(z);
-        let pg = self.gas_pressure(vw);
+    pub fn feed(&self, vw: f64, z: f64) -> Feed {
+        Feed {
+            pg: self.gas_pressure(vw),
+            pz: self.ambient_pressure(z),
+        }
+    }
+
+    /// Eqs. 6–10 for a motor and pump at `(ω, i)` feeding a tank at `feed`.
+    #[inline]
+    pub fn motor(&self, pm: &PumpModes, voltage: f64, omega: f64, i: f64, feed: Feed) -> MotorEval {
         let qp = self.pump_flow(omega);
-        let torque = self.d.k_tau * (pg - self.d.dyn_coef * qp * qp - pz);
-        let domega = match m.rotor {
+        let torque = self.d.k_tau * (feed.pg - self.d.dyn_coef * qp * qp - feed.pz);
+        let domega = match pm.rotor {
             Rotor::Held => 0.0,
             Rotor::Free => (self.ke * i - self.bv * omega - torque) * self.d.inv_j,
         };
-        let di = (u.voltage - self.r * i - self.kb * omega) * self.d.inv_l;
-        let (qv, dvw) = if m.empty {
+        MotorEval {
+            domega,
+            di: (voltage - self.r * i - self.kb * omega) * self.d.inv_l,
+            flow: qp,
+            torque,
+        }
+    }
+
+    /// Eq. 11 for a tank receiving pump flow `inflow`: `(dVw/dt, Qv)`.
+    #[inline]
+    pub fn tank(&self, tm: &TankModes, kappa: f64, feed: Feed, inflow: f64) -> (f64, f64) {
+        if tm.empty {
             (0.0, 0.0)
         } else {
-            let qv = self.vent_flow(u.vent_ratio, pg, pz);
-            (qv, qp - qv)
-        };
+            let qv = self.vent_flow(kappa, feed.pg, feed.pz);
+            (inflow - qv, qv)
+        }
+    }
+
+    /// Everything the right-hand side of one actuator computes (its pump feeding its tank).
+    #[inline]
+    pub fn evaluate(&self, m: &Modes, u: &Input, z: f64, x: &[f64; 3]) -> Evaluation {
+        let feed = self.feed(x[VOLUME], z);
+        let me = self.motor(&m.pump, u.voltage, x[OMEGA], x[CURRENT], feed);
+        let (dvw, qv) = self.tank(&m.tank, u.vent_ratio, feed, me.flow);
         Evaluation {
-            dx: [domega, di, dvw],
-            tank_pressure: pg,
-            ambient_pressure: pz,
-            pump_flow: qp,
+            dx: [me.domega, me.di, dvw],
+            tank_pressure: feed.pg,
+            ambient_pressure: feed.pz,
+            pump_flow: me.flow,
             vent_flow: qv,
-            torque,
+            torque: me.torque,
         }
     }
 
@@ -430,8 +505,8 @@ impl Actuator {
 
     /// Load torque at rest, τ(ω = 0) [N m].
     #[inline]
-    fn rest_torque(&self, vw: f64, z: f64) -> f64 {
-        self.pump_torque(0.0, self.gas_pressure(vw), self.ambient_pressure(z))
+    fn rest_torque(&self, feed: Feed) -> f64 {
+        self.d.k_tau * (feed.pg - feed.pz)
     }
 
     /// The right-hand side of eqs. 9–11 in the given modes.
@@ -452,14 +527,14 @@ impl Actuator {
         let dtau_domega = -k_tau * 2.0 * self.d.dyn_coef * qp * dqp_domega;
         let dtau_dvw = k_tau * dpg_dvw;
         let mut jac = [[0.0; 3]; 3];
-        if m.rotor == Rotor::Free {
+        if m.pump.rotor == Rotor::Free {
             jac[OMEGA][OMEGA] = (-self.bv - dtau_domega) / self.j;
             jac[OMEGA][CURRENT] = self.ke / self.j;
             jac[OMEGA][VOLUME] = -dtau_dvw / self.j;
         }
         jac[CURRENT][OMEGA] = -self.kb / self.l;
         jac[CURRENT][CURRENT] = -self.r / self.l;
-        if !m.empty {
+        if !m.tank.empty {
             jac[VOLUME][OMEGA] = dqp_domega;
             jac[VOLUME][VOLUME] = -self.vent_flow_slope(u.vent_ratio, pg, pz) * dpg_dvw;
         }
@@ -476,27 +551,25 @@ impl Actuator {
         c / (2.0 * (pg - pz).abs().max(1.0).sqrt())
     }
 
-    /// The event functions of the five slots (see the `SLOT_*` constants); each fires when it
-    /// crosses from `≥ 0` to `< 0`. Values are normalised to order one.
-    pub fn event_functions(&self, m: &Modes, u: &Input, z: f64, x: &[f64; 3], g: &mut [f64]) {
-        let (omega, i, vw) = (x[OMEGA], x[CURRENT], x[VOLUME]);
-        let pz = self.ambient_pressure(z);
-        let pg = self.gas_pressure(vw);
-        let [w_scale, i_scale, v_scale] = self.scales();
-        let torque_scale = self.ke * i_scale;
-        g[SLOT_ROTOR] = match m.rotor {
+    /// The event functions of a pump's slots (`PUMP_SLOT_*`) into `g[..PUMP_SLOTS]`; each fires
+    /// when it crosses from `≥ 0` to `< 0`. Values are normalised to order one.
+    pub fn pump_event_functions(
+        &self,
+        pm: &PumpModes,
+        voltage: f64,
+        omega: f64,
+        i: f64,
+        feed: Feed,
+        g: &mut [f64],
+    ) {
+        let [w_scale, i_scale, _] = self.scales();
+        g[PUMP_SLOT_ROTOR] = match pm.rotor {
             Rotor::Free => omega / w_scale,
-            Rotor::Held => (self.rest_torque(vw, z) - self.ke * i) / torque_scale,
+            Rotor::Held => (self.rest_torque(feed) - self.ke * i) / (self.ke * i_scale),
         };
-        g[SLOT_BLADDER] = if m.empty {
-            let q_scale = self.pump_flow(w_scale).max(f64::MIN_POSITIVE);
-            (self.vent_flow(u.vent_ratio, pg, pz) - self.pump_flow(omega)) / q_scale
-        } else {
-            vw / v_scale
-        };
-        g[SLOT_STALL] = if u.voltage > 0.0 {
-            let nl = self.no_load_speed(u.voltage);
-            if m.armed {
+        g[PUMP_SLOT_STALL] = if voltage > 0.0 {
+            let nl = self.no_load_speed(voltage);
+            if pm.armed {
                 (omega - self.stall.stall_fraction * nl) / nl
             } else {
                 (self.stall.run_fraction * nl - omega) / nl
@@ -504,20 +577,198 @@ impl Actuator {
         } else {
             1.0
         };
-        g[SLOT_PRESSURE] = if m.over_pressure {
-            (pg - self.pressure_limit) / self.pressure_limit
+    }
+
+    /// The event functions of a tank's slots (`TANK_SLOT_*`) into `g[..TANK_SLOTS]`, for a tank
+    /// with `vw` at `feed` receiving pump flow `inflow`.
+    pub fn tank_event_functions(
+        &self,
+        tm: &TankModes,
+        kappa: f64,
+        vw: f64,
+        feed: Feed,
+        inflow: f64,
+        g: &mut [f64],
+    ) {
+        g[TANK_SLOT_BLADDER] = if tm.empty {
+            let q_scale = self.pump_flow(self.scales()[0]).max(f64::MIN_POSITIVE);
+            (self.vent_flow(kappa, feed.pg, feed.pz) - inflow) / q_scale
         } else {
-            (self.pressure_limit - pg) / self.pressure_limit
+            vw / self.tank_volume
         };
-        g[SLOT_AMBIENT] = if m.ambient_above {
-            (pz - pg) / self.p_atm
+        g[TANK_SLOT_PRESSURE] = if tm.over_pressure {
+            (feed.pg - self.pressure_limit) / self.pressure_limit
         } else {
-            (pg - pz) / self.p_atm
+            (self.pressure_limit - feed.pg) / self.pressure_limit
+        };
+        g[TANK_SLOT_AMBIENT] = if tm.ambient_above {
+            (feed.pz - feed.pg) / self.p_atm
+        } else {
+            (feed.pg - feed.pz) / self.p_atm
         };
     }
 
-    /// Handle slot `slot` having fired: switch modes, fix the state exactly onto the boundary
-    /// where one applies, and say what happened (`None` for internal transitions).
+    /// A pump slot fired: switch modes, put ω exactly on its boundary, say what happened.
+    pub fn handle_pump_event(
+        &self,
+        slot: usize,
+        pm: &mut PumpModes,
+        omega: &mut f64,
+        i: f64,
+        feed: Feed,
+    ) -> Option<EventKind> {
+        match slot {
+            PUMP_SLOT_ROTOR => match pm.rotor {
+                Rotor::Free => {
+                    *omega = 0.0;
+                    if self.ke * i - self.rest_torque(feed) < 0.0 {
+                        pm.rotor = Rotor::Held;
+                        Some(EventKind::PumpStop)
+                    } else {
+                        None
+                    }
+                }
+                Rotor::Held => {
+                    pm.rotor = Rotor::Free;
+                    Some(EventKind::PumpStart)
+                }
+            },
+            PUMP_SLOT_STALL => {
+                if pm.armed {
+                    pm.armed = false;
+                    pm.stalled = true;
+                    Some(EventKind::Stall)
+                } else {
+                    pm.armed = true;
+                    pm.stalled = false;
+                    None
+                }
+            }
+            _ => None,
+        }
+    }
+
+    /// A tank slot fired: switch modes, put Vw exactly on its boundary, say what happened.
+    pub fn handle_tank_event(
+        &self,
+        slot: usize,
+        tm: &mut TankModes,
+        kappa: f64,
+        vw: &mut f64,
+        z: f64,
+        inflow: f64,
+    ) -> Option<EventKind> {
+        match slot {
+            TANK_SLOT_BLADDER => {
+                if tm.empty {
+                    tm.empty = false;
+                    None
+                } else {
+                    *vw = 0.0;
+                    let feed = self.feed(0.0, z);
+                    if inflow - self.vent_flow(kappa, feed.pg, feed.pz) < 0.0 {
+                        tm.empty = true;
+                        Some(EventKind::Empty)
+                    } else {
+                        None
+                    }
+                }
+            }
+            TANK_SLOT_PRESSURE => {
+                tm.over_pressure = !tm.over_pressure;
+                tm.over_pressure.then_some(EventKind::PressureLimit)
+            }
+            TANK_SLOT_AMBIENT => {
+                tm.ambient_above = !tm.ambient_above;
+                tm.ambient_above.then_some(EventKind::InflowThroughPump)
+            }
+            _ => None,
+        }
+    }
+
+    /// The pump modes consistent with a state and voltage, at a start (`previous` None) or
+    /// after an input change (`previous`: the modes and voltage before it).
+    pub fn resolve_pump(
+        &self,
+        previous: Option<(&PumpModes, f64)>,
+        voltage: f64,
+        omega: &mut f64,
+        i: f64,
+        feed: Feed,
+    ) -> PumpModes {
+        if *omega < 0.0 {
+            *omega = 0.0;
+        }
+        let mut pm = previous.map(|(m, _)| *m).unwrap_or_default();
+        pm.rotor = if *omega == 0.0 && self.ke * i - self.rest_torque(feed) < 0.0 {
+            Rotor::Held
+        } else {
+            Rotor::Free
+        };
+        if previous.is_none_or(|(_, v)| v != voltage) {
+            pm.stalled = false;
+            pm.armed =
+                voltage > 0.0 && *omega > self.stall.run_fraction * self.no_load_speed(voltage);
+        }
+        pm
+    }
+
+    /// The tank modes consistent with a state, at a start (`previous` None: no warnings, the
+    /// rest state is no event) or after an input change (warnings that newly apply).
+    pub fn resolve_tank(
+        &self,
+        previous: Option<&TankModes>,
+        kappa: f64,
+        vw: &mut f64,
+        z: f64,
+        inflow: f64,
+    ) -> (TankModes, Vec<EventKind>) {
+        if *vw < 0.0 {
+            *vw = 0.0;
+        }
+        let feed = self.feed(*vw, z);
+        let mut tm = previous.copied().unwrap_or_default();
+        tm.empty = *vw == 0.0 && inflow - self.vent_flow(kappa, feed.pg, feed.pz) < 0.0;
+        let over = feed.pg > self.pressure_limit;
+        let above = feed.pz > feed.pg;
+        let mut warnings = Vec::new();
+        if previous.is_some() {
+            if over && !tm.over_pressure {
+                warnings.push(EventKind::PressureLimit);
+            }
+            if above && !tm.ambient_above {
+                warnings.push(EventKind::InflowThroughPump);
+            }
+        }
+        tm.over_pressure = over;
+        tm.ambient_above = above;
+        (tm, warnings)
+    }
+
+    /// The event functions of one actuator's five slots (`SLOT_*`: pump, then tank).
+    pub fn event_functions(&self, m: &Modes, u: &Input, z: f64, x: &[f64; 3], g: &mut [f64]) {
+        let feed = self.feed(x[VOLUME], z);
+        self.pump_event_functions(
+            &m.pump,
+            u.voltage,
+            x[OMEGA],
+            x[CURRENT],
+            feed,
+            &mut g[..PUMP_SLOTS],
+        );
+        let inflow = self.pump_flow(x[OMEGA]);
+        self.tank_event_functions(
+            &m.tank,
+            u.vent_ratio,
+            x[VOLUME],
+            feed,
+            inflow,
+            &mut g[PUMP_SLOTS..EVENT_SLOTS],
+        );
+    }
+
+    /// One actuator's slot `slot` fired (see [`Actuator::handle_pump_event`] and
+    /// [`Actuator::handle_tank_event`]).
     pub fn handle_event(
         &self,
         slot: usize,
@@ -526,64 +777,31 @@ impl Actuator {
         z: f64,
         x: &mut [f64; 3],
     ) -> Option<EventKind> {
-        match slot {
-            SLOT_ROTOR => match m.rotor {
-                Rotor::Free => {
-                    x[OMEGA] = 0.0;
-                    if self.ke * x[CURRENT] - self.rest_torque(x[VOLUME], z) < 0.0 {
-                        m.rotor = Rotor::Held;
-                        Some(EventKind::PumpStop)
-                    } else {
-                        None
-                    }
-                }
-                Rotor::Held => {
-                    m.rotor = Rotor::Free;
-                    Some(EventKind::PumpStart)
-                }
-            },
-            SLOT_BLADDER => {
-                if m.empty {
-                    m.empty = false;
-                    None
-                } else {
-                    x[VOLUME] = 0.0;
-                    let pg = self.gas_pressure(0.0);
-                    let pz = self.ambient_pressure(z);
-                    if self.pump_flow(x[OMEGA]) - self.vent_flow(u.vent_ratio, pg, pz) < 0.0 {
-                        m.empty = true;
-                        Some(EventKind::Empty)
-                    } else {
-                        None
-                    }
-                }
-            }
-            SLOT_STALL => {
-                if m.armed {
-                    m.armed = false;
-                    m.stalled = true;
-                    Some(EventKind::Stall)
-                } else {
-                    m.armed = true;
-                    m.stalled = false;
-                    None
-                }
-            }
-            SLOT_PRESSURE => {
-                m.over_pressure = !m.over_pressure;
-                m.over_pressure.then_some(EventKind::PressureLimit)
-            }
-            SLOT_AMBIENT => {
-                m.ambient_above = !m.ambient_above;
-                m.ambient_above.then_some(EventKind::InflowThroughPump)
-            }
-            _ => None,
+        if slot < PUMP_SLOTS {
+            let feed = self.feed(x[VOLUME], z);
+            let (mut omega, i) = (x[OMEGA], x[CURRENT]);
+            let kind = self.handle_pump_event(slot, &mut m.pump, &mut omega, i, feed);
+            x[OMEGA] = omega;
+            kind
+        } else {
+            let inflow = self.pump_flow(x[OMEGA]);
+            let mut vw = x[VOLUME];
+            let kind = self.handle_tank_event(
+                slot - PUMP_SLOTS,
+                &mut m.tank,
+                u.vent_ratio,
+                &mut vw,
+                z,
+                inflow,
+            );
+            x[VOLUME] = vw;
+            kind
         }
     }
 
-    /// The modes consistent with a state and inputs, for a start or after an input change
-    /// (`previous`: the modes before the change). Returns the warnings that newly apply
-    /// (none at a start: the rest state is no event).
+    /// The modes of one actuator consistent with a state and inputs, at a start or after an
+    /// input change (`previous`: the modes and inputs before it), with the warnings that newly
+    /// apply (none at a start).
     pub fn resolve_modes(
         &self,
         previous: Option<(&Modes, &Input)>,
@@ -591,43 +809,29 @@ impl Actuator {
         z: f64,
         x: &mut [f64; 3],
     ) -> (Modes, Vec<EventKind>) {
-        let pz = self.ambient_pressure(z);
-        if x[OMEGA] < 0.0 {
-            x[OMEGA] = 0.0;
-        }
         if x[VOLUME] < 0.0 {
             x[VOLUME] = 0.0;
         }
-        let pg = self.gas_pressure(x[VOLUME]);
-        let mut m = previous.map(|(m, _)| *m).unwrap_or_default();
-        m.rotor = if x[OMEGA] == 0.0 && self.ke * x[CURRENT] - self.rest_torque(x[VOLUME], z) < 0.0
-        {
-            Rotor::Held
-        } else {
-            Rotor::Free
-        };
-        m.empty = x[VOLUME] == 0.0
-            && self.pump_flow(x[OMEGA]) - self.vent_flow(u.vent_ratio, pg, pz) < 0.0;
-        let voltage_changed = previous.is_none_or(|(_, pu)| pu.voltage != u.voltage);
-        if voltage_changed {
-            m.stalled = false;
-            m.armed = u.voltage > 0.0
-                && x[OMEGA] > self.stall.run_fraction * self.no_load_speed(u.voltage);
-        }
-        let over = pg > self.pressure_limit;
-        let above = pz > pg;
-        let mut warnings = Vec::new();
-        if previous.is_some() {
-            if over && !m.over_pressure {
-                warnings.push(EventKind::PressureLimit);
-            }
-            if above && !m.ambient_above {
-                warnings.push(EventKind::InflowThroughPump);
-            }
-        }
-        m.over_pressure = over;
-        m.ambient_above = above;
-        (m, warnings)
+        let feed = self.feed(x[VOLUME], z);
+        let mut omega = x[OMEGA];
+        let pump = self.resolve_pump(
+            previous.map(|(m, pu)| (&m.pump, pu.voltage)),
+            u.voltage,
+            &mut omega,
+            x[CURRENT],
+            feed,
+        );
+        x[OMEGA] = omega;
+        let mut vw = x[VOLUME];
+        let (tank, warnings) = self.resolve_tank(
+            previous.map(|(m, _)| &m.tank),
+            u.vent_ratio,
+            &mut vw,
+            z,
+            self.pump_flow(x[OMEGA]),
+        );
+        x[VOLUME] = vw;
+        (Modes { pump, tank }, warnings)
     }
 
     /// The state at rest with fill fraction `h`.
@@ -641,12 +845,12 @@ impl Actuator {
         let pz = self.ambient_pressure(z);
         let pg = self.gas_pressure(vw);
         let qp = self.pump_flow(omega);
-        let qv = if m.empty {
+        let qv = if m.tank.empty {
             0.0
         } else {
             self.vent_flow(u.vent_ratio, pg, pz)
         };
-        let flow = if m.empty { 0.0 } else { qp - qv };
+        let flow = if m.tank.empty { 0.0 } else { qp - qv };
         let power = u.voltage * i;
         let efficiency = if power > 0.0 && u.voltage > 0.0 {
             flow * (pg - self.p_atm) / power
@@ -668,7 +872,7 @@ impl Actuator {
             power,
             fluid_power: qp * (pg - self.p_atm),
             efficiency,
-            stalled: m.stalled || (m.rotor == Rotor::Held && u.voltage > 0.0),
+            stalled: m.pump.stalled || (m.pump.rotor == Rotor::Held && u.voltage > 0.0),
         }
     }
 
@@ -713,10 +917,8 @@ mod tests {
         for (e, z) in [(12.0, 0.0), (18.0, 10.0), (28.0, 30.0)] {
             let h = a.stall_fill_limit(e, z);
             let x = [0.0, e / a.r, h * a.tank_volume];
-            let m = Modes {
-                rotor: Rotor::Free,
-                ..Modes::default()
-            };
+            let mut m = Modes::default();
+            m.pump.rotor = Rotor::Free;
             let d = a.derivatives(
                 &m,
                 &Input {
@@ -763,10 +965,8 @@ mod tests {
             for u in inputs {
                 for rotor in [Rotor::Free, Rotor::Held] {
                     for z in [0.0, 20.0] {
-                        let m = Modes {
-                            rotor,
-                            ..Modes::default()
-                        };
+                        let mut m = Modes::default();
+                        m.pump.rotor = rotor;
                         let jac = a.jacobian(&m, &u, z, &x);
                         let scales = a.scales();
                         for j in 0..3 {
@@ -811,11 +1011,11 @@ mod tests {
         let mut x = a.rest_state(0.4);
         let (m, w) = a.resolve_modes(None, &Input::default(), 5.0, &mut x);
         assert_eq!(
-            m.rotor,
+            m.pump.rotor,
             Rotor::Held,
             "the check valve holds the rotor against 7 bar"
         );
-        assert!(!m.empty && !m.over_pressure && !m.ambient_above);
+        assert!(!m.tank.empty && !m.tank.over_pressure && !m.tank.ambient_above);
         assert!(w.is_empty());
         // Empty and venting: the bladder is held empty.
         let mut x0 = a.rest_state(0.0);
@@ -828,11 +1028,11 @@ mod tests {
             0.0,
             &mut x0,
         );
-        assert!(m.empty);
+        assert!(m.tank.empty);
         // Below the design depth (precharge 4.35 bar, ambient 6 bar at 50 m) at a low fill.
         let mut x1 = a.rest_state(0.1);
         let (m, _) = a.resolve_modes(None, &Input::default(), 50.0, &mut x1);
-        assert!(m.ambient_above);
-        assert_eq!(m.rotor, Rotor::Free, "water drives the pump forward");
+        assert!(m.tank.ambient_above);
+        assert_eq!(m.pump.rotor, Rotor::Free, "water drives the pump forward");
     }
 }

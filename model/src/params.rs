@@ -1787,7 +1787,9 @@ mod robustness {
     #[test]
     fn mutated_files_never_panic() {
         let lines: Vec<&str> = NOTIONAL_VEHICLE_TOML.lines().collect();
-        let tokens = ["nan", "-inf", "-1", "0", "1e308", "\"text\"", "[]", "{}", "true"];
+        let tokens = [
+            "nan", "-inf", "-1", "0", "1e308", "\"text\"", "[]", "{}", "true",
+        ];
         let mut refused = 0;
         for i in 0..lines.len() {
             let mut variants = Vec::new();

@@ -294,7 +294,7 @@ impl<const N: usize> Dynamics<N, SLOTS> for TankRun<N> {
         dy[Q_ELECTRICAL] = power;
         dy[Q_RESISTIVE] = a.r * i * i;
         dy[Q_VISCOUS] = a.bv * omega * omega;
-        dy[Q_SHAFT] = match self.modes.rotor {
+        dy[Q_SHAFT] = match self.modes.pump.rotor {
             Rotor::Held => 0.0,
             Rotor::Free => ev.torque * omega,
         };
@@ -344,7 +344,7 @@ impl<const N: usize> Dynamics<N, SLOTS> for TankRun<N> {
         jac[(Q_ELECTRICAL, CURRENT)] = e;
         jac[(Q_RESISTIVE, CURRENT)] = 2.0 * a.r * i;
         jac[(Q_VISCOUS, OMEGA)] = 2.0 * a.bv * omega;
-        if self.modes.rotor == Rotor::Free {
+        if self.modes.pump.rotor == Rotor::Free {
             let k = a.pump_displacement / (2.0 * std::f64::consts::PI);
             let dqp = k * a.volumetric_efficiency;
             let tau = a.pump_torque(omega, pg, pz);
@@ -463,7 +463,7 @@ mod tests {
                 vent_ratio: 5e-5,
             },
         );
-        run.modes.rotor = Rotor::Free;
+        run.modes.pump.rotor = Rotor::Free;
         let y = Vector::<STATES>::from([600.0, 0.45, 1.1e-4, 3.0, 1.0, 0.1, 1.5, 0.2]);
         let mut f0 = Vector::<STATES>::zeros();
         run.rhs(&y, &mut f0);
