@@ -18,7 +18,10 @@
 
 pub mod actuator;
 pub mod analysis;
+pub mod maneuver;
 pub mod ode;
 pub mod params;
+pub mod scenario;
 pub mod sim;
 pub mod tank;
+pub mod vehicle;

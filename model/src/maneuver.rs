@@ -1,0 +1,617 @@
+//! The whole vehicle in motion: the body of [`crate::vehicle`] with two actuators, in either
+//! topology — a pump per tank (the notional vehicle) or one pump whose flow a selector valve
+//! directs to one tank (the pool prototype) — integrated monolithically.
+//!
+//! State (`STATES` = 14): `[X, Z, θ, u, w, q, ω₀, i₀, Vw_fore, ω₁, i₁, Vw_aft, ∫E₀i₀, ∫E₁i₁]`.
+//! Pump 0 feeds the fore tank (or, shared, the selected tank); pump 1 feeds the aft tank (and
+//! stays at rest with a shared pump). The two energies are quadratures.
+
+use crate::actuator::{
+    Actuator, EventKind, Feed, MotorEval, PUMP_SLOTS, PumpModes, Rotor, TANK_SLOTS, TankModes,
+};
+use crate::ode::{Dynamics, Options, Rodas, Stats, Vector};
+use crate::params::{Params, Tank, Topology};
+use crate::sim::{Flow, Grid, Hybrid, SimError, advance};
+use crate::tank::EventRecord;
+use crate::vehicle::{Body, VehicleError};
+
+/// Number of states.
+pub const STATES: usize = 14;
+/// Number of states the right-hand side depends on (the rest are the energy quadratures).
+pub const FEEDBACK: usize = 12;
+/// Index of X [m].
+pub const X: usize = 0;
+/// Index of the depth Z [m].
+pub const Z: usize = 1;
+/// Index of the pitch θ [rad].
+pub const THETA: usize = 2;
+/// Index of u [m/s].
+pub const U: usize = 3;
+/// Index of w [m/s].
+pub const W: usize = 4;
+/// Index of q [rad/s].
+pub const Q: usize = 5;
+/// Index of pump p's speed: `OMEGA0 + 3 p`.
+pub const OMEGA0: usize = 6;
+/// Index of pump p's current: `CURRENT0 + 3 p`.
+pub const CURRENT0: usize = 7;
+/// Index of tank k's water volume: `VOLUME0 + 3 k` (k = 0 fore, 1 aft).
+pub const VOLUME0: usize = 8;
+/// Index of pump p's electrical energy: `ENERGY0 + p`.
+pub const ENERGY0: usize = 12;
+
+/// Event slots: pumps (2 × 2), tanks (2 × 3), surface crossings of the fore tank, the aft
+/// tank and the CB.
+pub const SLOTS: usize = 2 * PUMP_SLOTS + 2 * TANK_SLOTS + 3;
+const TANK_SLOT0: usize = 2 * PUMP_SLOTS;
+const SURFACE_SLOT0: usize = TANK_SLOT0 + 2 * TANK_SLOTS;
+
+/// Index of a tank in `[fore, aft]` arrays.
+pub fn tank_index(t: Tank) -> usize {
+    match t {
+        Tank::Fore => 0,
+        Tank::Aft => 1,
+    }
+}
+
+const TANKS: [Tank; 2] = [Tank::Fore, Tank::Aft];
+
+/// The vehicle's inputs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inputs {
+    /// Pump voltages [V]: `[fore, aft]` with a pump per tank; `[pump, 0]` with a shared pump.
+    pub voltage: [f64; 2],
+    /// Vent area ratios `[fore, aft]` [1].
+    pub vent_ratio: [f64; 2],
+    /// Which tank the shared pump feeds (ignored with a pump per tank). Aft at boot.
+    pub selector: Tank,
+    /// Remove a pump's voltage at its stall (MODEL.md §6), per pump.
+    pub cut_at_stall: [bool; 2],
+}
+
+impl Default for Inputs {
+    fn default() -> Self {
+        Self {
+            voltage: [0.0; 2],
+            vent_ratio: [0.0; 2],
+            selector: Tank::Aft,
+            cut_at_stall: [false; 2],
+        }
+    }
+}
+
+/// The discrete state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Modes {
+    /// Pumps 0 and 1.
+    pub pumps: [PumpModes; 2],
+    /// Tanks fore and aft.
+    pub tanks: [TankModes; 2],
+    /// Above the surface (Z < 0): fore tank, aft tank, CB.
+    pub above: [bool; 3],
+}
+
+/// The coupled system: body, actuators, topology, inputs and modes.
+#[derive(Debug, Clone)]
+pub struct Vehicle {
+    /// The body.
+    pub body: Body,
+    /// The actuator (both tanks and pumps are alike).
+    pub act: Actuator,
+    /// Pump per tank or shared.
+    pub topology: Topology,
+    /// Inputs in force.
+    pub inputs: Inputs,
+    /// Modes in force.
+    pub modes: Modes,
+    /// Events so far.
+    pub events: Vec<EventRecord>,
+}
+
+/// Outputs at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VehicleOutputs {
+    /// Depth of each tank `[fore, aft]` [m].
+    pub tank_depth: [f64; 2],
+    /// Fill fraction `[fore, aft]`.
+    pub fill: [f64; 2],
+    /// Tank pressure `[fore, aft]` [Pa].
+    pub tank_pressure: [f64; 2],
+    /// Net water flow into each tank [m³/s].
+    pub flow: [f64; 2],
+    /// Motor current attributed to each tank (the shared pump's to the tank it feeds) [A].
+    pub current: [f64; 2],
+    /// Motor voltage attributed to each tank [V].
+    pub voltage: [f64; 2],
+    /// Pump speed attributed to each tank [rad/s].
+    pub pump_speed: [f64; 2],
+    /// Whether the pump feeding each tank is stalled.
+    pub stalled: [bool; 2],
+    /// `dZ/dt` in the earth frame [m/s].
+    pub heave_velocity: f64,
+    /// CG forward of the CB [m].
+    pub xg: f64,
+    /// CG below the CB [m].
+    pub zg: f64,
+    /// Electrical energy drawn by all pumps [J].
+    pub energy: f64,
+}
+
+impl Vehicle {
+    /// The vehicle of a parameter set, at rest, inputs off.
+    pub fn from_params(p: &Params) -> Result<Self, VehicleError> {
+        Ok(Self {
+            body: Body::from_params(p)?,
+            act: Actuator::from_params(p),
+            topology: p.actuator.topology,
+            inputs: Inputs::default(),
+            modes: Modes::default(),
+            events: Vec::new(),
+        })
+    }
+
+    /// The tank pump `p` feeds, if any.
+    #[inline]
+    pub fn destination(&self, pump: usize) -> Option<usize> {
+        match (self.topology, pump) {
+            (Topology::PumpPerTank, p) => Some(p),
+            (Topology::SharedPump, 0) => Some(tank_index(self.inputs.selector)),
+            (Topology::SharedPump, _) => None,
+        }
+    }
+
+    /// The pump feeding tank `k`, if any.
+    #[inline]
+    pub fn feeder(&self, k: usize) -> Option<usize> {
+        (0..2).find(|&p| self.destination(p) == Some(k))
+    }
+
+    /// A rest state at depth `z`, pitch `theta` and fills `[fore, aft]`.
+    pub fn rest_state(&self, z: f64, theta: f64, fill: [f64; 2]) -> Vector<STATES> {
+        let mut y = Vector::<STATES>::zeros();
+        y[Z] = z;
+        y[THETA] = theta;
+        y[VOLUME0] = fill[0] * self.act.tank_volume;
+        y[VOLUME0 + 3] = fill[1] * self.act.tank_volume;
+        y
+    }
+
+    #[inline]
+    fn water(y: &Vector<STATES>) -> [f64; 2] {
+        [y[VOLUME0], y[VOLUME0 + 3]]
+    }
+
+    #[inline]
+    fn feeds(&self, y: &Vector<STATES>) -> ([f64; 2], [Feed; 2]) {
+        let zt = self.body.tank_depths(y[Z], y[THETA]);
+        let vw = Self::water(y);
+        (
+            zt,
+            [self.act.feed(vw[0], zt[0]), self.act.feed(vw[1], zt[1])],
+        )
+    }
+
+    #[inline]
+    fn motors(&self, y: &Vector<STATES>, feeds: &[Feed; 2]) -> [Option<MotorEval>; 2] {
+        let mut out = [None; 2];
+        for (p, o) in out.iter_mut().enumerate() {
+            if let Some(k) = self.destination(p) {
+                *o = Some(self.act.motor(
+                    &self.modes.pumps[p],
+                    self.inputs.voltage[p],
+                    y[OMEGA0 + 3 * p],
+                    y[CURRENT0 + 3 * p],
+                    feeds[k],
+                ));
+            }
+        }
+        out
+    }
+
+    #[inline]
+    fn inflows(&self, motors: &[Option<MotorEval>; 2]) -> [f64; 2] {
+        let mut inflow = [0.0; 2];
+        for (p, m) in motors.iter().enumerate() {
+            if let (Some(m), Some(k)) = (m, self.destination(p)) {
+                inflow[k] += m.flow;
+            }
+        }
+        inflow
+    }
+
+    /// Derived outputs at state `y`.
+    pub fn outputs(&self, y: &Vector<STATES>) -> VehicleOutputs {
+        let (zt, feeds) = self.feeds(y);
+        let motors = self.motors(y, &feeds);
+        let inflow = self.inflows(&motors);
+        let mut out = VehicleOutputs {
+            tank_depth: zt,
+            fill: [0.0; 2],
+            tank_pressure: [feeds[0].pg, feeds[1].pg],
+            flow: [0.0; 2],
+            current: [0.0; 2],
+            voltage: [0.0; 2],
+            pump_speed: [0.0; 2],
+            stalled: [false; 2],
+            heave_velocity: Body::kinematics(y[THETA], [y[U], y[W], y[Q]])[1],
+            xg: 0.0,
+            zg: 0.0,
+            energy: y[ENERGY0] + y[ENERGY0 + 1],
+        };
+        let vw = Self::water(y);
+        for k in 0..2 {
+            out.fill[k] = vw[k] / self.act.tank_volume;
+            out.flow[k] = self
+                .act
+                .tank(
+                    &self.modes.tanks[k],
+                    self.inputs.vent_ratio[k],
+                    feeds[k],
+                    inflow[k],
+                )
+                .0;
+            if let Some(p) = self.feeder(k) {
+                out.current[k] = y[CURRENT0 + 3 * p];
+                out.voltage[k] = self.inputs.voltage[p];
+                out.pump_speed[k] = y[OMEGA0 + 3 * p];
+                let pm = &self.modes.pumps[p];
+                out.stalled[k] =
+                    pm.stalled || (pm.rotor == Rotor::Held && self.inputs.voltage[p] > 0.0);
+            }
+        }
+        let mp = self.body.mass_properties(vw);
+        out.xg = mp.xg;
+        out.zg = mp.zg;
+        out
+    }
+
+    /// Set the modes consistent with state `y` and the inputs in force, at a start
+    /// (`previous` None) or after an input change; records newly applying warnings at `t`.
+    pub fn resolve(&mut self, t: f64, previous: Option<(Modes, Inputs)>, y: &mut Vector<STATES>) {
+        let (zt, feeds) = self.feeds(y);
+        for p in 0..2 {
+            let k = self.destination(p);
+            let mut omega = y[OMEGA0 + 3 * p];
+            self.modes.pumps[p] = match k {
+                Some(k) => self.act.resolve_pump(
+                    previous.as_ref().map(|(m, u)| (&m.pumps[p], u.voltage[p])),
+                    self.inputs.voltage[p],
+                    &mut omega,
+                    y[CURRENT0 + 3 * p],
+                    feeds[k],
+                ),
+                None => PumpModes::default(),
+            };
+            y[OMEGA0 + 3 * p] = omega;
+        }
+        let motors = self.motors(y, &feeds);
+        let inflow = self.inflows(&motors);
+        for k in 0..2 {
+            let mut vw = y[VOLUME0 + 3 * k];
+            let (tm, warnings) = self.act.resolve_tank(
+                previous.as_ref().map(|(m, _)| &m.tanks[k]),
+                self.inputs.vent_ratio[k],
+                &mut vw,
+                zt[k],
+                inflow[k],
+            );
+            y[VOLUME0 + 3 * k] = vw;
+            self.modes.tanks[k] = tm;
+            for kind in warnings {
+                self.events.push(EventRecord {
+                    t,
+                    kind,
+                    tank: Some(TANKS[k]),
+                });
+            }
+        }
+        let depths = [zt[0], zt[1], y[Z]];
+        for (j, d) in depths.iter().enumerate() {
+            let above = *d < 0.0;
+            if above && previous.is_some_and(|(m, _)| !m.above[j]) {
+                self.events.push(EventRecord {
+                    t,
+                    kind: EventKind::AboveSurface,
+                    tank: TANKS.get(j).copied(),
+                });
+            }
+            self.modes.above[j] = above;
+        }
+    }
+
+    /// Change the inputs at time `t`: resolve the modes, restart the integrator.
+    pub fn set_inputs(&mut self, t: f64, inputs: Inputs, integ: &mut Rodas<STATES>) {
+        let previous = (self.modes, self.inputs);
+        self.inputs = inputs;
+        let mut y = *integ.y();
+        self.resolve(t, Some(previous), &mut y);
+        integ.restart(y);
+    }
+}
+
+impl Dynamics<STATES, SLOTS> for Vehicle {
+    fn rhs(&self, y: &Vector<STATES>, dy: &mut Vector<STATES>) {
+        let (_, feeds) = self.feeds(y);
+        let motors = self.motors(y, &feeds);
+        let inflow = self.inflows(&motors);
+        for p in 0..2 {
+            let (dw, di) = motors[p].map_or((0.0, 0.0), |m| (m.domega, m.di));
+            dy[OMEGA0 + 3 * p] = dw;
+            dy[CURRENT0 + 3 * p] = di;
+            dy[ENERGY0 + p] = self.inputs.voltage[p] * y[CURRENT0 + 3 * p];
+        }
+        for k in 0..2 {
+            dy[VOLUME0 + 3 * k] = self
+                .act
+                .tank(
+                    &self.modes.tanks[k],
+                    self.inputs.vent_ratio[k],
+                    feeds[k],
+                    inflow[k],
+                )
+                .0;
+        }
+        let nu = [y[U], y[W], y[Q]];
+        let acc = self.body.accelerations(Self::water(y), y[THETA], nu);
+        let kin = Body::kinematics(y[THETA], nu);
+        dy[X] = kin[0];
+        dy[Z] = kin[1];
+        dy[THETA] = kin[2];
+        dy[U] = acc[0];
+        dy[W] = acc[1];
+        dy[Q] = acc[2];
+    }
+
+    fn scales(&self) -> Vector<STATES> {
+        let [w, i, v] = self.act.scales();
+        let energy = self.act.nominal_voltage * i;
+        Vector::<STATES>::from([
+            1.0, 1.0, 1.0, 0.1, 0.1, 0.1, w, i, v, w, i, v, energy, energy,
+        ])
+    }
+
+    fn feedback_states(&self) -> usize {
+        FEEDBACK
+    }
+
+    fn event_functions(&self, y: &Vector<STATES>, g: &mut [f64; SLOTS]) {
+        let (zt, feeds) = self.feeds(y);
+        for p in 0..2 {
+            let gs = &mut g[PUMP_SLOTS * p..PUMP_SLOTS * (p + 1)];
+            match self.destination(p) {
+                Some(k) => self.act.pump_event_functions(
+                    &self.modes.pumps[p],
+                    self.inputs.voltage[p],
+                    y[OMEGA0 + 3 * p],
+                    y[CURRENT0 + 3 * p],
+                    feeds[k],
+                    gs,
+                ),
+                None => gs.fill(1.0),
+            }
+        }
+        let motors = self.motors(y, &feeds);
+        let inflow = self.inflows(&motors);
+        for k in 0..2 {
+            self.act.tank_event_functions(
+                &self.modes.tanks[k],
+                self.inputs.vent_ratio[k],
+                y[VOLUME0 + 3 * k],
+                feeds[k],
+                inflow[k],
+                &mut g[TANK_SLOT0 + TANK_SLOTS * k..TANK_SLOT0 + TANK_SLOTS * (k + 1)],
+            );
+        }
+        for (j, d) in [zt[0], zt[1], y[Z]].into_iter().enumerate() {
+            g[SURFACE_SLOT0 + j] = if self.modes.above[j] { -d } else { d };
+        }
+    }
+}
+
+impl Hybrid<STATES, SLOTS> for Vehicle {
+    fn on_event(&mut self, slot: usize, t: f64, y: &mut Vector<STATES>) -> Flow {
+        let (zt, feeds) = self.feeds(y);
+        if slot < TANK_SLOT0 {
+            let (p, s) = (slot / PUMP_SLOTS, slot % PUMP_SLOTS);
+            let Some(k) = self.destination(p) else {
+                return Flow::Continue;
+            };
+            let mut omega = y[OMEGA0 + 3 * p];
+            let kind = self.act.handle_pump_event(
+                s,
+                &mut self.modes.pumps[p],
+                &mut omega,
+                y[CURRENT0 + 3 * p],
+                feeds[k],
+            );
+            y[OMEGA0 + 3 * p] = omega;
+            if let Some(kind) = kind {
+                self.events.push(EventRecord {
+                    t,
+                    kind,
+                    tank: Some(TANKS[k]),
+                });
+                if kind == EventKind::Stall && self.inputs.cut_at_stall[p] {
+                    let previous = (self.modes, self.inputs);
+                    self.inputs.voltage[p] = 0.0;
+                    self.resolve(t, Some(previous), y);
+                    self.events.push(EventRecord {
+                        t,
+                        kind: EventKind::VoltageCut,
+                        tank: Some(TANKS[k]),
+                    });
+                }
+            }
+        } else if slot < SURFACE_SLOT0 {
+            let (k, s) = (
+                (slot - TANK_SLOT0) / TANK_SLOTS,
+                (slot - TANK_SLOT0) % TANK_SLOTS,
+            );
+            let motors = self.motors(y, &feeds);
+            let inflow = self.inflows(&motors);
+            let mut vw = y[VOLUME0 + 3 * k];
+            let kind = self.act.handle_tank_event(
+                s,
+                &mut self.modes.tanks[k],
+                self.inputs.vent_ratio[k],
+                &mut vw,
+                zt[k],
+                inflow[k],
+            );
+            y[VOLUME0 + 3 * k] = vw;
+            if let Some(kind) = kind {
+                self.events.push(EventRecord {
+                    t,
+                    kind,
+                    tank: Some(TANKS[k]),
+                });
+            }
+        } else {
+            let j = slot - SURFACE_SLOT0;
+            self.modes.above[j] = !self.modes.above[j];
+            if self.modes.above[j] {
+                self.events.push(EventRecord {
+                    t,
+                    kind: EventKind::AboveSurface,
+                    tank: TANKS.get(j).copied(),
+                });
+            }
+        }
+        Flow::Continue
+    }
+}
+
+/// One row of output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time [s].
+    pub t: f64,
+    /// The state.
+    pub y: Vector<STATES>,
+    /// Inputs in force.
+    pub inputs: Inputs,
+    /// Derived outputs.
+    pub out: VehicleOutputs,
+}
+
+/// A timed change of inputs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Change {
+    /// When [s].
+    pub t: f64,
+    /// The inputs from then on.
+    pub inputs: Inputs,
+}
+
+/// What a run does: where it starts, its inputs over time, how long it lasts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// Where it starts.
+    pub start: Start,
+    /// Inputs from t = 0.
+    pub initial: Inputs,
+    /// Later changes, in time order, each in `(0, duration]`.
+    pub changes: Vec<Change>,
+    /// End time [s].
+    pub duration: f64,
+}
+
+/// Where a run starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Start {
+    /// Depth of the CB [m].
+    pub depth: f64,
+    /// Pitch [rad]; None: the static pitch of the initial fills.
+    pub pitch: Option<f64>,
+    /// Fill fractions `[fore, aft]`.
+    pub fill: [f64; 2],
+}
+
+/// The outcome of [`run`].
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// Samples at t = 0, every output interval and at the end (when asked for).
+    pub samples: Vec<Sample>,
+    /// The final sample.
+    pub last: Sample,
+    /// Every event.
+    pub events: Vec<EventRecord>,
+    /// Integrator work.
+    pub stats: Stats,
+    /// Wall time of the integration alone (not start-up, not output) [s].
+    pub wall_time_s: f64,
+}
+
+/// Simulate `vehicle` through `plan`, sampling every `output_interval` if given;
+/// `progress(t)` is called now and then (every 0.1 s of wall time) with the simulated time.
+pub fn run(
+    mut vehicle: Vehicle,
+    plan: &Plan,
+    opts: Options,
+    output_interval: Option<f64>,
+    mut progress: impl FnMut(f64),
+) -> Result<RunResult, SimError> {
+    let (start, initial, duration) = (plan.start, plan.initial, plan.duration);
+    let water = [
+        start.fill[0] * vehicle.act.tank_volume,
+        start.fill[1] * vehicle.act.tank_volume,
+    ];
+    let pitch = start
+        .pitch
+        .unwrap_or_else(|| vehicle.body.static_pitch(water));
+    let mut y = vehicle.rest_state(start.depth, pitch, start.fill);
+    vehicle.inputs = initial;
+    vehicle.resolve(0.0, None, &mut y);
+    let mut integ = Rodas::new(0.0, y, opts)?;
+    let mut samples = Vec::new();
+    let mut grid = output_interval.map(Grid::new);
+    let sample = |v: &Vehicle, t: f64, y: Vector<STATES>| Sample {
+        t,
+        y,
+        inputs: v.inputs,
+        out: v.outputs(&y),
+    };
+    if grid.is_some() {
+        samples.push(sample(&vehicle, 0.0, y));
+    }
+    let mut output_time = std::time::Duration::ZERO;
+    let clock = std::time::Instant::now();
+    let mut last_progress = clock;
+    let mut stops: Vec<(f64, Option<Inputs>)> =
+        plan.changes.iter().map(|c| (c.t, Some(c.inputs))).collect();
+    stops.push((duration, None));
+    for (t_stop, change) in stops {
+        let t_stop = t_stop.min(duration);
+        if t_stop > integ.t() {
+            advance(&mut vehicle, &mut integ, t_stop, |integ, v| {
+                let t0 = std::time::Instant::now();
+                if let Some(g) = grid.as_mut() {
+                    g.take_until(integ.t(), |t| {
+                        samples.push(sample(v, t, integ.interpolate(t)))
+                    });
+                }
+                if t0.duration_since(last_progress).as_secs_f64() > 0.1 {
+                    last_progress = t0;
+                    progress(integ.t());
+                }
+                output_time += t0.elapsed();
+            })?;
+        }
+        if let Some(u) = change {
+            vehicle.set_inputs(integ.t(), u, &mut integ);
+        }
+    }
+    let wall_time_s = (clock.elapsed() - output_time).as_secs_f64();
+    progress(integ.t());
+    let last = sample(&vehicle, integ.t(), *integ.y());
+    if grid.is_some() && samples.last().is_none_or(|s| s.t < last.t) {
+        samples.push(last);
+    }
+    Ok(RunResult {
+        samples,
+        last,
+        events: vehicle.events,
+        stats: integ.stats,
+        wall_time_s,
+    })
+}

@@ -1,0 +1,483 @@
+//! Scenarios: a params file's `[scenario.NAME]` tables, or a scenario file holding the same
+//! keys at its top level (INTERFACES.md §1), turned into a [`Plan`] for [`crate::maneuver::run`].
+//!
+//! Keys: `initial_depth` [m], `duration` [s], `fore`/`aft` = `{voltage, vent_ratio,
+//! cut_at_stall}` (a pump per tank), `pump = {voltage, tank, cut_at_stall}` (a shared pump, in
+//! place of the per-tank voltages), `initial_pitch` [rad] (default: the static pitch of the
+//! initial fills), `initial_fill = {fore, aft}` (default: the params' `initial_fill`),
+//! `params = "FILE"` (scenario files only), and `[[step]]` tables with `t_s` and any of
+//! `fore`, `aft`, `pump`, each changing only what it names, from `t_s` on. A step at t = 0
+//! overrides the top-level inputs. Unknown keys, steps out of order or past `duration`, and
+//! values out of range are errors naming the key.
+
+use crate::maneuver::{Change, Inputs, Plan, Start};
+use crate::params::{Params, Tank, Topology};
+
+/// The scenarios of MODEL.md §6, by name, as the shipped params files define them.
+pub const BUILT_IN: [&str; 3] = ["pitch", "pitch_depth", "depth"];
+
+/// What is wrong with a scenario.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("scenario {scenario}: {key}: {message}")]
+pub struct ScenarioError {
+    /// The scenario's name or file.
+    pub scenario: String,
+    /// The key concerned (dotted path, e.g. `step[2].fore.voltage`).
+    pub key: String,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+/// A scenario, ready to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Its name (or file).
+    pub name: String,
+    /// What it does.
+    pub plan: Plan,
+    /// The params file it names (`params = "FILE"`), relative to the scenario file.
+    pub params_file: Option<String>,
+}
+
+struct Ctx<'a> {
+    scenario: &'a str,
+    params: &'a Params,
+}
+
+impl Ctx<'_> {
+    fn err(&self, key: &str, message: impl Into<String>) -> ScenarioError {
+        ScenarioError {
+            scenario: self.scenario.to_string(),
+            key: key.to_string(),
+            message: message.into(),
+        }
+    }
+
+    fn number(&self, key: &str, v: &toml::Value) -> Result<f64, ScenarioError> {
+        let x = match v {
+            toml::Value::Float(x) => *x,
+            toml::Value::Integer(i) => *i as f64,
+            other => {
+                return Err(self.err(key, format!("must be a number, found {}", other.type_str())));
+            }
+        };
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(self.err(key, format!("{x} is not a finite number")))
+        }
+    }
+
+    fn table<'v>(&self, key: &str, v: &'v toml::Value) -> Result<&'v toml::Table, ScenarioError> {
+        v.as_table()
+            .ok_or_else(|| self.err(key, format!("must be a table, found {}", v.type_str())))
+    }
+
+    fn check_keys(
+        &self,
+        key: &str,
+        t: &toml::Table,
+        allowed: &[&str],
+    ) -> Result<(), ScenarioError> {
+        for k in t.keys() {
+            if !allowed.contains(&k.as_str()) {
+                let full = if key.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{key}.{k}")
+                };
+                return Err(self.err(
+                    &full,
+                    format!("unknown key (allowed: {})", allowed.join(", ")),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Apply an actuator table (`fore`, `aft` or `pump`) to `inputs`.
+    fn apply(
+        &self,
+        key: &str,
+        name: &str,
+        v: &toml::Value,
+        inputs: &mut Inputs,
+    ) -> Result<(), ScenarioError> {
+        let shared = self.params.actuator.topology == Topology::SharedPump;
+        let t = self.table(key, v)?;
+        let is_pump = name == "pump";
+        if is_pump && !shared {
+            return Err(self.err(
+                key,
+                "this vehicle has a pump per tank (topology pump_per_tank): give fore.voltage and aft.voltage",
+            ));
+        }
+        let allowed: &[&str] = if is_pump {
+            &["voltage", "tank", "cut_at_stall"]
+        } else if shared {
+            &["vent_ratio"]
+        } else {
+            &["voltage", "vent_ratio", "cut_at_stall"]
+        };
+        for k in t.keys() {
+            if !allowed.contains(&k.as_str()) {
+                let hint = if shared && !is_pump && (k == "voltage" || k == "cut_at_stall") {
+                    " (the shared pump's voltage goes in pump = {voltage, tank, cut_at_stall})"
+                } else {
+                    ""
+                };
+                return Err(self.err(
+                    &format!("{key}.{k}"),
+                    format!("unknown key here (allowed: {}){hint}", allowed.join(", ")),
+                ));
+            }
+        }
+        let index = match name {
+            "aft" => 1,
+            _ => 0,
+        };
+        if let Some(v) = t.get("voltage") {
+            let x = self.number(&format!("{key}.voltage"), v)?;
+            if x < 0.0 {
+                return Err(self.err(
+                    &format!("{key}.voltage"),
+                    format!("{x} V: the pump turns one way only (allowed: >= 0)"),
+                ));
+            }
+            inputs.voltage[index] = x;
+        }
+        if let Some(v) = t.get("vent_ratio") {
+            let k = format!("{key}.vent_ratio");
+            let x = self.number(&k, v)?;
+            let max = self.params.actuator.vent_ratio_max;
+            if !(0.0..1.0).contains(&x) || x > max {
+                return Err(self.err(
+                    &k,
+                    format!("{x}: outside the valve's range (allowed: 0 <= K <= actuator.vent_ratio_max = {max})"),
+                ));
+            }
+            inputs.vent_ratio[index] = x;
+        }
+        if let Some(v) = t.get("cut_at_stall") {
+            inputs.cut_at_stall[index] = v
+                .as_bool()
+                .ok_or_else(|| self.err(&format!("{key}.cut_at_stall"), "must be true or false"))?;
+        }
+        if let Some(v) = t.get("tank") {
+            inputs.selector = match v.as_str() {
+                Some("fore") => Tank::Fore,
+                Some("aft") => Tank::Aft,
+                _ => return Err(self.err(&format!("{key}.tank"), "must be \"fore\" or \"aft\"")),
+            };
+        }
+        Ok(())
+    }
+}
+
+/// The keys a scenario file may hold at its top level.
+pub const FILE_KEYS: [&str; 9] = [
+    "initial_depth",
+    "duration",
+    "fore",
+    "aft",
+    "pump",
+    "initial_pitch",
+    "initial_fill",
+    "step",
+    "params",
+];
+
+impl Scenario {
+    /// A named scenario of the params file (`[scenario.NAME]`).
+    pub fn named(params: &Params, name: &str) -> Result<Self, ScenarioError> {
+        let table = params.scenarios.get(name).ok_or_else(|| ScenarioError {
+            scenario: name.to_string(),
+            key: "scenario".to_string(),
+            message: format!(
+                "{} has no [scenario.{name}] (it has: {})",
+                params.source,
+                params
+                    .scenarios
+                    .keys()
+                    .cloned()
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        })?;
+        Self::from_table(name, table, params, false)
+    }
+
+    /// A scenario from its TOML text (a scenario file).
+    pub fn parse(text: &str, name: &str, params: &Params) -> Result<Self, ScenarioError> {
+        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| ScenarioError {
+            scenario: name.to_string(),
+            key: "(file)".to_string(),
+            message: format!("not valid TOML: {}", e.to_string().trim()),
+        })?;
+        Self::from_table(name, &table, params, true)
+    }
+
+    /// The `params` key of a scenario file's text, if any (to load the params before parsing).
+    pub fn params_key(text: &str) -> Option<String> {
+        let table: toml::Table = text.parse().ok()?;
+        table.get("params")?.as_str().map(str::to_string)
+    }
+
+    /// A scenario from a table, checked against the params (topology, valve range, fills).
+    pub fn from_table(
+        name: &str,
+        t: &toml::Table,
+        params: &Params,
+        file: bool,
+    ) -> Result<Self, ScenarioError> {
+        let cx = Ctx {
+            scenario: name,
+            params,
+        };
+        let allowed: &[&str] = if file { &FILE_KEYS } else { &FILE_KEYS[..8] };
+        cx.check_keys("", t, allowed)?;
+        let initial_depth = t
+            .get("initial_depth")
+            .map(|v| cx.number("initial_depth", v))
+            .transpose()?
+            .unwrap_or(0.0);
+        let duration = match t.get("duration") {
+            Some(v) => cx.number("duration", v)?,
+            None => return Err(cx.err("duration", "missing: how long to simulate [s]")),
+        };
+        if duration <= 0.0 {
+            return Err(cx.err("duration", format!("{duration} s (allowed: > 0)")));
+        }
+        let initial_pitch = t
+            .get("initial_pitch")
+            .map(|v| cx.number("initial_pitch", v))
+            .transpose()?;
+        let h0 = params.actuator.initial_fill;
+        let mut fill = [h0, h0];
+        if let Some(v) = t.get("initial_fill") {
+            let ft = cx.table("initial_fill", v)?;
+            cx.check_keys("initial_fill", ft, &["fore", "aft"])?;
+            for (k, side) in ["fore", "aft"].iter().enumerate() {
+                if let Some(x) = ft.get(*side) {
+                    let key = format!("initial_fill.{side}");
+                    let h = cx.number(&key, x)?;
+                    if !(0.0..1.0).contains(&h) {
+                        return Err(cx.err(&key, format!("{h} (allowed: 0 <= h < 1)")));
+                    }
+                    fill[k] = h;
+                }
+            }
+        }
+        let mut initial = Inputs::default();
+        for side in ["fore", "aft", "pump"] {
+            if let Some(v) = t.get(side) {
+                cx.apply(side, side, v, &mut initial)?;
+            }
+        }
+        let mut changes: Vec<Change> = Vec::new();
+        if let Some(v) = t.get("step") {
+            let steps = v
+                .as_array()
+                .ok_or_else(|| cx.err("step", "must be an array of [[step]] tables"))?;
+            let mut current = initial;
+            let mut last_t = f64::NEG_INFINITY;
+            for (i, s) in steps.iter().enumerate() {
+                let key = format!("step[{}]", i + 1);
+                let st = cx.table(&key, s)?;
+                cx.check_keys(&key, st, &["t_s", "fore", "aft", "pump"])?;
+                let ts = match st.get("t_s") {
+                    Some(v) => cx.number(&format!("{key}.t_s"), v)?,
+                    None => {
+                        return Err(
+                            cx.err(&format!("{key}.t_s"), "missing: when the step applies [s]")
+                        );
+                    }
+                };
+                if ts < 0.0 || ts > duration {
+                    return Err(cx.err(
+                        &format!("{key}.t_s"),
+                        format!(
+                            "{ts} s is outside the run (allowed: 0 <= t_s <= duration = {duration})"
+                        ),
+                    ));
+                }
+                if ts <= last_t {
+                    return Err(cx.err(&format!("{key}.t_s"), format!("{ts} s is not after the previous step ({last_t} s): steps must be in time order")));
+                }
+                last_t = ts;
+                for side in ["fore", "aft", "pump"] {
+                    if let Some(v) = st.get(side) {
+                        cx.apply(&format!("{key}.{side}"), side, v, &mut current)?;
+                    }
+                }
+                if ts == 0.0 {
+                    initial = current;
+                } else {
+                    changes.push(Change {
+                        t: ts,
+                        inputs: current,
+                    });
+                }
+            }
+        }
+        let params_file = t.get("params").map(|v| {
+            v.as_str()
+                .map(str::to_string)
+                .ok_or_else(|| cx.err("params", "must be a file name (a string)"))
+        });
+        let params_file = params_file.transpose()?;
+        Ok(Self {
+            name: name.to_string(),
+            plan: Plan {
+                start: Start {
+                    depth: initial_depth,
+                    pitch: initial_pitch,
+                    fill,
+                },
+                initial,
+                changes,
+                duration,
+            },
+            params_file,
+        })
+    }
+
+    /// The same scenario with another duration (steps past it are dropped; none may be left
+    /// out silently: those are reported as an error).
+    pub fn with_duration(mut self, duration: f64) -> Result<Self, ScenarioError> {
+        if !(duration.is_finite() && duration > 0.0) {
+            return Err(ScenarioError {
+                scenario: self.name,
+                key: "--duration".to_string(),
+                message: format!("{duration} s (allowed: > 0)"),
+            });
+        }
+        if let Some(c) = self.plan.changes.iter().find(|c| c.t > duration) {
+            return Err(ScenarioError {
+                scenario: self.name.clone(),
+                key: "--duration".to_string(),
+                message: format!(
+                    "{duration} s ends before a step at {} s: lengthen it or remove the step",
+                    c.t
+                ),
+            });
+        }
+        self.plan.duration = duration;
+        Ok(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn notional() -> Params {
+        Params::notional().unwrap()
+    }
+
+    #[test]
+    fn built_in_scenarios_of_the_notional_vehicle() {
+        let p = notional();
+        let s = Scenario::named(&p, "pitch").unwrap();
+        assert_eq!(s.plan.duration, 60.0);
+        assert_eq!(s.plan.start.depth, 5.0);
+        assert_eq!(s.plan.start.fill, [0.4, 0.4]);
+        assert_eq!(s.plan.initial.voltage, [18.0, 0.0]);
+        assert_eq!(s.plan.initial.vent_ratio, [0.0, 7.8e-5]);
+        assert_eq!(s.plan.initial.cut_at_stall, [true, false]);
+        let d = Scenario::named(&p, "depth").unwrap();
+        assert_eq!(d.plan.initial.voltage, [14.0, 14.0]);
+        assert!(
+            Scenario::named(&p, "nope")
+                .unwrap_err()
+                .to_string()
+                .contains("pitch")
+        );
+    }
+
+    #[test]
+    fn steps_change_only_what_they_name() {
+        let p = notional();
+        let text = r#"
+            initial_depth = 2.0
+            duration = 30.0
+            initial_fill = { fore = 0.5 }
+            fore = { voltage = 12.0 }
+            [[step]]
+            t_s = 0.0
+            aft = { vent_ratio = 1e-4 }
+            [[step]]
+            t_s = 10.0
+            fore = { voltage = 0.0 }
+            [[step]]
+            t_s = 20.0
+            aft = { voltage = 9.0, cut_at_stall = true }
+        "#;
+        let s = Scenario::parse(text, "t.toml", &p).unwrap();
+        assert_eq!(s.plan.start.fill, [0.5, 0.4]);
+        assert_eq!(s.plan.initial.voltage, [12.0, 0.0]);
+        assert_eq!(
+            s.plan.initial.vent_ratio,
+            [0.0, 1e-4],
+            "a step at 0 overrides the top level"
+        );
+        assert_eq!(s.plan.changes.len(), 2);
+        assert_eq!(s.plan.changes[0].inputs.voltage, [0.0, 0.0]);
+        assert_eq!(s.plan.changes[0].inputs.vent_ratio, [0.0, 1e-4]);
+        assert_eq!(s.plan.changes[1].inputs.voltage, [0.0, 9.0]);
+        assert_eq!(s.plan.changes[1].inputs.cut_at_stall, [false, true]);
+    }
+
+    #[test]
+    fn bad_scenarios_name_the_key() {
+        let p = notional();
+        for (text, key) in [
+            ("duration = 10\nfoo = 1", "foo"),
+            ("initial_depth = 1", "duration"),
+            ("duration = -1", "duration"),
+            ("duration = 10\nfore = { voltage = -3 }", "fore.voltage"),
+            ("duration = 10\nfore = { volts = 3 }", "fore.volts"),
+            (
+                "duration = 10\naft = { vent_ratio = 0.01 }",
+                "aft.vent_ratio",
+            ),
+            ("duration = 10\npump = { voltage = 3 }", "pump"),
+            (
+                "duration = 10\ninitial_fill = { fore = 1.2 }",
+                "initial_fill.fore",
+            ),
+            (
+                "duration = 10\n[[step]]\nt_s = 11\nfore = { voltage = 1 }",
+                "step[1].t_s",
+            ),
+            (
+                "duration = 10\n[[step]]\nt_s = 5\n[[step]]\nt_s = 4",
+                "step[2].t_s",
+            ),
+            (
+                "duration = 10\n[[step]]\nfore = { voltage = 1 }",
+                "step[1].t_s",
+            ),
+            (
+                "duration = 10\n[[step]]\nt_s = 1\nfore = { voltage = \"high\" }",
+                "step[1].fore.voltage",
+            ),
+        ] {
+            let e = Scenario::parse(text, "bad.toml", &p).unwrap_err();
+            assert_eq!(e.key, key, "{text}: {e}");
+        }
+    }
+
+    #[test]
+    fn shared_pump_scenarios() {
+        let p = Params::demo_platform().unwrap();
+        let text = "duration = 20\npump = { voltage = 11.1, tank = \"fore\", cut_at_stall = true }\naft = { vent_ratio = 1e-4 }";
+        let s = Scenario::parse(text, "s.toml", &p).unwrap();
+        assert_eq!(s.plan.initial.voltage, [11.1, 0.0]);
+        assert_eq!(s.plan.initial.selector, Tank::Fore);
+        assert_eq!(s.plan.initial.cut_at_stall, [true, false]);
+        let e =
+            Scenario::parse("duration = 20\nfore = { voltage = 11.1 }", "s.toml", &p).unwrap_err();
+        assert!(e.to_string().contains("pump = {voltage, tank"), "{e}");
+    }
+}
