@@ -21,5 +21,5 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 ./target/release/vbs figures --out "$out" --quiet >/dev/null
 n=$(ls "$out"/*.png | wc -l)
-[ "$n" -ge 9 ] || { echo "expected at least 9 figures, found $n" >&2; exit 1; }
+[ "$n" -ge 10 ] || { echo "expected at least 10 figures, found $n" >&2; exit 1; }
 echo "all tests passed" >&2

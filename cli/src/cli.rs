@@ -19,6 +19,8 @@ pub enum Command {
     /// Design analyses of one actuator (MODEL.md §2–4).
     #[command(subcommand)]
     Analyze(Analyze),
+    /// Simulate the vehicle: a named scenario of the params file or a scenario file.
+    Simulate(SimulateArgs),
     /// Draw the thesis' figures (PNG and SVG, each beside a CSV of its data).
     Figures(FiguresArgs),
     /// Print the parameter set in use, with units and provenance.
@@ -176,6 +178,39 @@ pub enum Analyze {
         #[command(flatten)]
         out: OutputSel,
     },
+}
+
+/// `vbs simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// A scenario of the params file (`pitch`, `pitch_depth`, `depth` for the notional
+    /// vehicle) or a scenario file (TOML).
+    #[arg(long, value_name = "NAME|FILE.toml")]
+    pub scenario: String,
+    /// Simulated time [s] (default: the scenario's duration).
+    #[arg(long, allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Relative tolerance of the integration.
+    #[arg(long, default_value_t = 1e-8)]
+    pub rtol: f64,
+    /// Write the trajectory: a .csv (one row per output interval) or a .mcap log in the
+    /// schema of the pool recordings.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Output interval [s].
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
+    pub output_interval: f64,
+    /// MCAP log time of t = 0 [ns since the Unix epoch] (default: now).
+    #[arg(long)]
+    pub epoch_ns: Option<u64>,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// No progress bar or warnings on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+    #[command(flatten)]
+    pub p: ParamsSel,
 }
 
 /// `vbs figures`.

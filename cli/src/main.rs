@@ -16,6 +16,7 @@ fn main() -> ExitCode {
     let args = cli::Cli::parse();
     let outcome = match args.command {
         cli::Command::Analyze(a) => commands::analyze::run(a),
+        cli::Command::Simulate(s) => commands::simulate::run(&s),
         cli::Command::Figures(f) => commands::figures::run(&f),
         cli::Command::Params(p) => commands::params::run(&p),
     };

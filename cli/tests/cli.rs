@@ -436,3 +436,208 @@ fn figures_are_written_with_their_data() {
         "no such figure",
     );
 }
+
+#[test]
+fn simulate_json_matches_the_interface() {
+    let v = json(&["simulate", "--scenario", "pitch", "--json"]);
+    let f = &v["final"];
+    for key in [
+        "depth_m",
+        "pitch_deg",
+        "fill_fore",
+        "fill_aft",
+        "heave_velocity_m_s",
+    ] {
+        assert!(f[key].is_f64(), "final.{key}: {v}");
+    }
+    assert!(num(&v, "energy_j") > 0.0);
+    let events = v["events"].as_array().unwrap();
+    let kinds: Vec<&str> = events.iter().map(|e| e["kind"].as_str().unwrap()).collect();
+    assert!(
+        kinds.contains(&"empty") && kinds.contains(&"stall") && kinds.contains(&"voltage_cut"),
+        "{kinds:?}"
+    );
+    for e in events {
+        assert!(e["t_s"].is_f64() && e["tank"].is_string());
+    }
+    let s = &v["solver"];
+    for key in ["name", "rtol", "steps", "rhs_evaluations", "wall_time_s"] {
+        assert!(!s[key].is_null(), "solver.{key}");
+    }
+    assert_eq!(s["rtol"].as_f64(), Some(1e-8));
+    // MODEL.md §6: maneuver 1 ends near 0.8 fore, empty aft, at about −74°.
+    assert!((f["fill_fore"].as_f64().unwrap() - 0.8).abs() < 0.01);
+    assert_eq!(f["fill_aft"].as_f64(), Some(0.0));
+    assert!((f["pitch_deg"].as_f64().unwrap() + 74.0).abs() < 1.0);
+}
+
+#[test]
+fn simulate_csv_has_the_named_columns_and_rows() {
+    let dir = tmpdir("simcsv");
+    let out = dir.join("run.csv");
+    let _ = json(&[
+        "simulate",
+        "--scenario",
+        "depth",
+        "--duration",
+        "2.005",
+        "--output-interval",
+        "0.01",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for col in [
+        "t_s",
+        "x_m",
+        "depth_m",
+        "pitch_deg",
+        "u_m_s",
+        "w_m_s",
+        "q_rad_s",
+        "fill_fore",
+        "fill_aft",
+        "current_fore_a",
+        "current_aft_a",
+        "voltage_fore_v",
+        "voltage_aft_v",
+        "vent_fore",
+        "vent_aft",
+    ] {
+        assert!(header.contains(&col), "missing column {col}");
+    }
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    // t = 0, every 0.01 s to 2.0, and the end at 2.005: 202 rows.
+    assert_eq!(rows.len(), 202);
+    let t = |r: &Vec<&str>| r[0].parse::<f64>().unwrap();
+    assert_eq!(t(&rows[0]), 0.0);
+    assert!((t(&rows[100]) - 1.0).abs() < 1e-12);
+    assert_eq!(t(rows.last().unwrap()), 2.005);
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    assert_eq!(rows[0][col("voltage_fore_v")], "14");
+    assert_eq!(rows[0][col("depth_m")], "5");
+    fails_with(
+        &[
+            "simulate",
+            "--scenario",
+            "depth",
+            "--out",
+            dir.join("x.txt").to_str().unwrap(),
+        ],
+        2,
+        ".csv or .mcap",
+    );
+}
+
+#[test]
+fn simulate_mcap_is_the_pool_log_schema() {
+    let dir = tmpdir("simmcap");
+    let out = dir.join("run.mcap");
+    let _ = json(&[
+        "simulate",
+        "--scenario",
+        "pitch",
+        "--duration",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+        "--epoch-ns",
+        "1700000000000000000",
+        "--json",
+    ]);
+    let bytes = std::fs::read(&out).unwrap();
+    let log = vbs_telemetry::read_log(&bytes).unwrap();
+    assert!(!log.truncated, "{:?}", log.damage);
+    for t in vbs_telemetry::Topic::ALL {
+        let recs: Vec<_> = log.topic(t.name()).collect();
+        assert!(!recs.is_empty(), "{} missing", t.name());
+        for r in recs {
+            let j = r.json.as_ref().unwrap();
+            for f in t.required_fields() {
+                assert!(j.get(*f).is_some(), "{} lacks {f}: {j}", t.name());
+            }
+        }
+    }
+    // 501 samples (t = 0 … 5 s at 0.01 s), log time = epoch + t, publish time = time_boot_ms.
+    let depth: Vec<_> = log.topic("/vbs/depth").collect();
+    assert_eq!(depth.len(), 501);
+    assert_eq!(
+        depth[100].log_time,
+        1_700_000_000_000_000_000 + 1_000_000_000
+    );
+    assert_eq!(depth[100].publish_time, 1_000_000_000);
+    let d = depth[0].json.as_ref().unwrap();
+    assert!((d["pressure_pa"].as_f64().unwrap() - (101_325.0 + 9810.0 * 5.0)).abs() < 1e-6);
+    let act = log
+        .topic("/vbs/actuators")
+        .next()
+        .unwrap()
+        .json
+        .clone()
+        .unwrap();
+    assert_eq!(act["voltage_fore_v"].as_f64(), Some(18.0));
+    assert_eq!(act["vent_ratio_aft"].as_f64(), Some(7.8e-5));
+    assert_eq!(log.metadata["vbs"]["port"], "simulation");
+    for key in ["version", "port", "baud", "output_map", "params"] {
+        assert!(
+            log.metadata["vbs"].contains_key(key),
+            "metadata lacks {key}"
+        );
+    }
+}
+
+#[test]
+fn scenario_files_and_their_errors() {
+    let dir = tmpdir("scenario");
+    let good = dir.join("good.toml");
+    std::fs::write(
+        &good,
+        "initial_depth = 3.0\nduration = 20.0\nfore = { voltage = 12.0 }\n[[step]]\nt_s = 10.0\nfore = { voltage = 0.0 }\naft = { vent_ratio = 1e-4 }\n",
+    )
+    .unwrap();
+    let v = json(&["simulate", "--scenario", good.to_str().unwrap(), "--json"]);
+    assert!(
+        num(&v["final"], "fill_aft") < 0.4,
+        "the aft tank vented after 10 s: {v}"
+    );
+    // A shared-pump scenario naming its params file, relative to the scenario.
+    let demo = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/demo_platform.toml");
+    std::fs::copy(demo, dir.join("demo.toml")).unwrap();
+    let shared = dir.join("shared.toml");
+    std::fs::write(
+        &shared,
+        "params = \"demo.toml\"\ninitial_depth = 1.0\nduration = 6.0\npump = { voltage = 11.1, tank = \"fore\" }\n[[step]]\nt_s = 3.0\npump = { tank = \"aft\" }\n",
+    )
+    .unwrap();
+    let v = json(&["simulate", "--scenario", shared.to_str().unwrap(), "--json"]);
+    assert!(
+        num(&v["final"], "fill_fore") > 0.4 && num(&v["final"], "fill_aft") > 0.4,
+        "{v}"
+    );
+    for (text, needle) in [
+        ("duration = 10\nfore = { voltage = -1.0 }", "fore.voltage"),
+        ("duration = 10\ncolour = 1", "colour"),
+        ("duration = 10\n[[step]]\nt_s = 12\n", "step[1].t_s"),
+    ] {
+        let bad = dir.join("bad.toml");
+        std::fs::write(&bad, text).unwrap();
+        fails_with(
+            &["simulate", "--scenario", bad.to_str().unwrap(), "--json"],
+            2,
+            needle,
+        );
+    }
+    fails_with(
+        &["simulate", "--scenario", "no_such", "--json"],
+        2,
+        "no [scenario.no_such]",
+    );
+    fails_with(
+        &["simulate", "--scenario", "pitch", "--rtol", "0", "--json"],
+        2,
+        "--rtol",
+    );
+}

@@ -3,7 +3,7 @@
 use crate::cli::FiguresArgs;
 use crate::commands::load_params;
 use crate::error::CliError;
-use crate::figures::{ALL, Ctx};
+use crate::figures::{ALL, Ctx, vehicle};
 use crate::plot;
 use std::time::Instant;
 
@@ -25,10 +25,20 @@ pub fn run(args: &FiguresArgs) -> Result<(), CliError> {
             args.out.display()
         ))
     })?;
-    let chosen: Vec<_> = ALL
+    let mut chosen: Vec<_> = ALL
         .iter()
         .filter(|s| args.only.is_empty() || args.only.contains(&s.number))
         .collect();
+    if args.only.is_empty() && !vehicle::available(&ctx) {
+        // Asked for everything with a parameter set that has no vehicle scenarios: skip 14.
+        chosen.retain(|s| s.number != 14);
+        if !args.quiet {
+            eprintln!(
+                "vbs: note: {} has no vehicle scenarios; Fig. 14 is skipped",
+                ctx.params.source
+            );
+        }
+    }
     let start = Instant::now();
     for (i, spec) in chosen.iter().enumerate() {
         let t0 = Instant::now();

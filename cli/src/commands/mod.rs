@@ -3,6 +3,7 @@
 pub mod analyze;
 pub mod figures;
 pub mod params;
+pub mod simulate;
 
 use crate::cli::ParamsSel;
 use crate::error::CliError;

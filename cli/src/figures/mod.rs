@@ -5,6 +5,7 @@ pub mod actuator;
 pub mod analysis_plots;
 pub mod cabs;
 pub mod sizing;
+pub mod vehicle;
 
 use crate::error::CliError;
 use crate::plot::Figure;
@@ -50,7 +51,7 @@ pub struct Spec {
 }
 
 /// Every figure this model can make, in the thesis' order.
-pub const ALL: [Spec; 9] = [
+pub const ALL: [Spec; 10] = [
     Spec {
         number: 2,
         name: "fig02_max_force",
@@ -95,6 +96,11 @@ pub const ALL: [Spec; 9] = [
         number: 11,
         name: "fig11_tank_sizing",
         build: sizing::fig11,
+    },
+    Spec {
+        number: 14,
+        name: "fig14_step_responses",
+        build: vehicle::fig14,
     },
 ];
 

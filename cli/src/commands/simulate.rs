@@ -1,0 +1,545 @@
+//! `vbs simulate`: a scenario of the vehicle, as JSON, CSV and/or an MCAP log in the schema
+//! of the pool recordings (INTERFACES.md §1, §4).
+
+use crate::cli::SimulateArgs;
+use crate::commands::load_params;
+use crate::error::CliError;
+use serde::Serialize;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use vbs_model::maneuver::{self, Q, RunResult, Sample, THETA, U, Vehicle, W, X, Z};
+use vbs_model::ode::Options;
+use vbs_model::params::{Params, Topology};
+use vbs_model::scenario::Scenario;
+use vbs_telemetry::output_map::{Output, OutputMap, pwm};
+use vbs_telemetry::{
+    Actuators, Attitude, Command, Depth, Event, FileMetadata, Level, LogWriter, Pump, Topic,
+};
+
+/// The JSON of INTERFACES.md §1.
+#[derive(Debug, Serialize)]
+struct Report {
+    scenario: String,
+    #[serde(rename = "final")]
+    final_: Final,
+    energy_j: f64,
+    events: Vec<EventJson>,
+    solver: Solver,
+    output: Option<String>,
+}
+
+#[derive(Debug, Serialize)]
+struct Final {
+    t_s: f64,
+    depth_m: f64,
+    pitch_deg: f64,
+    fill_fore: f64,
+    fill_aft: f64,
+    heave_velocity_m_s: f64,
+    x_m: f64,
+    u_m_s: f64,
+    w_m_s: f64,
+    q_rad_s: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct EventJson {
+    t_s: f64,
+    kind: &'static str,
+    tank: Option<&'static str>,
+    level: &'static str,
+}
+
+#[derive(Debug, Serialize)]
+struct Solver {
+    name: &'static str,
+    rtol: f64,
+    steps: u64,
+    rejected_steps: u64,
+    rhs_evaluations: u64,
+    jacobians: u64,
+    wall_time_s: f64,
+}
+
+/// Where the output goes, by extension.
+enum Sink {
+    Csv(PathBuf),
+    Mcap(PathBuf),
+}
+
+/// Run it.
+pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
+    let sink = match &args.out {
+        None => None,
+        Some(p) => match p
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            Some("csv") => Some(Sink::Csv(p.clone())),
+            Some("mcap") => Some(Sink::Mcap(p.clone())),
+            _ => {
+                return Err(CliError::BadInput(format!(
+                    "--out {}: unknown output type (allowed: a .csv or .mcap file)",
+                    p.display()
+                )));
+            }
+        },
+    };
+    if !(args.output_interval.is_finite() && args.output_interval > 0.0) {
+        return Err(CliError::BadInput(format!(
+            "--output-interval {}: must be a positive number of seconds",
+            args.output_interval
+        )));
+    }
+    if !(1e-14..=1e-2).contains(&args.rtol) {
+        return Err(CliError::BadInput(format!(
+            "--rtol {}: outside what the integrator accepts (allowed: 1e-14 <= rtol <= 1e-2)",
+            args.rtol
+        )));
+    }
+    let (params, scenario) = load_scenario(args)?;
+    let scenario = match args.duration {
+        Some(d) => scenario
+            .with_duration(d)
+            .map_err(|e| CliError::BadInput(e.to_string()))?,
+        None => scenario,
+    };
+    let vehicle = Vehicle::from_params(&params).map_err(|e| CliError::BadInput(e.to_string()))?;
+    if scenario.plan.start.depth < 0.0 && !args.quiet {
+        eprintln!(
+            "vbs: warning: the run starts above the surface (Z < 0): no free surface is modelled"
+        );
+    }
+    let wants_samples = sink.is_some();
+    let started = Instant::now();
+    let mut bar: Option<indicatif::ProgressBar> = None;
+    let duration = scenario.plan.duration;
+    let quiet = args.quiet;
+    let result = maneuver::run(
+        vehicle,
+        &scenario.plan,
+        Options::with_rtol(args.rtol),
+        wants_samples.then_some(args.output_interval),
+        |t| {
+            if quiet {
+                return;
+            }
+            if bar.is_none() && started.elapsed().as_secs_f64() > 1.0 {
+                let b = indicatif::ProgressBar::new(1000);
+                b.set_style(
+                    indicatif::ProgressStyle::with_template(
+                        "{spinner} simulating [{bar:40}] {percent}% {msg} (eta {eta})",
+                    )
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+                );
+                bar = Some(b);
+            }
+            if let Some(b) = &bar {
+                b.set_position((1000.0 * t / duration) as u64);
+                b.set_message(format!("t = {t:.1} s"));
+            }
+        },
+    )
+    .map_err(|e| CliError::Failed(format!("scenario {}: {e}", scenario.name)))?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let written = match &sink {
+        None => None,
+        Some(Sink::Csv(p)) => {
+            write_csv(p, &result, params.actuator.topology)?;
+            Some(p.display().to_string())
+        }
+        Some(Sink::Mcap(p)) => {
+            write_mcap(p, &result, &params, &scenario, args.epoch_ns)?;
+            Some(p.display().to_string())
+        }
+    };
+    let report = report(&scenario, &result, args.rtol, written);
+    if args.json {
+        let text = serde_json::to_string_pretty(&report)
+            .map_err(|e| CliError::Failed(format!("cannot encode: {e}")))?;
+        println!("{text}");
+    } else {
+        let f = &report.final_;
+        println!(
+            "{}: t = {} s, depth {:.4} m, pitch {:.3} deg, fills {:.4} / {:.4}, heave {:.4} m/s, energy {:.2} J",
+            report.scenario,
+            f.t_s,
+            f.depth_m,
+            f.pitch_deg,
+            f.fill_fore,
+            f.fill_aft,
+            f.heave_velocity_m_s,
+            report.energy_j
+        );
+        for e in &report.events {
+            println!(
+                "  {:>10.4} s  {:<20} {}",
+                e.t_s,
+                e.kind,
+                e.tank.unwrap_or("")
+            );
+        }
+        println!(
+            "  solver {} rtol {:e}: {} steps, {} rhs evaluations, {:.2} ms",
+            report.solver.name,
+            report.solver.rtol,
+            report.solver.steps,
+            report.solver.rhs_evaluations,
+            report.solver.wall_time_s * 1e3
+        );
+    }
+    Ok(())
+}
+
+/// The scenario by name (a `[scenario.NAME]` of the params) or from a file, and its params.
+fn load_scenario(args: &SimulateArgs) -> Result<(Params, Scenario), CliError> {
+    let path = Path::new(&args.scenario);
+    let is_file = path.extension().is_some_and(|e| e == "toml") || path.exists();
+    if !is_file {
+        let params = load_params(&args.p)?;
+        let s = Scenario::named(&params, &args.scenario).map_err(|e| {
+            CliError::BadInput(format!(
+                "--scenario {}: {e} (or give a scenario file FILE.toml)",
+                args.scenario
+            ))
+        })?;
+        return Ok((params, s));
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        CliError::BadInput(format!(
+            "--scenario {}: cannot read it: {e}",
+            path.display()
+        ))
+    })?;
+    let mut sel = args.p.clone();
+    if let Some(file) = Scenario::params_key(&text) {
+        if sel.params.is_some() {
+            eprintln!("vbs: warning: --params overrides the scenario's params = \"{file}\"");
+        } else {
+            let base = path.parent().unwrap_or(Path::new("."));
+            sel.params = Some(base.join(file));
+        }
+    }
+    let params = load_params(&sel)?;
+    let s = Scenario::parse(&text, &path.display().to_string(), &params)
+        .map_err(|e| CliError::BadInput(e.to_string()))?;
+    Ok((params, s))
+}
+
+fn report(s: &Scenario, r: &RunResult, rtol: f64, output: Option<String>) -> Report {
+    let y = &r.last.y;
+    Report {
+        scenario: s.name.clone(),
+        final_: Final {
+            t_s: r.last.t,
+            depth_m: y[Z],
+            pitch_deg: y[THETA].to_degrees(),
+            fill_fore: r.last.out.fill[0],
+            fill_aft: r.last.out.fill[1],
+            heave_velocity_m_s: r.last.out.heave_velocity,
+            x_m: y[X],
+            u_m_s: y[U],
+            w_m_s: y[W],
+            q_rad_s: y[Q],
+        },
+        energy_j: r.last.out.energy,
+        events: r
+            .events
+            .iter()
+            .map(|e| EventJson {
+                t_s: e.t,
+                kind: e.kind.name(),
+                tank: e.tank.map(|t| t.name()),
+                level: if e.kind.is_warning() {
+                    "warning"
+                } else {
+                    "info"
+                },
+            })
+            .collect(),
+        solver: Solver {
+            name: "Rodas5P (Rosenbrock-Wanner, order 5, stiffly accurate, dense output, state events)",
+            rtol,
+            steps: r.stats.steps,
+            rejected_steps: r.stats.rejected,
+            rhs_evaluations: r.stats.rhs_evaluations,
+            jacobians: r.stats.jacobians,
+            wall_time_s: r.wall_time_s,
+        },
+        output,
+    }
+}
+
+const CSV_COLUMNS: [&str; 29] = [
+    "t_s",
+    "x_m",
+    "depth_m",
+    "pitch_deg",
+    "u_m_s",
+    "w_m_s",
+    "q_rad_s",
+    "fill_fore",
+    "fill_aft",
+    "current_fore_a",
+    "current_aft_a",
+    "voltage_fore_v",
+    "voltage_aft_v",
+    "vent_fore",
+    "vent_aft",
+    "heave_velocity_m_s",
+    "water_volume_fore_m3",
+    "water_volume_aft_m3",
+    "tank_pressure_fore_pa",
+    "tank_pressure_aft_pa",
+    "pump_speed_fore_rad_s",
+    "pump_speed_aft_rad_s",
+    "depth_fore_m",
+    "depth_aft_m",
+    "xg_m",
+    "zg_m",
+    "energy_j",
+    "selector",
+    "pitch_rad",
+];
+
+fn csv_row(s: &Sample, topology: Topology) -> [f64; 29] {
+    let (y, o) = (&s.y, &s.out);
+    let selector = match topology {
+        Topology::SharedPump => match s.inputs.selector {
+            vbs_model::params::Tank::Fore => 1.0,
+            vbs_model::params::Tank::Aft => 0.0,
+        },
+        Topology::PumpPerTank => f64::NAN,
+    };
+    [
+        s.t,
+        y[X],
+        y[Z],
+        y[THETA].to_degrees(),
+        y[U],
+        y[W],
+        y[Q],
+        o.fill[0],
+        o.fill[1],
+        o.current[0],
+        o.current[1],
+        o.voltage[0],
+        o.voltage[1],
+        s.inputs.vent_ratio[0],
+        s.inputs.vent_ratio[1],
+        o.heave_velocity,
+        y[maneuver::VOLUME0],
+        y[maneuver::VOLUME0 + 3],
+        o.tank_pressure[0],
+        o.tank_pressure[1],
+        o.pump_speed[0],
+        o.pump_speed[1],
+        o.tank_depth[0],
+        o.tank_depth[1],
+        o.xg,
+        o.zg,
+        o.energy,
+        selector,
+        y[THETA],
+    ]
+}
+
+fn io_err(path: &Path, e: impl std::fmt::Display) -> CliError {
+    CliError::BadInput(format!("--out {}: cannot write it: {e}", path.display()))
+}
+
+fn write_csv(path: &Path, r: &RunResult, topology: Topology) -> Result<(), CliError> {
+    let file = std::fs::File::create(path).map_err(|e| io_err(path, e))?;
+    let mut w = BufWriter::new(file);
+    let write = |w: &mut BufWriter<std::fs::File>| -> std::io::Result<()> {
+        writeln!(w, "{}", CSV_COLUMNS.join(","))?;
+        for s in &r.samples {
+            let row = csv_row(s, topology);
+            let mut first = true;
+            for v in row {
+                if !first {
+                    w.write_all(b",")?;
+                }
+                first = false;
+                if v.is_finite() {
+                    write!(w, "{v}")?;
+                }
+            }
+            w.write_all(b"\n")?;
+        }
+        w.flush()
+    };
+    write(&mut w).map_err(|e| io_err(path, e))
+}
+
+/// The log a simulated run would have left at the pool: depth and attitude from the CB, the
+/// pump supply, the physical actuator inputs (and raw fractions), the input changes as
+/// commands, the events.
+fn write_mcap(
+    path: &Path,
+    r: &RunResult,
+    params: &Params,
+    s: &Scenario,
+    epoch_ns: Option<u64>,
+) -> Result<(), CliError> {
+    let shared = params.actuator.topology == Topology::SharedPump;
+    let map = if shared {
+        OutputMap::shared_pump()
+    } else {
+        OutputMap::pump_per_tank()
+    };
+    let epoch = epoch_ns.unwrap_or_else(|| {
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos() as u64)
+    });
+    let file = std::fs::File::create(path).map_err(|e| io_err(path, e))?;
+    let meta = FileMetadata {
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        port: "simulation".into(),
+        baud: "0".into(),
+        output_map: map.to_json(),
+        params: params.source.clone(),
+        extra: [
+            ("scenario".to_string(), s.name.clone()),
+            (
+                "topology".to_string(),
+                params.actuator.topology.name().to_string(),
+            ),
+        ]
+        .into_iter()
+        .collect(),
+    };
+    let mut w = LogWriter::new(BufWriter::new(file), &meta).map_err(|e| io_err(path, e))?;
+    let env = &params.environment;
+    let supply = params.supply_voltage();
+    let kmax = params.actuator.vent_ratio_max;
+    let ns = |t: f64| (t * 1e9).round() as u64;
+    let ms = |t: f64| (t * 1e3).round() as u64;
+    let mut last_inputs = None;
+    let mut events = r.events.iter().peekable();
+    let mut last_flush = 0.0;
+    for smp in &r.samples {
+        let (t, y, o, u) = (smp.t, &smp.y, &smp.out, &smp.inputs);
+        let (lt, pt) = (epoch + ns(t), ms(t) * 1_000_000);
+        while let Some(e) = events.next_if(|e| e.t <= t) {
+            let ev = Event {
+                level: if e.kind.is_warning() {
+                    Level::Warning
+                } else {
+                    Level::Info
+                },
+                text: format!(
+                    "{} {}at t = {:.6} s",
+                    e.kind.name(),
+                    e.tank.map(|t| format!("({t}) ")).unwrap_or_default(),
+                    e.t
+                ),
+            };
+            w.write(Topic::Event, epoch + ns(e.t), epoch + ns(e.t), &ev)
+                .map_err(|e| io_err(path, e))?;
+        }
+        if last_inputs != Some(*u) {
+            let mut cmds: Vec<(Output, f64)> = vec![
+                (Output::VentFore, u.vent_ratio[0] / kmax),
+                (Output::VentAft, u.vent_ratio[1] / kmax),
+            ];
+            if shared {
+                cmds.push((Output::Pump, u.voltage[0] / supply));
+                cmds.push((
+                    Output::Selector,
+                    if u.selector == vbs_model::params::Tank::Fore {
+                        1.0
+                    } else {
+                        0.0
+                    },
+                ));
+            } else {
+                cmds.push((Output::PumpFore, u.voltage[0] / supply));
+                cmds.push((Output::PumpAft, u.voltage[1] / supply));
+            }
+            for (out, frac) in cmds {
+                let Some(servo) = map.servo(out) else {
+                    continue;
+                };
+                let c = Command {
+                    output: servo,
+                    pwm_us: pwm(frac),
+                    name: out.name().to_string(),
+                    acked: true,
+                };
+                w.write(Topic::Command, lt, lt, &c)
+                    .map_err(|e| io_err(path, e))?;
+            }
+            last_inputs = Some(*u);
+        }
+        let depth = Depth {
+            time_boot_ms: ms(t),
+            pressure_pa: env.p_atm + env.rho * env.g * y[Z],
+            depth_m: y[Z],
+            signed: None,
+        };
+        w.write(Topic::Depth, lt, pt, &depth)
+            .map_err(|e| io_err(path, e))?;
+        let att = Attitude {
+            time_boot_ms: ms(t),
+            roll_rad: 0.0,
+            pitch_rad: y[THETA],
+            yaw_rad: 0.0,
+            pitch_rate_rad_s: y[Q],
+            signed: None,
+        };
+        w.write(Topic::Attitude, lt, pt, &att)
+            .map_err(|e| io_err(path, e))?;
+        let pump = Pump {
+            current_a: o.current[0] + o.current[1],
+            voltage_v: supply,
+            current_fore_a: (!shared).then_some(o.current[0]),
+            current_aft_a: (!shared).then_some(o.current[1]),
+            signed: None,
+        };
+        w.write(Topic::Pump, lt, lt, &pump)
+            .map_err(|e| io_err(path, e))?;
+        let mut act = Actuators {
+            voltage_fore_v: o.voltage[0],
+            voltage_aft_v: o.voltage[1],
+            vent_ratio_fore: u.vent_ratio[0],
+            vent_ratio_aft: u.vent_ratio[1],
+            vent_fore: Some(u.vent_ratio[0] / kmax),
+            vent_aft: Some(u.vent_ratio[1] / kmax),
+            ..Actuators::default()
+        };
+        if shared {
+            act.pump_throttle = Some(u.voltage[0] / supply);
+            act.selector = Some(if u.selector == vbs_model::params::Tank::Fore {
+                1.0
+            } else {
+                0.0
+            });
+        } else {
+            act.pump_fore = Some(u.voltage[0] / supply);
+            act.pump_aft = Some(u.voltage[1] / supply);
+        }
+        w.write(Topic::Actuators, lt, lt, &act)
+            .map_err(|e| io_err(path, e))?;
+        if t - last_flush >= 1.0 {
+            w.flush().map_err(|e| io_err(path, e))?;
+            last_flush = t;
+        }
+    }
+    for e in events {
+        let ev = Event {
+            level: Level::Info,
+            text: format!("{} at t = {:.6} s", e.kind.name(), e.t),
+        };
+        w.write(Topic::Event, epoch + ns(e.t), epoch + ns(e.t), &ev)
+            .map_err(|e| io_err(path, e))?;
+    }
+    let mut inner = w.finish().map_err(|e| io_err(path, e))?;
+    inner.flush().map_err(|e| io_err(path, e))
+}

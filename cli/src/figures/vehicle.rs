@@ -1,0 +1,109 @@
+//! Figure 14: the vehicle's step responses (thesis §7, MODEL.md §6).
+
+use super::Ctx;
+use crate::error::CliError;
+use crate::plot::{Dash, Figure, Legend, Panel, Series};
+use vbs_model::maneuver::{self, THETA, Vehicle, Z};
+use vbs_model::ode::Options;
+use vbs_model::scenario::{BUILT_IN, Scenario};
+
+/// The three maneuvers in the thesis' colours: blue, black, red.
+const COLOURS: [usize; 3] = [4, 0, 5];
+const LABELS: [&str; 3] = [
+    "1: pitch only (fore 18 V to stall, aft vent 7.8e-5)",
+    "2: pitch and depth (fore 12 V)",
+    "3: depth only (both 14 V)",
+];
+
+/// Whether the params can make Fig. 14 (a vehicle and the three scenarios).
+pub fn available(ctx: &Ctx) -> bool {
+    ctx.params.hull.is_some()
+        && BUILT_IN
+            .iter()
+            .all(|n| ctx.params.scenarios.contains_key(*n))
+}
+
+/// Fig. 14: (a) pitch, (b) depth, (c) tank water volumes, (d) motor currents, for the three
+/// maneuvers of MODEL.md §6 from 5 m at the static pitch with both tanks at 0.4.
+pub fn fig14(ctx: &Ctx) -> Result<Figure, CliError> {
+    if !available(ctx) {
+        return Err(CliError::BadInput(format!(
+            "Fig. 14 needs a vehicle ([hull], [vehicle]) and the scenarios {} in {}",
+            BUILT_IN.join(", "),
+            ctx.params.source
+        )));
+    }
+    let vehicle =
+        Vehicle::from_params(&ctx.params).map_err(|e| CliError::BadInput(e.to_string()))?;
+    let mut pitch = Panel::new("(a) Pitch", "Time [s]", "Pitch [deg]")
+        .y_range(-100.0, 5.0)
+        .legend(Legend::LowerRight);
+    let mut depth = Panel::new("(b) Depth", "Time [s]", "Depth [m]").legend(Legend::UpperLeft);
+    let mut water = Panel::new(
+        "(c) Tank water volumes (fore solid, aft dashed)",
+        "Time [s]",
+        "Water volume [ml]",
+    )
+    .y_range(0.0, 260.0)
+    .legend(Legend::UpperRight);
+    let mut current = Panel::new(
+        "(d) Motor currents (fore solid, aft dashed)",
+        "Time [s]",
+        "Current [A]",
+    )
+    .legend(Legend::UpperRight);
+    for (k, name) in BUILT_IN.iter().enumerate() {
+        let plan = Scenario::named(&ctx.params, name)
+            .map_err(|e| CliError::BadInput(e.to_string()))?
+            .plan;
+        let r = maneuver::run(
+            vehicle.clone(),
+            &plan,
+            Options::with_rtol(1e-8),
+            Some(0.05),
+            |_| {},
+        )
+        .map_err(|e| CliError::Failed(format!("Fig. 14, scenario {name}: {e}")))?;
+        let t: Vec<f64> = r.samples.iter().map(|s| s.t).collect();
+        let col =
+            |f: &dyn Fn(&maneuver::Sample) -> f64| r.samples.iter().map(f).collect::<Vec<_>>();
+        let (c, label) = (COLOURS[k], LABELS[k]);
+        pitch =
+            pitch.series(Series::new(label, t.clone(), col(&|s| s.y[THETA].to_degrees())).color(c));
+        depth = depth.series(Series::new(label, t.clone(), col(&|s| s.y[Z])).color(c));
+        water = water
+            .series(
+                Series::new(
+                    label,
+                    t.clone(),
+                    col(&|s| s.out.fill[0] * ctx.act.tank_volume * 1e6),
+                )
+                .color(c),
+            )
+            .series(
+                Series::new(
+                    "",
+                    t.clone(),
+                    col(&|s| s.out.fill[1] * ctx.act.tank_volume * 1e6),
+                )
+                .color(c)
+                .dash(Dash::Dashed),
+            );
+        current = current
+            .series(Series::new(label, t.clone(), col(&|s| s.out.current[0])).color(c))
+            .series(
+                Series::new("", t.clone(), col(&|s| s.out.current[1]))
+                    .color(c)
+                    .dash(Dash::Dashed),
+            );
+    }
+    Ok(Figure::new(
+        "fig14_step_responses",
+        "Fig. 14: vehicle and VBS step responses from 5 m",
+    )
+    .columns(2)
+    .panel(pitch)
+    .panel(depth)
+    .panel(water)
+    .panel(current))
+}

@@ -1,0 +1,25 @@
+//! # vbs-telemetry
+//!
+//! The MCAP log of INTERFACES.md §4 in one place: topic names, the JSON schemas and message
+//! types, a [`LogWriter`] and a reader ([`read_log`]). The bridge's recordings, `vbs simulate
+//! --out run.mcap` and the fit all go through it, so a simulated run and a pool run are read
+//! by the same tools. No physics here.
+//!
+//! Schema encoding `jsonschema`, message encoding `json`; `log_time` is the host's receive (or
+//! send) time in ns since the Unix epoch; `publish_time` the vehicle's `time_boot_ms` in ns
+//! where the message has it. Raw MAVLink frames go to `/mavlink/raw` (received) and
+//! `/mavlink/raw_tx` (sent), schema id 0, message encoding `mavlink`.
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod output_map;
+mod reader;
+mod topics;
+mod writer;
+
+pub use reader::{Log, ReadError, Record, read_log};
+pub use topics::{Actuators, Attitude, Command, Depth, Event, Level, Pump, RAW_RX, RAW_TX, Topic};
+pub use writer::{FileMetadata, LogWriter, WriteError};
+
+/// The name of the file metadata record.
+pub const METADATA_NAME: &str = "vbs";

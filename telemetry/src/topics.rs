@@ -1,0 +1,353 @@
+//! Topics, their messages and JSON schemas (INTERFACES.md §4). SI units; more fields than the
+//! interface names are allowed and added where useful (`signed` with a signing key).
+
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+
+/// Raw frames received, byte for byte.
+pub const RAW_RX: &str = "/mavlink/raw";
+/// Raw frames sent, byte for byte.
+pub const RAW_TX: &str = "/mavlink/raw_tx";
+
+/// The JSON topics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Topic {
+    /// `/vbs/depth`.
+    Depth,
+    /// `/vbs/attitude`.
+    Attitude,
+    /// `/vbs/pump`.
+    Pump,
+    /// `/vbs/actuators`.
+    Actuators,
+    /// `/vbs/command`.
+    Command,
+    /// `/vbs/event`.
+    Event,
+}
+
+impl Topic {
+    /// Every JSON topic.
+    pub const ALL: [Topic; 6] = [
+        Topic::Depth,
+        Topic::Attitude,
+        Topic::Pump,
+        Topic::Actuators,
+        Topic::Command,
+        Topic::Event,
+    ];
+
+    /// The topic name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Topic::Depth => "/vbs/depth",
+            Topic::Attitude => "/vbs/attitude",
+            Topic::Pump => "/vbs/pump",
+            Topic::Actuators => "/vbs/actuators",
+            Topic::Command => "/vbs/command",
+            Topic::Event => "/vbs/event",
+        }
+    }
+
+    /// The topic of a name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|t| t.name() == name)
+    }
+
+    /// The schema's name.
+    pub fn schema_name(self) -> &'static str {
+        match self {
+            Topic::Depth => "vbs.Depth",
+            Topic::Attitude => "vbs.Attitude",
+            Topic::Pump => "vbs.Pump",
+            Topic::Actuators => "vbs.Actuators",
+            Topic::Command => "vbs.Command",
+            Topic::Event => "vbs.Event",
+        }
+    }
+
+    /// The fields every message of the topic has (INTERFACES.md §4).
+    pub fn required_fields(self) -> &'static [&'static str] {
+        match self {
+            Topic::Depth => &["time_boot_ms", "pressure_pa", "depth_m"],
+            Topic::Attitude => &[
+                "time_boot_ms",
+                "roll_rad",
+                "pitch_rad",
+                "yaw_rad",
+                "pitch_rate_rad_s",
+            ],
+            Topic::Pump => &["current_a", "voltage_v"],
+            Topic::Actuators => &[
+                "voltage_fore_v",
+                "voltage_aft_v",
+                "vent_ratio_fore",
+                "vent_ratio_aft",
+            ],
+            Topic::Command => &["output", "pwm_us", "name", "acked"],
+            Topic::Event => &["level", "text"],
+        }
+    }
+
+    /// The JSON schema (draft 2020-12) of the topic's messages.
+    pub fn schema(self) -> Value {
+        let number = |d: &str| json!({"type": "number", "description": d});
+        let (title, props): (&str, Vec<(&str, Value)>) = match self {
+            Topic::Depth => (
+                "Depth from the external pressure sensor",
+                vec![
+                    (
+                        "time_boot_ms",
+                        json!({"type": "integer", "description": "vehicle time since boot [ms]"}),
+                    ),
+                    ("pressure_pa", number("absolute pressure [Pa]")),
+                    ("depth_m", number("depth = (p - p_surface)/(rho g) [m]")),
+                    (
+                        "signed",
+                        json!({"type": "boolean", "description": "frame signed and verified (with a signing key)"}),
+                    ),
+                ],
+            ),
+            Topic::Attitude => (
+                "Attitude",
+                vec![
+                    (
+                        "time_boot_ms",
+                        json!({"type": "integer", "description": "vehicle time since boot [ms]"}),
+                    ),
+                    ("roll_rad", number("roll [rad]")),
+                    ("pitch_rad", number("pitch, nose up > 0 [rad]")),
+                    ("yaw_rad", number("yaw [rad]")),
+                    ("pitch_rate_rad_s", number("pitch rate [rad/s]")),
+                    ("signed", json!({"type": "boolean"})),
+                ],
+            ),
+            Topic::Pump => (
+                "The pump supply: total of all pump motors",
+                vec![
+                    ("current_a", number("pump motor current, total [A]")),
+                    ("voltage_v", number("pump supply voltage [V]")),
+                    (
+                        "current_fore_a",
+                        number("fore pump current, with a pump per tank [A]"),
+                    ),
+                    (
+                        "current_aft_a",
+                        number("aft pump current, with a pump per tank [A]"),
+                    ),
+                    ("signed", json!({"type": "boolean"})),
+                ],
+            ),
+            Topic::Actuators => (
+                "The physical inputs each tank's model sees, and the raw output fractions",
+                vec![
+                    (
+                        "voltage_fore_v",
+                        number("motor voltage on the fore tank's pump [V]"),
+                    ),
+                    (
+                        "voltage_aft_v",
+                        number("motor voltage on the aft tank's pump [V]"),
+                    ),
+                    ("vent_ratio_fore", number("fore vent area ratio Av/At [1]")),
+                    ("vent_ratio_aft", number("aft vent area ratio Av/At [1]")),
+                    ("pump_throttle", number("shared pump ESC throttle, 0-1")),
+                    ("selector", number("tank selector, 1 = fore, 0 = aft")),
+                    (
+                        "pump_fore",
+                        number("fore pump throttle, 0-1 (a pump per tank)"),
+                    ),
+                    (
+                        "pump_aft",
+                        number("aft pump throttle, 0-1 (a pump per tank)"),
+                    ),
+                    ("vent_fore", number("fore vent opening, 0-1")),
+                    ("vent_aft", number("aft vent opening, 0-1")),
+                    ("signed", json!({"type": "boolean"})),
+                ],
+            ),
+            Topic::Command => (
+                "An actuator command sent (acked false) or its acknowledgement (acked true)",
+                vec![
+                    (
+                        "output",
+                        json!({"type": "integer", "description": "servo output number"}),
+                    ),
+                    (
+                        "pwm_us",
+                        json!({"type": "number", "description": "pulse width [us]"}),
+                    ),
+                    (
+                        "name",
+                        json!({"type": "string", "description": "the plan's output name"}),
+                    ),
+                    ("acked", json!({"type": "boolean"})),
+                ],
+            ),
+            Topic::Event => (
+                "Something that happened",
+                vec![
+                    (
+                        "level",
+                        json!({"type": "string", "enum": ["info", "warning", "error"]}),
+                    ),
+                    ("text", json!({"type": "string"})),
+                ],
+            ),
+        };
+        let properties: serde_json::Map<String, Value> =
+            props.into_iter().map(|(k, v)| (k.to_string(), v)).collect();
+        json!({
+            "$schema": "https://json-schema.org/draft/2020-12/schema",
+            "title": title,
+            "type": "object",
+            "properties": properties,
+            "required": self.required_fields(),
+        })
+    }
+}
+
+/// `/vbs/depth`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Depth {
+    /// Vehicle time since boot [ms].
+    pub time_boot_ms: u64,
+    /// Absolute pressure [Pa].
+    pub pressure_pa: f64,
+    /// Depth [m].
+    pub depth_m: f64,
+    /// Signed and verified (with a signing key).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub signed: Option<bool>,
+}
+
+/// `/vbs/attitude`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Attitude {
+    /// Vehicle time since boot [ms].
+    pub time_boot_ms: u64,
+    /// Roll [rad].
+    pub roll_rad: f64,
+    /// Pitch, nose up > 0 [rad].
+    pub pitch_rad: f64,
+    /// Yaw [rad].
+    pub yaw_rad: f64,
+    /// Pitch rate [rad/s].
+    pub pitch_rate_rad_s: f64,
+    /// Signed and verified.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub signed: Option<bool>,
+}
+
+/// `/vbs/pump`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Pump {
+    /// Total pump current [A].
+    pub current_a: f64,
+    /// Supply voltage [V].
+    pub voltage_v: f64,
+    /// Fore pump current, with a pump per tank [A].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub current_fore_a: Option<f64>,
+    /// Aft pump current, with a pump per tank [A].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub current_aft_a: Option<f64>,
+    /// Signed and verified.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub signed: Option<bool>,
+}
+
+/// `/vbs/actuators`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct Actuators {
+    /// Voltage on the fore tank's pump [V].
+    pub voltage_fore_v: f64,
+    /// Voltage on the aft tank's pump [V].
+    pub voltage_aft_v: f64,
+    /// Fore vent area ratio [1].
+    pub vent_ratio_fore: f64,
+    /// Aft vent area ratio [1].
+    pub vent_ratio_aft: f64,
+    /// Shared pump throttle, 0–1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pump_throttle: Option<f64>,
+    /// Selector, 1 fore, 0 aft.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub selector: Option<f64>,
+    /// Fore pump throttle (pump per tank), 0–1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pump_fore: Option<f64>,
+    /// Aft pump throttle (pump per tank), 0–1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pump_aft: Option<f64>,
+    /// Fore vent opening, 0–1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vent_fore: Option<f64>,
+    /// Aft vent opening, 0–1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vent_aft: Option<f64>,
+    /// Signed and verified.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub signed: Option<bool>,
+}
+
+/// `/vbs/command`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Command {
+    /// Servo output number.
+    pub output: u32,
+    /// Pulse width [µs].
+    pub pwm_us: f64,
+    /// The plan's output name.
+    pub name: String,
+    /// False for each copy sent, true for its ack.
+    pub acked: bool,
+}
+
+/// The level of an event.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Level {
+    /// Information.
+    Info,
+    /// A warning.
+    Warning,
+    /// An error.
+    Error,
+}
+
+/// `/vbs/event`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// Level.
+    pub level: Level,
+    /// What happened.
+    pub text: String,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn schemas_list_the_interface_fields_and_messages_carry_them() {
+        for t in Topic::ALL {
+            let s = t.schema();
+            for f in t.required_fields() {
+                assert!(s["properties"].get(*f).is_some(), "{} lacks {f}", t.name());
+            }
+            assert_eq!(Topic::from_name(t.name()), Some(t));
+        }
+        let d = serde_json::to_value(Depth {
+            time_boot_ms: 5,
+            pressure_pa: 1e5,
+            depth_m: 0.2,
+            signed: None,
+        })
+        .unwrap();
+        for f in Topic::Depth.required_fields() {
+            assert!(d.get(*f).is_some());
+        }
+        assert!(d.get("signed").is_none(), "absent without a signing key");
+    }
+}
