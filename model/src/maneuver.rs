@@ -615,3 +615,207 @@ pub fn run(
         wall_time_s,
     })
 }
+
+/// The vehicle advanced step by step by a caller that owns the clock: an FMU's doStep, the
+/// virtual prototype's real-time loop.
+///
+/// The integrator runs ahead of the caller by at most one of its own steps and answers for
+/// any time inside that step from its dense output; so the steps it takes, and hence the
+/// results, do not depend on how often the caller asks (as long as the inputs do not change).
+/// When the inputs change at a time it has already passed, it goes back to that time on the
+/// dense output (restoring the modes, inputs and events of the step) and restarts there.
+#[derive(Debug, Clone)]
+pub struct Stepper {
+    /// The system, in the modes and inputs at the integrator's time.
+    pub vehicle: Vehicle,
+    integ: Rodas<STATES>,
+    /// A copy of the integrator after its last step, before any event restart: its dense
+    /// output covers the step.
+    last: Rodas<STATES>,
+    /// Modes, inputs and event count in force during the last step.
+    step_modes: Modes,
+    step_inputs: Inputs,
+    step_events: usize,
+}
+
+impl Stepper {
+    /// Start `vehicle` at `start` with inputs `inputs` at t = 0.
+    pub fn new(mut vehicle: Vehicle, start: Start, inputs: Inputs, opts: Options) -> Result<Self, SimError> {
+        let water = [start.fill[0] * vehicle.act.tank_volume, start.fill[1] * vehicle.act.tank_volume];
+        let pitch = start.pitch.unwrap_or_else(|| vehicle.body.static_pitch(water));
+        let mut y = vehicle.rest_state(start.depth, pitch, start.fill);
+        vehicle.inputs = inputs;
+        vehicle.resolve(0.0, None, &mut y);
+        Self::from_state(vehicle, 0.0, y, opts)
+    }
+
+    /// Start `vehicle` (modes and inputs already resolved) at `(t, y)`.
+    pub fn from_state(vehicle: Vehicle, t: f64, y: Vector<STATES>, opts: Options) -> Result<Self, SimError> {
+        let integ = Rodas::new(t, y, opts)?;
+        Ok(Self {
+            step_modes: vehicle.modes,
+            step_inputs: vehicle.inputs,
+            step_events: vehicle.events.len(),
+            vehicle,
+            integ,
+            last: integ,
+        })
+    }
+
+    /// How far the integrator has got [s].
+    pub fn horizon(&self) -> f64 {
+        self.integ.t()
+    }
+
+    /// Integrator work so far.
+    pub fn stats(&self) -> Stats {
+        self.integ.stats
+    }
+
+    /// Integrate until the integrator stands at or beyond `t`.
+    pub fn cover(&mut self, t: f64) -> Result<(), SimError> {
+        let mut same_instant = 0usize;
+        while self.integ.t() < t {
+            self.step_modes = self.vehicle.modes;
+            self.step_inputs = self.vehicle.inputs;
+            self.step_events = self.vehicle.events.len();
+            // Never integrate more than a day ahead of the caller.
+            let result = self.integ.step(&self.vehicle, t.max(self.integ.t()) + 86_400.0)?;
+            self.last = self.integ;
+            if let crate::ode::StepResult::Event(slot) = result {
+                let te = self.integ.t();
+                let mut y = *self.integ.y();
+                self.vehicle.on_event(slot, te, &mut y);
+                self.integ.restart(y);
+                if te >= t {
+                    break;
+                }
+                same_instant += 1;
+                if same_instant > 10_000 {
+                    return Err(SimError::Chattering { t: te, count: same_instant });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The state at `t`, which must lie in the last step (`cover(t)` first).
+    pub fn state_at(&self, t: f64) -> Vector<STATES> {
+        if t >= self.integ.t() {
+            *self.integ.y()
+        } else {
+            self.last.interpolate(t)
+        }
+    }
+
+    /// The modes and inputs in force at `t` (in the last step).
+    fn context_at(&self, t: f64) -> (Modes, Inputs) {
+        if t >= self.integ.t() {
+            (self.vehicle.modes, self.vehicle.inputs)
+        } else {
+            (self.step_modes, self.step_inputs)
+        }
+    }
+
+    /// Derived outputs at `t` (in the last step).
+    pub fn outputs_at(&self, t: f64) -> VehicleOutputs {
+        let (modes, inputs) = self.context_at(t);
+        if modes == self.vehicle.modes && inputs == self.vehicle.inputs {
+            return self.vehicle.outputs(&self.state_at(t));
+        }
+        let mut v = self.vehicle.clone();
+        v.modes = modes;
+        v.inputs = inputs;
+        v.outputs(&self.state_at(t))
+    }
+
+    /// The events up to `t`.
+    pub fn events_until(&self, t: f64) -> impl Iterator<Item = &EventRecord> {
+        self.vehicle.events.iter().take_while(move |e| e.t <= t)
+    }
+
+    /// Set new inputs from time `t` on (`t` at or before the horizon, inside the last step):
+    /// the integrator goes back to `t` if it has passed it, and restarts.
+    pub fn set_inputs(&mut self, t: f64, inputs: Inputs) {
+        if inputs == self.vehicle.inputs && t >= self.integ.t() {
+            return;
+        }
+        if t < self.integ.t() {
+            let y = self.state_at(t);
+            let (modes, old) = self.context_at(t);
+            self.vehicle.modes = modes;
+            self.vehicle.inputs = old;
+            self.vehicle.events.truncate(self.step_events);
+            self.vehicle.events.retain(|e| e.t <= t);
+            self.integ.rewind(t, y);
+            self.last = self.integ;
+            if inputs == old {
+                return;
+            }
+        }
+        let t = self.integ.t();
+        let previous = (self.vehicle.modes, self.vehicle.inputs);
+        self.vehicle.inputs = inputs;
+        let mut y = *self.integ.y();
+        self.vehicle.resolve(t, Some(previous), &mut y);
+        self.integ.restart(y);
+        self.last = self.integ;
+        self.step_modes = self.vehicle.modes;
+        self.step_inputs = self.vehicle.inputs;
+        self.step_events = self.vehicle.events.len();
+    }
+}
+
+#[cfg(test)]
+mod stepper_tests {
+    use super::*;
+    use crate::params::Params;
+    use crate::scenario::Scenario;
+
+    /// Polling a Stepper at any interval gives the batch run's trajectory, and an input
+    /// change at a past time rewinds correctly.
+    #[test]
+    fn stepper_agrees_with_the_batch_run() {
+        let p = Params::notional().unwrap();
+        let plan = Scenario::named(&p, "pitch").unwrap().plan;
+        let v = Vehicle::from_params(&p).unwrap();
+        let batch = run(v.clone(), &plan, Options::with_rtol(1e-8), Some(0.5), |_| {}).unwrap();
+        for dt in [0.001, 0.05, 0.5] {
+            let mut s = Stepper::new(v.clone(), plan.start, plan.initial, Options::with_rtol(1e-8)).unwrap();
+            let mut k = 0u64;
+            for b in &batch.samples {
+                while (k as f64) * dt < b.t - 1e-12 {
+                    k += 1;
+                    s.cover(k as f64 * dt).unwrap();
+                }
+                s.cover(b.t).unwrap();
+                let y = s.state_at(b.t);
+                assert!((y[Z] - b.y[Z]).abs() < 1e-9, "dt {dt} t {}: {} vs {}", b.t, y[Z], b.y[Z]);
+                assert!((y[THETA] - b.y[THETA]).abs() < 1e-9);
+            }
+            let kinds: Vec<_> = s.vehicle.events.iter().map(|e| e.kind).collect();
+            let batch_kinds: Vec<_> = batch.events.iter().map(|e| e.kind).collect();
+            assert_eq!(kinds, batch_kinds, "dt {dt}");
+        }
+    }
+
+    #[test]
+    fn an_input_change_in_the_past_rewinds() {
+        let p = Params::notional().unwrap();
+        let v = Vehicle::from_params(&p).unwrap();
+        let start = Start { depth: 5.0, pitch: None, fill: [0.4, 0.4] };
+        let on = Inputs { voltage: [12.0, 0.0], ..Inputs::default() };
+        let off = Inputs::default();
+        // Reference: the batch run switching off at 10 s.
+        let plan = Plan { start, initial: on, changes: vec![Change { t: 10.0, inputs: off }], duration: 20.0 };
+        let batch = run(v.clone(), &plan, Options::with_rtol(1e-8), None, |_| {}).unwrap();
+        let mut s = Stepper::new(v, start, on, Options::with_rtol(1e-8)).unwrap();
+        s.cover(10.0).unwrap();
+        assert!(s.horizon() >= 10.0);
+        s.set_inputs(10.0, off);
+        s.cover(20.0).unwrap();
+        let y = s.state_at(20.0);
+        assert!((y[Z] - batch.last.y[Z]).abs() < 1e-6, "{} vs {}", y[Z], batch.last.y[Z]);
+        assert!((y[VOLUME0] - batch.last.y[VOLUME0]).abs() < 1e-6 * 250e-6);
+    }
+}

@@ -447,6 +447,13 @@ impl<const N: usize> Rodas<N> {
         self.err_old = 1.0;
     }
 
+    /// Go back to time `t` (inside the last step) with state `y` and restart there: for a
+    /// caller that integrated past a point where an input then changed.
+    pub fn rewind(&mut self, t: f64, y: Vector<N>) {
+        self.t = t;
+        self.restart(y);
+    }
+
     /// The dense output at `t` in `[t_prev, t]` (clamped to it).
     pub fn interpolate(&self, t: f64) -> Vector<N> {
         let h = self.t - self.t_prev;

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Creates (or refreshes) the project's Python venv in .venv with tests/requirements.txt, and
+# installs the Debian packages the cross-process tests need (socat). Idempotent; quiet when
+# everything is already there. Prints the venv's python path on stdout.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+venv=.venv
+req=tests/requirements.txt
+stamp=$venv/.requirements.sha256
+want=$(sha256sum "$req" | cut -d' ' -f1)
+if [ ! -x "$venv/bin/python" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+  echo "setting up $venv (Python test dependencies)..." >&2
+  python3 -m venv "$venv"
+  "$venv/bin/python" -m pip install --quiet --upgrade pip >&2
+  "$venv/bin/python" -m pip install --quiet -r "$req" >&2
+  echo "$want" > "$stamp"
+fi
+if ! command -v socat >/dev/null 2>&1; then
+  echo "installing socat..." >&2
+  if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi
+  $SUDO apt-get update -qq >&2 && $SUDO apt-get install -y -qq socat >&2
+fi
+echo "$PWD/$venv/bin/python"
