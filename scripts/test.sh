@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
 # Sets up and runs every test of the project (the README's test command; CI runs it).
-# Needs only the Rust toolchain for now; later issues add a Python venv (fmpy, pymavlink,
-# mcap) and socat here, installed by this script itself.
+# Installs what the tests need itself: a Python venv in .venv (tests/requirements.txt: fmpy,
+# libcosimpy, pymavlink, mcap) and socat, through scripts/python-env.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 step() { printf '\n== %s\n' "$*" >&2; }
+
+step "setup: Python venv and socat"
+VBS_PYTHON=$(./scripts/python-env.sh)
+export VBS_PYTHON
 
 step "format"
 cargo fmt --all --check

@@ -1,0 +1,2 @@
+//! `vbs-bridge` (being written: issue #4).
+fn main() {}
