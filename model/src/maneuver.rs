@@ -96,8 +96,10 @@ pub struct Modes {
 pub struct Vehicle {
     /// The body.
     pub body: Body,
-    /// The actuator (both tanks and pumps are alike).
+    /// The fore tank's actuator (its tank, and its pump, or the shared pump).
     pub act: Actuator,
+    /// The aft tank's actuator (its tank, and its pump with a pump per tank).
+    pub act_aft: Actuator,
     /// Pump per tank or shared.
     pub topology: Topology,
     /// Inputs in force.
@@ -140,14 +142,22 @@ pub struct VehicleOutputs {
 impl Vehicle {
     /// The vehicle of a parameter set, at rest, inputs off.
     pub fn from_params(p: &Params) -> Result<Self, VehicleError> {
+        let act = Actuator::from_params(p);
         Ok(Self {
             body: Body::from_params(p)?,
-            act: Actuator::from_params(p),
+            act,
+            act_aft: act,
             topology: p.actuator.topology,
             inputs: Inputs::default(),
             modes: Modes::default(),
             events: Vec::new(),
         })
+    }
+
+    /// The actuator of tank (or pump) `k`: 0 fore, 1 aft.
+    #[inline]
+    pub fn actuator(&self, k: usize) -> &Actuator {
+        if k == 0 { &self.act } else { &self.act_aft }
     }
 
     /// The tank pump `p` feeds, if any.
@@ -172,7 +182,7 @@ impl Vehicle {
         y[Z] = z;
         y[THETA] = theta;
         y[VOLUME0] = fill[0] * self.act.tank_volume;
-        y[VOLUME0 + 3] = fill[1] * self.act.tank_volume;
+        y[VOLUME0 + 3] = fill[1] * self.act_aft.tank_volume;
         y
     }
 
@@ -187,7 +197,7 @@ impl Vehicle {
         let vw = Self::water(y);
         (
             zt,
-            [self.act.feed(vw[0], zt[0]), self.act.feed(vw[1], zt[1])],
+            [self.act.feed(vw[0], zt[0]), self.act_aft.feed(vw[1], zt[1])],
         )
     }
 
@@ -196,7 +206,7 @@ impl Vehicle {
         let mut out = [None; 2];
         for (p, o) in out.iter_mut().enumerate() {
             if let Some(k) = self.destination(p) {
-                *o = Some(self.act.motor(
+                *o = Some(self.actuator(p).motor(
                     &self.modes.pumps[p],
                     self.inputs.voltage[p],
                     y[OMEGA0 + 3 * p],
@@ -240,9 +250,9 @@ impl Vehicle {
         };
         let vw = Self::water(y);
         for k in 0..2 {
-            out.fill[k] = vw[k] / self.act.tank_volume;
+            out.fill[k] = vw[k] / self.actuator(k).tank_volume;
             out.flow[k] = self
-                .act
+                .actuator(k)
                 .tank(
                     &self.modes.tanks[k],
                     self.inputs.vent_ratio[k],
@@ -273,7 +283,7 @@ impl Vehicle {
             let k = self.destination(p);
             let mut omega = y[OMEGA0 + 3 * p];
             self.modes.pumps[p] = match k {
-                Some(k) => self.act.resolve_pump(
+                Some(k) => self.actuator(p).resolve_pump(
                     previous.as_ref().map(|(m, u)| (&m.pumps[p], u.voltage[p])),
                     self.inputs.voltage[p],
                     &mut omega,
@@ -288,7 +298,7 @@ impl Vehicle {
         let inflow = self.inflows(&motors);
         for k in 0..2 {
             let mut vw = y[VOLUME0 + 3 * k];
-            let (tm, warnings) = self.act.resolve_tank(
+            let (tm, warnings) = self.actuator(k).resolve_tank(
                 previous.as_ref().map(|(m, _)| &m.tanks[k]),
                 self.inputs.vent_ratio[k],
                 &mut vw,
@@ -342,7 +352,7 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
         }
         for k in 0..2 {
             dy[VOLUME0 + 3 * k] = self
-                .act
+                .actuator(k)
                 .tank(
                     &self.modes.tanks[k],
                     self.inputs.vent_ratio[k],
@@ -363,11 +373,13 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
     }
 
     fn scales(&self) -> Vector<STATES> {
-        let [w, i, v] = self.act.scales();
-        let energy = self.act.nominal_voltage * i;
-        Vector::<STATES>::from([
-            1.0, 1.0, 1.0, 0.1, 0.1, 0.1, w, i, v, w, i, v, energy, energy,
-        ])
+        let [w0, i0, v0] = self.act.scales();
+        let [w1, i1, v1] = self.act_aft.scales();
+        let (e0, e1) = (
+            self.act.nominal_voltage * i0,
+            self.act_aft.nominal_voltage * i1,
+        );
+        Vector::<STATES>::from([1.0, 1.0, 1.0, 0.1, 0.1, 0.1, w0, i0, v0, w1, i1, v1, e0, e1])
     }
 
     fn feedback_states(&self) -> usize {
@@ -379,7 +391,7 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
         for p in 0..2 {
             let gs = &mut g[PUMP_SLOTS * p..PUMP_SLOTS * (p + 1)];
             match self.destination(p) {
-                Some(k) => self.act.pump_event_functions(
+                Some(k) => self.actuator(p).pump_event_functions(
                     &self.modes.pumps[p],
                     self.inputs.voltage[p],
                     y[OMEGA0 + 3 * p],
@@ -393,7 +405,7 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
         let motors = self.motors(y, &feeds);
         let inflow = self.inflows(&motors);
         for k in 0..2 {
-            self.act.tank_event_functions(
+            self.actuator(k).tank_event_functions(
                 &self.modes.tanks[k],
                 self.inputs.vent_ratio[k],
                 y[VOLUME0 + 3 * k],
@@ -417,7 +429,8 @@ impl Hybrid<STATES, SLOTS> for Vehicle {
                 return Flow::Continue;
             };
             let mut omega = y[OMEGA0 + 3 * p];
-            let kind = self.act.handle_pump_event(
+            let act = *self.actuator(p);
+            let kind = act.handle_pump_event(
                 s,
                 &mut self.modes.pumps[p],
                 &mut omega,
@@ -450,7 +463,8 @@ impl Hybrid<STATES, SLOTS> for Vehicle {
             let motors = self.motors(y, &feeds);
             let inflow = self.inflows(&motors);
             let mut vw = y[VOLUME0 + 3 * k];
-            let kind = self.act.handle_tank_event(
+            let act = *self.actuator(k);
+            let kind = act.handle_tank_event(
                 s,
                 &mut self.modes.tanks[k],
                 self.inputs.vent_ratio[k],
@@ -554,7 +568,7 @@ pub fn run(
     let (start, initial, duration) = (plan.start, plan.initial, plan.duration);
     let water = [
         start.fill[0] * vehicle.act.tank_volume,
-        start.fill[1] * vehicle.act.tank_volume,
+        start.fill[1] * vehicle.act_aft.tank_volume,
     ];
     let pitch = start
         .pitch
@@ -616,153 +630,66 @@ pub fn run(
     })
 }
 
-/// The vehicle advanced step by step by a caller that owns the clock: an FMU's doStep, the
-/// virtual prototype's real-time loop.
-///
-/// The integrator runs ahead of the caller by at most one of its own steps and answers for
-/// any time inside that step from its dense output; so the steps it takes, and hence the
-/// results, do not depend on how often the caller asks (as long as the inputs do not change).
-/// When the inputs change at a time it has already passed, it goes back to that time on the
-/// dense output (restoring the modes, inputs and events of the step) and restarts there.
-#[derive(Debug, Clone)]
-pub struct Stepper {
-    /// The system, in the modes and inputs at the integrator's time.
-    pub vehicle: Vehicle,
-    integ: Rodas<STATES>,
-    /// A copy of the integrator after its last step, before any event restart: its dense
-    /// output covers the step.
-    last: Rodas<STATES>,
-    /// Modes, inputs and event count in force during the last step.
-    step_modes: Modes,
-    step_inputs: Inputs,
-    step_events: usize,
+/// The vehicle advanced step by step by a caller that owns the clock (an FMU's doStep, the
+/// virtual prototype's real-time loop): see [`crate::sim::Stepper`].
+pub type Stepper = crate::sim::Stepper<Vehicle, STATES, SLOTS>;
+
+impl crate::sim::Steppable<STATES, SLOTS> for Vehicle {
+    type Inputs = Inputs;
+    type Modes = Modes;
+    fn inputs(&self) -> Inputs {
+        self.inputs
+    }
+    fn modes(&self) -> Modes {
+        self.modes
+    }
+    fn restore(&mut self, modes: Modes, inputs: Inputs) {
+        self.modes = modes;
+        self.inputs = inputs;
+    }
+    fn apply_inputs(&mut self, t: f64, inputs: Inputs, y: &mut Vector<STATES>) {
+        let previous = (self.modes, self.inputs);
+        self.inputs = inputs;
+        self.resolve(t, Some(previous), y);
+    }
+    fn event_count(&self) -> usize {
+        self.events.len()
+    }
+    fn forget_events(&mut self, keep: usize, after: f64) {
+        self.events.truncate(keep);
+        self.events.retain(|e| e.t <= after);
+    }
 }
 
 impl Stepper {
     /// Start `vehicle` at `start` with inputs `inputs` at t = 0.
-    pub fn new(mut vehicle: Vehicle, start: Start, inputs: Inputs, opts: Options) -> Result<Self, SimError> {
-        let water = [start.fill[0] * vehicle.act.tank_volume, start.fill[1] * vehicle.act.tank_volume];
-        let pitch = start.pitch.unwrap_or_else(|| vehicle.body.static_pitch(water));
+    pub fn new(
+        mut vehicle: Vehicle,
+        start: Start,
+        inputs: Inputs,
+        opts: Options,
+    ) -> Result<Self, SimError> {
+        let water = [
+            start.fill[0] * vehicle.act.tank_volume,
+            start.fill[1] * vehicle.act_aft.tank_volume,
+        ];
+        let pitch = start
+            .pitch
+            .unwrap_or_else(|| vehicle.body.static_pitch(water));
         let mut y = vehicle.rest_state(start.depth, pitch, start.fill);
         vehicle.inputs = inputs;
         vehicle.resolve(0.0, None, &mut y);
         Self::from_state(vehicle, 0.0, y, opts)
     }
 
-    /// Start `vehicle` (modes and inputs already resolved) at `(t, y)`.
-    pub fn from_state(vehicle: Vehicle, t: f64, y: Vector<STATES>, opts: Options) -> Result<Self, SimError> {
-        let integ = Rodas::new(t, y, opts)?;
-        Ok(Self {
-            step_modes: vehicle.modes,
-            step_inputs: vehicle.inputs,
-            step_events: vehicle.events.len(),
-            vehicle,
-            integ,
-            last: integ,
-        })
-    }
-
-    /// How far the integrator has got [s].
-    pub fn horizon(&self) -> f64 {
-        self.integ.t()
-    }
-
-    /// Integrator work so far.
-    pub fn stats(&self) -> Stats {
-        self.integ.stats
-    }
-
-    /// Integrate until the integrator stands at or beyond `t`.
-    pub fn cover(&mut self, t: f64) -> Result<(), SimError> {
-        let mut same_instant = 0usize;
-        while self.integ.t() < t {
-            self.step_modes = self.vehicle.modes;
-            self.step_inputs = self.vehicle.inputs;
-            self.step_events = self.vehicle.events.len();
-            // Never integrate more than a day ahead of the caller.
-            let result = self.integ.step(&self.vehicle, t.max(self.integ.t()) + 86_400.0)?;
-            self.last = self.integ;
-            if let crate::ode::StepResult::Event(slot) = result {
-                let te = self.integ.t();
-                let mut y = *self.integ.y();
-                self.vehicle.on_event(slot, te, &mut y);
-                self.integ.restart(y);
-                if te >= t {
-                    break;
-                }
-                same_instant += 1;
-                if same_instant > 10_000 {
-                    return Err(SimError::Chattering { t: te, count: same_instant });
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// The state at `t`, which must lie in the last step (`cover(t)` first).
-    pub fn state_at(&self, t: f64) -> Vector<STATES> {
-        if t >= self.integ.t() {
-            *self.integ.y()
-        } else {
-            self.last.interpolate(t)
-        }
-    }
-
-    /// The modes and inputs in force at `t` (in the last step).
-    fn context_at(&self, t: f64) -> (Modes, Inputs) {
-        if t >= self.integ.t() {
-            (self.vehicle.modes, self.vehicle.inputs)
-        } else {
-            (self.step_modes, self.step_inputs)
-        }
-    }
-
     /// Derived outputs at `t` (in the last step).
     pub fn outputs_at(&self, t: f64) -> VehicleOutputs {
-        let (modes, inputs) = self.context_at(t);
-        if modes == self.vehicle.modes && inputs == self.vehicle.inputs {
-            return self.vehicle.outputs(&self.state_at(t));
-        }
-        let mut v = self.vehicle.clone();
-        v.modes = modes;
-        v.inputs = inputs;
-        v.outputs(&self.state_at(t))
+        self.at(t, |v, y| v.outputs(y))
     }
 
     /// The events up to `t`.
     pub fn events_until(&self, t: f64) -> impl Iterator<Item = &EventRecord> {
-        self.vehicle.events.iter().take_while(move |e| e.t <= t)
-    }
-
-    /// Set new inputs from time `t` on (`t` at or before the horizon, inside the last step):
-    /// the integrator goes back to `t` if it has passed it, and restarts.
-    pub fn set_inputs(&mut self, t: f64, inputs: Inputs) {
-        if inputs == self.vehicle.inputs && t >= self.integ.t() {
-            return;
-        }
-        if t < self.integ.t() {
-            let y = self.state_at(t);
-            let (modes, old) = self.context_at(t);
-            self.vehicle.modes = modes;
-            self.vehicle.inputs = old;
-            self.vehicle.events.truncate(self.step_events);
-            self.vehicle.events.retain(|e| e.t <= t);
-            self.integ.rewind(t, y);
-            self.last = self.integ;
-            if inputs == old {
-                return;
-            }
-        }
-        let t = self.integ.t();
-        let previous = (self.vehicle.modes, self.vehicle.inputs);
-        self.vehicle.inputs = inputs;
-        let mut y = *self.integ.y();
-        self.vehicle.resolve(t, Some(previous), &mut y);
-        self.integ.restart(y);
-        self.last = self.integ;
-        self.step_modes = self.vehicle.modes;
-        self.step_inputs = self.vehicle.inputs;
-        self.step_events = self.vehicle.events.len();
+        self.system.events.iter().take_while(move |e| e.t <= t)
     }
 }
 
@@ -779,9 +706,22 @@ mod stepper_tests {
         let p = Params::notional().unwrap();
         let plan = Scenario::named(&p, "pitch").unwrap().plan;
         let v = Vehicle::from_params(&p).unwrap();
-        let batch = run(v.clone(), &plan, Options::with_rtol(1e-8), Some(0.5), |_| {}).unwrap();
+        let batch = run(
+            v.clone(),
+            &plan,
+            Options::with_rtol(1e-8),
+            Some(0.5),
+            |_| {},
+        )
+        .unwrap();
         for dt in [0.001, 0.05, 0.5] {
-            let mut s = Stepper::new(v.clone(), plan.start, plan.initial, Options::with_rtol(1e-8)).unwrap();
+            let mut s = Stepper::new(
+                v.clone(),
+                plan.start,
+                plan.initial,
+                Options::with_rtol(1e-8),
+            )
+            .unwrap();
             let mut k = 0u64;
             for b in &batch.samples {
                 while (k as f64) * dt < b.t - 1e-12 {
@@ -790,10 +730,16 @@ mod stepper_tests {
                 }
                 s.cover(b.t).unwrap();
                 let y = s.state_at(b.t);
-                assert!((y[Z] - b.y[Z]).abs() < 1e-9, "dt {dt} t {}: {} vs {}", b.t, y[Z], b.y[Z]);
+                assert!(
+                    (y[Z] - b.y[Z]).abs() < 1e-9,
+                    "dt {dt} t {}: {} vs {}",
+                    b.t,
+                    y[Z],
+                    b.y[Z]
+                );
                 assert!((y[THETA] - b.y[THETA]).abs() < 1e-9);
             }
-            let kinds: Vec<_> = s.vehicle.events.iter().map(|e| e.kind).collect();
+            let kinds: Vec<_> = s.system.events.iter().map(|e| e.kind).collect();
             let batch_kinds: Vec<_> = batch.events.iter().map(|e| e.kind).collect();
             assert_eq!(kinds, batch_kinds, "dt {dt}");
         }
@@ -803,11 +749,26 @@ mod stepper_tests {
     fn an_input_change_in_the_past_rewinds() {
         let p = Params::notional().unwrap();
         let v = Vehicle::from_params(&p).unwrap();
-        let start = Start { depth: 5.0, pitch: None, fill: [0.4, 0.4] };
-        let on = Inputs { voltage: [12.0, 0.0], ..Inputs::default() };
+        let start = Start {
+            depth: 5.0,
+            pitch: None,
+            fill: [0.4, 0.4],
+        };
+        let on = Inputs {
+            voltage: [12.0, 0.0],
+            ..Inputs::default()
+        };
         let off = Inputs::default();
         // Reference: the batch run switching off at 10 s.
-        let plan = Plan { start, initial: on, changes: vec![Change { t: 10.0, inputs: off }], duration: 20.0 };
+        let plan = Plan {
+            start,
+            initial: on,
+            changes: vec![Change {
+                t: 10.0,
+                inputs: off,
+            }],
+            duration: 20.0,
+        };
         let batch = run(v.clone(), &plan, Options::with_rtol(1e-8), None, |_| {}).unwrap();
         let mut s = Stepper::new(v, start, on, Options::with_rtol(1e-8)).unwrap();
         s.cover(10.0).unwrap();
@@ -815,7 +776,12 @@ mod stepper_tests {
         s.set_inputs(10.0, off);
         s.cover(20.0).unwrap();
         let y = s.state_at(20.0);
-        assert!((y[Z] - batch.last.y[Z]).abs() < 1e-6, "{} vs {}", y[Z], batch.last.y[Z]);
+        assert!(
+            (y[Z] - batch.last.y[Z]).abs() < 1e-6,
+            "{} vs {}",
+            y[Z],
+            batch.last.y[Z]
+        );
         assert!((y[VOLUME0] - batch.last.y[VOLUME0]).abs() < 1e-6 * 250e-6);
     }
 }

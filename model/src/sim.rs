@@ -5,7 +5,7 @@
 //! restarting the integrator after it, and hands every accepted step to an observer (which
 //! samples outputs on the dense output, so that the output grid never changes the solution).
 
-use crate::ode::{Dynamics, OdeError, Rodas, StepResult, Vector};
+use crate::ode::{Dynamics, OdeError, Options, Rodas, Stats, StepResult, Vector};
 
 /// What the driver should do after an event.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -139,5 +139,171 @@ impl Grid {
                 break;
             }
         }
+    }
+}
+
+/// A hybrid system a [`Stepper`] can drive: its inputs and modes can be read, restored and
+/// changed, and its event log trimmed.
+pub trait Steppable<const N: usize, const M: usize>:
+    Hybrid<N, M> + Clone + std::fmt::Debug
+{
+    /// The inputs (piecewise constant).
+    type Inputs: Copy + PartialEq + std::fmt::Debug;
+    /// The discrete modes.
+    type Modes: Copy + PartialEq + std::fmt::Debug;
+    /// The inputs in force.
+    fn inputs(&self) -> Self::Inputs;
+    /// The modes in force.
+    fn modes(&self) -> Self::Modes;
+    /// Put back modes and inputs saved earlier.
+    fn restore(&mut self, modes: Self::Modes, inputs: Self::Inputs);
+    /// New inputs at time `t`: resolve the modes consistent with them and the state `y`
+    /// (which the system may adjust onto a boundary).
+    fn apply_inputs(&mut self, t: f64, inputs: Self::Inputs, y: &mut Vector<N>);
+    /// How many events the system has recorded.
+    fn event_count(&self) -> usize;
+    /// Keep the first `keep` events, and of those none after `after`.
+    fn forget_events(&mut self, keep: usize, after: f64);
+}
+
+/// A hybrid system advanced step by step by a caller that owns the clock: an FMU's doStep,
+/// the virtual prototype's real-time loop.
+///
+/// The integrator runs ahead of the caller by at most one of its own steps and answers for
+/// any time inside that step from its dense output; so the steps it takes, and hence the
+/// results, do not depend on how often the caller asks (as long as the inputs do not change).
+/// When the inputs change at a time it has already passed, it goes back to that time on the
+/// dense output (restoring the modes, inputs and events of the step) and restarts there.
+/// `Clone` and pointer-free apart from the system's own data: a copy is a full snapshot.
+#[derive(Debug, Clone)]
+pub struct Stepper<S: Steppable<N, M>, const N: usize, const M: usize> {
+    /// The system, in the modes and inputs at the integrator's time.
+    pub system: S,
+    integ: Rodas<N>,
+    /// A copy of the integrator after its last step, before any event restart: its dense
+    /// output covers the step.
+    last: Rodas<N>,
+    step: Option<StepContext<S::Modes, S::Inputs>>,
+}
+
+/// Modes, inputs and event count in force during the last step.
+#[derive(Debug, Clone, Copy)]
+struct StepContext<Mo, In> {
+    modes: Mo,
+    inputs: In,
+    events: usize,
+}
+
+impl<S: Steppable<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
+    /// Start `system` (modes and inputs already resolved) at `(t, y)`.
+    pub fn from_state(system: S, t: f64, y: Vector<N>, opts: Options) -> Result<Self, SimError> {
+        let integ = Rodas::new(t, y, opts)?;
+        Ok(Self {
+            step: None,
+            system,
+            integ,
+            last: integ,
+        })
+    }
+
+    /// How far the integrator has got [s].
+    pub fn horizon(&self) -> f64 {
+        self.integ.t()
+    }
+
+    /// Integrator work so far.
+    pub fn stats(&self) -> Stats {
+        self.integ.stats
+    }
+
+    /// The integrator (for serialisation).
+    pub fn integrators(&self) -> (&Rodas<N>, &Rodas<N>) {
+        (&self.integ, &self.last)
+    }
+
+    /// Integrate until the integrator stands at or beyond `t`.
+    pub fn cover(&mut self, t: f64) -> Result<(), SimError> {
+        let mut events = 0usize;
+        while self.integ.t() < t {
+            self.step = Some(StepContext {
+                modes: self.system.modes(),
+                inputs: self.system.inputs(),
+                events: self.system.event_count(),
+            });
+            // Never integrate more than a day ahead of the caller.
+            let result = self
+                .integ
+                .step(&self.system, t.max(self.integ.t()) + 86_400.0)?;
+            self.last = self.integ;
+            if let StepResult::Event(slot) = result {
+                let te = self.integ.t();
+                let mut y = *self.integ.y();
+                self.system.on_event(slot, te, &mut y);
+                self.integ.restart(y);
+                if te >= t {
+                    break;
+                }
+                events += 1;
+                if events > 100_000 {
+                    return Err(SimError::Chattering {
+                        t: te,
+                        count: events,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The state at `t`, which must lie in the last step (`cover(t)` first).
+    pub fn state_at(&self, t: f64) -> Vector<N> {
+        if t >= self.integ.t() {
+            *self.integ.y()
+        } else {
+            self.last.interpolate(t)
+        }
+    }
+
+    /// Call `f` with the system as it was at `t` (its modes and inputs then) and the state.
+    pub fn at<R>(&self, t: f64, f: impl FnOnce(&S, &Vector<N>) -> R) -> R {
+        let y = self.state_at(t);
+        match &self.step {
+            Some(c)
+                if t < self.integ.t()
+                    && (c.modes != self.system.modes() || c.inputs != self.system.inputs()) =>
+            {
+                let mut s = self.system.clone();
+                s.restore(c.modes, c.inputs);
+                f(&s, &y)
+            }
+            _ => f(&self.system, &y),
+        }
+    }
+
+    /// Set new inputs from time `t` on (`t` at or before the horizon, inside the last step):
+    /// the integrator goes back to `t` if it has passed it, and restarts.
+    pub fn set_inputs(&mut self, t: f64, inputs: S::Inputs) {
+        if t >= self.integ.t() && inputs == self.system.inputs() {
+            return;
+        }
+        if t < self.integ.t() {
+            let y = self.state_at(t);
+            if let Some(c) = self.step {
+                self.system.restore(c.modes, c.inputs);
+                self.system.forget_events(c.events, t);
+            }
+            self.integ.rewind(t, y);
+            self.last = self.integ;
+            self.step = None;
+            if inputs == self.system.inputs() {
+                return;
+            }
+        }
+        let t = self.integ.t();
+        let mut y = *self.integ.y();
+        self.system.apply_inputs(t, inputs, &mut y);
+        self.integ.restart(y);
+        self.last = self.integ;
+        self.step = None;
     }
 }
