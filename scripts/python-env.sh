@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Creates (or refreshes) the project's Python venv in .venv with tests/requirements.txt, and
-# installs the Debian packages the cross-process tests need (socat). Idempotent; quiet when
-# everything is already there. Prints the venv's python path on stdout.
+# installs the Debian packages the tests need: socat (pty peers) and libclang-dev (the Rust
+# `fmi` importer's bindings are generated at build time). Idempotent; quiet when everything is
+# already there. Prints the venv's python path on stdout.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 venv=.venv
@@ -15,9 +16,12 @@ if [ ! -x "$venv/bin/python" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; 
   "$venv/bin/python" -m pip install --quiet -r "$req" >&2
   echo "$want" > "$stamp"
 fi
-if ! command -v socat >/dev/null 2>&1; then
-  echo "installing socat..." >&2
+missing=()
+command -v socat >/dev/null 2>&1 || missing+=(socat)
+ls /usr/lib/llvm-*/lib/libclang.so >/dev/null 2>&1 || missing+=(libclang-dev)
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "installing ${missing[*]}..." >&2
   if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi
-  $SUDO apt-get update -qq >&2 && $SUDO apt-get install -y -qq socat >&2
+  $SUDO apt-get update -qq >&2 && $SUDO apt-get install -y -qq "${missing[@]}" >&2
 fi
 echo "$PWD/$venv/bin/python"
