@@ -25,3 +25,4 @@ pub mod scenario;
 pub mod sim;
 pub mod tank;
 pub mod vehicle;
+pub mod words;

@@ -14,6 +14,7 @@ use crate::params::{Params, Tank, Topology};
 use crate::sim::{Flow, Grid, Hybrid, SimError, advance};
 use crate::tank::EventRecord;
 use crate::vehicle::{Body, VehicleError};
+use crate::words::Words;
 
 /// Number of states.
 pub const STATES: usize = 14;
@@ -628,6 +629,46 @@ pub fn run(
         stats: integ.stats,
         wall_time_s,
     })
+}
+
+impl crate::words::Words for Modes {
+    fn put(&self, out: &mut Vec<f64>) {
+        self.pumps.put(out);
+        self.tanks.put(out);
+        self.above.put(out);
+    }
+    fn take(r: &mut crate::words::Reader<'_>) -> Option<Self> {
+        Some(Self {
+            pumps: Words::take(r)?,
+            tanks: Words::take(r)?,
+            above: Words::take(r)?,
+        })
+    }
+}
+
+impl crate::words::Words for Inputs {
+    fn put(&self, out: &mut Vec<f64>) {
+        out.extend(self.voltage);
+        out.extend(self.vent_ratio);
+        self.selector.put(out);
+        self.cut_at_stall.put(out);
+    }
+    fn take(r: &mut crate::words::Reader<'_>) -> Option<Self> {
+        let mut voltage = [0.0; 2];
+        for v in &mut voltage {
+            *v = r.finite().filter(|v| *v >= 0.0)?;
+        }
+        let mut vent_ratio = [0.0; 2];
+        for k in &mut vent_ratio {
+            *k = r.finite().filter(|k| (0.0..1.0).contains(k))?;
+        }
+        Some(Self {
+            voltage,
+            vent_ratio,
+            selector: Words::take(r)?,
+            cut_at_stall: Words::take(r)?,
+        })
+    }
 }
 
 /// The vehicle advanced step by step by a caller that owns the clock (an FMU's doStep, the

@@ -23,6 +23,7 @@
 //! (Illinois method) and the step is redone to end exactly there, so that the state at the event
 //! has the accuracy of a step, not of the interpolant.
 
+use crate::words::Words;
 use nalgebra::{SMatrix, SVector};
 
 /// A state vector of `N` components.
@@ -380,6 +381,50 @@ pub struct Rodas<const N: usize> {
     opts: Options,
     /// Work counters since construction.
     pub stats: Stats,
+}
+
+impl<const N: usize> Words for Rodas<N> {
+    fn put(&self, out: &mut Vec<f64>) {
+        out.extend([self.t, self.h_next, self.t_prev, self.err_old, self.h_old]);
+        self.y.put(out);
+        self.y_prev.put(out);
+        for c in &self.cont {
+            c.put(out);
+        }
+        self.fresh.put(out);
+        self.last_rejected.put(out);
+        self.opts.put(out);
+        self.stats.put(out);
+    }
+
+    fn take(r: &mut crate::words::Reader<'_>) -> Option<Self> {
+        let t = r.finite()?;
+        let h_next = r.finite().filter(|h| *h >= 0.0)?;
+        let t_prev = r.finite().filter(|tp| *tp <= t)?;
+        let err_old = r.finite().filter(|e| *e > 0.0)?;
+        let h_old = r.finite().filter(|h| *h >= 0.0)?;
+        let y = Vector::<N>::take(r)?;
+        let y_prev = Vector::<N>::take(r)?;
+        let cont = [
+            Vector::<N>::take(r)?,
+            Vector::<N>::take(r)?,
+            Vector::<N>::take(r)?,
+        ];
+        Some(Self {
+            t,
+            y,
+            h_next,
+            t_prev,
+            y_prev,
+            cont,
+            err_old,
+            h_old,
+            fresh: r.bool()?,
+            last_rejected: r.bool()?,
+            opts: Options::take(r)?,
+            stats: Stats::take(r)?,
+        })
+    }
 }
 
 /// The stages of one attempted step.
@@ -1006,6 +1051,30 @@ mod tests {
         };
         assert_relative_eq!(t_hit, (2.0f64 / 9.81).sqrt(), max_relative = 1e-12);
         assert_relative_eq!(integ.y()[1], -(2.0f64 * 9.81).sqrt(), max_relative = 1e-10);
+    }
+
+    #[test]
+    fn integrator_state_round_trips_through_words_bit_for_bit() {
+        use crate::words::{Reader, Words};
+        let mut integ = Rodas::new(0.0, Vector::<2>::new(1.0, 0.0), Options::default()).unwrap();
+        for _ in 0..5 {
+            integ.step(&Oscillator, 10.0).unwrap();
+        }
+        let mut w = Vec::new();
+        integ.put(&mut w);
+        let mut r = Reader::new(&w);
+        let mut back = Rodas::<2>::take(&mut r).unwrap();
+        assert!(r.done());
+        assert_eq!(back, integ);
+        // Continuing gives bit-identical results.
+        integ.step(&Oscillator, 10.0).unwrap();
+        back.step(&Oscillator, 10.0).unwrap();
+        assert_eq!(back.y().as_slice(), integ.y().as_slice());
+        // Truncated or corrupted words are refused.
+        assert!(Rodas::<2>::take(&mut Reader::new(&w[..w.len() - 1])).is_none());
+        let mut bad = w.clone();
+        bad[0] = f64::NAN;
+        assert!(Rodas::<2>::take(&mut Reader::new(&bad)).is_none());
     }
 
     #[test]

@@ -221,6 +221,32 @@ impl<S: Steppable<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
         (&self.integ, &self.last)
     }
 
+    /// The modes and inputs of the last step, if it is still the one the dense output covers.
+    pub fn step_context(&self) -> Option<(S::Modes, S::Inputs)> {
+        self.step.map(|c| (c.modes, c.inputs))
+    }
+
+    /// Put back integrators, modes, inputs and step context saved earlier (recorded events
+    /// are dropped: they belong to the time before).
+    pub fn restore_parts(
+        &mut self,
+        integ: Rodas<N>,
+        last: Rodas<N>,
+        modes: S::Modes,
+        inputs: S::Inputs,
+        step: Option<(S::Modes, S::Inputs)>,
+    ) {
+        self.integ = integ;
+        self.last = last;
+        self.system.restore(modes, inputs);
+        self.system.forget_events(0, f64::NEG_INFINITY);
+        self.step = step.map(|(modes, inputs)| StepContext {
+            modes,
+            inputs,
+            events: 0,
+        });
+    }
+
     /// Integrate until the integrator stands at or beyond `t`.
     pub fn cover(&mut self, t: f64) -> Result<(), SimError> {
         let mut events = 0usize;

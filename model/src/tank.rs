@@ -528,3 +528,95 @@ mod tests {
         );
     }
 }
+
+/// The inputs of a [`TankRun`] driven from outside: motor voltage and vent ratio, and the
+/// depth of the tank (from a vehicle simulator).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TankInputs {
+    /// Voltage and vent ratio.
+    pub input: Input,
+    /// Depth of the tank [m].
+    pub depth: f64,
+}
+
+impl crate::words::Words for TankInputs {
+    fn put(&self, out: &mut Vec<f64>) {
+        crate::words::Words::put(&self.input, out);
+        out.push(self.depth);
+    }
+    fn take(r: &mut crate::words::Reader<'_>) -> Option<Self> {
+        Some(Self {
+            input: crate::words::Words::take(r)?,
+            depth: r.finite()?,
+        })
+    }
+}
+
+impl<const N: usize> crate::sim::Steppable<N, SLOTS> for TankRun<N> {
+    type Inputs = TankInputs;
+    type Modes = Modes;
+    fn inputs(&self) -> TankInputs {
+        TankInputs {
+            input: self.input,
+            depth: self.depth,
+        }
+    }
+    fn modes(&self) -> Modes {
+        self.modes
+    }
+    fn restore(&mut self, modes: Modes, inputs: TankInputs) {
+        self.modes = modes;
+        self.input = inputs.input;
+        self.depth = inputs.depth;
+    }
+    fn apply_inputs(&mut self, t: f64, inputs: TankInputs, y: &mut Vector<N>) {
+        let previous = (self.modes, self.input);
+        self.input = inputs.input;
+        self.depth = inputs.depth;
+        let mut x = Self::core(y);
+        let (m, warnings) = self.act.resolve_modes(
+            Some((&previous.0, &previous.1)),
+            &self.input,
+            self.depth,
+            &mut x,
+        );
+        self.modes = m;
+        for kind in warnings {
+            self.events.push(EventRecord {
+                t,
+                kind,
+                tank: None,
+            });
+        }
+        y[OMEGA] = x[OMEGA];
+        y[CURRENT] = x[CURRENT];
+        y[VOLUME] = x[VOLUME];
+    }
+    fn event_count(&self) -> usize {
+        self.events.len()
+    }
+    fn forget_events(&mut self, keep: usize, after: f64) {
+        self.events.truncate(keep);
+        self.events.retain(|e| e.t <= after);
+    }
+}
+
+impl<const N: usize> TankRun<N> {
+    /// A stepper for this tank starting at rest with fill `h` at t = 0 under its inputs.
+    pub fn stepper(
+        mut self,
+        fill: f64,
+        opts: Options,
+    ) -> Result<crate::sim::Stepper<Self, N, SLOTS>, SimError> {
+        let mut x = self.act.rest_state(fill);
+        let (m, _) = self
+            .act
+            .resolve_modes(None, &self.input, self.depth, &mut x);
+        self.modes = m;
+        let mut y = Vector::<N>::zeros();
+        y[OMEGA] = x[OMEGA];
+        y[CURRENT] = x[CURRENT];
+        y[VOLUME] = x[VOLUME];
+        crate::sim::Stepper::from_state(self, 0.0, y, opts)
+    }
+}

@@ -573,3 +573,119 @@ mod tests {
         }
     }
 }
+
+/// The bare hull driven from outside: the body with the tanks' water masses as inputs (from
+/// actuator models), for co-simulation. State `[X, Z, θ, u, w, q]`; one event slot, the CB
+/// crossing the surface (a warning: no free surface is modelled).
+#[derive(Debug, Clone)]
+pub struct HullRun {
+    /// The body.
+    pub body: Body,
+    /// Water mass in each tank `[fore, aft]` [kg].
+    pub water_mass: [f64; 2],
+    /// Above the surface.
+    pub above: bool,
+    /// Events so far.
+    pub events: Vec<crate::tank::EventRecord>,
+}
+
+/// Number of states of a [`HullRun`].
+pub const HULL_STATES: usize = 6;
+
+impl HullRun {
+    /// A hull at rest at `depth` and `pitch` with water masses `water_mass`.
+    pub fn stepper(
+        body: Body,
+        water_mass: [f64; 2],
+        depth: f64,
+        pitch: f64,
+        opts: crate::ode::Options,
+    ) -> Result<crate::sim::Stepper<Self, HULL_STATES, 1>, crate::sim::SimError> {
+        let mut y = crate::ode::Vector::<HULL_STATES>::zeros();
+        y[1] = depth;
+        y[2] = pitch;
+        let sys = Self {
+            body,
+            water_mass,
+            above: depth < 0.0,
+            events: Vec::new(),
+        };
+        crate::sim::Stepper::from_state(sys, 0.0, y, opts)
+    }
+
+    /// Water volumes from the masses.
+    #[inline]
+    pub fn water(&self) -> [f64; 2] {
+        [
+            self.water_mass[0] / self.body.rho,
+            self.water_mass[1] / self.body.rho,
+        ]
+    }
+}
+
+impl crate::ode::Dynamics<HULL_STATES, 1> for HullRun {
+    fn rhs(&self, y: &crate::ode::Vector<HULL_STATES>, dy: &mut crate::ode::Vector<HULL_STATES>) {
+        let nu = [y[3], y[4], y[5]];
+        let acc = self.body.accelerations(self.water(), y[2], nu);
+        let kin = Body::kinematics(y[2], nu);
+        for k in 0..3 {
+            dy[k] = kin[k];
+            dy[3 + k] = acc[k];
+        }
+    }
+    fn scales(&self) -> crate::ode::Vector<HULL_STATES> {
+        crate::ode::Vector::<HULL_STATES>::from([1.0, 1.0, 1.0, 0.1, 0.1, 0.1])
+    }
+    fn event_functions(&self, y: &crate::ode::Vector<HULL_STATES>, g: &mut [f64; 1]) {
+        g[0] = if self.above { -y[1] } else { y[1] };
+    }
+}
+
+impl crate::sim::Hybrid<HULL_STATES, 1> for HullRun {
+    fn on_event(
+        &mut self,
+        _slot: usize,
+        t: f64,
+        _y: &mut crate::ode::Vector<HULL_STATES>,
+    ) -> crate::sim::Flow {
+        self.above = !self.above;
+        if self.above {
+            self.events.push(crate::tank::EventRecord {
+                t,
+                kind: crate::actuator::EventKind::AboveSurface,
+                tank: None,
+            });
+        }
+        crate::sim::Flow::Continue
+    }
+}
+
+impl crate::sim::Steppable<HULL_STATES, 1> for HullRun {
+    type Inputs = [f64; 2];
+    type Modes = bool;
+    fn inputs(&self) -> [f64; 2] {
+        self.water_mass
+    }
+    fn modes(&self) -> bool {
+        self.above
+    }
+    fn restore(&mut self, modes: bool, inputs: [f64; 2]) {
+        self.above = modes;
+        self.water_mass = inputs;
+    }
+    fn apply_inputs(
+        &mut self,
+        _t: f64,
+        inputs: [f64; 2],
+        _y: &mut crate::ode::Vector<HULL_STATES>,
+    ) {
+        self.water_mass = inputs;
+    }
+    fn event_count(&self) -> usize {
+        self.events.len()
+    }
+    fn forget_events(&mut self, keep: usize, after: f64) {
+        self.events.truncate(keep);
+        self.events.retain(|e| e.t <= after);
+    }
+}
