@@ -1,0 +1,163 @@
+//! modelDescription.xml, written from a model's variable table (the same table the binary
+//! checks every call against). Deterministic: no dates, no host names.
+
+use crate::vars::{Causality, Type, UNITS, Var};
+use std::fmt::Write as _;
+
+/// What the modelDescription says about a model besides its variables.
+pub struct ModelInfo {
+    /// modelName and modelIdentifier.
+    pub name: &'static str,
+    /// Description.
+    pub description: &'static str,
+    /// Default experiment stop time [s].
+    pub stop_time: f64,
+    /// Default experiment step size [s].
+    pub step_size: f64,
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+        .replace('\'', "&apos;")
+}
+
+fn real(v: f64) -> String {
+    // Shortest text that parses back to the same f64.
+    let s = format!("{v:?}");
+    s
+}
+
+/// The XML text.
+pub fn model_description(info: &ModelInfo, vars: &[Var], guid: &str) -> String {
+    let mut x = String::new();
+    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(
+        x,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" generationTool="vbs-fmu {}" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
+        info.name,
+        guid,
+        escape(info.description),
+        env!("CARGO_PKG_VERSION")
+    );
+    let _ = writeln!(
+        x,
+        r#"  <CoSimulation modelIdentifier="{}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#,
+        info.name
+    );
+    let used: Vec<&str> = UNITS
+        .iter()
+        .map(|u| u.name)
+        .filter(|n| vars.iter().any(|v| v.unit == Some(*n)))
+        .collect();
+    let _ = writeln!(x, "  <UnitDefinitions>");
+    for u in UNITS.iter().filter(|u| used.contains(&u.name)) {
+        let _ = writeln!(x, r#"    <Unit name="{}">"#, escape(u.name));
+        let mut base = String::new();
+        for (e, n) in u.exponents.iter().zip(["kg", "m", "s", "A", "rad"]) {
+            if *e != 0 {
+                let _ = write!(base, r#" {n}="{e}""#);
+            }
+        }
+        if u.factor != 1.0 {
+            let _ = write!(base, r#" factor="{}""#, real(u.factor));
+        }
+        let _ = writeln!(x, "      <BaseUnit{base}/>");
+        for (name, factor) in u.display {
+            let _ = writeln!(
+                x,
+                r#"      <DisplayUnit name="{}" factor="{}"/>"#,
+                escape(name),
+                real(*factor)
+            );
+        }
+        let _ = writeln!(x, "    </Unit>");
+    }
+    let _ = writeln!(x, "  </UnitDefinitions>");
+    let _ = writeln!(x, "  <LogCategories>");
+    for (name, d) in crate::instance::LOG_CATEGORIES {
+        let _ = writeln!(
+            x,
+            r#"    <Category name="{name}" description="{}"/>"#,
+            escape(d)
+        );
+    }
+    let _ = writeln!(x, "  </LogCategories>");
+    let _ = writeln!(
+        x,
+        r#"  <DefaultExperiment startTime="0.0" stopTime="{}" stepSize="{}"/>"#,
+        real(info.stop_time),
+        real(info.step_size)
+    );
+    let _ = writeln!(x, "  <ModelVariables>");
+    for (vr, v) in vars.iter().enumerate() {
+        let (variability, initial) = match (v.causality, v.ty) {
+            (Causality::Parameter, _) => ("fixed", Some("exact")),
+            (Causality::Input, _) => ("continuous", None),
+            (Causality::Output, Type::Boolean) => ("discrete", None),
+            (Causality::Output, Type::Real) => ("continuous", None),
+        };
+        let mut attrs = format!(
+            r#"name="{}" valueReference="{vr}" causality="{}" variability="{variability}""#,
+            escape(&v.name),
+            v.causality.name()
+        );
+        if let Some(i) = initial {
+            let _ = write!(attrs, r#" initial="{i}""#);
+        }
+        let _ = write!(attrs, r#" description="{}""#, escape(&v.description));
+        let _ = writeln!(x, "    <ScalarVariable {attrs}>");
+        match v.ty {
+            Type::Real => {
+                let mut a = String::new();
+                if let Some(u) = v.unit {
+                    let _ = write!(a, r#" unit="{}""#, escape(u));
+                }
+                if let Some(d) = v.display_unit {
+                    let _ = write!(a, r#" displayUnit="{}""#, escape(d));
+                }
+                if let Some(m) = v.min {
+                    let _ = write!(a, r#" min="{}""#, real(m));
+                }
+                if let Some(m) = v.max {
+                    let _ = write!(a, r#" max="{}""#, real(m));
+                }
+                if let Some(s) = v.start {
+                    let _ = write!(a, r#" start="{}""#, real(s));
+                }
+                let _ = writeln!(x, "      <Real{a}/>");
+            }
+            Type::Boolean => {
+                let start = v
+                    .start
+                    .map(|s| format!(r#" start="{}""#, s != 0.0))
+                    .unwrap_or_default();
+                let _ = writeln!(x, "      <Boolean{start}/>");
+            }
+        }
+        let _ = writeln!(x, "    </ScalarVariable>");
+    }
+    let _ = writeln!(x, "  </ModelVariables>");
+    let _ = writeln!(x, "  <ModelStructure>");
+    let outputs: Vec<usize> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, _)| i + 1)
+        .collect();
+    let _ = writeln!(x, "    <Outputs>");
+    for i in &outputs {
+        let _ = writeln!(x, r#"      <Unknown index="{i}"/>"#);
+    }
+    let _ = writeln!(x, "    </Outputs>");
+    let _ = writeln!(x, "    <InitialUnknowns>");
+    for i in &outputs {
+        let _ = writeln!(x, r#"      <Unknown index="{i}"/>"#);
+    }
+    let _ = writeln!(x, "    </InitialUnknowns>");
+    let _ = writeln!(x, "  </ModelStructure>");
+    let _ = writeln!(x, "</fmiModelDescription>");
+    x
+}

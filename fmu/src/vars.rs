@@ -1,0 +1,528 @@
+//! Variable tables: the single description of each FMU's variables, from which the
+//! modelDescription.xml is written and against which every get/set is checked.
+
+use vbs_model::params::{KEYS, Rule, Section};
+
+/// FMI causality.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    /// A parameter (fixed after initialisation).
+    Parameter,
+    /// An input.
+    Input,
+    /// An output.
+    Output,
+}
+
+impl Causality {
+    /// The modelDescription attribute value.
+    pub fn name(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
+/// FMI type of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Type {
+    /// fmi2Real.
+    Real,
+    /// fmi2Boolean.
+    Boolean,
+}
+
+/// One variable. Its value reference is its index in the table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Var {
+    /// Structured name, e.g. `fore.voltage`.
+    pub name: String,
+    /// Type.
+    pub ty: Type,
+    /// Causality.
+    pub causality: Causality,
+    /// FMI unit name (see [`UNITS`]); None for dimensionless and Booleans.
+    pub unit: Option<&'static str>,
+    /// Display unit (bar, ml, deg), if natural.
+    pub display_unit: Option<&'static str>,
+    /// Description.
+    pub description: String,
+    /// Start value (parameters and inputs; Booleans as 0/1).
+    pub start: Option<f64>,
+    /// Lower bound, where physics has one.
+    pub min: Option<f64>,
+    /// Upper bound, where physics has one.
+    pub max: Option<f64>,
+    /// The range checked when the variable is set (exclusive ends included).
+    pub rule: Option<Rule>,
+    /// The parameter-file key this parameter stands for (e.g. `actuator.tank_volume`).
+    pub key: Option<&'static str>,
+}
+
+impl Var {
+    fn new(
+        name: impl Into<String>,
+        ty: Type,
+        causality: Causality,
+        description: impl Into<String>,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            ty,
+            causality,
+            unit: None,
+            display_unit: None,
+            description: description.into(),
+            start: None,
+            min: None,
+            max: None,
+            rule: None,
+            key: None,
+        }
+    }
+
+    /// A Real input.
+    pub fn input(
+        name: impl Into<String>,
+        unit: Option<&'static str>,
+        description: impl Into<String>,
+    ) -> Self {
+        Self {
+            unit,
+            start: Some(0.0),
+            ..Self::new(name, Type::Real, Causality::Input, description)
+        }
+    }
+
+    /// A Real output.
+    pub fn output(
+        name: impl Into<String>,
+        unit: Option<&'static str>,
+        description: impl Into<String>,
+    ) -> Self {
+        Self {
+            unit,
+            ..Self::new(name, Type::Real, Causality::Output, description)
+        }
+    }
+
+    /// A Boolean output.
+    pub fn bool_output(name: impl Into<String>, description: impl Into<String>) -> Self {
+        Self::new(name, Type::Boolean, Causality::Output, description)
+    }
+
+    /// A Real parameter.
+    pub fn parameter(
+        name: impl Into<String>,
+        unit: Option<&'static str>,
+        start: f64,
+        description: impl Into<String>,
+    ) -> Self {
+        Self {
+            unit,
+            start: Some(start),
+            ..Self::new(name, Type::Real, Causality::Parameter, description)
+        }
+    }
+
+    /// A Boolean parameter.
+    pub fn bool_parameter(
+        name: impl Into<String>,
+        start: bool,
+        description: impl Into<String>,
+    ) -> Self {
+        Self {
+            start: Some(if start { 1.0 } else { 0.0 }),
+            ..Self::new(name, Type::Boolean, Causality::Parameter, description)
+        }
+    }
+
+    /// With a display unit.
+    pub fn display(mut self, unit: &'static str) -> Self {
+        self.display_unit = Some(unit);
+        self
+    }
+
+    /// With bounds and the rule checked on set.
+    pub fn range(mut self, rule: Rule) -> Self {
+        let (lo, hi) = rule.bounds();
+        self.min = lo;
+        self.max = hi;
+        self.rule = Some(rule);
+        self
+    }
+
+    /// With explicit bounds (inclusive), checked on set.
+    pub fn bounds(mut self, min: Option<f64>, max: Option<f64>) -> Self {
+        self.min = min;
+        self.max = max;
+        self
+    }
+
+    /// Check a value for this variable: finite, in its rule and bounds.
+    pub fn check(&self, v: f64) -> Result<(), String> {
+        if !v.is_finite() {
+            return Err(format!("{} = {v}: not a finite number", self.name));
+        }
+        if let Some(rule) = self.rule
+            && !rule_holds(rule, v)
+        {
+            return Err(format!(
+                "{} = {v}: out of range (allowed: {})",
+                self.name,
+                rule.describe()
+            ));
+        }
+        if self.min.is_some_and(|m| v < m) || self.max.is_some_and(|m| v > m) {
+            return Err(format!(
+                "{} = {v}: out of range (allowed: {} <= x <= {})",
+                self.name,
+                self.min.map_or("-inf".into(), |m| m.to_string()),
+                self.max.map_or("inf".into(), |m| m.to_string())
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn rule_holds(rule: Rule, v: f64) -> bool {
+    match rule {
+        Rule::Positive => v > 0.0,
+        Rule::NonNegative => v >= 0.0,
+        Rule::UnitInterval => (0.0..1.0).contains(&v),
+        Rule::Efficiency => v > 0.0 && v <= 1.0,
+        Rule::AtLeastOne => v >= 1.0,
+        Rule::Finite => true,
+    }
+}
+
+/// A unit definition: name, SI base-unit exponents `(kg, m, s, A, rad)`, factor, display units
+/// `(name, factor)` (display = factor × value).
+pub struct UnitDef {
+    /// Name.
+    pub name: &'static str,
+    /// Exponents of kg, m, s, A, rad.
+    pub exponents: [i32; 5],
+    /// Factor to the base units.
+    pub factor: f64,
+    /// Display units.
+    pub display: &'static [(&'static str, f64)],
+}
+
+/// Every unit the FMUs use.
+pub const UNITS: &[UnitDef] = &[
+    UnitDef {
+        name: "m",
+        exponents: [0, 1, 0, 0, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "m2",
+        exponents: [0, 2, 0, 0, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "m3",
+        exponents: [0, 3, 0, 0, 0],
+        factor: 1.0,
+        display: &[("ml", 1e6)],
+    },
+    UnitDef {
+        name: "m3/s",
+        exponents: [0, 3, -1, 0, 0],
+        factor: 1.0,
+        display: &[("ml/s", 1e6)],
+    },
+    UnitDef {
+        name: "m3/rev",
+        exponents: [0, 3, 0, 0, -1],
+        factor: 1.0 / (2.0 * std::f64::consts::PI),
+        display: &[("ml/rev", 1e6)],
+    },
+    UnitDef {
+        name: "m/s",
+        exponents: [0, 1, -1, 0, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "m/s2",
+        exponents: [0, 1, -2, 0, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "rad",
+        exponents: [0, 0, 0, 0, 1],
+        factor: 1.0,
+        display: &[("deg", 57.295_779_513_082_32)],
+    },
+    UnitDef {
+        name: "rad/s",
+        exponents: [0, 0, -1, 0, 1],
+        factor: 1.0,
+        display: &[("deg/s", 57.295_779_513_082_32)],
+    },
+    UnitDef {
+        name: "kg",
+        exponents: [1, 0, 0, 0, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "kg/m3",
+        exponents: [1, -3, 0, 0, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "kg.m2",
+        exponents: [1, 2, 0, 0, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "N",
+        exponents: [1, 1, -2, 0, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "Pa",
+        exponents: [1, -1, -2, 0, 0],
+        factor: 1.0,
+        display: &[("bar", 1e-5)],
+    },
+    UnitDef {
+        name: "J",
+        exponents: [1, 2, -2, 0, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "W",
+        exponents: [1, 2, -3, 0, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "A",
+        exponents: [0, 0, 0, 1, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "V",
+        exponents: [1, 2, -3, -1, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "Ohm",
+        exponents: [1, 2, -3, -2, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "H",
+        exponents: [1, 2, -2, -2, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "N.m/A",
+        exponents: [1, 2, -2, -1, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "V.s/rad",
+        exponents: [1, 2, -2, -1, -1],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "N.m.s/rad",
+        exponents: [1, 2, -1, 0, -1],
+        factor: 1.0,
+        display: &[],
+    },
+];
+
+/// The FMI unit of a parameter-file unit (`m^3` → `m3`, `1` → none).
+pub fn fmi_unit(params_unit: &str) -> Option<&'static str> {
+    match params_unit {
+        "m" => Some("m"),
+        "m^2" => Some("m2"),
+        "m^3" => Some("m3"),
+        "m^3/rev" => Some("m3/rev"),
+        "Pa" => Some("Pa"),
+        "V" => Some("V"),
+        "N m/A" => Some("N.m/A"),
+        "V s/rad" => Some("V.s/rad"),
+        "ohm" => Some("Ohm"),
+        "H" => Some("H"),
+        "kg m^2" => Some("kg.m2"),
+        "N m s/rad" => Some("N.m.s/rad"),
+        "kg/m^3" => Some("kg/m3"),
+        "m/s^2" => Some("m/s2"),
+        _ => None,
+    }
+}
+
+/// The `[actuator]` keys that are FMU parameters: every numeric one but the precharge rule's
+/// safety factor and depth limit (`precharge` is the parameter) and the pump supply voltage.
+pub fn actuator_parameter_keys() -> impl Iterator<Item = &'static vbs_model::params::KeySpec> {
+    KEYS.iter().filter(|k| {
+        k.section == Section::Actuator
+            && !matches!(
+                k.key,
+                "topology" | "safety_factor" | "depth_limit" | "supply_voltage"
+            )
+    })
+}
+
+/// The parameters of one actuator with `prefix` (`""`, `"fore."`), start values from `p`.
+pub fn actuator_parameters(prefix: &str, p: &vbs_model::params::Params) -> Vec<Var> {
+    actuator_parameter_keys()
+        .map(|k| {
+            let full = k.full_key();
+            let start = p.get(&full).unwrap_or(f64::NAN);
+            let mut v = Var::parameter(
+                format!("{prefix}{}", k.key),
+                fmi_unit(k.unit),
+                start,
+                k.description,
+            )
+            .range(k.rule);
+            v.key = Some(k.key);
+            match k.key {
+                "precharge" | "pressure_limit" => v = v.display("bar"),
+                "tank_volume" => v = v.display("ml"),
+                "pump_displacement" => v = v.display("ml/rev"),
+                _ => {}
+            }
+            v
+        })
+        .collect()
+}
+
+/// The environment parameters `rho`, `g`, `p_atm` (without `p_atm` when `with_p_atm` is false).
+pub fn environment_parameters(p: &vbs_model::params::Params, with_p_atm: bool) -> Vec<Var> {
+    let e = &p.environment;
+    let mut out = vec![
+        Var::parameter("rho", Some("kg/m3"), e.rho, "Water density").range(Rule::Positive),
+        Var::parameter("g", Some("m/s2"), e.g, "Gravitational acceleration").range(Rule::Positive),
+    ];
+    if with_p_atm {
+        out.push(
+            Var::parameter(
+                "p_atm",
+                Some("Pa"),
+                e.p_atm,
+                "Atmospheric pressure at the surface",
+            )
+            .range(Rule::Positive)
+            .display("bar"),
+        );
+    }
+    out
+}
+
+/// The outputs of one actuator with `prefix`.
+pub fn actuator_outputs(prefix: &str) -> Vec<Var> {
+    vec![
+        Var::output(
+            format!("{prefix}water_volume"),
+            Some("m3"),
+            "Water volume in the tank Vw",
+        )
+        .display("ml")
+        .bounds(Some(0.0), None),
+        Var::output(
+            format!("{prefix}fill_fraction"),
+            None,
+            "Fill fraction Vw/Vt",
+        )
+        .bounds(Some(0.0), Some(1.0)),
+        Var::output(
+            format!("{prefix}flow_rate"),
+            Some("m3/s"),
+            "Net water flow into the tank dVw/dt",
+        )
+        .display("ml/s"),
+        Var::output(
+            format!("{prefix}tank_pressure"),
+            Some("Pa"),
+            "Captive-air pressure Pg (absolute)",
+        )
+        .display("bar")
+        .bounds(Some(0.0), None),
+        Var::output(format!("{prefix}current"), Some("A"), "Motor current i"),
+        Var::output(
+            format!("{prefix}pump_speed"),
+            Some("rad/s"),
+            "Pump shaft speed omega (>= 0)",
+        )
+        .bounds(Some(0.0), None),
+        Var::output(
+            format!("{prefix}buoyancy_change"),
+            Some("N"),
+            "Buoyancy change -rho g (Vw - Vw0), positive up",
+        ),
+        Var::output(
+            format!("{prefix}water_mass"),
+            Some("kg"),
+            "Water mass rho Vw",
+        )
+        .bounds(Some(0.0), None),
+        Var::output(format!("{prefix}power"), Some("W"), "Electrical power E i"),
+        Var::output(
+            format!("{prefix}energy"),
+            Some("J"),
+            "Electrical energy drawn, integral of E i",
+        ),
+        Var::bool_output(
+            format!("{prefix}stalled"),
+            "The pump is stalled (held while powered, or below 1 % of its no-load speed after having run)",
+        ),
+    ]
+}
+
+/// A hash of the table, as an FMI GUID `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`: it changes
+/// whenever the interface does.
+pub fn guid(model: &str, vars: &[Var]) -> String {
+    let mut text = String::from(model);
+    for v in vars {
+        text.push_str(&format!(
+            "|{}:{:?}:{}:{:?}:{:?}",
+            v.name,
+            v.ty,
+            v.causality.name(),
+            v.unit,
+            v.start.map(f64::to_bits)
+        ));
+    }
+    // Two FNV-1a 64-bit hashes with different offsets: 128 bits.
+    let fnv = |seed: u64| {
+        let mut h = seed;
+        for b in text.bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        h
+    };
+    let (a, b) = (fnv(0xcbf2_9ce4_8422_2325), fnv(0x8422_2325_cbf2_9ce4));
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        a >> 32,
+        (a >> 16) & 0xffff,
+        a & 0xffff,
+        b >> 48,
+        b & 0xffff_ffff_ffff
+    )
+}
