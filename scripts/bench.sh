@@ -9,6 +9,10 @@ cd "$(dirname "$0")/.."
 N=${N:-21}
 cargo build --release -p vbs-cli >/dev/null 2>&1
 cargo bench -p vbs-model --bench actuator -- --noplot 2>/dev/null | grep -E "^fill|time:"
+cargo bench -p vbs-model --bench maneuvers -- --noplot 2>&1 | grep -E "steps,|^maneuver|time:"
+cargo xtask fmu >/dev/null
+cargo bench -p vbs-fmu --bench dostep 2>/dev/null | tail -3
+"$(./scripts/python-env.sh)" tests/fmu/bench_fmpy.py target/fmu
 vbs=./target/release/vbs
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 median_ms() {

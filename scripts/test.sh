@@ -17,6 +17,9 @@ cargo fmt --all --check
 step "lints"
 cargo clippy --workspace --all-targets --release -- -D warnings
 
+step "FMUs: cargo xtask fmu (target/fmu/*.fmu, modelDescription/)"
+cargo xtask fmu >/dev/null
+
 step "tests"
 cargo test --workspace --release
 

@@ -99,6 +99,9 @@ pub const LOG_CATEGORIES: [(&str, &str); 4] = [
     ("logAll", "Everything, including each call"),
 ];
 
+/// Categories enabled at instantiation when logging is on: all but the per-call `logAll`.
+const DEFAULT_CATEGORIES: [bool; 4] = [true, true, true, false];
+
 /// How messages reach the host: `(status, category, message)`.
 pub type LogSink = Box<dyn Fn(Status, &str, &str)>;
 
@@ -160,7 +163,7 @@ impl Instance {
                     kind,
                     log,
                     logging_on,
-                    categories: [true; 4],
+                    categories: DEFAULT_CATEGORIES,
                     state: State::Instantiated,
                     vars,
                     values,

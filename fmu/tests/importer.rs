@@ -15,7 +15,11 @@ use vbs_fmu::Kind;
 
 fn fmu_path(name: &str) -> PathBuf {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../target/fmu/{name}.fmu"));
-    assert!(p.exists(), "{} is missing: run `cargo xtask fmu` first (scripts/test.sh does)", p.display());
+    assert!(
+        p.exists(),
+        "{} is missing: run `cargo xtask fmu` first (scripts/test.sh does)",
+        p.display()
+    );
     p
 }
 
@@ -35,7 +39,9 @@ impl log::Log for Capture {
         if r.module_path() == Some("logger")
             && let Some(l) = LOG.get()
         {
-            l.lock().unwrap().push(format!("{} {}: {}", r.level(), r.target(), r.args()));
+            l.lock()
+                .unwrap()
+                .push(format!("{} {}: {}", r.level(), r.target(), r.args()));
         }
     }
     fn flush(&self) {}
@@ -51,11 +57,20 @@ fn capture() {
 
 /// Whether some logged message of `instance` contains `needle`.
 fn logged(instance: &str, needle: &str) -> bool {
-    LOG.get().is_some_and(|l| l.lock().unwrap().iter().any(|m| m.contains(&format!(" {instance}:")) && m.contains(needle)))
+    LOG.get().is_some_and(|l| {
+        l.lock()
+            .unwrap()
+            .iter()
+            .any(|m| m.contains(&format!(" {instance}:")) && m.contains(needle))
+    })
 }
 
 fn vr(kind: Kind, name: &str) -> u32 {
-    kind.variables().unwrap().iter().position(|v| v.name == name).unwrap_or_else(|| panic!("no {name}")) as u32
+    kind.variables()
+        .unwrap()
+        .iter()
+        .position(|v| v.name == name)
+        .unwrap_or_else(|| panic!("no {name}")) as u32
 }
 
 fn all_real_outputs(kind: Kind) -> Vec<u32> {
@@ -63,7 +78,9 @@ fn all_real_outputs(kind: Kind) -> Vec<u32> {
         .unwrap()
         .iter()
         .enumerate()
-        .filter(|(_, v)| v.causality == vbs_fmu::vars::Causality::Output && v.ty == vbs_fmu::vars::Type::Real)
+        .filter(|(_, v)| {
+            v.causality == vbs_fmu::vars::Causality::Output && v.ty == vbs_fmu::vars::Type::Real
+        })
         .map(|(i, _)| i as u32)
         .collect()
 }
@@ -83,10 +100,20 @@ fn bits(v: &[f64]) -> Vec<u64> {
 #[test]
 fn the_binary_exports_all_34_functions() {
     let imp = import(Kind::Vehicle);
-    let so = imp.archive_path().join(imp.shared_lib_path("VbsVehicle").unwrap());
-    let out = std::process::Command::new("nm").args(["-D", "--defined-only"]).arg(&so).output().expect("nm runs");
+    let so = imp
+        .archive_path()
+        .join(imp.shared_lib_path("VbsVehicle").unwrap());
+    let out = std::process::Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(&so)
+        .output()
+        .expect("nm runs");
     let text = String::from_utf8_lossy(&out.stdout);
-    let exported: Vec<&str> = text.lines().filter_map(|l| l.split_whitespace().nth(2)).filter(|s| s.starts_with("fmi2")).collect();
+    let exported: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.split_whitespace().nth(2))
+        .filter(|s| s.starts_with("fmi2"))
+        .collect();
     for name in vbs_fmu::ffi::EXPORTED {
         assert!(exported.contains(&name), "{name} is not exported");
     }
@@ -128,7 +155,10 @@ fn rollback_reproduces_a_step_bit_for_bit() {
         let mut c = vec![0.0; outs.len()];
         inst.get_real(&outs, &mut c).unwrap();
         for (x, y) in a.iter().zip(&c) {
-            assert!((x - y).abs() <= 1e-9 * x.abs().max(1e-6), "{kind:?}: {x} vs {y}");
+            assert!(
+                (x - y).abs() <= 1e-9 * x.abs().max(1e-6),
+                "{kind:?}: {x} vs {y}"
+            );
         }
     }
 }
@@ -137,7 +167,9 @@ fn rollback_reproduces_a_step_bit_for_bit() {
 /// outputs. Does nothing unless the parent set VBS_FMU_STATE_FILE.
 #[test]
 fn child_restores_a_serialized_state() {
-    let Ok(path) = std::env::var("VBS_FMU_STATE_FILE") else { return };
+    let Ok(path) = std::env::var("VBS_FMU_STATE_FILE") else {
+        return;
+    };
     let bytes = std::fs::read(&path).unwrap();
     let imp = import(Kind::Vehicle);
     let mut inst = started(&imp, "child");
@@ -155,7 +187,14 @@ fn child_restores_a_serialized_state() {
 fn a_serialized_state_restores_in_a_fresh_instance_and_another_process() {
     let imp = import(Kind::Vehicle);
     let mut inst = started(&imp, "serialize");
-    inst.set_real(&[vr(Kind::Vehicle, "fore.voltage"), vr(Kind::Vehicle, "aft.vent_ratio")], &[18.0, 7.8e-5]).unwrap();
+    inst.set_real(
+        &[
+            vr(Kind::Vehicle, "fore.voltage"),
+            vr(Kind::Vehicle, "aft.vent_ratio"),
+        ],
+        &[18.0, 7.8e-5],
+    )
+    .unwrap();
     for k in 0..100 {
         inst.do_step(k as f64 * 0.1, 0.1, true).unwrap();
     }
@@ -179,14 +218,22 @@ fn a_serialized_state_restores_in_a_fresh_instance_and_another_process() {
     let file = dir.join("state.bin");
     std::fs::write(&file, &bytes).unwrap();
     let status = std::process::Command::new(std::env::current_exe().unwrap())
-        .args(["--exact", "child_restores_a_serialized_state", "--test-threads=1"])
+        .args([
+            "--exact",
+            "child_restores_a_serialized_state",
+            "--test-threads=1",
+        ])
         .env("VBS_FMU_STATE_FILE", &file)
         .status()
         .unwrap();
     assert!(status.success());
     let text = std::fs::read_to_string(dir.join("state.bin.out")).unwrap();
     let theirs: Vec<u64> = text.lines().map(|l| l.parse().unwrap()).collect();
-    assert_eq!(bits(&expected), theirs, "the other process continued differently");
+    assert_eq!(
+        bits(&expected),
+        theirs,
+        "the other process continued differently"
+    );
 }
 
 #[test]
@@ -203,7 +250,11 @@ fn garbage_or_truncated_state_bytes_are_refused() {
         rng ^= rng << 17;
         rng
     };
-    let mut cases: Vec<Vec<u8>> = vec![vec![], bytes[..10].to_vec(), bytes[..bytes.len() - 1].to_vec()];
+    let mut cases: Vec<Vec<u8>> = vec![
+        vec![],
+        bytes[..10].to_vec(),
+        bytes[..bytes.len() - 1].to_vec(),
+    ];
     cases.push((0..bytes.len()).map(|_| next() as u8).collect());
     for _ in 0..20 {
         let mut b = bytes.clone();
@@ -216,7 +267,11 @@ fn garbage_or_truncated_state_bytes_are_refused() {
     cases.push(extended);
     for (k, case) in cases.iter().enumerate() {
         let mut fresh = started(&imp, "garbage");
-        assert!(fresh.deserialize_fmu_state(case).is_err(), "case {k} ({} bytes) was accepted", case.len());
+        assert!(
+            fresh.deserialize_fmu_state(case).is_err(),
+            "case {k} ({} bytes) was accepted",
+            case.len()
+        );
     }
     assert!(logged("garbage", "fmi2DeSerializeFMUstate: refused"));
 }
@@ -254,12 +309,16 @@ impl Raw {
     fn init(&self, c: binding::fmi2Component) -> binding::fmi2Status {
         // SAFETY: c is a live instance.
         unsafe {
-            self.b.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0)
+            self.b
+                .fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0)
                 .max(self.b.fmi2EnterInitializationMode(c))
                 .max(self.b.fmi2ExitInitializationMode(c))
         }
     }
 }
+
+/// A call that must fail on a fresh instance.
+type Misuse<'a> = Box<dyn Fn(binding::fmi2Component) -> binding::fmi2Status + 'a>;
 
 const OK: binding::fmi2Status = binding::fmi2Status_fmi2OK;
 const ERR: binding::fmi2Status = binding::fmi2Status_fmi2Error;
@@ -281,45 +340,191 @@ fn misuse_is_an_error_with_a_message_never_a_crash() {
         // Unknown GUID, wrong type, empty name: NULL, with a message.
         let n = CString::new("bad").unwrap();
         let cb = &*raw.callbacks as *const _ as *const binding::fmi2CallbackFunctions;
-        assert!(b.fmi2Instantiate(n.as_ptr(), binding::fmi2Type_fmi2CoSimulation, c"{nope}".as_ptr(), std::ptr::null(), cb, 0, 1).is_null());
+        assert!(
+            b.fmi2Instantiate(
+                n.as_ptr(),
+                binding::fmi2Type_fmi2CoSimulation,
+                c"{nope}".as_ptr(),
+                std::ptr::null(),
+                cb,
+                0,
+                1
+            )
+            .is_null()
+        );
         assert!(logged("bad", "unknown GUID"));
-        assert!(b.fmi2Instantiate(n.as_ptr(), binding::fmi2Type_fmi2ModelExchange, raw.guid.as_ptr(), std::ptr::null(), cb, 0, 1).is_null());
-        assert!(b.fmi2Instantiate(c"".as_ptr(), binding::fmi2Type_fmi2CoSimulation, raw.guid.as_ptr(), std::ptr::null(), cb, 0, 1).is_null());
-        assert!(b.fmi2Instantiate(n.as_ptr(), binding::fmi2Type_fmi2CoSimulation, raw.guid.as_ptr(), std::ptr::null(), std::ptr::null(), 0, 1).is_null());
+        assert!(
+            b.fmi2Instantiate(
+                n.as_ptr(),
+                binding::fmi2Type_fmi2ModelExchange,
+                raw.guid.as_ptr(),
+                std::ptr::null(),
+                cb,
+                0,
+                1
+            )
+            .is_null()
+        );
+        assert!(
+            b.fmi2Instantiate(
+                c"".as_ptr(),
+                binding::fmi2Type_fmi2CoSimulation,
+                raw.guid.as_ptr(),
+                std::ptr::null(),
+                cb,
+                0,
+                1
+            )
+            .is_null()
+        );
+        assert!(
+            b.fmi2Instantiate(
+                n.as_ptr(),
+                binding::fmi2Type_fmi2CoSimulation,
+                raw.guid.as_ptr(),
+                std::ptr::null(),
+                std::ptr::null(),
+                0,
+                1
+            )
+            .is_null()
+        );
 
-        let cases: Vec<(&str, &str, Box<dyn Fn(binding::fmi2Component) -> binding::fmi2Status>)> = vec![
-            ("m1", "not allowed in state Instantiated", Box::new(|c| b.fmi2DoStep(c, 0.0, 0.1, 1))),
-            ("m2", "vr or value is NULL", Box::new(|c| b.fmi2SetReal(c, std::ptr::null(), 1, [1.0].as_ptr()))),
-            ("m3", "unknown value reference 100000", Box::new(|c| b.fmi2SetReal(c, [100_000u32].as_ptr(), 1, [1.0].as_ptr()))),
-            ("m4", "out of range", Box::new(move |c| b.fmi2SetReal(c, [eta].as_ptr(), 1, [1.5].as_ptr()))),
-            ("m5", "not a finite number", Box::new(move |c| b.fmi2SetReal(c, [eta].as_ptr(), 1, [f64::NAN].as_ptr()))),
-            ("m6", "fixed parameter", Box::new(move |c| { raw.init(c); b.fmi2SetReal(c, [eta].as_ptr(), 1, [0.5].as_ptr()) })),
-            ("m7", "communicationStepSize 0", Box::new(|c| { raw.init(c); b.fmi2DoStep(c, 0.0, 0.0, 1) })),
-            ("m8", "communicationStepSize -1", Box::new(|c| { raw.init(c); b.fmi2DoStep(c, 0.0, -1.0, 1) })),
-            ("m9", "differs from the FMU's time", Box::new(|c| { raw.init(c); b.fmi2DoStep(c, 5.0, 0.1, 1) })),
-            ("m10", "out of range (allowed: >= 0)", Box::new(move |c| b.fmi2SetReal(c, [volt].as_ptr(), 1, [-1.0].as_ptr()))),
-            ("m11", "not allowed in state InitializationMode", Box::new(|c| { b.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0); b.fmi2EnterInitializationMode(c); b.fmi2DoStep(c, 0.0, 0.1, 1) })),
-            ("m12", "unknown log category", Box::new(|c| b.fmi2SetDebugLogging(c, 1, 1, [c"logNonsense".as_ptr()].as_ptr()))),
-            ("m13", "FMUstate is NULL", Box::new(|c| b.fmi2GetFMUstate(c, std::ptr::null_mut()))),
-            ("m14", "passes the stopTime", Box::new(|c| { b.fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 1.0); b.fmi2EnterInitializationMode(c); b.fmi2ExitInitializationMode(c); b.fmi2DoStep(c, 0.0, 2.0, 1) })),
-            ("m15", "not provided", Box::new(|c| { raw.init(c); b.fmi2GetDirectionalDerivative(c, std::ptr::null(), 0, std::ptr::null(), 0, std::ptr::null(), std::ptr::null_mut()) })),
+        let cases: Vec<(&str, &str, Misuse)> = vec![
+            (
+                "m1",
+                "not allowed in state Instantiated",
+                Box::new(|c| b.fmi2DoStep(c, 0.0, 0.1, 1)),
+            ),
+            (
+                "m2",
+                "vr or value is NULL",
+                Box::new(|c| b.fmi2SetReal(c, std::ptr::null(), 1, [1.0].as_ptr())),
+            ),
+            (
+                "m3",
+                "unknown value reference 100000",
+                Box::new(|c| b.fmi2SetReal(c, [100_000u32].as_ptr(), 1, [1.0].as_ptr())),
+            ),
+            (
+                "m4",
+                "out of range",
+                Box::new(move |c| b.fmi2SetReal(c, [eta].as_ptr(), 1, [1.5].as_ptr())),
+            ),
+            (
+                "m5",
+                "not a finite number",
+                Box::new(move |c| b.fmi2SetReal(c, [eta].as_ptr(), 1, [f64::NAN].as_ptr())),
+            ),
+            (
+                "m6",
+                "fixed parameter",
+                Box::new(move |c| {
+                    raw.init(c);
+                    b.fmi2SetReal(c, [eta].as_ptr(), 1, [0.5].as_ptr())
+                }),
+            ),
+            (
+                "m7",
+                "communicationStepSize 0",
+                Box::new(|c| {
+                    raw.init(c);
+                    b.fmi2DoStep(c, 0.0, 0.0, 1)
+                }),
+            ),
+            (
+                "m8",
+                "communicationStepSize -1",
+                Box::new(|c| {
+                    raw.init(c);
+                    b.fmi2DoStep(c, 0.0, -1.0, 1)
+                }),
+            ),
+            (
+                "m9",
+                "differs from the FMU's time",
+                Box::new(|c| {
+                    raw.init(c);
+                    b.fmi2DoStep(c, 5.0, 0.1, 1)
+                }),
+            ),
+            (
+                "m10",
+                "out of range (allowed: >= 0)",
+                Box::new(move |c| b.fmi2SetReal(c, [volt].as_ptr(), 1, [-1.0].as_ptr())),
+            ),
+            (
+                "m11",
+                "not allowed in state InitializationMode",
+                Box::new(|c| {
+                    b.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0);
+                    b.fmi2EnterInitializationMode(c);
+                    b.fmi2DoStep(c, 0.0, 0.1, 1)
+                }),
+            ),
+            (
+                "m12",
+                "unknown log category",
+                Box::new(|c| b.fmi2SetDebugLogging(c, 1, 1, [c"logNonsense".as_ptr()].as_ptr())),
+            ),
+            (
+                "m13",
+                "FMUstate is NULL",
+                Box::new(|c| b.fmi2GetFMUstate(c, std::ptr::null_mut())),
+            ),
+            (
+                "m14",
+                "passes the stopTime",
+                Box::new(|c| {
+                    b.fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 1.0);
+                    b.fmi2EnterInitializationMode(c);
+                    b.fmi2ExitInitializationMode(c);
+                    b.fmi2DoStep(c, 0.0, 2.0, 1)
+                }),
+            ),
+            (
+                "m15",
+                "not provided",
+                Box::new(|c| {
+                    raw.init(c);
+                    b.fmi2GetDirectionalDerivative(
+                        c,
+                        std::ptr::null(),
+                        0,
+                        std::ptr::null(),
+                        0,
+                        std::ptr::null(),
+                        std::ptr::null_mut(),
+                    )
+                }),
+            ),
         ];
         for (name, needle, f) in &cases {
             let c = raw.instantiate(name);
             assert!(!c.is_null());
             assert_eq!(f(c), ERR, "{name}: expected fmi2Error ({needle})");
-            assert!(logged(name, needle), "{name}: no message containing {needle:?}");
+            assert!(
+                logged(name, needle),
+                "{name}: no message containing {needle:?}"
+            );
             // After an error the instance is Terminated: stepping is refused, Reset recovers.
             assert_eq!(b.fmi2DoStep(c, 0.0, 0.1, 1), ERR);
             assert_eq!(b.fmi2Reset(c), OK);
             assert_eq!(raw.init(c), OK);
-            assert_eq!(b.fmi2DoStep(c, 0.0, 0.1, 1), OK, "{name}: usable after Reset");
+            assert_eq!(
+                b.fmi2DoStep(c, 0.0, 0.1, 1),
+                OK,
+                "{name}: usable after Reset"
+            );
             b.fmi2FreeInstance(c);
         }
         // NULL arrays with n = 0 read nothing; Terminate then FreeInstance, or FreeInstance alone.
         let c = raw.instantiate("ok");
         assert_eq!(raw.init(c), OK);
-        assert_eq!(b.fmi2GetReal(c, std::ptr::null(), 0, std::ptr::null_mut()), OK);
+        assert_eq!(
+            b.fmi2GetReal(c, std::ptr::null(), 0, std::ptr::null_mut()),
+            OK
+        );
         assert_eq!(b.fmi2Terminate(c), OK);
         b.fmi2FreeInstance(c);
         let c = raw.instantiate("ok2");
@@ -332,7 +537,8 @@ fn instances_run_side_by_side_in_threads() {
     let imp = std::sync::Arc::new(import(Kind::Vehicle));
     let run = |imp: &Fmi2Import, name: &str| -> Vec<u64> {
         let mut inst = started(imp, name);
-        inst.set_real(&[vr(Kind::Vehicle, "fore.voltage")], &[18.0]).unwrap();
+        inst.set_real(&[vr(Kind::Vehicle, "fore.voltage")], &[18.0])
+            .unwrap();
         for k in 0..300 {
             inst.do_step(k as f64 * 0.1, 0.1, true).unwrap();
         }
@@ -358,7 +564,10 @@ fn instances_run_side_by_side_in_threads() {
 /// outputs stay finite, and nothing crashes.
 #[test]
 fn fuzz_100k_calls_per_fmu() {
-    let n_calls: usize = std::env::var("VBS_FUZZ_CALLS").ok().and_then(|s| s.parse().ok()).unwrap_or(100_000);
+    let n_calls: usize = std::env::var("VBS_FUZZ_CALLS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(100_000);
     for kind in Kind::ALL {
         let imp = import(kind);
         let raw = Raw::new(kind, &imp);
@@ -390,7 +599,14 @@ fn fuzz_100k_calls_per_fmu() {
             // SAFETY: c is a live instance (or NULL in the NULL-instance case); arrays valid.
             let status = unsafe {
                 match r % 20 {
-                    0 => b.fmi2SetupExperiment(c, (r >> 5 & 1) as binding::fmi2Boolean, 1e-6, 0.0, 0, 0.0),
+                    0 => b.fmi2SetupExperiment(
+                        c,
+                        (r >> 5 & 1) as binding::fmi2Boolean,
+                        1e-6,
+                        0.0,
+                        0,
+                        0.0,
+                    ),
                     1 => b.fmi2EnterInitializationMode(c),
                     2 => b.fmi2ExitInitializationMode(c),
                     3..=6 => {
@@ -428,7 +644,11 @@ fn fuzz_100k_calls_per_fmu() {
                             let st = b.fmi2SetFMUstate(c, s);
                             if st == OK {
                                 let mut v = [0.0];
-                                b.fmi2GetRealStatus(c, binding::fmi2StatusKind_fmi2LastSuccessfulTime, v.as_mut_ptr());
+                                b.fmi2GetRealStatus(
+                                    c,
+                                    binding::fmi2StatusKind_fmi2LastSuccessfulTime,
+                                    v.as_mut_ptr(),
+                                );
                                 t = v[0];
                             }
                             st
@@ -492,6 +712,9 @@ fn fuzz_100k_calls_per_fmu() {
             }
             b.fmi2FreeInstance(c);
         }
-        assert!(ok > n_calls / 10 && errors > n_calls / 10, "{kind:?}: a mix of valid and invalid calls ({ok} ok, {errors} errors)");
+        assert!(
+            ok > n_calls / 10 && errors > n_calls / 10,
+            "{kind:?}: a mix of valid and invalid calls ({ok} ok, {errors} errors)"
+        );
     }
 }

@@ -1,0 +1,66 @@
+//! The FMUs in the Python masters of the test venv: fmpy (validate, simulate_fmu against
+//! `vbs simulate`, serialized states) and libcosimpy (libcosim: VbsVehicle alone, and
+//! 2 × VbsActuator + VbsHull converging to it). The scripts are tests/fmu/check_*.py.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn python() -> PathBuf {
+    let p = std::env::var_os("VBS_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join(".venv/bin/python"));
+    assert!(
+        p.exists(),
+        "{} is missing: run ./scripts/python-env.sh (scripts/test.sh does)",
+        p.display()
+    );
+    p
+}
+
+fn run(script: &str) {
+    let root = root();
+    let fmus = root.join("target/fmu");
+    assert!(
+        fmus.join("VbsVehicle.fmu").exists(),
+        "run `cargo xtask fmu` first (scripts/test.sh does)"
+    );
+    let vbs = root.join("target/release/vbs");
+    assert!(
+        vbs.exists(),
+        "{} is missing: build the workspace in release first",
+        vbs.display()
+    );
+    let work = std::env::temp_dir().join(format!("vbs-fmu-{script}-{}", std::process::id()));
+    let out = Command::new(python())
+        .arg(root.join("tests/fmu").join(script))
+        .args([&fmus, &vbs, &work])
+        .output()
+        .expect("python runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    println!("{stdout}");
+    assert!(
+        out.status.success(),
+        "{script} failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+            .lines()
+            .rev()
+            .take(40)
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+}
+
+#[test]
+fn fmpy_validates_simulates_and_restores() {
+    run("check_fmpy.py");
+}
+
+#[test]
+fn libcosim_runs_the_vehicle_and_the_coupled_system() {
+    run("check_libcosim.py");
+}
