@@ -807,6 +807,83 @@ mod tests {
     }
 
     #[test]
+    fn log_categories_are_honoured() {
+        // Venting to empty inside one long step: an event (logEvents) and nothing else.
+        let run = |logging_on: bool, categories: &[&str]| {
+            let (mut inst, log) = instance(Kind::Actuator);
+            inst.logging_on = logging_on;
+            let cats: Vec<String> = categories.iter().map(|c| c.to_string()).collect();
+            if !cats.is_empty() {
+                assert_eq!(inst.set_debug_logging(logging_on, &cats), Status::Ok);
+            }
+            initialise(&mut inst);
+            let k = vr(&inst, "vent_ratio");
+            inst.set("fmi2SetReal", Type::Real, &[k], &[3e-4]);
+            inst.do_step(0.0, 60.0);
+            let _ = inst.check_state("fmi2DoStep", mask::STEP);
+            inst.do_step(0.5, 1.0); // an error: always logged
+            let lines = log.borrow().clone();
+            lines
+        };
+        let all = run(true, &["logEvents", "logStatusError", "logAll"]);
+        assert!(
+            all.iter()
+                .any(|l| l.contains("logEvents") && l.contains("empty")),
+            "{all:?}"
+        );
+        assert!(all.iter().any(|l| l.contains("logAll: fmi2DoStep")));
+        let errors_only = run(true, &["logStatusError"]);
+        assert!(
+            !errors_only
+                .iter()
+                .any(|l| l.contains("logEvents") || l.contains("logAll")),
+            "{errors_only:?}"
+        );
+        assert!(
+            errors_only
+                .iter()
+                .any(|l| l.contains("Error logStatusError"))
+        );
+        let off = run(false, &[]);
+        assert_eq!(
+            off.len(),
+            1,
+            "logging off: only the error reaches the logger: {off:?}"
+        );
+    }
+
+    #[test]
+    fn events_are_located_inside_a_step_not_rounded_to_it() {
+        // The empty event of a vent from 0.4 at κ = 3e-4 falls inside a 60 s step at the time
+        // the vent-time analysis finds (the same model, integrated on its own).
+        let (mut inst, log) = instance(Kind::Actuator);
+        initialise(&mut inst);
+        let k = vr(&inst, "vent_ratio");
+        inst.set("fmi2SetReal", Type::Real, &[k], &[3e-4]);
+        assert_eq!(inst.do_step(0.0, 60.0), Status::Ok);
+        let act = vbs_model::actuator::Actuator::from_params(&crate::models::notional().unwrap());
+        let expected = vbs_model::analysis::vent::vent_time(&act, 3e-4, 0.4, 0.0, 0.0, 1e-8)
+            .unwrap()
+            .vent_time_s;
+        let line = log
+            .borrow()
+            .iter()
+            .find(|l| l.contains("empty"))
+            .cloned()
+            .unwrap();
+        let t: f64 = line
+            .split("t = ")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!((t - expected).abs() < 1e-6, "{line} vs {expected}");
+    }
+
+    #[test]
     fn states_round_trip_and_garbage_is_refused() {
         let (mut inst, _) = instance(Kind::Vehicle);
         initialise(&mut inst);
