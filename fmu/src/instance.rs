@@ -822,8 +822,7 @@ mod tests {
             inst.do_step(0.0, 60.0);
             let _ = inst.check_state("fmi2DoStep", mask::STEP);
             inst.do_step(0.5, 1.0); // an error: always logged
-            let lines = log.borrow().clone();
-            lines
+            log.borrow().clone()
         };
         let all = run(true, &["logEvents", "logStatusError", "logAll"]);
         assert!(
