@@ -1,2 +1,343 @@
-//! `vbs-bridge` (being written: issue #4).
-fn main() {}
+//! `vbs-bridge`: the MAVLink link to the pool prototype, recorded to MCAP, and the virtual
+//! prototype. This is the only place that turns outcomes into exit codes: 0 success, 1 a
+//! failure of the work, 2 bad usage or input.
+
+mod cli;
+
+use clap::Parser;
+use serialport::SerialPort;
+use std::io::{BufWriter, IsTerminal, Write};
+use std::path::Path;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use vbs_bridge::decode::LinkModel;
+use vbs_bridge::plan::Plan;
+use vbs_bridge::port::{SerialConnector, open_serial, pty_pair, slave_path};
+use vbs_bridge::record::{
+    HostClock, Recorder, RecorderConfig, SessionOptions, Status, run_session,
+};
+use vbs_bridge::signing::SigningKey;
+use vbs_bridge::sim_vehicle::{InitialFill, Noise, SimConfig, VirtualVehicle};
+use vbs_model::params::Params;
+use vbs_telemetry::FileMetadata;
+
+/// An outcome that is not success.
+enum Failure {
+    /// Bad usage or input (exit 2).
+    Usage(String),
+    /// The work failed (exit 1).
+    Work(String),
+}
+
+fn usage(e: impl ToString) -> Failure {
+    Failure::Usage(e.to_string())
+}
+
+fn main() -> ExitCode {
+    let args = cli::Cli::parse();
+    let outcome = match args.command {
+        cli::Command::Record(a) => record(&a),
+        cli::Command::SimVehicle(a) => sim_vehicle(&a),
+    };
+    match outcome {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Usage(m)) => {
+            eprintln!("vbs-bridge: {m}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Work(m)) => {
+            eprintln!("vbs-bridge: {m}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// The parameter set, its description for the log's metadata, and its text.
+fn load_params(path: Option<&Path>, sets: &[String]) -> Result<(Params, String, String), Failure> {
+    let (text, source) = match path {
+        Some(p) => (
+            std::fs::read_to_string(p)
+                .map_err(|e| usage(format!("--params {}: cannot read it: {e}", p.display())))?,
+            p.display().to_string(),
+        ),
+        None => (
+            vbs_model::params::DEMO_PLATFORM_TOML.to_string(),
+            "built-in demo platform (data/demo_platform.toml)".to_string(),
+        ),
+    };
+    let params = Params::parse_with_overrides(&text, &source, sets).map_err(usage)?;
+    let described = if sets.is_empty() {
+        source
+    } else {
+        format!("{source} with --set {}", sets.join(" --set "))
+    };
+    Ok((params, described, text))
+}
+
+fn positive(name: &str, v: f64, allowed: &str, ok: bool) -> Result<(), Failure> {
+    if v.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(usage(format!(
+            "{name} {v}: out of range (allowed: {allowed})"
+        )))
+    }
+}
+
+fn stop_flag() -> Result<Arc<AtomicBool>, Failure> {
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [
+        signal_hook::consts::SIGINT,
+        signal_hook::consts::SIGTERM,
+        signal_hook::consts::SIGHUP,
+    ] {
+        signal_hook::flag::register(sig, Arc::clone(&stop))
+            .map_err(|e| Failure::Work(format!("cannot install the signal handler: {e}")))?;
+    }
+    Ok(stop)
+}
+
+fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
+    if let Some(d) = a.duration {
+        positive("--duration", d, "a number of seconds > 0", d > 0.0)?;
+    }
+    if let Some(p) = a.surface_pressure {
+        positive(
+            "--surface-pressure",
+            p,
+            "an absolute pressure > 0 Pa",
+            p > 0.0,
+        )?;
+    }
+    positive(
+        "--heartbeat-hz",
+        a.heartbeat_hz,
+        "0.1-50 Hz",
+        (0.1..=50.0).contains(&a.heartbeat_hz),
+    )?;
+    if a.baud == 0 {
+        return Err(usage(
+            "--baud 0: out of range (allowed: a baud rate > 0, e.g. 57600, 115200)",
+        ));
+    }
+    let (params, params_desc, params_text) = load_params(a.params.as_deref(), &a.sets)?;
+    let model = LinkModel::from_params(&params, a.surface_pressure);
+    let plan = match &a.script {
+        Some(p) => Some(Plan::from_file(p, &model).map_err(usage)?),
+        None => None,
+    };
+    let key = match &a.signing_key {
+        Some(p) => Some(SigningKey::from_file(p).map_err(usage)?),
+        None => None,
+    };
+    let port = open_serial(&a.port, a.baud).map_err(usage)?;
+    let file = std::fs::File::create(&a.out)
+        .map_err(|e| usage(format!("--out {}: cannot create it: {e}", a.out.display())))?;
+    let mut extra = std::collections::BTreeMap::new();
+    extra.insert(
+        "topology".to_string(),
+        params.actuator.topology.name().to_string(),
+    );
+    extra.insert("params_toml".to_string(), params_text);
+    extra.insert(
+        "signing".to_string(),
+        if key.is_some() { "on" } else { "off" }.to_string(),
+    );
+    extra.insert(
+        "surface_pressure_pa".to_string(),
+        model.p_surface_pa.to_string(),
+    );
+    if let Some(p) = &a.script {
+        extra.insert("plan".to_string(), p.display().to_string());
+    }
+    let meta = FileMetadata {
+        version: vbs_bridge::VERSION.to_string(),
+        port: a.port.clone(),
+        baud: a.baud.to_string(),
+        output_map: model.map.to_json(),
+        params: params_desc,
+        extra,
+    };
+    let mut cfg = RecorderConfig::new(model);
+    cfg.signing = key;
+    cfg.plan = plan;
+    cfg.heartbeat_interval_s = 1.0 / a.heartbeat_hz;
+    let epoch_ns = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos() as u64)
+        .unwrap_or(0);
+    let out_name = a.out.display().to_string();
+    let work = |e: vbs_bridge::record::RecordError| Failure::Work(format!("--out {out_name}: {e}"));
+    let mut rec = Recorder::new(
+        BufWriter::with_capacity(64 * 1024, file),
+        &meta,
+        cfg,
+        epoch_ns,
+    )
+    .map_err(work)?;
+    let stop = stop_flag()?;
+    let mut clock = HostClock::start();
+    let opts = SessionOptions {
+        duration_s: a.duration,
+        ..SessionOptions::default()
+    };
+    let mut connector = SerialConnector {
+        path: a.port.clone(),
+        baud: a.baud,
+    };
+    let tty = std::io::stderr().is_terminal();
+    let quiet = a.quiet;
+    let mut n = 0u64;
+    let show = |s: &Status| {
+        if quiet {
+            return;
+        }
+        n += 1;
+        if tty {
+            eprint!("\r{}\x1b[K", s.line());
+        } else if n.is_multiple_of(10) {
+            eprintln!("{}", s.line());
+        }
+    };
+    let r = run_session(
+        &mut rec,
+        &mut connector,
+        port,
+        &mut clock,
+        &opts,
+        &stop,
+        show,
+    );
+    if tty && !quiet {
+        eprintln!();
+    }
+    r.map_err(work)?;
+    let t = clock_now(&mut clock);
+    let (w, summary) = rec.finish(t).map_err(work)?;
+    let file = w
+        .into_inner()
+        .map_err(|e| Failure::Work(format!("--out {out_name}: {}", e.error())))?;
+    file.sync_all()
+        .map_err(|e| Failure::Work(format!("--out {out_name}: {e}")))?;
+    let s = &summary.status;
+    let json = serde_json::json!({
+        "out": out_name,
+        "duration_s": t,
+        "frames": s.parse.frames,
+        "frames_mavlink1": s.parse.frames_v1,
+        "crc_errors": s.parse.crc_errors,
+        "junk_bytes": s.parse.junk_bytes,
+        "bad_signatures": s.bad_signatures,
+        "verified_frames": s.verified,
+        "port_reopens": s.reopens,
+        "commands": {"acked": s.commands.0, "failed": s.commands.1, "total": s.commands.2},
+        "failures": summary.failures,
+    });
+    println!("{json}");
+    if !quiet {
+        eprintln!("{}", s.line());
+    }
+    if summary.failures.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure::Work(format!(
+            "{} plan command(s) failed: {}",
+            summary.failures.len(),
+            summary.failures.join("; ")
+        )))
+    }
+}
+
+fn clock_now(c: &mut HostClock) -> f64 {
+    use vbs_bridge::record::Clock;
+    c.now()
+}
+
+fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
+    positive(
+        "--speed",
+        a.speed,
+        "0 < X ≤ 1000",
+        a.speed > 0.0 && a.speed <= 1000.0,
+    )?;
+    positive("--noise", a.noise, "a scale ≥ 0", a.noise >= 0.0)?;
+    positive(
+        "--initial-depth",
+        a.initial_depth,
+        "0-1000 m",
+        (0.0..=1000.0).contains(&a.initial_depth),
+    )?;
+    let initial_fill = InitialFill::parse(&a.initial_fill).map_err(usage)?;
+    let (params, _, _) = load_params(a.params.as_deref(), &a.sets)?;
+    let key = match &a.signing_key {
+        Some(p) => Some(SigningKey::from_file(p).map_err(usage)?),
+        None => None,
+    };
+    let mut cfg = SimConfig::new(params);
+    cfg.seed = a.seed;
+    cfg.noise = Noise::scaled(a.noise);
+    cfg.initial_depth = a.initial_depth;
+    cfg.initial_fill = initial_fill;
+    cfg.signing = key;
+    let mut v = VirtualVehicle::new(&cfg).map_err(usage)?;
+    let stop = stop_flag()?;
+    let set_timeout = |p: &mut serialport::TTYPort, d| {
+        let _ = p.set_timeout(d);
+    };
+    let quiet = a.quiet;
+    let result = if a.pty {
+        let (master, slave) = pty_pair().map_err(Failure::Work)?;
+        let path = slave_path(&slave)
+            .ok_or_else(|| Failure::Work("the pseudo-terminal has no path".into()))?;
+        let mut out = std::io::stdout();
+        let _ = writeln!(out, "{path}");
+        let _ = out.flush();
+        if !quiet {
+            eprintln!(
+                "vbs-bridge sim-vehicle: virtual prototype on {path} (speed {}×, seed {}); Ctrl-C stops",
+                a.speed, a.seed
+            );
+        }
+        let on_full = |_: &mut serialport::TTYPort| {
+            let _ = slave.clear(serialport::ClearBuffer::Input);
+        };
+        vbs_bridge::sim_vehicle::run(&mut v, master, a.speed, &stop, set_timeout, on_full, || {
+            None
+        })
+    } else {
+        let path = a.port.clone().unwrap_or_default();
+        let port = open_serial(&path, a.baud).map_err(usage)?;
+        if !quiet {
+            eprintln!(
+                "vbs-bridge sim-vehicle: virtual prototype on {path} (speed {}×, seed {}); Ctrl-C stops",
+                a.speed, a.seed
+            );
+        }
+        let baud = a.baud;
+        vbs_bridge::sim_vehicle::run(
+            &mut v,
+            port,
+            a.speed,
+            &stop,
+            set_timeout,
+            |_| {},
+            || open_serial(&path, baud).ok(),
+        )
+    };
+    result.map_err(|e| Failure::Work(e.to_string()))?;
+    if !quiet {
+        let s = v.stats;
+        eprintln!(
+            "vbs-bridge sim-vehicle: stopped at t = {:.1} s: {} frames sent, {} commands accepted, {} refused, {} ignored (unsigned), {} GCS heartbeats, {} failsafes",
+            v.time(),
+            s.sent,
+            s.accepted,
+            s.refused,
+            s.ignored_unsigned,
+            s.gcs_heartbeats,
+            s.failsafes
+        );
+    }
+    Ok(())
+}

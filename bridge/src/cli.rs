@@ -1,0 +1,105 @@
+//! The command line (clap types).
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// vbs-bridge: MAVLink over serial to the pool prototype, recorded to MCAP; and the virtual
+/// prototype behind a pseudo-terminal.
+///
+/// Exit codes: 0 success, 1 a failure of the work (a plan command never acked, the log not
+/// written), 2 bad usage or input (a bad port, plan, key or parameter file).
+#[derive(Debug, Parser)]
+#[command(name = "vbs-bridge", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Record a MAVLink link to an MCAP file, optionally running a command plan.
+    Record(RecordArgs),
+    /// Run the virtual prototype behind a pseudo-terminal or a serial port.
+    SimVehicle(SimArgs),
+}
+
+/// `vbs-bridge record`.
+#[derive(Debug, Args)]
+pub struct RecordArgs {
+    /// Serial port of the vehicle (e.g. /dev/ttyACM0, /dev/serial/by-id/…, a pty).
+    #[arg(long, value_name = "PATH")]
+    pub port: String,
+    /// Baud rate.
+    #[arg(long, default_value_t = 57600)]
+    pub baud: u32,
+    /// The MCAP file to write.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub out: PathBuf,
+    /// Stop after this many seconds (default: until Ctrl-C or SIGTERM).
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// A timed command plan (TOML, `[[command]]` tables).
+    #[arg(long, value_name = "PLAN.toml")]
+    pub script: Option<PathBuf>,
+    /// MAVLink 2 signing key file (64 hex digits, or a passphrase).
+    #[arg(long, value_name = "FILE")]
+    pub signing_key: Option<PathBuf>,
+    /// Parameter file (default: the built-in demo platform, data/demo_platform.toml).
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Override one parameter, `section.key=value` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Absolute pressure at the surface, for depth [Pa] (default: the params' p_atm).
+    #[arg(long, value_name = "PA")]
+    pub surface_pressure: Option<f64>,
+    /// GCS heartbeat rate [Hz] (raise it against a virtual vehicle run at --speed 3 or more).
+    #[arg(long, default_value_t = 1.0, value_name = "HZ")]
+    pub heartbeat_hz: f64,
+    /// No status line on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `vbs-bridge sim-vehicle`.
+#[derive(Debug, Args)]
+pub struct SimArgs {
+    /// Make a pseudo-terminal and print its path as the first line of stdout.
+    #[arg(long, conflicts_with = "port", required_unless_present = "port")]
+    pub pty: bool,
+    /// Serve on this serial port instead.
+    #[arg(long, value_name = "PATH")]
+    pub port: Option<String>,
+    /// Baud rate with --port.
+    #[arg(long, default_value_t = 57600)]
+    pub baud: u32,
+    /// Parameter file (default: the built-in demo platform).
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Override one parameter, `section.key=value` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Run the model and every clock this many times faster than real time.
+    #[arg(long, default_value_t = 1.0, value_name = "X")]
+    pub speed: f64,
+    /// Seed of the sensor noise.
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub seed: u64,
+    /// Scale of the sensor noise (0: none, 1: the default).
+    #[arg(long, default_value_t = 1.0, value_name = "K")]
+    pub noise: f64,
+    /// Initial depth of the centre of buoyancy [m].
+    #[arg(long, default_value_t = 1.0, value_name = "M")]
+    pub initial_depth: f64,
+    /// Initial fills: `neutral` (equal, W = B), `H` (both) or `HF,HA`.
+    #[arg(long, default_value = "neutral", value_name = "neutral|H|HF,HA")]
+    pub initial_fill: String,
+    /// MAVLink 2 signing key file: sign telemetry, obey only signed commands.
+    #[arg(long, value_name = "FILE")]
+    pub signing_key: Option<PathBuf>,
+    /// No status on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+}

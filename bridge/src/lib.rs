@@ -1,0 +1,29 @@
+//! # vbs-bridge
+//!
+//! The serial MAVLink link to the pool prototype, recorded to the MCAP log of INTERFACES.md
+//! §4, and the virtual prototype behind a pseudo-terminal (§3).
+//!
+//! - [`frame`]: finding MAVLink 1/2 frames in a byte stream (resync on garbage, CRC errors
+//!   counted, every byte kept), encoding outgoing frames.
+//! - [`signing`]: MAVLink 2 signing keys, signing and verification.
+//! - [`decode`]: messages → telemetry topics; the output map's physical meaning.
+//! - [`plan`]: timed command plans and their execution (resend until acked).
+//! - [`record`]: the recorder's core (no I/O) and the session loop over any `Read + Write`
+//!   link, with reopening.
+//! - [`port`]: serial ports and pseudo-terminal pairs.
+//! - [`sim_vehicle`]: the virtual prototype on the model's `Stepper`.
+//!
+//! No physics here beyond reading the model's state: the equations are `vbs-model`'s.
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod decode;
+pub mod frame;
+pub mod plan;
+pub mod port;
+pub mod record;
+pub mod signing;
+pub mod sim_vehicle;
+
+/// The version recorded in each log's metadata.
+pub const VERSION: &str = concat!("vbs-bridge ", env!("CARGO_PKG_VERSION"));
