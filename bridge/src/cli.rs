@@ -38,7 +38,7 @@ pub struct RecordArgs {
     #[arg(long, value_name = "FILE.mcap")]
     pub out: PathBuf,
     /// Stop after this many seconds (default: until Ctrl-C or SIGTERM).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// A timed command plan (TOML, `[[command]]` tables).
     #[arg(long, value_name = "PLAN.toml")]
@@ -53,7 +53,7 @@ pub struct RecordArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
     /// Absolute pressure at the surface, for depth [Pa] (default: the params' p_atm).
-    #[arg(long, value_name = "PA")]
+    #[arg(long, value_name = "PA", allow_negative_numbers = true)]
     pub surface_pressure: Option<f64>,
     /// GCS heartbeat rate [Hz] (raise it against a virtual vehicle run at --speed 3 or more).
     #[arg(long, default_value_t = 1.0, value_name = "HZ")]
@@ -82,7 +82,12 @@ pub struct SimArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
     /// Run the model and every clock this many times faster than real time.
-    #[arg(long, default_value_t = 1.0, value_name = "X")]
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        value_name = "X",
+        allow_negative_numbers = true
+    )]
     pub speed: f64,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 0, value_name = "N")]
@@ -91,7 +96,12 @@ pub struct SimArgs {
     #[arg(long, default_value_t = 1.0, value_name = "K")]
     pub noise: f64,
     /// Initial depth of the centre of buoyancy [m].
-    #[arg(long, default_value_t = 1.0, value_name = "M")]
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        value_name = "M",
+        allow_negative_numbers = true
+    )]
     pub initial_depth: f64,
     /// Initial fills: `neutral` (equal, W = B), `H` (both) or `HF,HA`.
     #[arg(long, default_value = "neutral", value_name = "neutral|H|HF,HA")]

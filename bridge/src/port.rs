@@ -6,6 +6,7 @@
 
 use crate::record::Connector;
 use serialport::{SerialPort, TTYPort};
+use std::os::fd::AsRawFd;
 use std::path::Path;
 use std::time::Duration;
 
@@ -151,6 +152,15 @@ impl Connector for SerialConnector {
 pub fn pty_pair() -> Result<(TTYPort, TTYPort), String> {
     let (mut master, mut slave) =
         TTYPort::pair().map_err(|e| format!("cannot create a pseudo-terminal: {e}"))?;
+    // `pair` opens both ends without close-on-exec: a child process would inherit them and
+    // keep the pty alive after we close it.
+    for fd in [master.as_raw_fd(), slave.as_raw_fd()] {
+        nix::fcntl::fcntl(
+            fd,
+            nix::fcntl::FcntlArg::F_SETFD(nix::fcntl::FdFlag::FD_CLOEXEC),
+        )
+        .map_err(|e| format!("cannot set close-on-exec on the pseudo-terminal: {e}"))?;
+    }
     master
         .set_timeout(READ_TIMEOUT)
         .map_err(|e| e.to_string())?;

@@ -88,7 +88,12 @@ fn session<C: vbs_bridge::record::Connector>(
 
 fn events(log: &Log) -> Vec<String> {
     log.topic("/vbs/event")
-        .map(|r| r.json.as_ref().unwrap()["text"].as_str().unwrap().to_string())
+        .map(|r| {
+            r.json.as_ref().unwrap()["text"]
+                .as_str()
+                .unwrap()
+                .to_string()
+        })
         .collect()
 }
 
@@ -110,7 +115,7 @@ fn garbage_between_frames_loses_no_valid_frame_and_every_byte_is_kept() {
             stream.push(b);
         }
         match k % 5 {
-            0 | 1 | 2 => {
+            0..=2 => {
                 stream.extend(enc.encode(&attitude(k)));
                 n_att += 1;
             }
@@ -149,12 +154,22 @@ fn garbage_between_frames_loses_no_valid_frame_and_every_byte_is_kept() {
     };
     let cfg = RecorderConfig::new(model());
     let (log, summary) = session(cfg, &clock, &mut Never(Default::default()), link, at + 1.0);
-    assert_eq!(log.topic(Topic::Attitude.name()).count(), n_att, "every ATTITUDE decoded");
+    assert_eq!(
+        log.topic(Topic::Attitude.name()).count(),
+        n_att,
+        "every ATTITUDE decoded"
+    );
     assert_eq!(log.topic(Topic::Depth.name()).count(), n_prs);
     assert_eq!(summary.status.parse.frames_v1, n_v1 as u64);
-    let raw: Vec<u8> = log.topic("/mavlink/raw").flat_map(|r| r.data.clone()).collect();
+    let raw: Vec<u8> = log
+        .topic("/mavlink/raw")
+        .flat_map(|r| r.data.clone())
+        .collect();
     assert_eq!(raw.len(), stream.len());
-    assert!(raw == stream, "the raw records concatenated are the byte stream exactly");
+    assert!(
+        raw == stream,
+        "the raw records concatenated are the byte stream exactly"
+    );
     let s = summary.status.parse;
     assert!(s.crc_errors > 0 && s.junk_bytes > 0, "{s:?}");
     assert!(
@@ -176,7 +191,7 @@ fn frames_at(enc: &mut Encoder, from: f64, to: f64, k0: u32) -> VecDeque<(f64, V
     let mut t = from;
     while t < to {
         let mut b = enc.encode(&attitude(k));
-        if k % 20 == 0 {
+        if k.is_multiple_of(20) {
             b.extend(enc.encode(&heartbeat()));
         }
         v.push_back((t, b));
@@ -213,9 +228,19 @@ fn a_lost_port_is_reopened_with_backoff_and_recording_goes_on() {
     let (log, summary) = session(RecorderConfig::new(model()), &clock, &mut conn, link1, 8.5);
     assert_eq!(log.topic(Topic::Attitude.name()).count(), n1 + n2);
     let ev = events(&log);
-    assert!(ev.iter().any(|e| e.starts_with("port lost: end of file")), "{ev:?}");
-    let gap = ev.iter().find(|e| e.starts_with("port reopened after a gap of")).unwrap();
-    assert!(conn.attempts >= 3, "backoff: several attempts ({})", conn.attempts);
+    assert!(
+        ev.iter().any(|e| e.starts_with("port lost: end of file")),
+        "{ev:?}"
+    );
+    let gap = ev
+        .iter()
+        .find(|e| e.starts_with("port reopened after a gap of"))
+        .unwrap();
+    assert!(
+        conn.attempts >= 3,
+        "backoff: several attempts ({})",
+        conn.attempts
+    );
     assert!(gap.contains("attempts"), "{gap}");
     assert!(ev.iter().any(|e| e.starts_with("link lost")), "{ev:?}");
     assert!(ev.iter().any(|e| e.starts_with("link regained")), "{ev:?}");
@@ -272,13 +297,26 @@ fn a_plan_runs_against_the_virtual_vehicle_every_command_acked() {
             assert!(j.get("signed").is_none(), "no key: no signed field");
         }
     }
-    let cmds: Vec<_> = log.topic("/vbs/command").map(|r| r.json.clone().unwrap()).collect();
+    let cmds: Vec<_> = log
+        .topic("/vbs/command")
+        .map(|r| r.json.clone().unwrap())
+        .collect();
     assert_eq!(cmds.iter().filter(|c| c["acked"] == true).count(), 4);
-    assert_eq!(cmds.iter().filter(|c| c["acked"] == false).count(), 4, "one copy each");
+    assert_eq!(
+        cmds.iter().filter(|c| c["acked"] == false).count(),
+        4,
+        "one copy each"
+    );
     // While the pump runs on the fore tank: the fore voltage is the supply, the current flows.
     let supply = model().supply_v;
-    let act: Vec<_> = log.topic("/vbs/actuators").map(|r| r.json.clone().unwrap()).collect();
-    assert!(act.iter().any(|a| a["voltage_fore_v"] == supply && a["voltage_aft_v"] == 0.0));
+    let act: Vec<_> = log
+        .topic("/vbs/actuators")
+        .map(|r| r.json.clone().unwrap())
+        .collect();
+    assert!(
+        act.iter()
+            .any(|a| a["voltage_fore_v"] == supply && a["voltage_aft_v"] == 0.0)
+    );
     let last = act.last().unwrap();
     assert_eq!(last["voltage_fore_v"], 0.0);
     assert_eq!(last["vent_fore"], 0.5);
@@ -315,11 +353,20 @@ fn a_command_never_acked_is_sent_five_times_then_fails() {
     };
     let mut cfg = RecorderConfig::new(model());
     cfg.plan = Some(
-        Plan::parse("[[command]]\nt_s = 0.5\noutput = \"pump\"\nvalue = 1", "p", &model()).unwrap(),
+        Plan::parse(
+            "[[command]]\nt_s = 0.5\noutput = \"pump\"\nvalue = 1",
+            "p",
+            &model(),
+        )
+        .unwrap(),
     );
     let (log, summary) = session(cfg, &clock, &mut Never(Default::default()), link, 6.0);
     assert_eq!(summary.failures.len(), 1);
-    assert!(summary.failures[0].contains("never acked"), "{:?}", summary.failures);
+    assert!(
+        summary.failures[0].contains("never acked"),
+        "{:?}",
+        summary.failures
+    );
     let copies: Vec<f64> = log
         .topic("/vbs/command")
         .map(|r| r.log_time as f64 * 1e-9 - EPOCH as f64 * 1e-9)
@@ -349,7 +396,10 @@ fn with_a_key_every_message_says_signed_and_bad_signatures_are_counted() {
             assert_eq!(r.json.as_ref().unwrap()["signed"], true, "{}", t.name());
         }
     }
-    assert!(log.topic("/vbs/command").any(|r| r.json.as_ref().unwrap()["signed"] == true));
+    assert!(
+        log.topic("/vbs/command")
+            .any(|r| r.json.as_ref().unwrap()["signed"] == true)
+    );
     assert_eq!(summary.status.bad_signatures, 0);
     // The vehicle has another key: nothing verifies, it obeys nothing.
     let clock = FakeClock::default();
@@ -369,7 +419,8 @@ fn with_a_key_every_message_says_signed_and_bad_signatures_are_counted() {
 #[test]
 fn a_file_cut_after_a_flush_keeps_everything_received_before_it() {
     let file = SharedFile::default();
-    let mut rec = Recorder::new(file.clone(), &meta(), RecorderConfig::new(model()), EPOCH).unwrap();
+    let mut rec =
+        Recorder::new(file.clone(), &meta(), RecorderConfig::new(model()), EPOCH).unwrap();
     let mut enc = Encoder::new(1, 1, None);
     let mut t = 0.0;
     let mut k = 0;
@@ -384,7 +435,11 @@ fn a_file_cut_after_a_flush_keeps_everything_received_before_it() {
             // every attitude received so far.
             let log = read_log(&file.bytes()).unwrap();
             assert!(log.truncated);
-            assert_eq!(log.topic(Topic::Attitude.name()).count(), k as usize, "t = {t}");
+            assert_eq!(
+                log.topic(Topic::Attitude.name()).count(),
+                k as usize,
+                "t = {t}"
+            );
             checked += 1;
         }
         t += 0.01;

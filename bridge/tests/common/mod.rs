@@ -110,11 +110,14 @@ impl Read for SimLink {
             let now = self.clock.0.get();
             self.v.advance(now).unwrap();
             self.pending = self.v.take_output();
-            self.sent_by_vehicle.borrow_mut().extend_from_slice(&self.pending);
+            self.sent_by_vehicle
+                .borrow_mut()
+                .extend_from_slice(&self.pending);
         }
         if self.pending.is_empty() {
             let now = self.clock.0.get();
-            self.clock.advance((self.v.next_due() - now).clamp(1e-6, 0.05));
+            self.clock
+                .advance((self.v.next_due() - now).clamp(1e-6, 0.05));
             return Err(std::io::Error::new(ErrorKind::TimedOut, "timeout"));
         }
         let n = self.pending.len().min(buf.len());
@@ -172,7 +175,10 @@ impl SharedFile {
 
 /// The repository's root.
 pub fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 /// The test venv's Python: `VBS_PYTHON`, else `<repo>/.venv/bin/python`; panics with a clear
@@ -199,7 +205,9 @@ pub fn socat() -> PathBuf {
             return PathBuf::from(d);
         }
     }
-    panic!("socat is not installed: run ./scripts/python-env.sh (it installs it) or apt-get install socat");
+    panic!(
+        "socat is not installed: run ./scripts/python-env.sh (it installs it) or apt-get install socat"
+    );
 }
 
 /// The bridge binary.
