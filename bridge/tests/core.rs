@@ -447,3 +447,39 @@ fn a_file_cut_after_a_flush_keeps_everything_received_before_it() {
     assert!(checked >= 9, "flushed every 0.5 s ({checked})");
     let (_, _) = rec.finish(t).unwrap();
 }
+
+#[test]
+fn a_silent_gcs_trips_the_vehicle_failsafe_and_the_log_says_so() {
+    // Heartbeats every 10 s: the virtual vehicle's 3 s failsafe trips between them.
+    let clock = FakeClock::default();
+    let link = sim_link(&clock, None);
+    let mut cfg = RecorderConfig::new(model());
+    cfg.heartbeat_interval_s = 10.0;
+    cfg.plan = Some(
+        Plan::parse(
+            "[[command]]\nt_s = 0.5\noutput = \"pump\"\nvalue = 1\n",
+            "p",
+            &model(),
+        )
+        .unwrap(),
+    );
+    let (log, summary) = session(cfg, &clock, &mut Never(Default::default()), link, 12.0);
+    assert!(summary.failures.is_empty());
+    let ev = events(&log);
+    let fs = ev
+        .iter()
+        .position(|e| e.contains("Failsafe: GCS heartbeat lost"))
+        .unwrap();
+    let back = ev
+        .iter()
+        .position(|e| e.contains("failsafe cleared"))
+        .unwrap();
+    assert!(fs < back, "{ev:?}");
+    // The pump ran, then the failsafe stopped it: the last outputs are off.
+    let act: Vec<_> = log
+        .topic("/vbs/actuators")
+        .map(|r| r.json.clone().unwrap())
+        .collect();
+    assert!(act.iter().any(|a| a["pump_throttle"] == 1.0));
+    assert_eq!(act.last().unwrap()["pump_throttle"], 0.0);
+}
