@@ -483,3 +483,45 @@ fn a_silent_gcs_trips_the_vehicle_failsafe_and_the_log_says_so() {
     assert!(act.iter().any(|a| a["pump_throttle"] == 1.0));
     assert_eq!(act.last().unwrap()["pump_throttle"], 0.0);
 }
+
+#[test]
+fn a_pump_per_tank_vehicle_reports_each_pump() {
+    let p = Params::notional().unwrap();
+    let m = LinkModel::from_params(&p, None);
+    let clock = FakeClock::default();
+    let mut scfg = SimConfig::new(p.clone());
+    scfg.initial_depth = 5.0;
+    let link = SimLink {
+        v: VirtualVehicle::new(&scfg).unwrap(),
+        clock: clock.clone(),
+        pending: Vec::new(),
+        sent_by_vehicle: Rc::default(),
+    };
+    let mut cfg = RecorderConfig::new(m.clone());
+    let plan = "[[command]]\nt_s = 0.2\noutput = \"pump_fore\"\nvalue = 1\n[[command]]\nt_s = 0.4\noutput = \"pump_aft\"\nvalue = 0.5\n";
+    cfg.plan = Some(Plan::parse(plan, "p", &m).unwrap());
+    let (log, summary) = session(cfg, &clock, &mut Never(Default::default()), link, 3.0);
+    assert!(summary.failures.is_empty(), "{:?}", summary.failures);
+    let a = log
+        .topic("/vbs/actuators")
+        .last()
+        .unwrap()
+        .json
+        .clone()
+        .unwrap();
+    assert_eq!(a["voltage_fore_v"], m.supply_v);
+    assert_eq!(a["voltage_aft_v"], 0.5 * m.supply_v);
+    assert_eq!(
+        (a["pump_fore"].as_f64(), a["pump_aft"].as_f64()),
+        (Some(1.0), Some(0.5))
+    );
+    assert!(a.get("selector").is_none());
+    let pump = log.topic("/vbs/pump").last().unwrap().json.clone().unwrap();
+    let (f, b, total) = (
+        pump["current_fore_a"].as_f64().unwrap(),
+        pump["current_aft_a"].as_f64().unwrap(),
+        pump["current_a"].as_f64().unwrap(),
+    );
+    assert!(f > 0.0 && b > 0.0);
+    assert!((f + b - total).abs() < 0.1, "{f} + {b} vs {total}");
+}
