@@ -1,8 +1,9 @@
 //! The virtual prototype: the model of a parameter set (a [`vbs_model::maneuver::Stepper`])
 //! behind a MAVLink link, as the pool prototype's ArduSub would be. It sends HEARTBEAT (1 Hz),
 //! ATTITUDE (20 Hz), SCALED_PRESSURE2 (10 Hz), BATTERY_STATUS id 1 (10 Hz) and
-//! SERVO_OUTPUT_RAW (5 Hz) with seeded sensor noise, obeys COMMAND_LONG DO_SET_SERVO with a
-//! COMMAND_ACK, and stops the pump and closes the vents when the GCS heartbeat has been
+//! SERVO_OUTPUT_RAW (5 Hz, and at once whenever the outputs change, so that a log holds each
+//! input change at its vehicle time) with seeded sensor noise, obeys COMMAND_LONG
+//! DO_SET_SERVO with a COMMAND_ACK, and stops the pump and closes the vents when the GCS heartbeat has been
 //! missing for 3 s (the GCS failsafe), until heartbeats return.
 //!
 //! [`VirtualVehicle`] does no I/O and keeps vehicle time (seconds since boot) given by its
@@ -396,6 +397,7 @@ impl VirtualVehicle {
             }
         }
         self.apply(t)?;
+        self.emit(Stream::Servo, t)?;
         self.text(
             MavSeverity::MAV_SEVERITY_CRITICAL,
             "Failsafe: GCS heartbeat lost, pump off, vents closed",
@@ -606,6 +608,9 @@ impl VirtualVehicle {
         } else {
             self.pwm[servo as usize] = pwm.round() as u16;
             self.apply(t)?;
+            // Report the outputs at the instant they changed, besides the 5 Hz stream: the
+            // log then carries each input change at its exact vehicle time.
+            self.emit(Stream::Servo, t)?;
             (MavResult::MAV_RESULT_ACCEPTED, servo as i32)
         };
         if result == MavResult::MAV_RESULT_ACCEPTED {

@@ -25,6 +25,8 @@ pub enum Command {
     Figures(FiguresArgs),
     /// Print the parameter set in use, with units and provenance.
     Params(ParamsArgs),
+    /// Fit the model's unknown parameters to a log (a pool recording or a simulated one).
+    Fit(FitArgs),
 }
 
 /// Parameter selection, shared by every command.
@@ -235,6 +237,53 @@ pub struct ParamsArgs {
     /// Print as JSON.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub p: ParamsSel,
+}
+
+/// `vbs fit`.
+#[derive(Debug, Args)]
+pub struct FitArgs {
+    /// The log: an MCAP file recorded by `vbs-bridge record` or written by `vbs simulate`.
+    #[arg(value_name = "LOG.mcap")]
+    pub log: PathBuf,
+    /// The parameters to fit, by their keys (comma-separated; e.g.
+    /// `actuator.nozzle_efficiency,vehicle.enclosure.buoyancy`). Default: the vent nozzle
+    /// efficiency, the buoyancy and position of the largest non-tank component, and the
+    /// motor torque constant, resistance and pump displacement.
+    #[arg(long, value_delimiter = ',', value_name = "KEY,...")]
+    pub free: Vec<String>,
+    /// The fills of both tanks at the start of the log: `params` (the params'
+    /// `actuator.initial_fill`), `neutral` (where W = B, as the virtual prototype starts),
+    /// `H` or `HF,HA`.
+    #[arg(long, default_value = "params", value_name = "params|neutral|H|HF,HA")]
+    pub initial_fill: String,
+    /// Depth noise [m] (default: estimated from the log).
+    #[arg(long, value_name = "M")]
+    pub sigma_depth: Option<f64>,
+    /// Pitch noise [rad] (default: estimated from the log).
+    #[arg(long, value_name = "RAD")]
+    pub sigma_pitch: Option<f64>,
+    /// Pump current noise [A] (default: estimated from the log).
+    #[arg(long, value_name = "A")]
+    pub sigma_current: Option<f64>,
+    /// Largest number of optimiser starts (more where the first ends poorly).
+    #[arg(long, default_value_t = 4)]
+    pub starts: usize,
+    /// Where to draw the fit and its residuals (PNG; default: beside the log, `LOG_fit.png`).
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+    /// Draw no plot.
+    #[arg(long, conflicts_with = "plot")]
+    pub no_plot: bool,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// No progress on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+    /// The parameter set (default: the one the log names in its metadata, if it is a file
+    /// here or a built-in set; else the notional vehicle).
     #[command(flatten)]
     pub p: ParamsSel,
 }

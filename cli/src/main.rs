@@ -19,6 +19,7 @@ fn main() -> ExitCode {
         cli::Command::Simulate(s) => commands::simulate::run(&s),
         cli::Command::Figures(f) => commands::figures::run(&f),
         cli::Command::Params(p) => commands::params::run(&p),
+        cli::Command::Fit(f) => commands::fit::run(&f),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,6 +2,7 @@
 
 pub mod analyze;
 pub mod figures;
+pub mod fit;
 pub mod params;
 pub mod simulate;
 

@@ -8,7 +8,7 @@ use serde::Serialize;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use vbs_model::maneuver::{self, Q, RunResult, Sample, THETA, U, Vehicle, W, X, Z};
+use vbs_model::maneuver::{self, Inputs, Q, RunResult, Sample, THETA, U, Vehicle, W, X, Z};
 use vbs_model::ode::Options;
 use vbs_model::params::{Params, Topology};
 use vbs_model::scenario::Scenario;
@@ -420,8 +420,77 @@ fn write_mcap(
     let supply = params.supply_voltage();
     let kmax = params.actuator.vent_ratio_max;
     let ns = |t: f64| (t * 1e9).round() as u64;
+    // The echo of inputs `u`: the physical inputs each tank sees, and the raw fractions.
+    let actuators = |u: &Inputs| {
+        let mut act = Actuators {
+            vent_ratio_fore: u.vent_ratio[0],
+            vent_ratio_aft: u.vent_ratio[1],
+            vent_fore: Some(u.vent_ratio[0] / kmax),
+            vent_aft: Some(u.vent_ratio[1] / kmax),
+            ..Actuators::default()
+        };
+        if shared {
+            let fore = u.selector == vbs_model::params::Tank::Fore;
+            act.voltage_fore_v = if fore { u.voltage[0] } else { 0.0 };
+            act.voltage_aft_v = if fore { 0.0 } else { u.voltage[0] };
+            act.pump_throttle = Some(u.voltage[0] / supply);
+            act.selector = Some(if fore { 1.0 } else { 0.0 });
+        } else {
+            act.voltage_fore_v = u.voltage[0];
+            act.voltage_aft_v = u.voltage[1];
+            act.pump_fore = Some(u.voltage[0] / supply);
+            act.pump_aft = Some(u.voltage[1] / supply);
+        }
+        act
+    };
     let ms = |t: f64| (t * 1e3).round() as u64;
-    let mut last_inputs = None;
+    let mut last_inputs: Option<Inputs> = None;
+    let mut changes = s.plan.changes.iter().peekable();
+    // The commands that set `u` (each output that changed, all of them at first), acked, and
+    // the echo of the inputs, at `t`.
+    let write_inputs = |w: &mut LogWriter<BufWriter<std::fs::File>>,
+                        t: f64,
+                        u: &Inputs,
+                        last: &mut Option<Inputs>|
+     -> Result<(), CliError> {
+        let lt = epoch + ns(t);
+        let fractions = |u: &Inputs| {
+            let mut f: Vec<(Output, f64)> = vec![
+                (Output::VentFore, u.vent_ratio[0] / kmax),
+                (Output::VentAft, u.vent_ratio[1] / kmax),
+            ];
+            if shared {
+                f.push((Output::Pump, u.voltage[0] / supply));
+                let fore = u.selector == vbs_model::params::Tank::Fore;
+                f.push((Output::Selector, if fore { 1.0 } else { 0.0 }));
+            } else {
+                f.push((Output::PumpFore, u.voltage[0] / supply));
+                f.push((Output::PumpAft, u.voltage[1] / supply));
+            }
+            f
+        };
+        let before = last.as_ref().map(fractions);
+        for (k, (out, frac)) in fractions(u).into_iter().enumerate() {
+            if before.as_ref().is_some_and(|b| b[k].1 == frac) {
+                continue;
+            }
+            let Some(servo) = map.servo(out) else {
+                continue;
+            };
+            let c = Command {
+                output: servo,
+                pwm_us: pwm(frac),
+                name: out.name().to_string(),
+                acked: true,
+            };
+            w.write(Topic::Command, lt, lt, &c)
+                .map_err(|e| io_err(path, e))?;
+        }
+        w.write(Topic::Actuators, lt, lt, &actuators(u))
+            .map_err(|e| io_err(path, e))?;
+        *last = Some(*u);
+        Ok(())
+    };
     let mut events = r.events.iter().peekable();
     let mut last_flush = 0.0;
     for smp in &r.samples {
@@ -444,39 +513,13 @@ fn write_mcap(
             w.write(Topic::Event, epoch + ns(e.t), epoch + ns(e.t), &ev)
                 .map_err(|e| io_err(path, e))?;
         }
-        if last_inputs != Some(*u) {
-            let mut cmds: Vec<(Output, f64)> = vec![
-                (Output::VentFore, u.vent_ratio[0] / kmax),
-                (Output::VentAft, u.vent_ratio[1] / kmax),
-            ];
-            if shared {
-                cmds.push((Output::Pump, u.voltage[0] / supply));
-                cmds.push((
-                    Output::Selector,
-                    if u.selector == vbs_model::params::Tank::Fore {
-                        1.0
-                    } else {
-                        0.0
-                    },
-                ));
-            } else {
-                cmds.push((Output::PumpFore, u.voltage[0] / supply));
-                cmds.push((Output::PumpAft, u.voltage[1] / supply));
-            }
-            for (out, frac) in cmds {
-                let Some(servo) = map.servo(out) else {
-                    continue;
-                };
-                let c = Command {
-                    output: servo,
-                    pwm_us: pwm(frac),
-                    name: out.name().to_string(),
-                    acked: true,
-                };
-                w.write(Topic::Command, lt, lt, &c)
-                    .map_err(|e| io_err(path, e))?;
-            }
-            last_inputs = Some(*u);
+        // Input changes between samples go out at their own time; one at a sample's instant
+        // after that sample (which shows the inputs before it), as a recorder sees them.
+        while let Some(c) = changes.next_if(|c| c.t < t) {
+            write_inputs(&mut w, c.t, &c.inputs, &mut last_inputs)?;
+        }
+        if last_inputs.is_none() {
+            write_inputs(&mut w, t, u, &mut last_inputs)?;
         }
         let depth = Depth {
             time_boot_ms: ms(t),
@@ -505,28 +548,15 @@ fn write_mcap(
         };
         w.write(Topic::Pump, lt, lt, &pump)
             .map_err(|e| io_err(path, e))?;
-        let mut act = Actuators {
-            voltage_fore_v: o.voltage[0],
-            voltage_aft_v: o.voltage[1],
-            vent_ratio_fore: u.vent_ratio[0],
-            vent_ratio_aft: u.vent_ratio[1],
-            vent_fore: Some(u.vent_ratio[0] / kmax),
-            vent_aft: Some(u.vent_ratio[1] / kmax),
-            ..Actuators::default()
-        };
-        if shared {
-            act.pump_throttle = Some(u.voltage[0] / supply);
-            act.selector = Some(if u.selector == vbs_model::params::Tank::Fore {
-                1.0
-            } else {
-                0.0
-            });
-        } else {
-            act.pump_fore = Some(u.voltage[0] / supply);
-            act.pump_aft = Some(u.voltage[1] / supply);
-        }
+        let mut act = actuators(u);
+        // What each tank's model sees (a stall cut shows here).
+        act.voltage_fore_v = o.voltage[0];
+        act.voltage_aft_v = o.voltage[1];
         w.write(Topic::Actuators, lt, lt, &act)
             .map_err(|e| io_err(path, e))?;
+        while let Some(c) = changes.next_if(|c| c.t == t) {
+            write_inputs(&mut w, c.t, &c.inputs, &mut last_inputs)?;
+        }
         if t - last_flush >= 1.0 {
             w.flush().map_err(|e| io_err(path, e))?;
             last_flush = t;

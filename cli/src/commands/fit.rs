@@ -1,0 +1,364 @@
+//! `vbs fit LOG.mcap`: the model's unknown parameters from a log (INTERFACES.md §1), with
+//! standard errors, 95 % intervals, correlations, warnings for what the log cannot determine,
+//! RMSE per signal and a plot of the fit and its residuals.
+
+use crate::cli::FitArgs;
+use crate::commands::load_params;
+use crate::error::CliError;
+use crate::plot::{self, Figure, Panel, Series};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use vbs_fit::{Estimate, FitOptions, FitResult, InitialFill, LogData, default_free, extract, fit};
+use vbs_model::params::{DEMO_PLATFORM_TOML, NOTIONAL_VEHICLE_TOML, Params};
+
+/// The JSON of a fit.
+#[derive(Debug, Serialize)]
+struct Report {
+    parameters: BTreeMap<String, Estimate>,
+    rmse: Rmse,
+    converged: bool,
+    iterations: usize,
+    residual_plot: Option<String>,
+    warnings: Vec<String>,
+    correlation: Correlation,
+    /// The start fitted alongside (a nuisance: the logged first samples are noisy).
+    start: BTreeMap<String, Estimate>,
+    /// The noise levels the residuals were weighted with.
+    sigma: Rmse,
+    simulations: usize,
+    starts: usize,
+    samples: Samples,
+    input_source: &'static str,
+    params: String,
+    wall_time_s: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Rmse {
+    depth_m: f64,
+    pitch_rad: f64,
+    current_a: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Correlation {
+    names: Vec<String>,
+    /// Null where a parameter is undetermined.
+    matrix: Vec<Vec<Option<f64>>>,
+}
+
+#[derive(Debug, Serialize)]
+struct Samples {
+    depth: usize,
+    pitch: usize,
+    current: usize,
+    input_changes: usize,
+}
+
+/// The parameter set: `--params` if given, else the set the log's metadata names (a file that
+/// exists here, or a built-in set), else the notional vehicle.
+fn params_for(args: &FitArgs, log: &vbs_telemetry::Log) -> Result<Params, CliError> {
+    if args.p.params.is_some() {
+        return load_params(&args.p);
+    }
+    let named = log
+        .metadata
+        .get("vbs")
+        .and_then(|m| m.get("params"))
+        .cloned()
+        .unwrap_or_default();
+    // "data/x.toml with --set a=b": the file is the part before the overrides.
+    let file = named
+        .split(" with --set ")
+        .next()
+        .unwrap_or_default()
+        .trim()
+        .to_string();
+    if !file.is_empty() && Path::new(&file).is_file() {
+        let text = std::fs::read_to_string(&file).map_err(|e| {
+            CliError::BadInput(format!(
+                "{file} (named by the log's metadata): cannot read it: {e}"
+            ))
+        })?;
+        return Ok(Params::parse_with_overrides(&text, &file, &args.p.set)?);
+    }
+    let (text, source) = if named.contains("demo_platform") {
+        (
+            DEMO_PLATFORM_TOML,
+            "built-in demo platform (data/demo_platform.toml), as the log names it",
+        )
+    } else {
+        (
+            NOTIONAL_VEHICLE_TOML,
+            "built-in notional vehicle (data/notional_vehicle.toml)",
+        )
+    };
+    Ok(Params::parse_with_overrides(text, source, &args.p.set)?)
+}
+
+fn initial_fill(text: &str) -> Result<InitialFill, CliError> {
+    let bad = |why: &str| {
+        CliError::BadInput(format!(
+            "--initial-fill {text}: {why} (allowed: params, neutral, a fill H in [0, 1) for both tanks, or HF,HA)"
+        ))
+    };
+    match text {
+        "params" => Ok(InitialFill::Params),
+        "neutral" => Ok(InitialFill::Neutral),
+        _ => {
+            let v: Vec<f64> = text
+                .split(',')
+                .map(|x| x.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| bad("not a number"))?;
+            if v.iter().any(|h| !(0.0..1.0).contains(h)) {
+                return Err(bad("a fill is outside [0, 1)"));
+            }
+            match v.as_slice() {
+                [h] => Ok(InitialFill::Fixed([*h, *h])),
+                [f, a] => Ok(InitialFill::Fixed([*f, *a])),
+                _ => Err(bad("one or two fills")),
+            }
+        }
+    }
+}
+
+fn sigma(name: &str, v: Option<f64>) -> Result<Option<f64>, CliError> {
+    match v {
+        Some(s) if !(s.is_finite() && s > 0.0) => Err(CliError::BadInput(format!(
+            "--{name} {s}: a noise level must be a positive number"
+        ))),
+        other => Ok(other),
+    }
+}
+
+/// Run `vbs fit`.
+pub fn run(args: &FitArgs) -> Result<(), CliError> {
+    let started = Instant::now();
+    let bytes = std::fs::read(&args.log)
+        .map_err(|e| CliError::BadInput(format!("{}: cannot read it: {e}", args.log.display())))?;
+    let log = vbs_telemetry::read_log(&bytes).map_err(|e| {
+        CliError::BadInput(format!(
+            "{}: not a readable MCAP log: {e}",
+            args.log.display()
+        ))
+    })?;
+    let params = params_for(args, &log)?;
+    let data = extract(&log, &params)
+        .map_err(|e| CliError::BadInput(format!("{}: {e}", args.log.display())))?;
+    let free = if args.free.is_empty() {
+        default_free(&params)
+    } else {
+        args.free.clone()
+    };
+    if args.starts == 0 {
+        return Err(CliError::BadInput(
+            "--starts 0: at least one start is needed".into(),
+        ));
+    }
+    let opts = FitOptions {
+        sigma: [
+            sigma("sigma-depth", args.sigma_depth)?,
+            sigma("sigma-pitch", args.sigma_pitch)?,
+            sigma("sigma-current", args.sigma_current)?,
+        ],
+        max_starts: args.starts,
+        start: None,
+        initial_fill: initial_fill(&args.initial_fill)?,
+    };
+    if !args.quiet {
+        eprintln!(
+            "vbs fit: {} ({} depth, {} pitch, {} current samples over {:.1} s; inputs from {}); params: {}; free: {}",
+            args.log.display(),
+            data.depth.len(),
+            data.pitch.len(),
+            data.current.len(),
+            data.t_end,
+            data.input_source,
+            params.source,
+            free.join(", ")
+        );
+    }
+    let bar = (!args.quiet).then(|| {
+        let b = indicatif::ProgressBar::new_spinner();
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} fitting: {msg} ({elapsed})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+        );
+        b
+    });
+    let progress = |n: usize| {
+        if let Some(b) = bar.as_ref().filter(|_| n.is_multiple_of(4)) {
+            b.set_message(format!("{n} simulations"));
+            b.tick();
+        }
+    };
+    let result = fit(&params, &free, &data, &opts, &progress).map_err(CliError::BadInput)?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let plot_path = if args.no_plot {
+        None
+    } else {
+        let path = args
+            .plot
+            .clone()
+            .unwrap_or_else(|| beside(&args.log, "_fit.png"));
+        draw(&path, &data, &result)?;
+        Some(path.display().to_string())
+    };
+    let report = Report {
+        parameters: result.estimates.iter().cloned().collect(),
+        rmse: Rmse {
+            depth_m: result.rmse[0],
+            pitch_rad: result.rmse[1],
+            current_a: result.rmse[2],
+        },
+        converged: result.converged,
+        iterations: result.iterations,
+        residual_plot: plot_path,
+        warnings: result.warnings.clone(),
+        correlation: Correlation {
+            names: result.estimates.iter().map(|e| e.0.clone()).collect(),
+            matrix: result
+                .correlation
+                .iter()
+                .map(|row| row.iter().map(|c| c.is_finite().then_some(*c)).collect())
+                .collect(),
+        },
+        start: result.start.iter().cloned().collect(),
+        sigma: Rmse {
+            depth_m: result.sigma[0],
+            pitch_rad: result.sigma[1],
+            current_a: result.sigma[2],
+        },
+        simulations: result.simulations,
+        starts: result.starts,
+        samples: Samples {
+            depth: data.depth.len(),
+            pitch: data.pitch.len(),
+            current: data.current.len(),
+            input_changes: data.inputs.len().saturating_sub(1),
+        },
+        input_source: data.input_source,
+        params: params.source.clone(),
+        wall_time_s: started.elapsed().as_secs_f64(),
+    };
+    if args.json {
+        let text = serde_json::to_string_pretty(&report)
+            .map_err(|e| CliError::Failed(format!("cannot encode the result: {e}")))?;
+        println!("{text}");
+    } else {
+        print_summary(&report);
+    }
+    for w in &report.warnings {
+        if !args.quiet {
+            eprintln!("vbs fit: warning: {w}");
+        }
+    }
+    if !report.converged {
+        return Err(CliError::Failed(format!(
+            "the fit did not converge in {} iterations (from {} starts); the values above are the best found",
+            report.iterations, report.starts
+        )));
+    }
+    Ok(())
+}
+
+fn beside(log: &Path, suffix: &str) -> PathBuf {
+    let stem = log
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "log".into());
+    log.with_file_name(format!("{stem}{suffix}"))
+}
+
+fn print_summary(r: &Report) {
+    for (k, e) in &r.parameters {
+        match (e.std_error, e.ci95) {
+            (Some(se), Some([lo, hi])) => {
+                println!(
+                    "{k} = {:.6e} ± {se:.2e} (95 %: {lo:.6e} … {hi:.6e}; from {:.6e})",
+                    e.value, e.initial
+                )
+            }
+            _ => println!(
+                "{k} = {:.6e} (undetermined by this log; from {:.6e})",
+                e.value, e.initial
+            ),
+        }
+    }
+    println!(
+        "rmse: depth {:.4} m, pitch {:.5} rad, current {:.4} A; converged {} after {} iterations, {} simulations",
+        r.rmse.depth_m,
+        r.rmse.pitch_rad,
+        r.rmse.current_a,
+        r.converged,
+        r.iterations,
+        r.simulations
+    );
+    if let Some(p) = &r.residual_plot {
+        println!("plot: {p}");
+    }
+}
+
+/// Measured against fitted, and the residuals, for depth, pitch and current.
+fn draw(path: &Path, data: &LogData, r: &FitResult) -> Result<(), CliError> {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "fit".into());
+    let mut fig = Figure::new(stem, "Fit of the model to the log").columns(2);
+    let signals = [
+        ("Depth", "depth [m]", &data.depth, &r.prediction.depth, 1.0),
+        (
+            "Pitch",
+            "pitch [deg]",
+            &data.pitch,
+            &r.prediction.pitch,
+            180.0 / std::f64::consts::PI,
+        ),
+        (
+            "Pump current",
+            "current [A]",
+            &data.current,
+            &r.prediction.current,
+            1.0,
+        ),
+    ];
+    for (name, unit, measured, fitted, scale) in signals {
+        let m: Vec<f64> = measured.v.iter().map(|v| v * scale).collect();
+        let f: Vec<f64> = fitted.iter().map(|v| v * scale).collect();
+        let res: Vec<f64> = m.iter().zip(&f).map(|(a, b)| a - b).collect();
+        fig = fig
+            .panel(
+                Panel::new(format!("{name}: measured and fitted"), "t [s]", unit)
+                    .series(Series::new("measured", measured.t.clone(), m).color(0))
+                    .series(
+                        Series::new("fitted", measured.t.clone(), f)
+                            .color(1)
+                            .width(2),
+                    ),
+            )
+            .panel(
+                Panel::new(
+                    format!("{name}: residual (measured - fitted)"),
+                    "t [s]",
+                    unit,
+                )
+                .series(Series::new("residual", measured.t.clone(), res).color(2)),
+            );
+    }
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", dir.display())))?;
+    }
+    plot::render_to(&fig, path).map_err(|e| match e {
+        plot::PlotError::Extension { .. } => {
+            CliError::BadInput(format!("--plot {}: {e}", path.display()))
+        }
+        other => CliError::Failed(format!("cannot draw {}: {other}", path.display())),
+    })
+}

@@ -1,0 +1,42 @@
+//! # vbs-fit
+//!
+//! Identification of the VBS model's unknown parameters from a log — a pool recording by
+//! `vbs-bridge` or a `vbs simulate --out x.mcap` run, one schema: the input history is rebuilt
+//! from `/vbs/actuators` (or `/vbs/command`), the model of a parameter set is driven with it
+//! from the logged start, and the chosen free parameters are fitted by weighted nonlinear
+//! least squares to depth, pitch and pump current, with standard errors, 95 % intervals and
+//! correlations from the Jacobian at the optimum, and warnings for what the log cannot
+//! determine. Pure: bytes in, numbers out.
+
+pub mod fit;
+pub mod log;
+
+pub use fit::{Estimate, FitOptions, FitResult, InitialFill, fit};
+pub use log::{LogData, LogError, extract};
+
+use vbs_model::params::Params;
+
+/// The default free parameters: the vent nozzle efficiency, the neutral-buoyancy trim (the
+/// buoyancy of the largest non-tank component and its position along the hull), and the motor
+/// and pump constants the current shows (torque constant, resistance, displacement).
+pub fn default_free(params: &Params) -> Vec<String> {
+    let mut keys = vec!["actuator.nozzle_efficiency".to_string()];
+    if let Some(c) = params
+        .components
+        .iter()
+        .filter(|c| c.tank.is_none())
+        .max_by(|a, b| a.buoyancy.total_cmp(&b.buoyancy))
+    {
+        keys.push(format!("vehicle.{}.buoyancy", c.name));
+        keys.push(format!("vehicle.{}.x", c.name));
+    }
+    keys.extend(
+        [
+            "actuator.motor_torque_constant",
+            "actuator.motor_resistance",
+            "actuator.pump_displacement",
+        ]
+        .map(String::from),
+    );
+    keys
+}

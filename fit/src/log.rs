@@ -1,0 +1,520 @@
+//! From an MCAP log (a pool recording or `vbs simulate --out x.mcap`, one schema) to the
+//! measured signals and the input history the model is driven with.
+//!
+//! Times are the vehicle's: `time_boot_ms` where a message has it (depth, attitude); other
+//! topics are put on the same clock by a straight-line fit of vehicle time against host log
+//! time from the messages that have both (so a recording of a virtual vehicle running at
+//! `--speed X` is fitted in vehicle time). Time 0 is the first depth sample.
+
+use vbs_model::maneuver::Inputs;
+use vbs_model::params::{Params, Tank, Topology};
+use vbs_telemetry::output_map::{OutputMap, fraction};
+use vbs_telemetry::{Log, Topic};
+
+/// A measured signal: sample times [s] and values (SI).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Series {
+    /// Times [s], non-decreasing.
+    pub t: Vec<f64>,
+    /// Values.
+    pub v: Vec<f64>,
+}
+
+impl Series {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+}
+
+/// Everything a fit needs from a log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogData {
+    /// Depth of the CB [m].
+    pub depth: Series,
+    /// Pitch [rad].
+    pub pitch: Series,
+    /// Pump current, total [A].
+    pub current: Series,
+    /// Inputs from t = 0 and their later changes, in time order.
+    pub inputs: Vec<(f64, Inputs)>,
+    /// End of the data [s].
+    pub t_end: f64,
+    /// The file was cut short (fitted on what it holds).
+    pub truncated: bool,
+    /// Where the inputs came from (`/vbs/actuators` or `/vbs/command`).
+    pub input_source: &'static str,
+}
+
+/// Why a log cannot be fitted.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LogError {
+    /// A topic the fit needs is absent.
+    #[error(
+        "{topic}: missing from the log (the fit needs /vbs/depth, /vbs/attitude, /vbs/pump and /vbs/actuators or /vbs/command)"
+    )]
+    MissingTopic {
+        /// The topic.
+        topic: String,
+    },
+    /// A field is not a finite number.
+    #[error("{topic} at t = {t:.3} s: field {field} is {value} (a finite number is needed)")]
+    NotFinite {
+        /// Topic.
+        topic: String,
+        /// Field.
+        field: String,
+        /// Time [s].
+        t: f64,
+        /// What was found.
+        value: String,
+    },
+    /// Time goes backwards.
+    #[error(
+        "{topic} at t = {t:.3} s: time goes backwards (the previous message was at {previous:.3} s)"
+    )]
+    TimeBackwards {
+        /// Topic.
+        topic: String,
+        /// Time [s].
+        t: f64,
+        /// The previous time [s].
+        previous: f64,
+    },
+    /// A gap over a second.
+    #[error(
+        "{topic}: a gap of {gap:.3} s from t = {from:.3} s (longer than 1 s: the link was lost; cut the log or fit the pieces)"
+    )]
+    Gap {
+        /// Topic.
+        topic: String,
+        /// Start of the gap [s].
+        from: f64,
+        /// Its length [s].
+        gap: f64,
+    },
+    /// Nothing usable.
+    #[error("the log holds no usable message ({0})")]
+    Empty(String),
+}
+
+/// The longest gap tolerated in a signal [s].
+pub const MAX_GAP: f64 = 1.0;
+
+fn field(topic: &str, j: &serde_json::Value, name: &str, t: f64) -> Result<f64, LogError> {
+    match j.get(name) {
+        Some(serde_json::Value::Number(n)) => {
+            n.as_f64()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| LogError::NotFinite {
+                    topic: topic.into(),
+                    field: name.into(),
+                    t,
+                    value: n.to_string(),
+                })
+        }
+        other => Err(LogError::NotFinite {
+            topic: topic.into(),
+            field: name.into(),
+            t,
+            value: other.map_or("absent".into(), |v| v.to_string()),
+        }),
+    }
+}
+
+/// Host log time [ns] → vehicle time [s], from the messages that carry `time_boot_ms`.
+struct Clock {
+    a: f64,
+    b: f64,
+    /// RMS of the fit's residuals [s]: how well a host time places a message in vehicle time.
+    rms: f64,
+}
+
+impl Clock {
+    fn fit(pairs: &[(f64, f64)]) -> Self {
+        // vehicle = a + b host (both in s); a rate of 1 unless two well-separated points.
+        let n = pairs.len() as f64;
+        if pairs.is_empty() {
+            return Self {
+                a: 0.0,
+                b: 1.0,
+                rms: 0.0,
+            };
+        }
+        let (mx, my) = (
+            pairs.iter().map(|p| p.0).sum::<f64>() / n,
+            pairs.iter().map(|p| p.1).sum::<f64>() / n,
+        );
+        let sxx: f64 = pairs.iter().map(|p| (p.0 - mx).powi(2)).sum();
+        let sxy: f64 = pairs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+        let b = if sxx > 1e-6 && (sxy / sxx).is_finite() && sxy / sxx > 0.0 {
+            sxy / sxx
+        } else {
+            1.0
+        };
+        let a = my - b * mx;
+        let rms = (pairs
+            .iter()
+            .map(|p| (p.1 - a - b * p.0).powi(2))
+            .sum::<f64>()
+            / n)
+            .sqrt();
+        Self { a, b, rms }
+    }
+    fn at(&self, host_s: f64) -> f64 {
+        self.a + self.b * host_s
+    }
+}
+
+/// Read the fit's data from a log, with the params giving the topology, supply voltage and
+/// valve range (for logs whose inputs come from commands).
+pub fn extract(log: &Log, params: &Params) -> Result<LogData, LogError> {
+    // Host times relative to the first message, subtracted in integers: epoch nanoseconds
+    // (1.7e18) do not fit an f64 to the nanosecond.
+    let ns_ref = log.records.iter().map(|r| r.log_time).min().unwrap_or(0);
+    let host = move |ns: u64| (ns as i128 - ns_ref as i128) as f64 * 1e-9;
+    // Vehicle clock from depth and attitude.
+    let mut pairs = Vec::new();
+    for topic in [Topic::Depth, Topic::Attitude] {
+        for r in log.topic(topic.name()) {
+            if let Some(ms) = r
+                .json
+                .as_ref()
+                .and_then(|j| j.get("time_boot_ms"))
+                .and_then(|v| v.as_f64())
+            {
+                pairs.push((host(r.log_time), ms * 1e-3));
+            }
+        }
+    }
+    if pairs.is_empty() && log.records.is_empty() {
+        return Err(LogError::Empty(if log.truncated {
+            "the file is cut before its first message".into()
+        } else {
+            "no messages".into()
+        }));
+    }
+    let clock = Clock::fit(&pairs);
+    // A message's vehicle time: its time_boot_ms; else its publish time where the recorder
+    // set one from the vehicle (it then differs from the log time); else the host log time
+    // put on the vehicle clock.
+    let vt = |r: &vbs_telemetry::Record| -> f64 {
+        match r
+            .json
+            .as_ref()
+            .and_then(|j| j.get("time_boot_ms"))
+            .and_then(|v| v.as_f64())
+        {
+            Some(ms) => ms * 1e-3,
+            None if r.publish_time != r.log_time => r.publish_time as f64 * 1e-9,
+            None => clock.at(host(r.log_time)),
+        }
+    };
+    let series = |topic: Topic, name: &str, scale: f64| -> Result<Series, LogError> {
+        let mut s = Series::default();
+        let mut any = false;
+        for r in log.topic(topic.name()) {
+            any = true;
+            let t = vt(r);
+            let Some(j) = &r.json else {
+                return Err(LogError::NotFinite {
+                    topic: topic.name().into(),
+                    field: name.into(),
+                    t,
+                    value: "undecodable JSON".into(),
+                });
+            };
+            if !t.is_finite() {
+                return Err(LogError::NotFinite {
+                    topic: topic.name().into(),
+                    field: "time".into(),
+                    t,
+                    value: t.to_string(),
+                });
+            }
+            s.t.push(t);
+            s.v.push(field(topic.name(), j, name, t)? * scale);
+        }
+        if !any {
+            return Err(LogError::MissingTopic {
+                topic: topic.name().into(),
+            });
+        }
+        Ok(s)
+    };
+    let mut depth = series(Topic::Depth, "depth_m", 1.0)?;
+    let mut pitch = series(Topic::Attitude, "pitch_rad", 1.0)?;
+    let mut current = series(Topic::Pump, "current_a", 1.0)?;
+    let t0 = depth
+        .t
+        .first()
+        .copied()
+        .ok_or_else(|| LogError::Empty("no /vbs/depth sample".into()))?;
+    for (name, s) in [
+        ("/vbs/depth", &mut depth),
+        ("/vbs/attitude", &mut pitch),
+        ("/vbs/pump", &mut current),
+    ] {
+        for t in &mut s.t {
+            *t -= t0;
+        }
+        check_times(name, &s.t)?;
+    }
+    let inputs_from_actuators = actuator_inputs(log, params, &vt, t0, 3.0 * clock.rms + 1e-3)?;
+    let (inputs, input_source) = match inputs_from_actuators {
+        Some(i) => (i, "/vbs/actuators"),
+        None => (command_inputs(log, params, &vt, t0)?, "/vbs/command"),
+    };
+    let t_end = depth
+        .t
+        .last()
+        .copied()
+        .unwrap_or(0.0)
+        .min(pitch.t.last().copied().unwrap_or(0.0));
+    Ok(LogData {
+        depth,
+        pitch,
+        current,
+        inputs,
+        t_end,
+        truncated: log.truncated,
+        input_source,
+    })
+}
+
+fn check_times(topic: &str, t: &[f64]) -> Result<(), LogError> {
+    for w in t.windows(2) {
+        if w[1] < w[0] {
+            return Err(LogError::TimeBackwards {
+                topic: topic.into(),
+                t: w[1],
+                previous: w[0],
+            });
+        }
+        if w[1] - w[0] > MAX_GAP {
+            return Err(LogError::Gap {
+                topic: topic.into(),
+                from: w[0],
+                gap: w[1] - w[0],
+            });
+        }
+    }
+    Ok(())
+}
+
+fn collapse(changes: Vec<(f64, Inputs)>) -> Vec<(f64, Inputs)> {
+    // Of several messages at one instant the last holds; then drop repeats.
+    let mut merged: Vec<(f64, Inputs)> = Vec::with_capacity(changes.len());
+    for c in changes {
+        match merged.last_mut() {
+            Some(last) if last.0 == c.0 => *last = c,
+            _ => merged.push(c),
+        }
+    }
+    let mut changes = merged;
+    changes.dedup_by(|b, a| a.1 == b.1);
+    // The first inputs seen hold from the start of the log.
+    if let Some(first) = changes.first_mut() {
+        first.0 = 0.0;
+    }
+    changes
+}
+
+fn physical(params: &Params, vf: f64, va: f64, kf: f64, ka: f64, previous: &Inputs) -> Inputs {
+    let mut u = Inputs {
+        vent_ratio: [kf, ka],
+        ..*previous
+    };
+    match params.actuator.topology {
+        Topology::PumpPerTank => u.voltage = [vf, va],
+        Topology::SharedPump => {
+            if vf > 0.0 {
+                u.selector = Tank::Fore;
+            } else if va > 0.0 {
+                u.selector = Tank::Aft;
+            }
+            u.voltage = [vf.max(va), 0.0];
+        }
+    }
+    u
+}
+
+fn actuator_inputs(
+    log: &Log,
+    params: &Params,
+    vt: &dyn Fn(&vbs_telemetry::Record) -> f64,
+    t0: f64,
+    tolerance: f64,
+) -> Result<Option<Vec<(f64, Inputs)>>, LogError> {
+    let topic = Topic::Actuators.name();
+    // Acknowledged commands: an input change first seen in a sampled echo (ArduSub streams
+    // SERVO_OUTPUT_RAW at a few Hz) happened at the latest ack since the previous echo, if
+    // that ack is clearly earlier than the echo (by more than `tolerance`, the uncertainty of
+    // an ack's host time in vehicle time); an echo sent at the change itself keeps its own,
+    // exact, vehicle time.
+    let acks: Vec<f64> = log
+        .topic(Topic::Command.name())
+        .filter(|r| {
+            r.json
+                .as_ref()
+                .and_then(|j| j.get("acked"))
+                .and_then(|v| v.as_bool())
+                == Some(true)
+        })
+        .map(|r| vt(r) - t0)
+        .collect();
+    let mut changes: Vec<(f64, Inputs)> = Vec::new();
+    let mut last_t = f64::NEG_INFINITY;
+    let mut current = Inputs::default();
+    for r in log.topic(topic) {
+        let t = vt(r) - t0;
+        let Some(j) = &r.json else { continue };
+        if t < last_t {
+            return Err(LogError::TimeBackwards {
+                topic: topic.into(),
+                t,
+                previous: last_t,
+            });
+        }
+        last_t = t;
+        let get = |n: &str| field(topic, j, n, t);
+        let u = physical(
+            params,
+            get("voltage_fore_v")?,
+            get("voltage_aft_v")?,
+            get("vent_ratio_fore")?,
+            get("vent_ratio_aft")?,
+            &current,
+        );
+        if u.voltage.iter().any(|v| *v < 0.0)
+            || u.vent_ratio.iter().any(|k| !(0.0..1.0).contains(k))
+        {
+            return Err(LogError::NotFinite {
+                topic: topic.into(),
+                field: "voltage or vent_ratio".into(),
+                t,
+                value: format!("{u:?}"),
+            });
+        }
+        let previous_echo = changes.last().map_or(f64::NEG_INFINITY, |c| c.0);
+        let when = if changes.last().is_some_and(|c| c.1 != u) {
+            acks.iter()
+                .copied()
+                .filter(|a| *a > previous_echo && *a < t - tolerance)
+                .fold(t, |_, a| a)
+        } else {
+            t
+        };
+        current = u;
+        changes.push((when.max(0.0), u));
+    }
+    Ok(if changes.is_empty() {
+        None
+    } else {
+        Some(collapse(changes))
+    })
+}
+
+fn command_inputs(
+    log: &Log,
+    params: &Params,
+    vt: &dyn Fn(&vbs_telemetry::Record) -> f64,
+    t0: f64,
+) -> Result<Vec<(f64, Inputs)>, LogError> {
+    let topic = Topic::Command.name();
+    let shared = params.actuator.topology == Topology::SharedPump;
+    let map = if shared {
+        OutputMap::shared_pump()
+    } else {
+        OutputMap::pump_per_tank()
+    };
+    let (supply, kmax) = (params.supply_voltage(), params.actuator.vent_ratio_max);
+    let mut u = Inputs::default();
+    let mut changes = vec![(0.0, u)];
+    let mut any = false;
+    for r in log.topic(topic) {
+        any = true;
+        let Some(j) = &r.json else { continue };
+        if j.get("acked").and_then(|v| v.as_bool()) != Some(true) {
+            continue;
+        }
+        let t = (vt(r) - t0).max(0.0);
+        let servo = field(topic, j, "output", t)? as u32;
+        let frac = fraction(field(topic, j, "pwm_us", t)?);
+        use vbs_telemetry::output_map::Output::*;
+        match map.output(servo) {
+            Some(Pump) | Some(PumpFore) => u.voltage[0] = frac * supply,
+            Some(PumpAft) => u.voltage[1] = frac * supply,
+            Some(Selector) => u.selector = if frac >= 0.5 { Tank::Fore } else { Tank::Aft },
+            Some(VentFore) => u.vent_ratio[0] = frac * kmax,
+            Some(VentAft) => u.vent_ratio[1] = frac * kmax,
+            None => continue,
+        }
+        changes.push((t, u));
+    }
+    if !any {
+        return Err(LogError::MissingTopic {
+            topic: "/vbs/actuators".into(),
+        });
+    }
+    Ok(collapse(changes))
+}
+
+/// A robust estimate of a signal's white-noise standard deviation: the median absolute
+/// second difference over 0.6745 √6 (insensitive to slopes, steps and curvature).
+pub fn noise_sigma(s: &Series) -> f64 {
+    if s.len() < 5 {
+        return 0.0;
+    }
+    let mut d: Vec<f64> =
+        s.v.windows(3)
+            .map(|w| (w[2] - 2.0 * w[1] + w[0]).abs())
+            .collect();
+    d.sort_by(f64::total_cmp);
+    d[d.len() / 2] / (0.674_489_750_196_081_7 * 6f64.sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn noise_estimate_sees_white_noise_not_the_slope() {
+        let mut rng = 1u64;
+        let mut gauss = move || {
+            // Box–Muller on a xorshift.
+            let mut u = || {
+                rng ^= rng << 13;
+                rng ^= rng >> 7;
+                rng ^= rng << 17;
+                (rng >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let (a, b) = (u().max(1e-300), u());
+            (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
+        };
+        let t: Vec<f64> = (0..4000).map(|k| k as f64 * 0.05).collect();
+        let v: Vec<f64> = t
+            .iter()
+            .map(|t| 3.0 + 0.2 * t + 0.5 * (0.1 * t).sin() + 0.01 * gauss())
+            .collect();
+        let s = noise_sigma(&Series { t, v });
+        assert!((s - 0.01).abs() < 0.001, "{s}");
+    }
+
+    #[test]
+    fn gaps_and_backwards_time_are_refused() {
+        assert!(matches!(
+            check_times("x", &[0.0, 0.5, 2.0]),
+            Err(LogError::Gap { .. })
+        ));
+        assert!(matches!(
+            check_times("x", &[0.0, 0.5, 0.4]),
+            Err(LogError::TimeBackwards { .. })
+        ));
+        assert!(check_times("x", &[0.0, 0.5, 1.4]).is_ok());
+    }
+}
