@@ -55,9 +55,19 @@ pub struct RecordArgs {
     /// Absolute pressure at the surface, for depth [Pa] (default: the params' p_atm).
     #[arg(long, value_name = "PA", allow_negative_numbers = true)]
     pub surface_pressure: Option<f64>,
-    /// GCS heartbeat rate [Hz] (raise it against a virtual vehicle run at --speed 3 or more).
+    /// GCS heartbeat rate [Hz] (of the vehicle's clock, see --speed).
     #[arg(long, default_value_t = 1.0, value_name = "HZ")]
     pub heartbeat_hz: f64,
+    /// The vehicle's clock runs this many times faster than real time: a virtual prototype
+    /// started with `sim-vehicle --speed X`. The plan's times, --duration and the heartbeat
+    /// rate are then in vehicle time (so a plan means the same maneuver at any speed).
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        value_name = "X",
+        allow_negative_numbers = true
+    )]
+    pub speed: f64,
     /// No status line on stderr.
     #[arg(long)]
     pub quiet: bool,

@@ -281,8 +281,9 @@ impl Decoder {
         if b.voltages[0] != u16::MAX {
             self.supply_v = Some(f64::from(b.voltages[0]) / 1000.0);
         }
-        if b.current_battery < 0 {
-            // −1: the current is not measured.
+        if b.current_battery == -1 {
+            // −1: the current is not measured (other negative values: current flowing back,
+            // as a motor stopped under load drives it).
             return Decoded::Nothing;
         }
         Decoded::Pump(self.pump(f64::from(b.current_battery) / 100.0), None)

@@ -116,6 +116,12 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
         "0.1-50 Hz",
         (0.1..=50.0).contains(&a.heartbeat_hz),
     )?;
+    positive(
+        "--speed",
+        a.speed,
+        "a factor in (0, 1000] (1: the pool prototype; a virtual prototype's --speed)",
+        a.speed > 0.0 && a.speed <= 1000.0,
+    )?;
     if a.baud == 0 {
         return Err(usage(
             "--baud 0: out of range (allowed: a baud rate > 0, e.g. 57600, 115200)",
@@ -151,6 +157,7 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
     if let Some(p) = &a.script {
         extra.insert("plan".to_string(), p.display().to_string());
     }
+    extra.insert("speed".to_string(), a.speed.to_string());
     let meta = FileMetadata {
         version: vbs_bridge::VERSION.to_string(),
         port: a.port.clone(),
@@ -162,7 +169,8 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
     let mut cfg = RecorderConfig::new(model);
     cfg.signing = key;
     cfg.plan = plan;
-    cfg.heartbeat_interval_s = 1.0 / a.heartbeat_hz;
+    cfg.heartbeat_interval_s = 1.0 / (a.heartbeat_hz * a.speed);
+    cfg.vehicle_speed = a.speed;
     let epoch_ns = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_nanos() as u64)
@@ -179,7 +187,7 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
     let stop = stop_flag()?;
     let mut clock = HostClock::start();
     let opts = SessionOptions {
-        duration_s: a.duration,
+        duration_s: a.duration.map(|d| d / a.speed),
         ..SessionOptions::default()
     };
     let mut connector = SerialConnector {

@@ -292,6 +292,11 @@ impl PlanRunner {
         }
     }
 
+    /// When the next command not yet sent is due [s after the first frame], if any.
+    pub fn next_due(&self) -> Option<f64> {
+        self.plan.commands.get(self.next).map(|c| c.t_s)
+    }
+
     /// What is due at `t` [s after the first frame from the vehicle].
     pub fn poll(&mut self, t: f64, out: &mut Vec<PlanEvent>) {
         while self.next < self.plan.commands.len() && self.plan.commands[self.next].t_s <= t {

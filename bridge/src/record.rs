@@ -47,6 +47,9 @@ pub struct RecorderConfig {
     pub link_timeout_s: f64,
     /// CRC-error and bad-signature counts go to `/vbs/event` at most this often [s].
     pub report_interval_s: f64,
+    /// How many times faster than real time the vehicle's clock runs (1 for the pool
+    /// prototype; a virtual prototype's `--speed`): the plan runs on the vehicle's clock.
+    pub vehicle_speed: f64,
 }
 
 impl RecorderConfig {
@@ -60,6 +63,7 @@ impl RecorderConfig {
             flush_interval_s: 0.5,
             link_timeout_s: 3.0,
             report_interval_s: 5.0,
+            vehicle_speed: 1.0,
         }
     }
 }
@@ -505,12 +509,19 @@ impl<W: Write + Seek> Recorder<W> {
         }
     }
 
+    /// The host time [s] at which the next plan command is due, if one is to come (the
+    /// session loop wakes up for it rather than sleep past it).
+    pub fn next_plan_s(&self) -> Option<f64> {
+        let (t0, plan) = (self.first_frame_s?, self.plan.as_ref()?);
+        plan.next_due().map(|t| t0 + t / self.cfg.vehicle_speed)
+    }
+
     fn run_plan_events(&mut self, t: f64) {
         let (Some(t0), Some(plan)) = (self.first_frame_s, self.plan.as_mut()) else {
             return;
         };
         let mut events = std::mem::take(&mut self.plan_events);
-        plan.poll(t - t0, &mut events);
+        plan.poll((t - t0) * self.cfg.vehicle_speed, &mut events);
         for ev in events.drain(..) {
             self.plan_event(t, &ev);
         }
@@ -886,7 +897,13 @@ pub fn run_session<W: Write + Seek, C: Connector, K: Clock>(
                         let t = clock.now();
                         rec.receive(t, &buf[..n])?;
                         if n < opts.coalesce_below && opts.coalesce_s > 0.0 {
-                            clock.sleep(opts.coalesce_s);
+                            // Not past the next plan command: it goes out on time.
+                            let until_plan =
+                                rec.next_plan_s().map_or(f64::INFINITY, |d| d - clock.now());
+                            let pause = opts.coalesce_s.min(until_plan);
+                            if pause > 0.0 {
+                                clock.sleep(pause);
+                            }
                         }
                     }
                     Err(e)

@@ -256,7 +256,11 @@ impl VirtualVehicle {
                 *p = PWM_MIN as u16;
             }
         }
-        let offsets = [0.0, 0.0, 0.02, 0.07, 0.03];
+        // Streams staggered as an autopilot's scheduler would, but BATTERY_STATUS right after
+        // SCALED_PRESSURE2 of the same instant: it has no timestamp, and a reader places it at
+        // the time of the stamped message it follows (to the millisecond, which a pump's start
+        // transient needs).
+        let offsets = [0.0, 0.0, 0.02, 0.02, 0.03];
         let mut v = Self {
             stepper,
             model,
@@ -487,7 +491,11 @@ impl VirtualVehicle {
                 voltages[0] = (self.model.supply_v * 1000.0).round().clamp(0.0, 65534.0) as u16;
                 let msg = MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
                     id: PUMP_BATTERY_ID,
-                    current_battery: (total * 100.0).round().clamp(0.0, 32767.0) as i16,
+                    // In cA; −1 would mean "not measured": −0.01 A is sent as 0.
+                    current_battery: match (total * 100.0).round().clamp(-32768.0, 32767.0) as i16 {
+                        -1 => 0,
+                        c => c,
+                    },
                     voltages,
                     current_consumed: -1,
                     energy_consumed: (o.energy / 100.0).round() as i32,

@@ -469,13 +469,14 @@ pub fn logged_start(data: &LogData, params: &Params) -> Start {
 }
 
 /// Relative singular value (of the column-scaled Jacobian) below which a direction of the
-/// parameters is a candidate for "undetermined" (a correlation of 0.99 gives ~0.07): it is
+/// parameters is a candidate for "undetermined" (a pair correlated at 0.99 gives ~0.07, at
+/// 0.999999 ~7e-4): it is
 /// undetermined when the Jacobian's sensitivity along it is within [`ERROR_MARGIN`] times the
 /// Jacobian's own numerical error along it (a product of parameters the equations only see
 /// together leaves nothing but that error).
-pub const RANK_TOLERANCE: f64 = 1e-2;
+pub const RANK_TOLERANCE: f64 = 1e-3;
 /// See [`RANK_TOLERANCE`].
-pub const ERROR_MARGIN: f64 = 10.0;
+pub const ERROR_MARGIN: f64 = 3.0;
 /// Relative singular value below which a direction is undetermined in any case.
 pub const RANK_FLOOR: f64 = 1e-8;
 
@@ -662,6 +663,12 @@ pub fn fit(
     }
     if !converged {
         warnings.push("the optimiser did not report convergence".into());
+    }
+    if let Some(i) = data.depth.v.iter().position(|z| *z <= 0.0) {
+        warnings.push(format!(
+            "the log reaches the surface (depth {:.3} m at t = {:.2} s): the model has no free surface, so it cannot follow the vehicle there; fit a log that stays submerged",
+            data.depth.v[i], data.depth.t[i]
+        ));
     }
     if data.truncated {
         warnings

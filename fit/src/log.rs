@@ -130,40 +130,53 @@ fn field(topic: &str, j: &serde_json::Value, name: &str, t: f64) -> Result<f64, 
 struct Clock {
     a: f64,
     b: f64,
-    /// RMS of the fit's residuals [s]: how well a host time places a message in vehicle time.
-    rms: f64,
 }
 
 impl Clock {
+    /// `vehicle = a + b host` (both in s) by least squares, robustly: points more than three
+    /// robust standard deviations off the line are dropped and the line fitted again — the
+    /// backlog a recorder reads when it opens a port that has been buffering telemetry
+    /// arrives at one host instant with vehicle times seconds apart. A rate of 1 unless the
+    /// points span some host time.
     fn fit(pairs: &[(f64, f64)]) -> Self {
-        // vehicle = a + b host (both in s); a rate of 1 unless two well-separated points.
-        let n = pairs.len() as f64;
-        if pairs.is_empty() {
-            return Self {
-                a: 0.0,
-                b: 1.0,
-                rms: 0.0,
+        let line = |pts: &[(f64, f64)]| -> Option<(f64, f64)> {
+            let n = pts.len() as f64;
+            if pts.is_empty() {
+                return None;
+            }
+            let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
+            let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
+            let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+            let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+            let b = if sxx > 1e-6 && (sxy / sxx).is_finite() && sxy / sxx > 0.0 {
+                sxy / sxx
+            } else {
+                1.0
             };
-        }
-        let (mx, my) = (
-            pairs.iter().map(|p| p.0).sum::<f64>() / n,
-            pairs.iter().map(|p| p.1).sum::<f64>() / n,
-        );
-        let sxx: f64 = pairs.iter().map(|p| (p.0 - mx).powi(2)).sum();
-        let sxy: f64 = pairs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-        let b = if sxx > 1e-6 && (sxy / sxx).is_finite() && sxy / sxx > 0.0 {
-            sxy / sxx
-        } else {
-            1.0
+            Some((my - b * mx, b))
         };
-        let a = my - b * mx;
-        let rms = (pairs
-            .iter()
-            .map(|p| (p.1 - a - b * p.0).powi(2))
-            .sum::<f64>()
-            / n)
-            .sqrt();
-        Self { a, b, rms }
+        let Some((mut a, mut b)) = line(pairs) else {
+            return Self { a: 0.0, b: 1.0 };
+        };
+        let mut kept: Vec<(f64, f64)> = pairs.to_vec();
+        for _ in 0..5 {
+            let mut dev: Vec<f64> = pairs.iter().map(|p| (p.1 - a - b * p.0).abs()).collect();
+            dev.sort_by(f64::total_cmp);
+            let scale = (1.4826 * dev[dev.len() / 2]).max(1e-3);
+            let next: Vec<(f64, f64)> = pairs
+                .iter()
+                .copied()
+                .filter(|p| (p.1 - a - b * p.0).abs() <= 3.0 * scale)
+                .collect();
+            if next.len() == kept.len() || next.len() < 2 {
+                break;
+            }
+            kept = next;
+            if let Some((a2, b2)) = line(&kept) {
+                (a, b) = (a2, b2);
+            }
+        }
+        Self { a, b }
     }
     fn at(&self, host_s: f64) -> f64 {
         self.a + self.b * host_s
@@ -201,18 +214,95 @@ pub fn extract(log: &Log, params: &Params) -> Result<LogData, LogError> {
     let clock = Clock::fit(&pairs);
     // A message's vehicle time: its time_boot_ms; else its publish time where the recorder
     // set one from the vehicle (it then differs from the log time); else the host log time
-    // put on the vehicle clock.
-    let vt = |r: &vbs_telemetry::Record| -> f64 {
+    // is that of the timestamped vehicle message received just before it (telemetry leaves
+    // the vehicle in time order; a host clock cannot do better: one read's messages share a
+    // host instant, and at a virtual vehicle's --speed 10 reads are 0.1 s of vehicle time
+    // apart); failing one within a second, the host log time put on the vehicle clock, kept
+    // between the vehicle times of the timestamped messages around it in the file.
+    // /vbs/actuators always has the vehicle's time as its publish time (SERVO_OUTPUT_RAW's
+    // time_usec); /vbs/pump where it came with a time_boot_ms (NAMED_VALUE_FLOAT), which
+    // shows as a publish time apart from the log time; commands and events are the host's.
+    let stamped = |r: &vbs_telemetry::Record| -> Option<f64> {
         match r
             .json
             .as_ref()
             .and_then(|j| j.get("time_boot_ms"))
             .and_then(|v| v.as_f64())
         {
-            Some(ms) => ms * 1e-3,
-            None if r.publish_time != r.log_time => r.publish_time as f64 * 1e-9,
-            None => clock.at(host(r.log_time)),
+            Some(ms) => Some(ms * 1e-3),
+            None if r.topic == Topic::Actuators.name() => Some(r.publish_time as f64 * 1e-9),
+            None if r.topic == Topic::Pump.name() && r.publish_time != r.log_time => {
+                Some(r.publish_time as f64 * 1e-9)
+            }
+            None => None,
         }
+    };
+    let own: Vec<Option<f64>> = log
+        .records
+        .iter()
+        .map(|r| {
+            if r.topic.starts_with("/vbs/") {
+                stamped(r)
+            } else {
+                None
+            }
+        })
+        .collect();
+    let mut before = vec![f64::NEG_INFINITY; own.len()];
+    let mut after = vec![f64::INFINITY; own.len()];
+    // The last timestamped message before each (its host and vehicle times).
+    let mut last_before: Vec<Option<(u64, f64)>> = vec![None; own.len()];
+    let mut last = f64::NEG_INFINITY;
+    let mut last_stamped: Option<(u64, f64)> = None;
+    for (k, t) in own.iter().enumerate() {
+        before[k] = last;
+        last_before[k] = last_stamped;
+        if let Some(t) = t {
+            last = last.max(*t);
+            last_stamped = Some((log.records[k].log_time, *t));
+        }
+    }
+    let mut next = f64::INFINITY;
+    for (k, t) in own.iter().enumerate().rev() {
+        after[k] = next;
+        if let Some(t) = t {
+            next = next.min(*t);
+        }
+    }
+    let key = |r: &vbs_telemetry::Record| r as *const vbs_telemetry::Record as usize;
+    // In the vehicle's stream order (telemetry and acks), and by the host clock (what the
+    // host itself did: the commands it sent).
+    let mut by_stream = std::collections::HashMap::with_capacity(own.len());
+    let mut by_host = std::collections::HashMap::with_capacity(own.len());
+    for (k, r) in log.records.iter().enumerate() {
+        let host_t = own[k].unwrap_or_else(|| {
+            let t = clock.at(host(r.log_time));
+            if before[k] <= after[k] {
+                t.clamp(before[k], after[k])
+            } else {
+                t
+            }
+        });
+        let stream_t = match (own[k], last_before[k]) {
+            (Some(t), _) => t,
+            // Sent after the stamped message before it, received within a second.
+            (None, Some((lt, tv))) if r.log_time.saturating_sub(lt) < 1_000_000_000 => tv,
+            _ => host_t,
+        };
+        by_stream.insert(key(r), stream_t);
+        by_host.insert(key(r), host_t);
+    }
+    let vt = |r: &vbs_telemetry::Record| -> f64 {
+        by_stream
+            .get(&key(r))
+            .copied()
+            .unwrap_or_else(|| clock.at(host(r.log_time)))
+    };
+    let vt_host = |r: &vbs_telemetry::Record| -> f64 {
+        by_host
+            .get(&key(r))
+            .copied()
+            .unwrap_or_else(|| clock.at(host(r.log_time)))
     };
     let series = |topic: Topic, name: &str, scale: f64| -> Result<Series, LogError> {
         let mut s = Series::default();
@@ -264,10 +354,10 @@ pub fn extract(log: &Log, params: &Params) -> Result<LogData, LogError> {
         }
         check_times(name, &s.t)?;
     }
-    let inputs_from_actuators = actuator_inputs(log, params, &vt, t0, 3.0 * clock.rms + 1e-3)?;
+    let inputs_from_actuators = actuator_inputs(log, params, &vt, t0)?;
     let (inputs, input_source) = match inputs_from_actuators {
         Some(i) => (i, "/vbs/actuators"),
-        None => (command_inputs(log, params, &vt, t0)?, "/vbs/command"),
+        None => (command_inputs(log, params, &vt_host, t0)?, "/vbs/command"),
     };
     let t_end = depth
         .t
@@ -348,14 +438,13 @@ fn actuator_inputs(
     params: &Params,
     vt: &dyn Fn(&vbs_telemetry::Record) -> f64,
     t0: f64,
-    tolerance: f64,
 ) -> Result<Option<Vec<(f64, Inputs)>>, LogError> {
     let topic = Topic::Actuators.name();
     // Acknowledged commands: an input change first seen in a sampled echo (ArduSub streams
     // SERVO_OUTPUT_RAW at a few Hz) happened at the latest ack since the previous echo, if
-    // that ack is clearly earlier than the echo (by more than `tolerance`, the uncertainty of
-    // an ack's host time in vehicle time); an echo sent at the change itself keeps its own,
-    // exact, vehicle time.
+    // that ack is earlier than the echo (an ack is placed at the vehicle time of the message
+    // received before it: within one telemetry period before the change); an echo sent at
+    // the change itself (as the virtual prototype sends one) keeps its own, exact, time.
     let acks: Vec<f64> = log
         .topic(Topic::Command.name())
         .filter(|r| {
@@ -404,7 +493,7 @@ fn actuator_inputs(
         let when = if changes.last().is_some_and(|c| c.1 != u) {
             acks.iter()
                 .copied()
-                .filter(|a| *a > previous_echo && *a < t - tolerance)
+                .filter(|a| *a > previous_echo && *a < t)
                 .fold(t, |_, a| a)
         } else {
             t
@@ -464,18 +553,33 @@ fn command_inputs(
     Ok(collapse(changes))
 }
 
-/// A robust estimate of a signal's white-noise standard deviation: the median absolute
-/// second difference over 0.6745 √6 (insensitive to slopes, steps and curvature).
+/// A robust estimate of a signal's white-noise standard deviation from its second
+/// differences `d` (insensitive to slopes and curvature; a step spoils only two of them):
+/// the median of |d| over 0.6745 √6 gives a first scale; then the mean square of the `d`
+/// within 4.5 of those scales, over 6, twice — a median alone is off for a quantised signal
+/// (a current sent in steps of 10 mA comes out 40 % low).
 pub fn noise_sigma(s: &Series) -> f64 {
     if s.len() < 5 {
         return 0.0;
     }
-    let mut d: Vec<f64> =
-        s.v.windows(3)
-            .map(|w| (w[2] - 2.0 * w[1] + w[0]).abs())
-            .collect();
-    d.sort_by(f64::total_cmp);
-    d[d.len() / 2] / (0.674_489_750_196_081_7 * 6f64.sqrt())
+    let d: Vec<f64> = s.v.windows(3).map(|w| w[2] - 2.0 * w[1] + w[0]).collect();
+    let mut a: Vec<f64> = d.iter().map(|x| x.abs()).collect();
+    a.sort_by(f64::total_cmp);
+    let mut sigma = a[a.len() / 2] / (0.674_489_750_196_081_7 * 6f64.sqrt());
+    if sigma == 0.0 {
+        // Over half the differences are exactly zero (a quantised, mostly constant signal):
+        // start from the smallest step seen.
+        sigma = a.iter().copied().find(|x| *x > 0.0).unwrap_or(0.0) / 6f64.sqrt();
+    }
+    for _ in 0..2 {
+        let limit = 4.5 * 6f64.sqrt() * sigma;
+        let kept: Vec<f64> = d.iter().copied().filter(|x| x.abs() <= limit).collect();
+        if kept.is_empty() {
+            break;
+        }
+        sigma = (kept.iter().map(|x| x * x).sum::<f64>() / kept.len() as f64 / 6.0).sqrt();
+    }
+    sigma
 }
 
 #[cfg(test)]
@@ -503,6 +607,38 @@ mod tests {
             .collect();
         let s = noise_sigma(&Series { t, v });
         assert!((s - 0.01).abs() < 0.001, "{s}");
+    }
+
+    #[test]
+    fn noise_estimate_holds_for_a_quantised_signal() {
+        // 10 mA of noise sent in steps of 10 mA (BATTERY_STATUS' cA), on a mostly-zero current
+        // with a few pump runs: the estimate is the noise and the quantisation together,
+        // sqrt(0.01² + 0.01²/12) = 0.0104 A.
+        let mut rng = 7u64;
+        let mut gauss = move || {
+            let mut u = || {
+                rng ^= rng << 13;
+                rng ^= rng >> 7;
+                rng ^= rng << 17;
+                ((rng >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+            };
+            let (a, b) = (u(), u());
+            (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
+        };
+        let t: Vec<f64> = (0..6000).map(|k| k as f64 * 0.1).collect();
+        let v: Vec<f64> = t
+            .iter()
+            .map(|t| {
+                let i = if (t % 60.0) < 5.0 {
+                    0.8 + 0.05 * (t % 60.0)
+                } else {
+                    0.0
+                };
+                ((i + 0.01 * gauss()) * 100.0).round() / 100.0
+            })
+            .collect();
+        let s = noise_sigma(&Series { t, v });
+        assert!((s - 0.0104).abs() < 0.0008, "{s}");
     }
 
     #[test]

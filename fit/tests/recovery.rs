@@ -63,13 +63,18 @@ fn log_of(truth: &Params, plan: &Plan, rate: f64, sigma: [f64; 3], seed: u64) ->
         };
         serde_json::json!({"voltage_fore_v": vf, "voltage_aft_v": va, "vent_ratio_fore": u.vent_ratio[0], "vent_ratio_aft": u.vent_ratio[1]})
     };
+    // The echo of the inputs carries the vehicle's time (SERVO_OUTPUT_RAW's time_usec).
+    let echo = |t: f64, u: &Inputs| {
+        let mut r = rec("/vbs/actuators", t, actuators(u));
+        r.publish_time = (t * 1e9).round() as u64;
+        r
+    };
     let mut changes = plan.changes.iter().peekable();
     for s in &r.samples {
         // An input change between samples is echoed at its own time; one at a sample's
         // instant after that sample (which still shows the inputs before it).
         while let Some(c) = changes.next_if(|c| c.t < s.t) {
-            log.records
-                .push(rec("/vbs/actuators", c.t, actuators(&c.inputs)));
+            log.records.push(echo(c.t, &c.inputs));
         }
         let ms = (s.t * 1e3).round() as u64;
         let mut depth = rec(
@@ -92,11 +97,9 @@ fn log_of(truth: &Params, plan: &Plan, rate: f64, sigma: [f64; 3], seed: u64) ->
             s.t,
             serde_json::json!({"current_a": i, "voltage_v": 11.1}),
         ));
-        log.records
-            .push(rec("/vbs/actuators", s.t, actuators(&s.inputs)));
+        log.records.push(echo(s.t, &s.inputs));
         while let Some(c) = changes.next_if(|c| c.t == s.t) {
-            log.records
-                .push(rec("/vbs/actuators", c.t, actuators(&c.inputs)));
+            log.records.push(echo(c.t, &c.inputs));
         }
     }
     log

@@ -486,7 +486,8 @@ fn write_mcap(
             w.write(Topic::Command, lt, lt, &c)
                 .map_err(|e| io_err(path, e))?;
         }
-        w.write(Topic::Actuators, lt, lt, &actuators(u))
+        // publish_time: the vehicle's clock, as SERVO_OUTPUT_RAW's time_usec gives it.
+        w.write(Topic::Actuators, lt, ns(t), &actuators(u))
             .map_err(|e| io_err(path, e))?;
         *last = Some(*u);
         Ok(())
@@ -552,7 +553,7 @@ fn write_mcap(
         // What each tank's model sees (a stall cut shows here).
         act.voltage_fore_v = o.voltage[0];
         act.voltage_aft_v = o.voltage[1];
-        w.write(Topic::Actuators, lt, lt, &act)
+        w.write(Topic::Actuators, lt, ns(t), &act)
             .map_err(|e| io_err(path, e))?;
         while let Some(c) = changes.next_if(|c| c.t == t) {
             write_inputs(&mut w, c.t, &c.inputs, &mut last_inputs)?;
