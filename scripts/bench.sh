@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Long benchmarks, kept out of the test command. Prints:
-#  - criterion: a fill from empty to stall at rtol 1e-8 (model/benches/actuator.rs);
+#  - criterion: a fill from empty to stall at rtol 1e-8 (model/benches/actuator.rs), the
+#    vehicle maneuvers, an FMU doStep; a 3-parameter fit of a 60 s log (fit/benches/fit.rs);
+#    the bridge's decode+MCAP throughput;
 #  - the wall time of every `vbs analyze` call and of `vbs figures`, median of N runs of the
 #    whole process (start-up included), measured with `date +%s%N` around each run.
 # Numbers on shared machines are noisy: compare medians within one run of this script.
@@ -12,6 +14,8 @@ cargo bench -p vbs-model --bench actuator -- --noplot 2>/dev/null | grep -E "^fi
 cargo bench -p vbs-model --bench maneuvers -- --noplot 2>&1 | grep -E "steps,|^maneuver|time:"
 cargo xtask fmu >/dev/null
 cargo bench -p vbs-fmu --bench dostep 2>/dev/null | tail -3
+cargo bench -p vbs-fit --bench fit 2>/dev/null | grep -A3 "^3-parameter"
+cargo bench -p vbs-bridge --bench record 2>/dev/null | grep -E "msg/s|messages" | tail -2 || true
 "$(./scripts/python-env.sh)" tests/fmu/bench_fmpy.py target/fmu
 vbs=./target/release/vbs
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT

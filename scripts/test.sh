@@ -23,10 +23,22 @@ cargo xtask fmu >/dev/null
 step "tests"
 cargo test --workspace --release
 
-step "end-to-end: vbs figures on the built-in defaults"
+step "end-to-end: the main job (scripts/demo.sh) on the built-in defaults"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-./target/release/vbs figures --out "$out" --quiet >/dev/null
-n=$(ls "$out"/*.png | wc -l)
+./scripts/demo.sh "$out" 2>"$out/demo.log" || { cat "$out/demo.log" >&2; exit 1; }
+n=$(ls "$out"/figures/*.png | wc -l)
 [ "$n" -ge 10 ] || { echo "expected at least 10 figures, found $n" >&2; exit 1; }
+# The identified values against the virtual prototype's truth (demo.sh's --set): within 3 %.
+"$VBS_PYTHON" - "$out/fit.json" <<'PY' || { cat "$out/demo.log" >&2; exit 1; }
+import json, sys
+truth = {"actuator.nozzle_efficiency": 0.12, "vehicle.enclosure.buoyancy": 10.45,
+         "vehicle.enclosure.x": 0.335, "actuator.motor_torque_constant": 0.0100,
+         "actuator.motor_resistance": 0.40, "actuator.pump_displacement": 1.1e-7}
+r = json.load(open(sys.argv[1]))
+bad = [f"{k}: {r['parameters'][k]['value']} (true {t})" for k, t in truth.items()
+       if abs(r["parameters"][k]["value"] / t - 1) > 0.03]
+assert r["converged"] and not bad, bad or r["warnings"]
+print("demo: identified within 3 % of the truth", file=sys.stderr)
+PY
 echo "all tests passed" >&2

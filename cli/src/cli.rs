@@ -259,13 +259,13 @@ pub struct FitArgs {
     #[arg(long, default_value = "params", value_name = "params|neutral|H|HF,HA")]
     pub initial_fill: String,
     /// Depth noise [m] (default: estimated from the log).
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub sigma_depth: Option<f64>,
     /// Pitch noise [rad] (default: estimated from the log).
-    #[arg(long, value_name = "RAD")]
+    #[arg(long, value_name = "RAD", allow_negative_numbers = true)]
     pub sigma_pitch: Option<f64>,
     /// Pump current noise [A] (default: estimated from the log).
-    #[arg(long, value_name = "A")]
+    #[arg(long, value_name = "A", allow_negative_numbers = true)]
     pub sigma_current: Option<f64>,
     /// Largest number of optimiser starts (more where the first ends poorly).
     #[arg(long, default_value_t = 4)]
