@@ -2,7 +2,8 @@
 # The main job, end to end on the built-in defaults, as the pool team and the simulation
 # engineers would chain it:
 #   1. the virtual prototype (`vbs-bridge sim-vehicle`) on a pseudo-terminal — a pool vehicle
-#      whose nozzle, trim and motor differ from data/demo_platform.toml by 5-20 %;
+#      whose nozzle, trim and motor differ from data/demo_platform.toml by 5-20 %
+#      (data/virtual_pool_vehicle.sets);
 #   2. `vbs-bridge record` runs the identification plan (data/identification_plan.toml, 60 s)
 #      against it and logs everything to out/demo/pool.mcap;
 #   3. `vbs fit` identifies the parameters from that log (values, 95 % intervals, plots);
@@ -22,9 +23,11 @@ vbs=./target/release/vbs
 bridge=./target/release/vbs-bridge
 t0=$(date +%s)
 
-truth=(--set actuator.nozzle_efficiency=0.12 --set vehicle.enclosure.buoyancy=10.45
-       --set vehicle.enclosure.x=0.335 --set actuator.motor_torque_constant=0.0100
-       --set actuator.motor_resistance=0.40 --set actuator.pump_displacement=1.1e-7)
+# The pool vehicle's true values (data/virtual_pool_vehicle.sets), as --set overrides.
+truth=()
+while IFS= read -r line; do
+  case "$line" in ''|'#'*) ;; *) truth+=(--set "$line") ;; esac
+done < data/virtual_pool_vehicle.sets
 echo "== 1. virtual prototype on a pty (10x real time, seed 1)" >&2
 "$bridge" sim-vehicle --pty --quiet --speed 10 --seed 1 --initial-depth 2.0 "${truth[@]}" > "$out/sim-vehicle.out" &
 sim=$!

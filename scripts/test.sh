@@ -29,12 +29,12 @@ trap 'rm -rf "$out"' EXIT
 ./scripts/demo.sh "$out" 2>"$out/demo.log" || { cat "$out/demo.log" >&2; exit 1; }
 n=$(ls "$out"/figures/*.png | wc -l)
 [ "$n" -ge 10 ] || { echo "expected at least 10 figures, found $n" >&2; exit 1; }
-# The identified values against the virtual prototype's truth (demo.sh's --set): within 3 %.
-"$VBS_PYTHON" - "$out/fit.json" <<'PY' || { cat "$out/demo.log" >&2; exit 1; }
+# The identified values against the virtual prototype's truth (data/virtual_pool_vehicle.sets,
+# which demo.sh gives it): within 3 %.
+"$VBS_PYTHON" - "$out/fit.json" data/virtual_pool_vehicle.sets <<'PY' || { cat "$out/demo.log" >&2; exit 1; }
 import json, sys
-truth = {"actuator.nozzle_efficiency": 0.12, "vehicle.enclosure.buoyancy": 10.45,
-         "vehicle.enclosure.x": 0.335, "actuator.motor_torque_constant": 0.0100,
-         "actuator.motor_resistance": 0.40, "actuator.pump_displacement": 1.1e-7}
+truth = {k.strip(): float(v) for k, v in (l.split("=") for l in open(sys.argv[2])
+                                           if l.strip() and not l.startswith("#"))}
 r = json.load(open(sys.argv[1]))
 bad = [f"{k}: {r['parameters'][k]['value']} (true {t})" for k, t in truth.items()
        if abs(r["parameters"][k]["value"] / t - 1) > 0.03]

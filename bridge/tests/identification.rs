@@ -16,15 +16,22 @@ use std::process::{Child, Command, Stdio};
 use vbs_fit::{FitOptions, InitialFill, default_free, extract, fit};
 use vbs_model::params::Params;
 
-/// The truth the virtual prototype runs (`--set`), as in fit/tests/recovery.rs.
-const TRUTH: [(&str, f64); 6] = [
-    ("actuator.nozzle_efficiency", 0.12),
-    ("vehicle.enclosure.buoyancy", 10.45),
-    ("vehicle.enclosure.x", 0.335),
-    ("actuator.motor_torque_constant", 0.0100),
-    ("actuator.motor_resistance", 0.40),
-    ("actuator.pump_displacement", 1.1e-7),
-];
+/// The "pool vehicle" the virtual prototype runs: data/virtual_pool_vehicle.sets, the demo
+/// platform's keys and the values that replace the file's (5 to 20 % off).
+fn truth_sets() -> Vec<(String, f64)> {
+    include_str!(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../data/virtual_pool_vehicle.sets"
+    ))
+    .lines()
+    .map(str::trim)
+    .filter(|l| !l.is_empty() && !l.starts_with('#'))
+    .map(|l| {
+        let (k, v) = l.split_once('=').unwrap();
+        (k.trim().to_string(), v.trim().parse().unwrap())
+    })
+    .collect()
+}
 
 /// The virtual prototype and the recorder run this many times faster than real time.
 const SPEED: &str = "20";
@@ -44,7 +51,7 @@ fn record(seed: u64) -> (Vec<u8>, String) {
     // Kept after the test (in the target directory), for a look at any that fails.
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("identification");
     std::fs::create_dir_all(&dir).unwrap();
-    let sets: Vec<String> = TRUTH
+    let sets: Vec<String> = truth_sets()
         .iter()
         .flat_map(|(k, v)| ["--set".to_string(), format!("{k}={v}")])
         .collect();
@@ -106,8 +113,8 @@ fn record(seed: u64) -> (Vec<u8>, String) {
 #[test]
 fn twenty_seeded_pool_recordings_give_the_parameters_to_3_percent_with_honest_intervals() {
     let mut truth = Params::demo_platform().unwrap();
-    for (k, v) in TRUTH {
-        truth.set(k, v).unwrap();
+    for (k, v) in truth_sets() {
+        truth.set(&k, v).unwrap();
     }
     // The fit starts from the file, as the pool team's would, and knows only that the vehicle
     // was at rest (neutral fills) when the recording began.

@@ -34,22 +34,29 @@ fn tmpdir(name: &str) -> PathBuf {
     d
 }
 
-/// The vehicle simulated: the demo platform with six values off the file's by 5 to 20 %.
-const TRUTH: [(&str, f64); 6] = [
-    ("actuator.nozzle_efficiency", 0.12),
-    ("vehicle.enclosure.buoyancy", 10.45),
-    ("vehicle.enclosure.x", 0.335),
-    ("actuator.motor_torque_constant", 0.0100),
-    ("actuator.motor_resistance", 0.40),
-    ("actuator.pump_displacement", 1.1e-7),
-];
+/// The "pool vehicle" the virtual prototype runs: data/virtual_pool_vehicle.sets, the demo
+/// platform's keys and the values that replace the file's (5 to 20 % off).
+fn truth_sets() -> Vec<(String, f64)> {
+    include_str!(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../data/virtual_pool_vehicle.sets"
+    ))
+    .lines()
+    .map(str::trim)
+    .filter(|l| !l.is_empty() && !l.starts_with('#'))
+    .map(|l| {
+        let (k, v) = l.split_once('=').unwrap();
+        (k.trim().to_string(), v.trim().parse().unwrap())
+    })
+    .collect()
+}
 
 /// `vbs simulate` of the truth through the shipped identification scenario, from rest at
 /// its neutral fill, logged at 20 Hz.
 fn simulated_log(dir: &Path) -> PathBuf {
     let mut truth = Params::demo_platform().unwrap();
-    for (k, v) in TRUTH {
-        truth.set(k, v).unwrap();
+    for (k, v) in truth_sets() {
+        truth.set(&k, v).unwrap();
     }
     let v = Vehicle::from_params(&truth).unwrap();
     let neutral = v.body.neutral_water_volume() / (2.0 * v.act.tank_volume);
@@ -64,7 +71,7 @@ fn simulated_log(dir: &Path) -> PathBuf {
     .map(|s| s.to_string())
     .collect();
     args.push(repo("data/identification_scenario.toml"));
-    for (k, v) in TRUTH {
+    for (k, v) in truth_sets() {
         args.extend(["--set".to_string(), format!("{k}={v}")]);
     }
     // Rust prints the shortest text that reads back to the same number: the fill is exact.
@@ -110,12 +117,16 @@ fn a_simulated_log_gives_the_true_parameters_back_to_0_1_percent_in_the_interfac
     assert!(v["iterations"].as_u64().unwrap() > 0);
     assert_eq!(v["warnings"], json!([]), "{v}");
     let params = v["parameters"].as_object().unwrap();
-    assert_eq!(params.len(), TRUTH.len(), "the default free set: {v}");
-    for (k, t) in TRUTH {
-        let e = &params[k];
+    assert_eq!(
+        params.len(),
+        truth_sets().len(),
+        "the default free set: {v}"
+    );
+    for (k, t) in truth_sets() {
+        let e = &params[&k];
         let value = e["value"].as_f64().unwrap();
         assert!(((value - t) / t).abs() < 1e-3, "{k}: {value} (true {t})");
-        let file = Params::demo_platform().unwrap().get(k).unwrap();
+        let file = Params::demo_platform().unwrap().get(&k).unwrap();
         assert_eq!(
             e["initial"].as_f64().unwrap(),
             file,
@@ -141,7 +152,7 @@ fn a_simulated_log_gives_the_true_parameters_back_to_0_1_percent_in_the_interfac
         .iter()
         .map(|n| n.as_str().unwrap())
         .collect();
-    assert_eq!(names.len(), TRUTH.len());
+    assert_eq!(names.len(), truth_sets().len());
     let m = v["correlation"]["matrix"].as_array().unwrap();
     for (a, row) in m.iter().enumerate() {
         for (b, c) in row.as_array().unwrap().iter().enumerate() {

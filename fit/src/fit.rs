@@ -553,8 +553,8 @@ pub fn fit(
     // Start from the params file; restart from spread points while the fit stays poor (a
     // reduced chi-square far above 1: a local minimum, or a model that does not fit).
     let spreads = [0.0, 0.3, -0.3, 0.6];
-    for (s, spread) in spreads.iter().enumerate().take(opts.max_starts.max(1)) {
-        let mut problem = Problem::new(
+    let new_problem = || {
+        Problem::new(
             params.clone(),
             &free,
             data,
@@ -562,7 +562,10 @@ pub fn fit(
             opts.initial_fill,
             sigma,
             progress,
-        );
+        )
+    };
+    for (s, spread) in spreads.iter().enumerate().take(opts.max_starts.max(1)) {
+        let mut problem = new_problem();
         let x_start = DVector::from_iterator(
             free.len(),
             free.iter().zip(&x0).enumerate().map(|(k, (f, x))| {
@@ -599,15 +602,7 @@ pub fn fit(
     let (cost, x, converged, iterations) =
         best.ok_or("the model could not be simulated at any start (parameters out of range?)")?;
     // Uncertainty at the optimum.
-    let problem = Problem::new(
-        params.clone(),
-        &free,
-        data,
-        start,
-        opts.initial_fill,
-        sigma,
-        progress,
-    );
+    let problem = new_problem();
     // With the Jacobian's own error (the simulations' tolerance over the step, and
     // truncation), which tells a direction the log truly does not see from one it sees weakly.
     let (jx, jerr) = problem

@@ -107,18 +107,28 @@ pub fn log_of(truth: &Params, plan: &Plan, rate: f64, sigma: [f64; 3], seed: u64
     log
 }
 
-/// The demo platform with "true" values off the file's by a few to 20 %.
+/// The "pool vehicle" the virtual prototype runs (data/virtual_pool_vehicle.sets): the demo
+/// platform's keys and the values that replace the file's.
+pub fn truth_sets() -> Vec<(String, f64)> {
+    include_str!(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../data/virtual_pool_vehicle.sets"
+    ))
+    .lines()
+    .map(str::trim)
+    .filter(|l| !l.is_empty() && !l.starts_with('#'))
+    .map(|l| {
+        let (k, v) = l.split_once('=').unwrap();
+        (k.trim().to_string(), v.trim().parse().unwrap())
+    })
+    .collect()
+}
+
+/// The demo platform with the pool vehicle's values.
 pub fn truth() -> Params {
     let mut p = Params::demo_platform().unwrap();
-    for (k, v) in [
-        ("actuator.nozzle_efficiency", 0.12),
-        ("vehicle.enclosure.buoyancy", 10.45),
-        ("vehicle.enclosure.x", 0.335),
-        ("actuator.motor_torque_constant", 0.0100),
-        ("actuator.motor_resistance", 0.40),
-        ("actuator.pump_displacement", 1.1e-7),
-    ] {
-        p.set(k, v).unwrap();
+    for (k, v) in truth_sets() {
+        p.set(&k, v).unwrap();
     }
     p.validate().unwrap();
     p
