@@ -34,7 +34,7 @@ fn truth_sets() -> Vec<(String, f64)> {
 }
 
 /// The virtual prototype and the recorder run this many times faster than real time.
-const SPEED: &str = "20";
+const SPEED: &str = "10";
 
 struct Guard(Child);
 
