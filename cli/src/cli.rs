@@ -26,6 +26,9 @@ pub enum Command {
     /// Print the parameter set in use, with units and provenance.
     Params(ParamsArgs),
     /// Fit the model's unknown parameters to a log (a pool recording or a simulated one).
+    ///
+    /// Without --params, the parameter set the log's metadata names (a file here or a built-in
+    /// set), else the notional vehicle.
     Fit(FitArgs),
 }
 
