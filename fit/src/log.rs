@@ -219,9 +219,9 @@ pub fn extract(log: &Log, params: &Params) -> Result<LogData, LogError> {
     // host instant, and at a virtual vehicle's --speed 10 reads are 0.1 s of vehicle time
     // apart); failing one within a second, the host log time put on the vehicle clock, kept
     // between the vehicle times of the timestamped messages around it in the file.
-    // /vbs/actuators always has the vehicle's time as its publish time (SERVO_OUTPUT_RAW's
-    // time_usec); /vbs/pump where it came with a time_boot_ms (NAMED_VALUE_FLOAT), which
-    // shows as a publish time apart from the log time; commands and events are the host's.
+    // /vbs/actuators has the vehicle's time as its publish time (SERVO_OUTPUT_RAW's
+    // time_usec), and /vbs/pump where it came with a time_boot_ms (NAMED_VALUE_FLOAT): a
+    // publish time apart from the log time; commands and events are the host's.
     let stamped = |r: &vbs_telemetry::Record| -> Option<f64> {
         match r
             .json
@@ -230,8 +230,9 @@ pub fn extract(log: &Log, params: &Params) -> Result<LogData, LogError> {
             .and_then(|v| v.as_f64())
         {
             Some(ms) => Some(ms * 1e-3),
-            None if r.topic == Topic::Actuators.name() => Some(r.publish_time as f64 * 1e-9),
-            None if r.topic == Topic::Pump.name() && r.publish_time != r.log_time => {
+            None if (r.topic == Topic::Actuators.name() || r.topic == Topic::Pump.name())
+                && r.publish_time != r.log_time =>
+            {
                 Some(r.publish_time as f64 * 1e-9)
             }
             None => None,
@@ -283,10 +284,18 @@ pub fn extract(log: &Log, params: &Params) -> Result<LogData, LogError> {
                 t
             }
         });
+        // Only what the vehicle sends without a time (the pump current, acks) follows the
+        // stream; an echo without a vehicle time (a writer that left publish_time at the
+        // log time) keeps the host's.
+        let follows_stream = r.topic == Topic::Pump.name() || r.topic == Topic::Command.name();
         let stream_t = match (own[k], last_before[k]) {
             (Some(t), _) => t,
             // Sent after the stamped message before it, received within a second.
-            (None, Some((lt, tv))) if r.log_time.saturating_sub(lt) < 1_000_000_000 => tv,
+            (None, Some((lt, tv)))
+                if follows_stream && r.log_time.saturating_sub(lt) < 1_000_000_000 =>
+            {
+                tv
+            }
             _ => host_t,
         };
         by_stream.insert(key(r), stream_t);

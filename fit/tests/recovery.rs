@@ -196,3 +196,43 @@ fn an_unidentifiable_pair_is_reported_not_returned_confidently() {
         assert!(e.std_error.is_none() && e.ci95.is_none(), "{key}: {e:?}");
     }
 }
+
+/// A writer that leaves the echo's publish time at its log time (no vehicle time on
+/// `/vbs/actuators`) is read by the host clock, which for a simulated log is exact: the
+/// parameters come back as from the stamped log.
+#[test]
+fn an_echo_without_a_vehicle_time_is_placed_by_the_host_clock() {
+    let truth = truth();
+    let plan = plan(neutral_fill(&truth));
+    let mut log = log_of(&truth, &plan, 20.0, [0.0; 3], 1);
+    for r in log
+        .records
+        .iter_mut()
+        .filter(|r| r.topic == "/vbs/actuators")
+    {
+        r.publish_time = r.log_time;
+    }
+    let mut base = truth.clone();
+    base.set("actuator.nozzle_efficiency", 0.10).unwrap();
+    base.set("vehicle.enclosure.buoyancy", 10.5).unwrap();
+    let data = extract(&log, &base).unwrap();
+    let changes: Vec<f64> = data.inputs.iter().skip(1).map(|c| c.0).collect();
+    let planned: Vec<f64> = plan.changes.iter().map(|c| c.t).collect();
+    assert_eq!(changes.len(), planned.len());
+    for (a, b) in changes.iter().zip(&planned) {
+        assert!((a - b).abs() < 1e-6, "change at {a} (planned {b})");
+    }
+    let free = vec![
+        "actuator.nozzle_efficiency".to_string(),
+        "vehicle.enclosure.buoyancy".to_string(),
+    ];
+    let r = fit(&base, &free, &data, &at_rest(), &|_| {}).unwrap();
+    for (key, e) in &r.estimates {
+        let t = truth.get(key).unwrap();
+        assert!(
+            ((e.value - t) / t).abs() < 1e-3,
+            "{key}: {} (true {t})",
+            e.value
+        );
+    }
+}
