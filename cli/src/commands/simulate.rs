@@ -8,6 +8,7 @@ use serde::Serialize;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use vbs_model::actuator::EventKind;
 use vbs_model::maneuver::{self, Inputs, Q, RunResult, Sample, THETA, U, Vehicle, W, X, Z};
 use vbs_model::ode::Options;
 use vbs_model::params::{Params, Topology};
@@ -493,6 +494,11 @@ fn write_mcap(
         Ok(())
     };
     let mut events = r.events.iter().peekable();
+    let mut cuts = r
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::VoltageCut)
+        .peekable();
     let mut last_flush = 0.0;
     for smp in &r.samples {
         let (t, y, o, u) = (smp.t, &smp.y, &smp.out, &smp.inputs);
@@ -515,9 +521,28 @@ fn write_mcap(
                 .map_err(|e| io_err(path, e))?;
         }
         // Input changes between samples go out at their own time; one at a sample's instant
-        // after that sample (which shows the inputs before it), as a recorder sees them.
-        while let Some(c) = changes.next_if(|c| c.t < t) {
-            write_inputs(&mut w, c.t, &c.inputs, &mut last_inputs)?;
+        // after that sample (which shows the inputs before it), as a recorder sees them. So
+        // does a stall cut (the vehicle's own change of a voltage): the echo at its instant
+        // shows what the tanks see after it, as this sample does.
+        loop {
+            let change = changes.peek().filter(|c| c.t < t).map(|c| c.t);
+            let cut = cuts.peek().filter(|e| e.t < t).map(|e| e.t);
+            match (change, cut) {
+                (Some(tc), tx) if tx.is_none_or(|tx| tc <= tx) => {
+                    if let Some(c) = changes.next() {
+                        write_inputs(&mut w, c.t, &c.inputs, &mut last_inputs)?;
+                    }
+                }
+                (_, Some(tx)) => {
+                    cuts.next();
+                    let mut act = actuators(u);
+                    act.voltage_fore_v = o.voltage[0];
+                    act.voltage_aft_v = o.voltage[1];
+                    w.write(Topic::Actuators, epoch + ns(tx), ns(tx), &act)
+                        .map_err(|e| io_err(path, e))?;
+                }
+                _ => break,
+            }
         }
         if last_inputs.is_none() {
             write_inputs(&mut w, t, u, &mut last_inputs)?;
