@@ -370,3 +370,58 @@ fn a_log_cut_short_is_fitted_on_what_it_holds_with_a_warning() {
     let n = v["samples"]["depth"].as_u64().unwrap();
     assert!((600..1150).contains(&n), "a part of the 1201 samples: {n}");
 }
+
+/// A run whose vehicle cuts its own pump at the stall (the notional vehicle's `pitch`
+/// scenario, pump per tank): the log echoes the cut at its instant, so the model of the same
+/// parameters follows the log exactly and the fit stays where it started.
+#[test]
+fn a_stall_cut_is_in_the_log_at_its_instant() {
+    let dir = tmpdir("cut-at-stall");
+    let log = dir.join("pitch.mcap");
+    let o = vbs(&[
+        "simulate",
+        "--scenario",
+        "pitch",
+        "--out",
+        log.to_str().unwrap(),
+        "--output-interval",
+        "0.05",
+        "--json",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(
+        run["events"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|e| e["kind"] == "voltage_cut"),
+        "{run}"
+    );
+    let o = vbs(&[
+        "fit",
+        log.to_str().unwrap(),
+        "--free",
+        "actuator.nozzle_efficiency",
+        "--no-plot",
+        "--json",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(
+        v["params"].as_str().unwrap().contains("notional"),
+        "{}",
+        v["params"]
+    );
+    let eta = v["parameters"]["actuator.nozzle_efficiency"]["value"]
+        .as_f64()
+        .unwrap();
+    assert!((eta - 0.9).abs() < 1e-6, "{eta}");
+    assert!(
+        v["rmse"]["current_a"].as_f64().unwrap() < 1e-6,
+        "{}",
+        v["rmse"]
+    );
+}
