@@ -19,6 +19,17 @@ fn vbs(args: &[&str]) -> Output {
         .expect("vbs runs")
 }
 
+/// Run `vbs ARGS`, which must succeed, and read its stdout as JSON.
+fn ok_json(args: &[&str]) -> Value {
+    let o = vbs(args);
+    assert!(
+        o.status.success(),
+        "vbs {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
 fn repo(rel: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("..")
@@ -100,7 +111,7 @@ fn a_simulated_log_gives_the_true_parameters_back_to_0_1_percent_in_the_interfac
     let dir = tmpdir("recover");
     let log = simulated_log(&dir);
     let plot = dir.join("fit.png");
-    let o = vbs(&[
+    let v = ok_json(&[
         "fit",
         log.to_str().unwrap(),
         "--params",
@@ -111,8 +122,6 @@ fn a_simulated_log_gives_the_true_parameters_back_to_0_1_percent_in_the_interfac
         plot.to_str().unwrap(),
         "--json",
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["converged"], true, "{v}");
     assert!(v["iterations"].as_u64().unwrap() > 0);
     assert_eq!(v["warnings"], json!([]), "{v}");
@@ -182,7 +191,7 @@ fn without_params_the_log_names_them_and_the_free_keys_can_be_chosen() {
     let dir = tmpdir("defaults");
     let log = simulated_log(&dir);
     // The log's metadata names the demo platform's file: it is used (here, from its path).
-    let o = vbs(&[
+    let v = ok_json(&[
         "fit",
         log.to_str().unwrap(),
         "--free",
@@ -193,8 +202,6 @@ fn without_params_the_log_names_them_and_the_free_keys_can_be_chosen() {
         "--json",
         "--quiet",
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(
         v["params"].as_str().unwrap().contains("demo_platform"),
         "{}",
@@ -378,7 +385,7 @@ fn a_log_cut_short_is_fitted_on_what_it_holds_with_a_warning() {
 fn a_stall_cut_is_in_the_log_at_its_instant() {
     let dir = tmpdir("cut-at-stall");
     let log = dir.join("pitch.mcap");
-    let o = vbs(&[
+    let run = ok_json(&[
         "simulate",
         "--scenario",
         "pitch",
@@ -389,8 +396,6 @@ fn a_stall_cut_is_in_the_log_at_its_instant() {
         "--json",
         "--quiet",
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let run: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(
         run["events"]
             .as_array()
@@ -399,7 +404,7 @@ fn a_stall_cut_is_in_the_log_at_its_instant() {
             .any(|e| e["kind"] == "voltage_cut"),
         "{run}"
     );
-    let o = vbs(&[
+    let v = ok_json(&[
         "fit",
         log.to_str().unwrap(),
         "--free",
@@ -408,8 +413,6 @@ fn a_stall_cut_is_in_the_log_at_its_instant() {
         "--json",
         "--quiet",
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(
         v["params"].as_str().unwrap().contains("notional"),
         "{}",

@@ -42,6 +42,17 @@ struct Rmse {
     current_a: f64,
 }
 
+impl From<[f64; 3]> for Rmse {
+    /// From `[depth, pitch, current]`, the order of vbs-fit's arrays.
+    fn from([depth_m, pitch_rad, current_a]: [f64; 3]) -> Self {
+        Self {
+            depth_m,
+            pitch_rad,
+            current_a,
+        }
+    }
+}
+
 #[derive(Debug, Serialize)]
 struct Correlation {
     names: Vec<String>,
@@ -211,11 +222,7 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
     };
     let report = Report {
         parameters: result.estimates.iter().cloned().collect(),
-        rmse: Rmse {
-            depth_m: result.rmse[0],
-            pitch_rad: result.rmse[1],
-            current_a: result.rmse[2],
-        },
+        rmse: Rmse::from(result.rmse),
         converged: result.converged,
         iterations: result.iterations,
         residual_plot: plot_path,
@@ -229,11 +236,7 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
                 .collect(),
         },
         start: result.start.iter().cloned().collect(),
-        sigma: Rmse {
-            depth_m: result.sigma[0],
-            pitch_rad: result.sigma[1],
-            current_a: result.sigma[2],
-        },
+        sigma: Rmse::from(result.sigma),
         simulations: result.simulations,
         starts: result.starts,
         samples: Samples {
