@@ -341,10 +341,13 @@ impl VirtualVehicle {
     }
 
     fn cover(&mut self, t: f64) -> Result<(), SimVehicleError> {
-        self.stepper.cover(t).map_err(|e| SimVehicleError::Model {
-            t,
-            message: e.to_string(),
-        })
+        self.stepper
+            .cover(t)
+            .map(|_| ())
+            .map_err(|e| SimVehicleError::Model {
+                t,
+                message: e.to_string(),
+            })
     }
 
     /// Let vehicle time run to `t`: every telemetry message due is sent (sampled at its own

@@ -15,7 +15,9 @@
 //! - warnings: the tank pressure reaching its rating `Pg,f`, and the ambient exceeding the
 //!   tank pressure (reverse vent flow, and water driving the pump forward).
 
+pub use crate::events::EventKind;
 use crate::params::{Environment, Params};
+use crate::words::{Reader, Words};
 use std::f64::consts::PI;
 
 /// Index of the pump speed ω in the state.
@@ -223,52 +225,6 @@ pub struct MotorEval {
     pub flow: f64,
     /// Load torque τ [N m].
     pub torque: f64,
-}
-
-/// What happened at an event (the `kind` of INTERFACES.md's event records).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum EventKind {
-    /// The rotor was released and starts turning.
-    PumpStart,
-    /// The rotor came to rest and is held by the check valve (or stalled at ω = 0).
-    PumpStop,
-    /// The powered pump stalled: speed below the stall fraction of `E/Kb` after the run fraction.
-    Stall,
-    /// The voltage was removed (at a stall, by the scenario's `cut_at_stall`).
-    VoltageCut,
-    /// The bladder is empty: venting stopped at Vw = 0.
-    Empty,
-    /// The tank pressure reached its rating Pg,f (warning; the model goes on).
-    PressureLimit,
-    /// The ambient pressure exceeds the tank pressure: water can drive the pump forward and
-    /// the vent flows backwards (warning: deeper than the precharge supports).
-    InflowThroughPump,
-    /// A tank or the vehicle rose above the surface (warning: no free surface is modelled).
-    AboveSurface,
-}
-
-impl EventKind {
-    /// The name used in JSON and logs.
-    pub fn name(self) -> &'static str {
-        match self {
-            EventKind::PumpStart => "pump_start",
-            EventKind::PumpStop => "pump_stop",
-            EventKind::Stall => "stall",
-            EventKind::VoltageCut => "voltage_cut",
-            EventKind::Empty => "empty",
-            EventKind::PressureLimit => "pressure_limit",
-            EventKind::InflowThroughPump => "inflow_through_pump",
-            EventKind::AboveSurface => "above_surface",
-        }
-    }
-
-    /// Whether the event is a warning about the model's validity or the hardware's limits.
-    pub fn is_warning(self) -> bool {
-        matches!(
-            self,
-            EventKind::PressureLimit | EventKind::InflowThroughPump
-        )
-    }
 }
 
 /// The right-hand side and its intermediates at one state.
@@ -892,6 +848,63 @@ impl Actuator {
         Self::new(Constants {
             precharge: pg0,
             ..self.c
+        })
+    }
+}
+
+impl Words for PumpModes {
+    fn put(&self, out: &mut Vec<f64>) {
+        (self.rotor == Rotor::Held).put(out);
+        self.armed.put(out);
+        self.stalled.put(out);
+    }
+    fn take(r: &mut Reader<'_>) -> Option<Self> {
+        let held = r.bool()?;
+        Some(Self {
+            rotor: if held { Rotor::Held } else { Rotor::Free },
+            armed: r.bool()?,
+            stalled: r.bool()?,
+        })
+    }
+}
+
+impl Words for TankModes {
+    fn put(&self, out: &mut Vec<f64>) {
+        [self.empty, self.over_pressure, self.ambient_above].put(out);
+    }
+    fn take(r: &mut Reader<'_>) -> Option<Self> {
+        let [empty, over_pressure, ambient_above] = <[bool; 3]>::take(r)?;
+        Some(Self {
+            empty,
+            over_pressure,
+            ambient_above,
+        })
+    }
+}
+
+impl Words for Modes {
+    fn put(&self, out: &mut Vec<f64>) {
+        self.pump.put(out);
+        self.tank.put(out);
+    }
+    fn take(r: &mut Reader<'_>) -> Option<Self> {
+        Some(Self {
+            pump: Words::take(r)?,
+            tank: Words::take(r)?,
+        })
+    }
+}
+
+impl Words for Input {
+    fn put(&self, out: &mut Vec<f64>) {
+        out.extend([self.voltage, self.vent_ratio]);
+    }
+    fn take(r: &mut Reader<'_>) -> Option<Self> {
+        let voltage = r.finite().filter(|v| *v >= 0.0)?;
+        let vent_ratio = r.finite().filter(|k| (0.0..1.0).contains(k))?;
+        Some(Self {
+            voltage,
+            vent_ratio,
         })
     }
 }

@@ -9,15 +9,25 @@
 //! runs the equations from here; none has its own copy.
 //!
 //! - [`params`]: parameter files (TOML, values with units and provenance), validated once.
-//! - [`ode`]: the stiff integrator (RODAS4) with dense output and state events.
+//! - [`ode`]: the stiff integrator (Rodas5P) with dense output and state events.
+//! - [`sim`]: the one hybrid-system driver (events, input changes, batch runs and runs
+//!   stepped by a caller's clock).
+//! - [`events`]: the kinds of event a run reports.
 //! - [`actuator`]: one tank with its motor, pump and vent valve (MODEL.md §1).
+//! - [`tank`]: one actuator on its own at a fixed depth, with its energy bookkeeping.
+//! - [`vehicle`]: the 3-DOF body (mass, added mass, damping, restoring forces) and the bare
+//!   hull driven from outside.
+//! - [`maneuver`]: the whole vehicle, body and two actuators in either pump topology.
+//! - [`scenario`]: scenario tables and files, turned into timed input plans.
 //! - [`analysis`]: the design analyses of MODEL.md §2–4 (fill limit, force, venting,
 //!   efficiency, compressed-air comparison, tank sizing).
+//! - [`words`]: plain-data serialisation of a run's dynamic state (for FMU states).
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
 pub mod actuator;
 pub mod analysis;
+pub mod events;
 pub mod maneuver;
 pub mod ode;
 pub mod params;

@@ -9,12 +9,12 @@
 use crate::actuator::{
     Actuator, EventKind, Feed, MotorEval, PUMP_SLOTS, PumpModes, Rotor, TANK_SLOTS, TankModes,
 };
-use crate::ode::{Dynamics, Options, Rodas, Stats, Vector};
+use crate::events::EventRecord;
+use crate::ode::{Dynamics, Options, Stats, Vector};
 use crate::params::{Params, Tank, Topology};
-use crate::sim::{Flow, Grid, Hybrid, SimError, advance};
-use crate::tank::EventRecord;
+use crate::sim::{Flow, Grid, Hybrid, SimError, cut_voltage};
 use crate::vehicle::{Body, VehicleError};
-use crate::words::Words;
+use crate::words::{Reader, Words};
 
 /// Number of states.
 pub const STATES: usize = 14;
@@ -187,6 +187,17 @@ impl Vehicle {
         y
     }
 
+    /// The rest state a run starts from: `start`'s depth and fills, and its pitch or else the
+    /// static pitch of those fills.
+    pub fn start_state(&self, start: &Start) -> Vector<STATES> {
+        let water = [
+            start.fill[0] * self.act.tank_volume,
+            start.fill[1] * self.act_aft.tank_volume,
+        ];
+        let pitch = start.pitch.unwrap_or_else(|| self.body.static_pitch(water));
+        self.rest_state(start.depth, pitch, start.fill)
+    }
+
     #[inline]
     fn water(y: &Vector<STATES>) -> [f64; 2] {
         [y[VOLUME0], y[VOLUME0 + 3]]
@@ -275,69 +286,6 @@ impl Vehicle {
         out.zg = mp.zg;
         out
     }
-
-    /// Set the modes consistent with state `y` and the inputs in force, at a start
-    /// (`previous` None) or after an input change; records newly applying warnings at `t`.
-    pub fn resolve(&mut self, t: f64, previous: Option<(Modes, Inputs)>, y: &mut Vector<STATES>) {
-        let (zt, feeds) = self.feeds(y);
-        for p in 0..2 {
-            let k = self.destination(p);
-            let mut omega = y[OMEGA0 + 3 * p];
-            self.modes.pumps[p] = match k {
-                Some(k) => self.actuator(p).resolve_pump(
-                    previous.as_ref().map(|(m, u)| (&m.pumps[p], u.voltage[p])),
-                    self.inputs.voltage[p],
-                    &mut omega,
-                    y[CURRENT0 + 3 * p],
-                    feeds[k],
-                ),
-                None => PumpModes::default(),
-            };
-            y[OMEGA0 + 3 * p] = omega;
-        }
-        let motors = self.motors(y, &feeds);
-        let inflow = self.inflows(&motors);
-        for k in 0..2 {
-            let mut vw = y[VOLUME0 + 3 * k];
-            let (tm, warnings) = self.actuator(k).resolve_tank(
-                previous.as_ref().map(|(m, _)| &m.tanks[k]),
-                self.inputs.vent_ratio[k],
-                &mut vw,
-                zt[k],
-                inflow[k],
-            );
-            y[VOLUME0 + 3 * k] = vw;
-            self.modes.tanks[k] = tm;
-            for kind in warnings {
-                self.events.push(EventRecord {
-                    t,
-                    kind,
-                    tank: Some(TANKS[k]),
-                });
-            }
-        }
-        let depths = [zt[0], zt[1], y[Z]];
-        for (j, d) in depths.iter().enumerate() {
-            let above = *d < 0.0;
-            if above && previous.is_some_and(|(m, _)| !m.above[j]) {
-                self.events.push(EventRecord {
-                    t,
-                    kind: EventKind::AboveSurface,
-                    tank: TANKS.get(j).copied(),
-                });
-            }
-            self.modes.above[j] = above;
-        }
-    }
-
-    /// Change the inputs at time `t`: resolve the modes, restart the integrator.
-    pub fn set_inputs(&mut self, t: f64, inputs: Inputs, integ: &mut Rodas<STATES>) {
-        let previous = (self.modes, self.inputs);
-        self.inputs = inputs;
-        let mut y = *integ.y();
-        self.resolve(t, Some(previous), &mut y);
-        integ.restart(y);
-    }
 }
 
 impl Dynamics<STATES, SLOTS> for Vehicle {
@@ -422,6 +370,82 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
 }
 
 impl Hybrid<STATES, SLOTS> for Vehicle {
+    type Inputs = Inputs;
+    type Modes = Modes;
+
+    fn inputs(&self) -> Inputs {
+        self.inputs
+    }
+
+    fn modes(&self) -> Modes {
+        self.modes
+    }
+
+    fn restore(&mut self, modes: Modes, inputs: Inputs) {
+        self.modes = modes;
+        self.inputs = inputs;
+    }
+
+    fn events(&self) -> &[EventRecord] {
+        &self.events
+    }
+
+    fn events_mut(&mut self) -> &mut Vec<EventRecord> {
+        &mut self.events
+    }
+
+    fn resolve(&mut self, t: f64, previous: Option<(Modes, Inputs)>, y: &mut Vector<STATES>) {
+        let (zt, feeds) = self.feeds(y);
+        for p in 0..2 {
+            let k = self.destination(p);
+            let mut omega = y[OMEGA0 + 3 * p];
+            self.modes.pumps[p] = match k {
+                Some(k) => self.actuator(p).resolve_pump(
+                    previous.as_ref().map(|(m, u)| (&m.pumps[p], u.voltage[p])),
+                    self.inputs.voltage[p],
+                    &mut omega,
+                    y[CURRENT0 + 3 * p],
+                    feeds[k],
+                ),
+                None => PumpModes::default(),
+            };
+            y[OMEGA0 + 3 * p] = omega;
+        }
+        let motors = self.motors(y, &feeds);
+        let inflow = self.inflows(&motors);
+        for k in 0..2 {
+            let mut vw = y[VOLUME0 + 3 * k];
+            let (tm, warnings) = self.actuator(k).resolve_tank(
+                previous.as_ref().map(|(m, _)| &m.tanks[k]),
+                self.inputs.vent_ratio[k],
+                &mut vw,
+                zt[k],
+                inflow[k],
+            );
+            y[VOLUME0 + 3 * k] = vw;
+            self.modes.tanks[k] = tm;
+            for kind in warnings {
+                self.events.push(EventRecord {
+                    t,
+                    kind,
+                    tank: Some(TANKS[k]),
+                });
+            }
+        }
+        let depths = [zt[0], zt[1], y[Z]];
+        for (j, d) in depths.iter().enumerate() {
+            let above = *d < 0.0;
+            if above && previous.is_some_and(|(m, _)| !m.above[j]) {
+                self.events.push(EventRecord {
+                    t,
+                    kind: EventKind::AboveSurface,
+                    tank: TANKS.get(j).copied(),
+                });
+            }
+            self.modes.above[j] = above;
+        }
+    }
+
     fn on_event(&mut self, slot: usize, t: f64, y: &mut Vector<STATES>) -> Flow {
         let (zt, feeds) = self.feeds(y);
         if slot < TANK_SLOT0 {
@@ -446,14 +470,9 @@ impl Hybrid<STATES, SLOTS> for Vehicle {
                     tank: Some(TANKS[k]),
                 });
                 if kind == EventKind::Stall && self.inputs.cut_at_stall[p] {
-                    let previous = (self.modes, self.inputs);
-                    self.inputs.voltage[p] = 0.0;
-                    self.resolve(t, Some(previous), y);
-                    self.events.push(EventRecord {
-                        t,
-                        kind: EventKind::VoltageCut,
-                        tank: Some(TANKS[k]),
-                    });
+                    let mut cut = self.inputs;
+                    cut.voltage[p] = 0.0;
+                    cut_voltage(self, t, cut, Some(TANKS[k]), y);
                 }
             }
         } else if slot < SURFACE_SLOT0 {
@@ -560,24 +579,13 @@ pub struct RunResult {
 /// Simulate `vehicle` through `plan`, sampling every `output_interval` if given;
 /// `progress(t)` is called now and then (every 0.1 s of wall time) with the simulated time.
 pub fn run(
-    mut vehicle: Vehicle,
+    vehicle: Vehicle,
     plan: &Plan,
     opts: Options,
     output_interval: Option<f64>,
     mut progress: impl FnMut(f64),
 ) -> Result<RunResult, SimError> {
-    let (start, initial, duration) = (plan.start, plan.initial, plan.duration);
-    let water = [
-        start.fill[0] * vehicle.act.tank_volume,
-        start.fill[1] * vehicle.act_aft.tank_volume,
-    ];
-    let pitch = start
-        .pitch
-        .unwrap_or_else(|| vehicle.body.static_pitch(water));
-    let mut y = vehicle.rest_state(start.depth, pitch, start.fill);
-    vehicle.inputs = initial;
-    vehicle.resolve(0.0, None, &mut y);
-    let mut integ = Rodas::new(0.0, y, opts)?;
+    let mut st = Stepper::new(vehicle, plan.start, plan.initial, opts)?;
     let mut samples = Vec::new();
     let mut grid = output_interval.map(Grid::new);
     let sample = |v: &Vehicle, t: f64, y: Vector<STATES>| Sample {
@@ -587,57 +595,49 @@ pub fn run(
         out: v.outputs(&y),
     };
     if grid.is_some() {
-        samples.push(sample(&vehicle, 0.0, y));
+        samples.push(sample(&st.system, 0.0, st.state_at(0.0)));
     }
     let mut output_time = std::time::Duration::ZERO;
     let clock = std::time::Instant::now();
     let mut last_progress = clock;
-    let mut stops: Vec<(f64, Option<Inputs>)> =
-        plan.changes.iter().map(|c| (c.t, Some(c.inputs))).collect();
-    stops.push((duration, None));
-    for (t_stop, change) in stops {
-        let t_stop = t_stop.min(duration);
-        if t_stop > integ.t() {
-            advance(&mut vehicle, &mut integ, t_stop, |integ, v| {
-                let t0 = std::time::Instant::now();
-                if let Some(g) = grid.as_mut() {
-                    g.take_until(integ.t(), |t| {
-                        samples.push(sample(v, t, integ.interpolate(t)))
-                    });
-                }
-                if t0.duration_since(last_progress).as_secs_f64() > 0.1 {
-                    last_progress = t0;
-                    progress(integ.t());
-                }
-                output_time += t0.elapsed();
-            })?;
+    let changes = plan.changes.iter().map(|c| (c.t, c.inputs));
+    st.run_plan(changes, plan.duration, |integ, v| {
+        let t0 = std::time::Instant::now();
+        if let Some(g) = grid.as_mut() {
+            g.take_until(integ.t(), |t| {
+                samples.push(sample(v, t, integ.interpolate(t)))
+            });
         }
-        if let Some(u) = change {
-            vehicle.set_inputs(integ.t(), u, &mut integ);
+        if t0.duration_since(last_progress).as_secs_f64() > 0.1 {
+            last_progress = t0;
+            progress(integ.t());
         }
-    }
+        output_time += t0.elapsed();
+    })?;
     let wall_time_s = (clock.elapsed() - output_time).as_secs_f64();
-    progress(integ.t());
-    let last = sample(&vehicle, integ.t(), *integ.y());
+    let t = st.horizon();
+    progress(t);
+    let last = sample(&st.system, t, st.state_at(t));
     if grid.is_some() && samples.last().is_none_or(|s| s.t < last.t) {
         samples.push(last);
     }
+    let stats = st.stats();
     Ok(RunResult {
         samples,
         last,
-        events: vehicle.events,
-        stats: integ.stats,
+        events: st.system.events,
+        stats,
         wall_time_s,
     })
 }
 
-impl crate::words::Words for Modes {
+impl Words for Modes {
     fn put(&self, out: &mut Vec<f64>) {
         self.pumps.put(out);
         self.tanks.put(out);
         self.above.put(out);
     }
-    fn take(r: &mut crate::words::Reader<'_>) -> Option<Self> {
+    fn take(r: &mut Reader<'_>) -> Option<Self> {
         Some(Self {
             pumps: Words::take(r)?,
             tanks: Words::take(r)?,
@@ -646,14 +646,14 @@ impl crate::words::Words for Modes {
     }
 }
 
-impl crate::words::Words for Inputs {
+impl Words for Inputs {
     fn put(&self, out: &mut Vec<f64>) {
         out.extend(self.voltage);
         out.extend(self.vent_ratio);
         self.selector.put(out);
         self.cut_at_stall.put(out);
     }
-    fn take(r: &mut crate::words::Reader<'_>) -> Option<Self> {
+    fn take(r: &mut Reader<'_>) -> Option<Self> {
         let mut voltage = [0.0; 2];
         for v in &mut voltage {
             *v = r.finite().filter(|v| *v >= 0.0)?;
@@ -675,33 +675,6 @@ impl crate::words::Words for Inputs {
 /// virtual prototype's real-time loop): see [`crate::sim::Stepper`].
 pub type Stepper = crate::sim::Stepper<Vehicle, STATES, SLOTS>;
 
-impl crate::sim::Steppable<STATES, SLOTS> for Vehicle {
-    type Inputs = Inputs;
-    type Modes = Modes;
-    fn inputs(&self) -> Inputs {
-        self.inputs
-    }
-    fn modes(&self) -> Modes {
-        self.modes
-    }
-    fn restore(&mut self, modes: Modes, inputs: Inputs) {
-        self.modes = modes;
-        self.inputs = inputs;
-    }
-    fn apply_inputs(&mut self, t: f64, inputs: Inputs, y: &mut Vector<STATES>) {
-        let previous = (self.modes, self.inputs);
-        self.inputs = inputs;
-        self.resolve(t, Some(previous), y);
-    }
-    fn event_count(&self) -> usize {
-        self.events.len()
-    }
-    fn forget_events(&mut self, keep: usize, after: f64) {
-        self.events.truncate(keep);
-        self.events.retain(|e| e.t <= after);
-    }
-}
-
 impl Stepper {
     /// Start `vehicle` at `start` with inputs `inputs` at t = 0.
     pub fn new(
@@ -710,17 +683,9 @@ impl Stepper {
         inputs: Inputs,
         opts: Options,
     ) -> Result<Self, SimError> {
-        let water = [
-            start.fill[0] * vehicle.act.tank_volume,
-            start.fill[1] * vehicle.act_aft.tank_volume,
-        ];
-        let pitch = start
-            .pitch
-            .unwrap_or_else(|| vehicle.body.static_pitch(water));
-        let mut y = vehicle.rest_state(start.depth, pitch, start.fill);
+        let y = vehicle.start_state(&start);
         vehicle.inputs = inputs;
-        vehicle.resolve(0.0, None, &mut y);
-        Self::from_state(vehicle, 0.0, y, opts)
+        Self::start(vehicle, 0.0, y, opts)
     }
 
     /// Derived outputs at `t` (in the last step).

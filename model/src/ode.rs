@@ -23,7 +23,7 @@
 //! (Illinois method) and the step is redone to end exactly there, so that the state at the event
 //! has the accuracy of a step, not of the interpolant.
 
-use crate::words::Words;
+use crate::words::{Reader, Words};
 use nalgebra::{SMatrix, SVector};
 
 /// A state vector of `N` components.
@@ -279,6 +279,9 @@ impl<const N: usize> Lu<N> {
     }
 }
 
+/// The relative tolerances the integrator accepts.
+pub const RTOL_RANGE: std::ops::RangeInclusive<f64> = 1e-14..=1e-2;
+
 /// Integrator options.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Options {
@@ -363,7 +366,59 @@ pub enum OdeError {
     },
 }
 
-/// The RODAS4 integrator and its state: the solution point, the dense output of the last step,
+impl<const N: usize> Words for Vector<N> {
+    fn put(&self, out: &mut Vec<f64>) {
+        out.extend(self.iter());
+    }
+    fn take(r: &mut Reader<'_>) -> Option<Self> {
+        let mut v = Vector::<N>::zeros();
+        for x in v.iter_mut() {
+            *x = r.finite()?;
+        }
+        Some(v)
+    }
+}
+
+impl Words for Options {
+    fn put(&self, out: &mut Vec<f64>) {
+        out.extend([self.rtol, self.h_max, self.h_min_relative]);
+    }
+    fn take(r: &mut Reader<'_>) -> Option<Self> {
+        let rtol = r.finite().filter(|x| RTOL_RANGE.contains(x))?;
+        let h_max = r.raw().filter(|x| *x > 0.0)?;
+        let h_min_relative = r.finite().filter(|x| *x > 0.0)?;
+        Some(Self {
+            rtol,
+            h_max,
+            h_min_relative,
+        })
+    }
+}
+
+impl Words for Stats {
+    fn put(&self, out: &mut Vec<f64>) {
+        for n in [
+            self.steps,
+            self.rejected,
+            self.rhs_evaluations,
+            self.jacobians,
+            self.events,
+        ] {
+            out.push(n as f64);
+        }
+    }
+    fn take(r: &mut Reader<'_>) -> Option<Self> {
+        Some(Self {
+            steps: r.count()?,
+            rejected: r.count()?,
+            rhs_evaluations: r.count()?,
+            jacobians: r.count()?,
+            events: r.count()?,
+        })
+    }
+}
+
+/// The Rodas5P integrator and its state: the solution point, the dense output of the last step,
 /// the step-size controller and the work counters. `Copy`, pointer-free.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rodas<const N: usize> {
@@ -397,7 +452,7 @@ impl<const N: usize> Words for Rodas<N> {
         self.stats.put(out);
     }
 
-    fn take(r: &mut crate::words::Reader<'_>) -> Option<Self> {
+    fn take(r: &mut Reader<'_>) -> Option<Self> {
         let t = r.finite()?;
         let h_next = r.finite().filter(|h| *h >= 0.0)?;
         let t_prev = r.finite().filter(|tp| *tp <= t)?;
@@ -437,7 +492,7 @@ struct Attempt<const N: usize> {
 impl<const N: usize> Rodas<N> {
     /// An integrator standing at `(t0, y0)`.
     pub fn new(t0: f64, y0: Vector<N>, opts: Options) -> Result<Self, OdeError> {
-        if !(1e-14..=1e-2).contains(&opts.rtol) {
+        if !RTOL_RANGE.contains(&opts.rtol) {
             return Err(OdeError::BadTolerance { rtol: opts.rtol });
         }
         if !y0.iter().all(|v| v.is_finite()) || !t0.is_finite() {
@@ -560,7 +615,7 @@ impl<const N: usize> Rodas<N> {
         if h.is_finite() && h > 0.0 { h } else { 1e-6 }
     }
 
-    /// One RODAS4 step of size `h` from `(t, y)` with Jacobian `jac` and `f0 = f(y)`.
+    /// One Rodas5P step of size `h` from `(t, y)` with Jacobian `jac` and `f0 = f(y)`.
     /// Returns `None` when the matrix is singular or a stage is not finite.
     fn attempt<D: Dynamics<N, M>, const M: usize>(
         &mut self,
@@ -838,6 +893,21 @@ impl<const N: usize> Rodas<N> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn options_round_trip_as_words_and_bad_tolerances_are_refused() {
+        let mut out = Vec::new();
+        Options::default().put(&mut out);
+        let mut r = Reader::new(&out);
+        assert_eq!(Options::take(&mut r), Some(Options::default()));
+        assert!(r.done());
+        let mut r = Reader::new(&[1e-1, 1.0, 1e-14]);
+        assert_eq!(
+            Options::take(&mut r),
+            None,
+            "rtol 0.1 is outside RTOL_RANGE"
+        );
+    }
+
     use super::*;
     use approx::assert_relative_eq;
 

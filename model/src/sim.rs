@@ -1,11 +1,21 @@
-//! The hybrid-system driver: integrate, handle events, restart, sample outputs.
+//! The hybrid-system driver: integrate, handle events, apply inputs, restart, sample outputs.
 //!
-//! A [`Hybrid`] system is a [`Dynamics`] with discrete modes that its event handler switches.
-//! [`advance`] integrates it to a stop time, calling the handler at every located event and
-//! restarting the integrator after it, and hands every accepted step to an observer (which
-//! samples outputs on the dense output, so that the output grid never changes the solution).
+//! A [`Hybrid`] system is a [`Dynamics`] with piecewise-constant inputs and discrete modes
+//! that its event handler switches. One driver, [`Stepper`], advances every system of the
+//! crate — a tank alone, the vehicle, the bare hull — whoever owns the clock:
+//! - a batch run ([`Stepper::run_plan`]: `vbs simulate`, the analyses, the fit) integrates
+//!   to each input change exactly and hands every accepted step to an observer, which samples
+//!   outputs on the dense output (so the output grid never changes the solution);
+//! - a caller with its own clock (an FMU's doStep, the virtual prototype's real-time loop)
+//!   asks for times with [`Stepper::cover`] and reads the dense output in between.
+//!
+//! Both go through one event loop, one input-application path ([`apply_inputs`]) and one
+//! stall cut ([`cut_voltage`]).
 
+use crate::events::{EventKind, EventRecord};
 use crate::ode::{Dynamics, OdeError, Options, Rodas, Stats, StepResult, Vector};
+use crate::params::Tank;
+use crate::words::{Reader, Words};
 
 /// What the driver should do after an event.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -16,11 +26,61 @@ pub enum Flow {
     Stop,
 }
 
-/// A system with modes switched at its events.
-pub trait Hybrid<const N: usize, const M: usize>: Dynamics<N, M> {
+/// A system with piecewise-constant inputs and modes switched at its events.
+pub trait Hybrid<const N: usize, const M: usize>: Dynamics<N, M> + Clone + std::fmt::Debug {
+    /// The inputs (piecewise constant).
+    type Inputs: Copy + PartialEq + std::fmt::Debug;
+    /// The discrete modes.
+    type Modes: Copy + PartialEq + std::fmt::Debug;
+    /// The inputs in force.
+    fn inputs(&self) -> Self::Inputs;
+    /// The modes in force.
+    fn modes(&self) -> Self::Modes;
+    /// Put modes and inputs in force (saved earlier, or new inputs before [`Hybrid::resolve`]).
+    fn restore(&mut self, modes: Self::Modes, inputs: Self::Inputs);
+    /// Set the modes consistent with the state `y` (which the system may adjust onto a
+    /// boundary) and the inputs in force: at a start (`previous` None: the rest state is no
+    /// event) or after an input change at `t` (`previous`: the modes and inputs before it;
+    /// warnings that newly apply are recorded).
+    fn resolve(&mut self, t: f64, previous: Option<(Self::Modes, Self::Inputs)>, y: &mut Vector<N>);
     /// Slot `slot` fired at time `t` with state `y`: switch modes, adjust `y` where the event
     /// fixes it, record what happened.
     fn on_event(&mut self, slot: usize, t: f64, y: &mut Vector<N>) -> Flow;
+    /// The events recorded so far.
+    fn events(&self) -> &[EventRecord];
+    /// The event log, to append to or trim.
+    fn events_mut(&mut self) -> &mut Vec<EventRecord>;
+}
+
+/// The one way inputs change: `inputs` from `t` on, the modes resolved against the state `y`
+/// (adjusted where a mode fixes it), warnings that newly apply recorded.
+pub fn apply_inputs<S: Hybrid<N, M>, const N: usize, const M: usize>(
+    sys: &mut S,
+    t: f64,
+    inputs: S::Inputs,
+    y: &mut Vector<N>,
+) {
+    let previous = (sys.modes(), sys.inputs());
+    sys.restore(previous.0, inputs);
+    sys.resolve(t, Some(previous), y);
+}
+
+/// The stall cut of MODEL.md §6 (`cut_at_stall`): the voltage removed at a pump's stall, i.e.
+/// the inputs `cut` (the ones in force with that pump's voltage at 0) applied at `t`, and a
+/// `voltage_cut` event for `tank`.
+pub fn cut_voltage<S: Hybrid<N, M>, const N: usize, const M: usize>(
+    sys: &mut S,
+    t: f64,
+    cut: S::Inputs,
+    tank: Option<Tank>,
+    y: &mut Vector<N>,
+) {
+    apply_inputs(sys, t, cut, y);
+    sys.events_mut().push(EventRecord {
+        t,
+        kind: EventKind::VoltageCut,
+        tank,
+    });
 }
 
 /// Why a run could not go on.
@@ -47,71 +107,19 @@ pub enum SimError {
     },
 }
 
-/// How a call to [`advance`] ended.
+/// How a drive ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Ended {
-    /// It reached the stop time.
+    /// It reached the time asked for.
     Reached,
     /// An event handler asked to stop.
     Stopped,
 }
 
-/// Largest number of steps in one call of [`advance`].
+/// Largest number of steps in one drive.
 pub const MAX_STEPS: u64 = 50_000_000;
-
-/// Integrate `sys` from the integrator's time to `t_stop` (exactly), handling events.
-/// `observe` is called after every accepted step with the integrator (whose dense output covers
-/// the step) and the system in the modes that held during the step; after an event it is called
-/// before the handler runs.
-pub fn advance<const N: usize, const M: usize, H: Hybrid<N, M>>(
-    sys: &mut H,
-    integ: &mut Rodas<N>,
-    t_stop: f64,
-    mut observe: impl FnMut(&Rodas<N>, &H),
-) -> Result<Ended, SimError> {
-    let start_steps = integ.stats.steps;
-    let mut same_instant = 0usize;
-    let mut last_event_t = f64::NAN;
-    loop {
-        match integ.step(&*sys, t_stop)? {
-            StepResult::Reached => return Ok(Ended::Reached),
-            StepResult::Step => {
-                observe(integ, sys);
-                if integ.t() >= t_stop {
-                    return Ok(Ended::Reached);
-                }
-            }
-            StepResult::Event(slot) => {
-                observe(integ, sys);
-                let t = integ.t();
-                if t == last_event_t {
-                    same_instant += 1;
-                    if same_instant > 64 {
-                        return Err(SimError::Chattering {
-                            t,
-                            count: same_instant,
-                        });
-                    }
-                } else {
-                    same_instant = 0;
-                    last_event_t = t;
-                }
-                let mut y = *integ.y();
-                let flow = sys.on_event(slot, t, &mut y);
-                integ.restart(y);
-                if flow == Flow::Stop {
-                    return Ok(Ended::Stopped);
-                }
-            }
-        }
-        if integ.stats.steps - start_steps > MAX_STEPS {
-            return Err(SimError::TooManySteps {
-                t: integ.t(),
-                limit: MAX_STEPS,
-            });
-        }
-    }
-}
+/// Largest number of events at one instant before the modes count as chattering.
+pub const MAX_EVENTS_AT_ONE_INSTANT: usize = 64;
 
 /// Sample times on a fixed grid `k × dt`, for observers: yields the grid points in
 /// `(t_prev, t]` not yet sampled, and the final time if `at_end`.
@@ -142,41 +150,17 @@ impl Grid {
     }
 }
 
-/// A hybrid system a [`Stepper`] can drive: its inputs and modes can be read, restored and
-/// changed, and its event log trimmed.
-pub trait Steppable<const N: usize, const M: usize>:
-    Hybrid<N, M> + Clone + std::fmt::Debug
-{
-    /// The inputs (piecewise constant).
-    type Inputs: Copy + PartialEq + std::fmt::Debug;
-    /// The discrete modes.
-    type Modes: Copy + PartialEq + std::fmt::Debug;
-    /// The inputs in force.
-    fn inputs(&self) -> Self::Inputs;
-    /// The modes in force.
-    fn modes(&self) -> Self::Modes;
-    /// Put back modes and inputs saved earlier.
-    fn restore(&mut self, modes: Self::Modes, inputs: Self::Inputs);
-    /// New inputs at time `t`: resolve the modes consistent with them and the state `y`
-    /// (which the system may adjust onto a boundary).
-    fn apply_inputs(&mut self, t: f64, inputs: Self::Inputs, y: &mut Vector<N>);
-    /// How many events the system has recorded.
-    fn event_count(&self) -> usize;
-    /// Keep the first `keep` events, and of those none after `after`.
-    fn forget_events(&mut self, keep: usize, after: f64);
-}
-
-/// A hybrid system advanced step by step by a caller that owns the clock: an FMU's doStep,
-/// the virtual prototype's real-time loop.
+/// A hybrid system and its integrator: the one driver.
 ///
-/// The integrator runs ahead of the caller by at most one of its own steps and answers for
-/// any time inside that step from its dense output; so the steps it takes, and hence the
-/// results, do not depend on how often the caller asks (as long as the inputs do not change).
-/// When the inputs change at a time it has already passed, it goes back to that time on the
-/// dense output (restoring the modes, inputs and events of the step) and restarts there.
-/// `Clone` and pointer-free apart from the system's own data: a copy is a full snapshot.
+/// With [`Stepper::cover`] the integrator runs ahead of the caller by at most one of its own
+/// steps and answers for any time inside that step from its dense output; so the steps it
+/// takes, and hence the results, do not depend on how often the caller asks (as long as the
+/// inputs do not change). When the inputs change at a time it has already passed, it goes
+/// back to that time on the dense output (restoring the modes, inputs and events of the
+/// step) and restarts there. `Clone` and pointer-free apart from the system's own data: a
+/// copy is a full snapshot.
 #[derive(Debug, Clone)]
-pub struct Stepper<S: Steppable<N, M>, const N: usize, const M: usize> {
+pub struct Stepper<S: Hybrid<N, M>, const N: usize, const M: usize> {
     /// The system, in the modes and inputs at the integrator's time.
     pub system: S,
     integ: Rodas<N>,
@@ -194,7 +178,14 @@ struct StepContext<Mo, In> {
     events: usize,
 }
 
-impl<S: Steppable<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
+impl<S: Hybrid<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
+    /// Start `system` (inputs in force, modes not yet resolved) at `(t, y)`: its modes are
+    /// resolved against `y` first (which they may adjust onto a boundary).
+    pub fn start(mut system: S, t: f64, mut y: Vector<N>, opts: Options) -> Result<Self, SimError> {
+        system.resolve(t, None, &mut y);
+        Self::from_state(system, t, y, opts)
+    }
+
     /// Start `system` (modes and inputs already resolved) at `(t, y)`.
     pub fn from_state(system: S, t: f64, y: Vector<N>, opts: Options) -> Result<Self, SimError> {
         let integ = Rodas::new(t, y, opts)?;
@@ -216,69 +207,98 @@ impl<S: Steppable<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
         self.integ.stats
     }
 
-    /// The integrator (for serialisation).
-    pub fn integrators(&self) -> (&Rodas<N>, &Rodas<N>) {
-        (&self.integ, &self.last)
-    }
-
-    /// The modes and inputs of the last step, if it is still the one the dense output covers.
-    pub fn step_context(&self) -> Option<(S::Modes, S::Inputs)> {
-        self.step.map(|c| (c.modes, c.inputs))
-    }
-
-    /// Put back integrators, modes, inputs and step context saved earlier (recorded events
-    /// are dropped: they belong to the time before).
-    pub fn restore_parts(
+    /// The one event loop: step until the integrator stands at or beyond `until`, never past
+    /// `limit`; `observe` sees every accepted step (the integrator, whose dense output covers
+    /// it, and the system in the modes that held during it) before any event there is handled.
+    fn drive(
         &mut self,
-        integ: Rodas<N>,
-        last: Rodas<N>,
-        modes: S::Modes,
-        inputs: S::Inputs,
-        step: Option<(S::Modes, S::Inputs)>,
-    ) {
-        self.integ = integ;
-        self.last = last;
-        self.system.restore(modes, inputs);
-        self.system.forget_events(0, f64::NEG_INFINITY);
-        self.step = step.map(|(modes, inputs)| StepContext {
-            modes,
-            inputs,
-            events: 0,
-        });
-    }
-
-    /// Integrate until the integrator stands at or beyond `t`.
-    pub fn cover(&mut self, t: f64) -> Result<(), SimError> {
-        let mut events = 0usize;
-        while self.integ.t() < t {
+        until: f64,
+        limit: f64,
+        mut observe: impl FnMut(&Rodas<N>, &S),
+    ) -> Result<Ended, SimError> {
+        let start_steps = self.integ.stats.steps;
+        let mut same_instant = 0usize;
+        let mut last_event_t = f64::NAN;
+        while self.integ.t() < until {
             self.step = Some(StepContext {
                 modes: self.system.modes(),
                 inputs: self.system.inputs(),
-                events: self.system.event_count(),
+                events: self.system.events().len(),
             });
-            // Never integrate more than a day ahead of the caller.
-            let result = self
-                .integ
-                .step(&self.system, t.max(self.integ.t()) + 86_400.0)?;
+            let result = self.integ.step(&self.system, limit)?;
+            if result == StepResult::Reached {
+                break;
+            }
             self.last = self.integ;
+            observe(&self.integ, &self.system);
             if let StepResult::Event(slot) = result {
-                let te = self.integ.t();
-                let mut y = *self.integ.y();
-                self.system.on_event(slot, te, &mut y);
-                self.integ.restart(y);
-                if te >= t {
-                    break;
+                let t = self.integ.t();
+                if t == last_event_t {
+                    same_instant += 1;
+                    if same_instant > MAX_EVENTS_AT_ONE_INSTANT {
+                        return Err(SimError::Chattering {
+                            t,
+                            count: same_instant,
+                        });
+                    }
+                } else {
+                    same_instant = 0;
+                    last_event_t = t;
                 }
-                events += 1;
-                if events > 100_000 {
-                    return Err(SimError::Chattering {
-                        t: te,
-                        count: events,
-                    });
+                let mut y = *self.integ.y();
+                let flow = self.system.on_event(slot, t, &mut y);
+                self.integ.restart(y);
+                if flow == Flow::Stop {
+                    return Ok(Ended::Stopped);
                 }
             }
+            if self.integ.stats.steps - start_steps > MAX_STEPS {
+                return Err(SimError::TooManySteps {
+                    t: self.integ.t(),
+                    limit: MAX_STEPS,
+                });
+            }
         }
-        Ok(())
+        Ok(Ended::Reached)
+    }
+
+    /// Integrate to `t_stop` exactly (never past it), handing every accepted step to `observe`
+    /// (see [`Stepper::run_plan`]).
+    pub fn advance(
+        &mut self,
+        t_stop: f64,
+        observe: impl FnMut(&Rodas<N>, &S),
+    ) -> Result<Ended, SimError> {
+        self.drive(t_stop, t_stop, observe)
+    }
+
+    /// A batch run: the inputs `changes` (time, inputs; in time order) applied at their times,
+    /// to `t_end` (a change at or after `t_end` is applied at `t_end`). `observe` is called
+    /// after every accepted step with the integrator (whose dense output covers the step) and
+    /// the system in the modes that held during the step; after an event it is called before
+    /// the handler runs. Ends early when an event handler says [`Flow::Stop`].
+    pub fn run_plan(
+        &mut self,
+        changes: impl IntoIterator<Item = (f64, S::Inputs)>,
+        t_end: f64,
+        mut observe: impl FnMut(&Rodas<N>, &S),
+    ) -> Result<Ended, SimError> {
+        for (t, inputs) in changes {
+            let t = t.min(t_end);
+            if t > self.horizon() && self.advance(t, &mut observe)? == Ended::Stopped {
+                return Ok(Ended::Stopped);
+            }
+            self.set_inputs(self.horizon(), inputs);
+        }
+        self.advance(t_end, observe)
+    }
+
+    /// Integrate until the integrator stands at or beyond `t` (at most a day ahead of it):
+    /// for a caller that owns the clock and reads the dense output ([`Stepper::state_at`],
+    /// [`Stepper::at`]).
+    pub fn cover(&mut self, t: f64) -> Result<Ended, SimError> {
+        let limit = t.max(self.integ.t()) + 86_400.0;
+        self.drive(t, limit, |_, _| {})
     }
 
     /// The state at `t`, which must lie in the last step (`cover(t)` first).
@@ -306,6 +326,13 @@ impl<S: Steppable<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
         }
     }
 
+    /// Keep the first `keep` recorded events, and of those none after `after`.
+    fn forget_events(&mut self, keep: usize, after: f64) {
+        let events = self.system.events_mut();
+        events.truncate(keep);
+        events.retain(|e| e.t <= after);
+    }
+
     /// Set new inputs from time `t` on (`t` at or before the horizon, inside the last step):
     /// the integrator goes back to `t` if it has passed it, and restarts.
     pub fn set_inputs(&mut self, t: f64, inputs: S::Inputs) {
@@ -316,7 +343,7 @@ impl<S: Steppable<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
             let y = self.state_at(t);
             if let Some(c) = self.step {
                 self.system.restore(c.modes, c.inputs);
-                self.system.forget_events(c.events, t);
+                self.forget_events(c.events, t);
             }
             self.integ.rewind(t, y);
             self.last = self.integ;
@@ -327,9 +354,59 @@ impl<S: Steppable<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
         }
         let t = self.integ.t();
         let mut y = *self.integ.y();
-        self.system.apply_inputs(t, inputs, &mut y);
+        apply_inputs(&mut self.system, t, inputs, &mut y);
         self.integ.restart(y);
         self.last = self.integ;
         self.step = None;
+    }
+}
+
+impl<S, const N: usize, const M: usize> Stepper<S, N, M>
+where
+    S: Hybrid<N, M>,
+    S::Modes: Words,
+    S::Inputs: Words,
+{
+    /// The dynamic state as words: both integrators, the system's modes and inputs, the
+    /// last step's context. The system's constants are not included (the owner rebuilds
+    /// them from its parameters) and neither are recorded events.
+    pub fn put_words(&self, out: &mut Vec<f64>) {
+        self.integ.put(out);
+        self.last.put(out);
+        self.system.modes().put(out);
+        self.system.inputs().put(out);
+        match self.step {
+            Some(c) => {
+                true.put(out);
+                c.modes.put(out);
+                c.inputs.put(out);
+            }
+            None => false.put(out),
+        }
+    }
+
+    /// Restore what [`Self::put_words`] wrote into this stepper (same system constants;
+    /// recorded events are dropped: they belong to the time before). `None`, leaving it
+    /// unchanged, when the words are not a valid encoding.
+    pub fn take_words(&mut self, r: &mut Reader<'_>) -> Option<()> {
+        let integ = Rodas::<N>::take(r)?;
+        let last = Rodas::<N>::take(r)?;
+        let modes = S::Modes::take(r)?;
+        let inputs = S::Inputs::take(r)?;
+        let step = if r.bool()? {
+            Some(StepContext {
+                modes: S::Modes::take(r)?,
+                inputs: S::Inputs::take(r)?,
+                events: 0,
+            })
+        } else {
+            None
+        };
+        self.integ = integ;
+        self.last = last;
+        self.system.restore(modes, inputs);
+        self.forget_events(0, f64::NEG_INFINITY);
+        self.step = step;
+        Some(())
     }
 }

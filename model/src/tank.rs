@@ -8,9 +8,9 @@
 use crate::actuator::{
     Actuator, CURRENT, EVENT_SLOTS, EventKind, Input, Modes, OMEGA, Outputs, Rotor, VOLUME,
 };
-use crate::ode::{Dynamics, Matrix, Options, Rodas, Stats, Vector};
-use crate::params::Tank;
-use crate::sim::{Ended, Flow, Grid, Hybrid, SimError, advance};
+use crate::ode::{Dynamics, Matrix, Options, Stats, Vector};
+use crate::sim::{Ended, Flow, Grid, Hybrid, SimError, Stepper, cut_voltage};
+use crate::words::{Reader, Words};
 
 /// Number of states of a [`TankRun`] with its energy bookkeeping.
 pub const STATES: usize = 8;
@@ -33,16 +33,7 @@ pub const Q_EFFICIENCY: usize = 7;
 
 const SLOT_FLOOR: usize = EVENT_SLOTS + MARKERS;
 
-/// An event as reported: when, what, which tank.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EventRecord {
-    /// Time [s].
-    pub t: f64,
-    /// What happened.
-    pub kind: EventKind,
-    /// The tank, where there is more than one.
-    pub tank: Option<Tank>,
-}
+pub use crate::events::EventRecord;
 
 /// A fill fraction whose crossing is recorded (and may end the run).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -178,23 +169,15 @@ impl<const N: usize> TankRun<N> {
     /// Integrate from `x0 = [ω, i, Vw]` to `t_end`, with `changes` (time, inputs) applied in
     /// order, recording the samples `output` asks for.
     pub fn run(
-        mut self,
+        self,
         x0: [f64; 3],
         t_end: f64,
         changes: &[(f64, Input)],
         opts: Options,
         output: Output,
     ) -> Result<RunResult<N>, SimError> {
-        let mut x = x0;
-        let (m, _) = self
-            .act
-            .resolve_modes(None, &self.input, self.depth, &mut x);
-        self.modes = m;
-        let mut y0 = Vector::<N>::zeros();
-        y0[OMEGA] = x[OMEGA];
-        y0[CURRENT] = x[CURRENT];
-        y0[VOLUME] = x[VOLUME];
-        let mut integ = Rodas::new(0.0, y0, opts)?;
+        let depth = self.depth;
+        let mut st = Stepper::start(self, 0.0, Self::state(x0), opts)?;
         let mut samples = Vec::new();
         let mut grid = match output {
             Output::Every(dt) => Some(Grid::new(dt)),
@@ -212,69 +195,50 @@ impl<const N: usize> TankRun<N> {
             out: run.outputs(&y),
         };
         if sampling {
-            samples.push(sample(&self, 0.0, y0));
+            samples.push(sample(&st.system, 0.0, st.state_at(0.0)));
         }
-        let mut stopped_early = false;
-        let mut stops: Vec<(f64, Option<Input>)> =
-            changes.iter().map(|(t, u)| (*t, Some(*u))).collect();
-        stops.push((t_end, None));
-        for (t_stop, change) in stops {
-            if t_stop > integ.t() {
-                let ended = advance(&mut self, &mut integ, t_stop.min(t_end), |integ, run| {
-                    if let Some(g) = grid.as_mut() {
-                        g.take_until(integ.t(), |t| {
-                            samples.push(sample(run, t, integ.interpolate(t)))
-                        });
-                    }
-                    for k in 1..=per_step {
-                        let t = integ.t_prev()
-                            + (integ.t() - integ.t_prev()) * k as f64 / per_step as f64;
-                        samples.push(sample(run, t, integ.interpolate(t)));
-                    }
-                })?;
-                if ended == Ended::Stopped {
-                    stopped_early = true;
-                    break;
-                }
+        let changes = changes
+            .iter()
+            .map(|&(t, input)| (t, TankInputs { input, depth }));
+        let ended = st.run_plan(changes, t_end, |integ, run| {
+            if let Some(g) = grid.as_mut() {
+                g.take_until(integ.t(), |t| {
+                    samples.push(sample(run, t, integ.interpolate(t)))
+                });
             }
-            if let Some(u) = change {
-                self.set_input(integ.t(), u, &mut integ);
+            for k in 1..=per_step {
+                let t = integ.t_prev() + (integ.t() - integ.t_prev()) * k as f64 / per_step as f64;
+                samples.push(sample(run, t, integ.interpolate(t)));
             }
-        }
-        let last = sample(&self, integ.t(), *integ.y());
+        })?;
+        let t = st.horizon();
+        let last = sample(&st.system, t, st.state_at(t));
         if sampling && samples.last().is_none_or(|s| s.t < last.t) {
             samples.push(last);
         }
+        let stats = st.stats();
+        let run = st.system;
         Ok(RunResult {
             last,
             samples,
-            events: self.events,
-            marker_hits: self.hits,
-            stopped_early,
-            stats: integ.stats,
+            events: run.events,
+            marker_hits: run.hits,
+            stopped_early: ended == Ended::Stopped,
+            stats,
         })
     }
 
-    fn set_input(&mut self, t: f64, u: Input, integ: &mut Rodas<N>) {
-        let mut y = *integ.y();
-        let mut x = Self::core(&y);
-        let previous = (self.modes, self.input);
-        self.input = u;
-        let (m, warnings) =
-            self.act
-                .resolve_modes(Some((&previous.0, &previous.1)), &u, self.depth, &mut x);
-        self.modes = m;
-        for kind in warnings {
-            self.events.push(EventRecord {
-                t,
-                kind,
-                tank: None,
-            });
-        }
+    /// The full state with the actuator's `x = [ω, i, Vw]` and the quadratures at 0.
+    fn state(x: [f64; 3]) -> Vector<N> {
+        let mut y = Vector::<N>::zeros();
+        Self::set_core(&mut y, x);
+        y
+    }
+
+    fn set_core(y: &mut Vector<N>, x: [f64; 3]) {
         y[OMEGA] = x[OMEGA];
         y[CURRENT] = x[CURRENT];
         y[VOLUME] = x[VOLUME];
-        integ.restart(y);
     }
 }
 
@@ -393,15 +357,52 @@ impl<const N: usize> Dynamics<N, SLOTS> for TankRun<N> {
 }
 
 impl<const N: usize> Hybrid<N, SLOTS> for TankRun<N> {
+    type Inputs = TankInputs;
+    type Modes = Modes;
+
+    fn inputs(&self) -> TankInputs {
+        TankInputs {
+            input: self.input,
+            depth: self.depth,
+        }
+    }
+
+    fn modes(&self) -> Modes {
+        self.modes
+    }
+
+    fn restore(&mut self, modes: Modes, inputs: TankInputs) {
+        self.modes = modes;
+        self.input = inputs.input;
+        self.depth = inputs.depth;
+    }
+
+    fn resolve(&mut self, t: f64, previous: Option<(Modes, TankInputs)>, y: &mut Vector<N>) {
+        let mut x = Self::core(y);
+        let (m, warnings) = self.act.resolve_modes(
+            previous.as_ref().map(|(m, u)| (m, &u.input)),
+            &self.input,
+            self.depth,
+            &mut x,
+        );
+        self.modes = m;
+        Self::set_core(y, x);
+        for kind in warnings {
+            self.events.push(EventRecord {
+                t,
+                kind,
+                tank: None,
+            });
+        }
+    }
+
     fn on_event(&mut self, slot: usize, t: f64, y: &mut Vector<N>) -> Flow {
         if slot < EVENT_SLOTS {
             let mut x = Self::core(y);
             let kind =
                 self.act
                     .handle_event(slot, &mut self.modes, &self.input, self.depth, &mut x);
-            y[OMEGA] = x[OMEGA];
-            y[CURRENT] = x[CURRENT];
-            y[VOLUME] = x[VOLUME];
+            Self::set_core(y, x);
             let Some(kind) = kind else {
                 return Flow::Continue;
             };
@@ -417,20 +418,9 @@ impl<const N: usize> Hybrid<N, SLOTS> for TankRun<N> {
                 _ => false,
             };
             if kind == EventKind::Stall && self.cut_at_stall {
-                let previous = (self.modes, self.input);
-                self.input.voltage = 0.0;
-                let (m, _) = self.act.resolve_modes(
-                    Some((&previous.0, &previous.1)),
-                    &self.input,
-                    self.depth,
-                    &mut x,
-                );
-                self.modes = m;
-                self.events.push(EventRecord {
-                    t,
-                    kind: EventKind::VoltageCut,
-                    tank: None,
-                });
+                let mut cut = self.inputs();
+                cut.input.voltage = 0.0;
+                cut_voltage(self, t, cut, None, y);
             }
             if stop { Flow::Stop } else { Flow::Continue }
         } else if slot < SLOT_FLOOR {
@@ -443,6 +433,14 @@ impl<const N: usize> Hybrid<N, SLOTS> for TankRun<N> {
         } else {
             Flow::Stop
         }
+    }
+
+    fn events(&self) -> &[EventRecord] {
+        &self.events
+    }
+
+    fn events_mut(&mut self) -> &mut Vec<EventRecord> {
+        &mut self.events
     }
 }
 
@@ -539,84 +537,23 @@ pub struct TankInputs {
     pub depth: f64,
 }
 
-impl crate::words::Words for TankInputs {
+impl Words for TankInputs {
     fn put(&self, out: &mut Vec<f64>) {
-        crate::words::Words::put(&self.input, out);
+        self.input.put(out);
         out.push(self.depth);
     }
-    fn take(r: &mut crate::words::Reader<'_>) -> Option<Self> {
+    fn take(r: &mut Reader<'_>) -> Option<Self> {
         Some(Self {
-            input: crate::words::Words::take(r)?,
+            input: Words::take(r)?,
             depth: r.finite()?,
         })
     }
 }
 
-impl<const N: usize> crate::sim::Steppable<N, SLOTS> for TankRun<N> {
-    type Inputs = TankInputs;
-    type Modes = Modes;
-    fn inputs(&self) -> TankInputs {
-        TankInputs {
-            input: self.input,
-            depth: self.depth,
-        }
-    }
-    fn modes(&self) -> Modes {
-        self.modes
-    }
-    fn restore(&mut self, modes: Modes, inputs: TankInputs) {
-        self.modes = modes;
-        self.input = inputs.input;
-        self.depth = inputs.depth;
-    }
-    fn apply_inputs(&mut self, t: f64, inputs: TankInputs, y: &mut Vector<N>) {
-        let previous = (self.modes, self.input);
-        self.input = inputs.input;
-        self.depth = inputs.depth;
-        let mut x = Self::core(y);
-        let (m, warnings) = self.act.resolve_modes(
-            Some((&previous.0, &previous.1)),
-            &self.input,
-            self.depth,
-            &mut x,
-        );
-        self.modes = m;
-        for kind in warnings {
-            self.events.push(EventRecord {
-                t,
-                kind,
-                tank: None,
-            });
-        }
-        y[OMEGA] = x[OMEGA];
-        y[CURRENT] = x[CURRENT];
-        y[VOLUME] = x[VOLUME];
-    }
-    fn event_count(&self) -> usize {
-        self.events.len()
-    }
-    fn forget_events(&mut self, keep: usize, after: f64) {
-        self.events.truncate(keep);
-        self.events.retain(|e| e.t <= after);
-    }
-}
-
 impl<const N: usize> TankRun<N> {
     /// A stepper for this tank starting at rest with fill `h` at t = 0 under its inputs.
-    pub fn stepper(
-        mut self,
-        fill: f64,
-        opts: Options,
-    ) -> Result<crate::sim::Stepper<Self, N, SLOTS>, SimError> {
-        let mut x = self.act.rest_state(fill);
-        let (m, _) = self
-            .act
-            .resolve_modes(None, &self.input, self.depth, &mut x);
-        self.modes = m;
-        let mut y = Vector::<N>::zeros();
-        y[OMEGA] = x[OMEGA];
-        y[CURRENT] = x[CURRENT];
-        y[VOLUME] = x[VOLUME];
-        crate::sim::Stepper::from_state(self, 0.0, y, opts)
+    pub fn stepper(self, fill: f64, opts: Options) -> Result<Stepper<Self, N, SLOTS>, SimError> {
+        let x = self.act.rest_state(fill);
+        Stepper::start(self, 0.0, Self::state(x), opts)
     }
 }

@@ -607,10 +607,10 @@ impl HullRun {
         let sys = Self {
             body,
             water_mass,
-            above: depth < 0.0,
+            above: false,
             events: Vec::new(),
         };
-        crate::sim::Stepper::from_state(sys, 0.0, y, opts)
+        crate::sim::Stepper::start(sys, 0.0, y, opts)
     }
 
     /// Water volumes from the masses.
@@ -642,6 +642,33 @@ impl crate::ode::Dynamics<HULL_STATES, 1> for HullRun {
 }
 
 impl crate::sim::Hybrid<HULL_STATES, 1> for HullRun {
+    type Inputs = [f64; 2];
+    type Modes = bool;
+
+    fn inputs(&self) -> [f64; 2] {
+        self.water_mass
+    }
+
+    fn modes(&self) -> bool {
+        self.above
+    }
+
+    fn restore(&mut self, modes: bool, inputs: [f64; 2]) {
+        self.above = modes;
+        self.water_mass = inputs;
+    }
+
+    fn resolve(
+        &mut self,
+        _t: f64,
+        previous: Option<(bool, [f64; 2])>,
+        y: &mut crate::ode::Vector<HULL_STATES>,
+    ) {
+        if previous.is_none() {
+            self.above = y[1] < 0.0;
+        }
+    }
+
     fn on_event(
         &mut self,
         _slot: usize,
@@ -658,34 +685,12 @@ impl crate::sim::Hybrid<HULL_STATES, 1> for HullRun {
         }
         crate::sim::Flow::Continue
     }
-}
 
-impl crate::sim::Steppable<HULL_STATES, 1> for HullRun {
-    type Inputs = [f64; 2];
-    type Modes = bool;
-    fn inputs(&self) -> [f64; 2] {
-        self.water_mass
+    fn events(&self) -> &[crate::events::EventRecord] {
+        &self.events
     }
-    fn modes(&self) -> bool {
-        self.above
-    }
-    fn restore(&mut self, modes: bool, inputs: [f64; 2]) {
-        self.above = modes;
-        self.water_mass = inputs;
-    }
-    fn apply_inputs(
-        &mut self,
-        _t: f64,
-        inputs: [f64; 2],
-        _y: &mut crate::ode::Vector<HULL_STATES>,
-    ) {
-        self.water_mass = inputs;
-    }
-    fn event_count(&self) -> usize {
-        self.events.len()
-    }
-    fn forget_events(&mut self, keep: usize, after: f64) {
-        self.events.truncate(keep);
-        self.events.retain(|e| e.t <= after);
+
+    fn events_mut(&mut self) -> &mut Vec<crate::events::EventRecord> {
+        &mut self.events
     }
 }

@@ -4,7 +4,7 @@
 
 use vbs_model::actuator::EventKind;
 use vbs_model::maneuver::{
-    Change, Inputs, Plan, Q, RunResult, Start, THETA, U, Vehicle, W, Z, run,
+    Change, Inputs, Plan, Q, RunResult, Start, Stepper, THETA, U, Vehicle, W, Z, run,
 };
 use vbs_model::ode::Options;
 use vbs_model::params::{Params, Tank};
@@ -58,9 +58,8 @@ fn glide(damping: bool) -> (Vehicle, Vec<(f64, f64, f64)>) {
     y[U] = 0.3;
     y[W] = -0.1;
     y[Q] = 0.4;
-    let mut sys = v.clone();
-    sys.resolve(0.0, None, &mut y);
-    let mut integ = vbs_model::ode::Rodas::new(0.0, y, Options::with_rtol(1e-11)).unwrap();
+    let mut st = Stepper::start(v.clone(), 0.0, y, Options::with_rtol(1e-11)).unwrap();
+    let y = st.state_at(0.0);
     let mut out = Vec::new();
     let energy = |sys: &Vehicle, y: &vbs_model::ode::Vector<14>| {
         let vw = [y[8], y[11]];
@@ -71,15 +70,16 @@ fn glide(damping: bool) -> (Vehicle, Vec<(f64, f64, f64)>) {
         )
     };
     let mut grid = vbs_model::sim::Grid::new(0.25);
-    let (t0, u0) = energy(&sys, &y);
+    let (t0, u0) = energy(&st.system, &y);
     out.push((0.0, t0, u0));
-    vbs_model::sim::advance(&mut sys, &mut integ, plan.duration, |integ, s| {
+    st.advance(plan.duration, |integ, s| {
         grid.take_until(integ.t(), |t| {
             let (k, u) = energy(s, &integ.interpolate(t));
             out.push((t, k, u));
         });
     })
     .unwrap();
+    let sys = st.system;
     assert!(
         sys.events.is_empty(),
         "no events in a free glide: {:?}",
