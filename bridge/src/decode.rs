@@ -6,8 +6,8 @@ use mavlink::dialects::ardupilotmega::{
     BATTERY_STATUS_DATA, MavCmd, MavMessage, MavResult, MavSeverity, MavState, MavType,
     SERVO_OUTPUT_RAW_DATA,
 };
+use vbs_link::Link;
 use vbs_model::params::{Params, Topology};
-use vbs_telemetry::output_map::{Output, OutputMap, fraction};
 use vbs_telemetry::{Actuators, Attitude, Depth, Level, Pump};
 
 /// Name of the NAMED_VALUE_FLOAT carrying the pump current [A] (ArduSub scripts may send it).
@@ -18,20 +18,13 @@ pub const PUMP_CURRENT_FORE_NAME: &str = "PUMP_IF";
 pub const PUMP_CURRENT_AFT_NAME: &str = "PUMP_IA";
 /// The BATTERY_STATUS id of the pump supply.
 pub const PUMP_BATTERY_ID: u8 = 1;
-/// The selector is a two-way valve: at or above this pulse width it feeds the fore tank.
-pub const SELECTOR_FORE_FROM_US: f64 = 1500.0;
-
-/// What decoding needs to know about the vehicle.
+/// What decoding needs to know about the vehicle: the link codec (which servo drives what
+/// and what it means for the tanks, readable through `Deref`) and the depth sensor's
+/// conversion.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinkModel {
-    /// Which servo drives what.
-    pub map: OutputMap,
-    /// Pump per tank or shared.
-    pub topology: Topology,
-    /// Pump supply voltage at full throttle [V].
-    pub supply_v: f64,
-    /// Vent area ratio of a fully open vent [1].
-    pub vent_ratio_max: f64,
+    /// The servo outputs' codec.
+    pub link: Link,
     /// Water density [kg/m³].
     pub rho: f64,
     /// Gravity [m/s²].
@@ -40,19 +33,19 @@ pub struct LinkModel {
     pub p_surface_pa: f64,
 }
 
+impl std::ops::Deref for LinkModel {
+    type Target = Link;
+    fn deref(&self) -> &Link {
+        &self.link
+    }
+}
+
 impl LinkModel {
     /// From a parameter set: the default output map of its topology, its supply voltage, vent
     /// ratio and water; the surface pressure `p_surface` (default the params' `p_atm`).
     pub fn from_params(p: &Params, p_surface: Option<f64>) -> Self {
-        let topology = p.actuator.topology;
         Self {
-            map: match topology {
-                Topology::SharedPump => OutputMap::shared_pump(),
-                Topology::PumpPerTank => OutputMap::pump_per_tank(),
-            },
-            topology,
-            supply_v: p.supply_voltage(),
-            vent_ratio_max: p.actuator.vent_ratio_max,
+            link: Link::from_params(p),
             rho: p.environment.rho,
             g: p.environment.g,
             p_surface_pa: p_surface.unwrap_or(p.environment.p_atm),
@@ -60,58 +53,17 @@ impl LinkModel {
     }
 
     /// Depth of an absolute pressure: `(p − p_surface)/(ρ g)`, the sensor conversion of
-    /// INTERFACES.md §3 [m].
+    /// the external depth sensor [m].
     pub fn depth_of(&self, pressure_pa: f64) -> f64 {
         (pressure_pa - self.p_surface_pa) / (self.rho * self.g)
-    }
-
-    /// The output names the plan may use with this topology.
-    pub fn output_names(&self) -> Vec<&'static str> {
-        self.map.outputs.iter().map(|(_, o)| o.name()).collect()
     }
 
     /// What each tank sees for the servo pulse widths `pwm(servo)` (None: not reported,
     /// taken as 1100 µs: off, closed, aft): the physical fields and the raw fractions of
     /// `/vbs/actuators`.
     pub fn actuators(&self, pwm: impl Fn(u32) -> Option<f64>) -> Actuators {
-        let frac = |o: Output| {
-            self.map
-                .servo(o)
-                .and_then(&pwm)
-                .map(fraction)
-                .unwrap_or(0.0)
-        };
-        let vent_fore = frac(Output::VentFore);
-        let vent_aft = frac(Output::VentAft);
-        let mut a = Actuators {
-            vent_ratio_fore: vent_fore * self.vent_ratio_max,
-            vent_ratio_aft: vent_aft * self.vent_ratio_max,
-            vent_fore: Some(vent_fore),
-            vent_aft: Some(vent_aft),
-            ..Actuators::default()
-        };
-        match self.topology {
-            Topology::SharedPump => {
-                let throttle = frac(Output::Pump);
-                let fore = self
-                    .map
-                    .servo(Output::Selector)
-                    .and_then(&pwm)
-                    .is_some_and(|us| us >= SELECTOR_FORE_FROM_US);
-                let v = self.supply_v * throttle;
-                (a.voltage_fore_v, a.voltage_aft_v) = if fore { (v, 0.0) } else { (0.0, v) };
-                a.pump_throttle = Some(throttle);
-                a.selector = Some(if fore { 1.0 } else { 0.0 });
-            }
-            Topology::PumpPerTank => {
-                let (f, b) = (frac(Output::PumpFore), frac(Output::PumpAft));
-                a.voltage_fore_v = self.supply_v * f;
-                a.voltage_aft_v = self.supply_v * b;
-                a.pump_fore = Some(f);
-                a.pump_aft = Some(b);
-            }
-        }
-        a
+        self.link
+            .echo_of_fractions(&self.link.fractions_of_pwm(pwm))
     }
 }
 

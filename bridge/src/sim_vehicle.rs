@@ -28,7 +28,7 @@ use std::io::{ErrorKind, Read, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
 use vbs_model::maneuver::{Inputs, Q, Start, Stepper, THETA, Vehicle, Z};
 use vbs_model::ode::Options;
-use vbs_model::params::{Params, Tank, Topology};
+use vbs_model::params::{Params, Topology};
 use vbs_telemetry::output_map::PWM_MIN;
 
 /// The vehicle's system id.
@@ -414,28 +414,12 @@ impl VirtualVehicle {
 
     fn apply(&mut self, t: f64) -> Result<(), SimVehicleError> {
         let pwm = self.pwm;
-        let a = self.model.actuators(|n| {
+        let f = self.model.fractions_of_pwm(|n| {
             pwm.get(n as usize)
                 .filter(|&&p| p != 0)
                 .map(|&p| f64::from(p))
         });
-        let inputs = match self.model.topology {
-            Topology::SharedPump => Inputs {
-                voltage: [a.voltage_fore_v + a.voltage_aft_v, 0.0],
-                vent_ratio: [a.vent_ratio_fore, a.vent_ratio_aft],
-                selector: if a.selector == Some(1.0) {
-                    Tank::Fore
-                } else {
-                    Tank::Aft
-                },
-                cut_at_stall: [false; 2],
-            },
-            Topology::PumpPerTank => Inputs {
-                voltage: [a.voltage_fore_v, a.voltage_aft_v],
-                vent_ratio: [a.vent_ratio_fore, a.vent_ratio_aft],
-                ..Inputs::default()
-            },
-        };
+        let inputs = self.model.inputs(&f);
         self.cover(t)?;
         self.stepper.set_inputs(t, inputs);
         Ok(())

@@ -6,10 +6,10 @@
 //! time from the messages that have both (so a recording of a virtual vehicle running at
 //! `--speed X` is fitted in vehicle time). Time 0 is the first depth sample.
 
+use vbs_link::{Fractions, Link};
 use vbs_model::maneuver::Inputs;
-use vbs_model::params::{Params, Tank, Topology};
-use vbs_telemetry::output_map::{OutputMap, fraction};
-use vbs_telemetry::{Log, Topic};
+use vbs_model::params::Params;
+use vbs_telemetry::{Actuators, Log, Topic};
 
 /// A measured signal: sample times [s] and values (SI).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -423,25 +423,6 @@ fn collapse(changes: Vec<(f64, Inputs)>) -> Vec<(f64, Inputs)> {
     changes
 }
 
-fn physical(params: &Params, vf: f64, va: f64, kf: f64, ka: f64, previous: &Inputs) -> Inputs {
-    let mut u = Inputs {
-        vent_ratio: [kf, ka],
-        ..*previous
-    };
-    match params.actuator.topology {
-        Topology::PumpPerTank => u.voltage = [vf, va],
-        Topology::SharedPump => {
-            if vf > 0.0 {
-                u.selector = Tank::Fore;
-            } else if va > 0.0 {
-                u.selector = Tank::Aft;
-            }
-            u.voltage = [vf.max(va), 0.0];
-        }
-    }
-    u
-}
-
 fn actuator_inputs(
     log: &Log,
     params: &Params,
@@ -449,6 +430,7 @@ fn actuator_inputs(
     t0: f64,
 ) -> Result<Option<Vec<(f64, Inputs)>>, LogError> {
     let topic = Topic::Actuators.name();
+    let link = Link::from_params(params);
     // Acknowledged commands: an input change first seen in a sampled echo (ArduSub streams
     // SERVO_OUTPUT_RAW at a few Hz) happened at the latest ack since the previous echo, if
     // that ack is earlier than the echo (an ack is placed at the vehicle time of the message
@@ -480,14 +462,14 @@ fn actuator_inputs(
         }
         last_t = t;
         let get = |n: &str| field(topic, j, n, t);
-        let u = physical(
-            params,
-            get("voltage_fore_v")?,
-            get("voltage_aft_v")?,
-            get("vent_ratio_fore")?,
-            get("vent_ratio_aft")?,
-            &current,
-        );
+        let echo = Actuators {
+            voltage_fore_v: get("voltage_fore_v")?,
+            voltage_aft_v: get("voltage_aft_v")?,
+            vent_ratio_fore: get("vent_ratio_fore")?,
+            vent_ratio_aft: get("vent_ratio_aft")?,
+            ..Actuators::default()
+        };
+        let u = link.inputs_of_echo(&echo, &current);
         if u.voltage.iter().any(|v| *v < 0.0)
             || u.vent_ratio.iter().any(|k| !(0.0..1.0).contains(k))
         {
@@ -524,15 +506,9 @@ fn command_inputs(
     t0: f64,
 ) -> Result<Vec<(f64, Inputs)>, LogError> {
     let topic = Topic::Command.name();
-    let shared = params.actuator.topology == Topology::SharedPump;
-    let map = if shared {
-        OutputMap::shared_pump()
-    } else {
-        OutputMap::pump_per_tank()
-    };
-    let (supply, kmax) = (params.supply_voltage(), params.actuator.vent_ratio_max);
-    let mut u = Inputs::default();
-    let mut changes = vec![(0.0, u)];
+    let link = Link::from_params(params);
+    let mut f = Fractions::default();
+    let mut changes = vec![(0.0, link.inputs(&f))];
     let mut any = false;
     for r in log.topic(topic) {
         any = true;
@@ -542,16 +518,10 @@ fn command_inputs(
         }
         let t = (vt(r) - t0).max(0.0);
         let servo = field(topic, j, "output", t)? as u32;
-        let frac = fraction(field(topic, j, "pwm_us", t)?);
-        use vbs_telemetry::output_map::Output::*;
-        match map.output(servo) {
-            Some(Pump) | Some(PumpFore) => u.voltage[0] = frac * supply,
-            Some(PumpAft) => u.voltage[1] = frac * supply,
-            Some(Selector) => u.selector = if frac >= 0.5 { Tank::Fore } else { Tank::Aft },
-            Some(VentFore) => u.vent_ratio[0] = frac * kmax,
-            Some(VentAft) => u.vent_ratio[1] = frac * kmax,
-            None => continue,
+        if !link.set_servo(&mut f, servo, field(topic, j, "pwm_us", t)?) {
+            continue;
         }
+        let u = link.inputs(&f);
         changes.push((t, u));
     }
     if !any {

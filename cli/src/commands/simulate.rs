@@ -8,15 +8,14 @@ use serde::Serialize;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use vbs_link::Link;
 use vbs_model::actuator::EventKind;
 use vbs_model::maneuver::{self, Inputs, Q, RunResult, Sample, THETA, U, Vehicle, W, X, Z};
-use vbs_model::ode::Options;
+use vbs_model::ode::{Options, RTOL_RANGE};
 use vbs_model::params::{Params, Topology};
 use vbs_model::scenario::Scenario;
-use vbs_telemetry::output_map::{Output, OutputMap, pwm};
-use vbs_telemetry::{
-    Actuators, Attitude, Command, Depth, Event, FileMetadata, Level, LogWriter, Pump, Topic,
-};
+use vbs_telemetry::output_map::pwm;
+use vbs_telemetry::{Attitude, Command, Depth, Event, FileMetadata, Level, LogWriter, Pump, Topic};
 
 /// The JSON of INTERFACES.md §1.
 #[derive(Debug, Serialize)]
@@ -95,10 +94,12 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             args.output_interval
         )));
     }
-    if !(1e-14..=1e-2).contains(&args.rtol) {
+    if !RTOL_RANGE.contains(&args.rtol) {
         return Err(CliError::BadInput(format!(
-            "--rtol {}: outside what the integrator accepts (allowed: 1e-14 <= rtol <= 1e-2)",
-            args.rtol
+            "--rtol {}: outside what the integrator accepts (allowed: {:e} <= rtol <= {:e})",
+            args.rtol,
+            RTOL_RANGE.start(),
+            RTOL_RANGE.end()
         )));
     }
     let (params, scenario) = load_scenario(args)?;
@@ -389,11 +390,8 @@ fn write_mcap(
     epoch_ns: Option<u64>,
 ) -> Result<(), CliError> {
     let shared = params.actuator.topology == Topology::SharedPump;
-    let map = if shared {
-        OutputMap::shared_pump()
-    } else {
-        OutputMap::pump_per_tank()
-    };
+    let link = Link::from_params(params);
+    let map = &link.map;
     let epoch = epoch_ns.unwrap_or_else(|| {
         std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
@@ -418,32 +416,10 @@ fn write_mcap(
     };
     let mut w = LogWriter::new(BufWriter::new(file), &meta).map_err(|e| io_err(path, e))?;
     let env = &params.environment;
-    let supply = params.supply_voltage();
-    let kmax = params.actuator.vent_ratio_max;
+    let supply = link.supply_v;
     let ns = |t: f64| (t * 1e9).round() as u64;
     // The echo of inputs `u`: the physical inputs each tank sees, and the raw fractions.
-    let actuators = |u: &Inputs| {
-        let mut act = Actuators {
-            vent_ratio_fore: u.vent_ratio[0],
-            vent_ratio_aft: u.vent_ratio[1],
-            vent_fore: Some(u.vent_ratio[0] / kmax),
-            vent_aft: Some(u.vent_ratio[1] / kmax),
-            ..Actuators::default()
-        };
-        if shared {
-            let fore = u.selector == vbs_model::params::Tank::Fore;
-            act.voltage_fore_v = if fore { u.voltage[0] } else { 0.0 };
-            act.voltage_aft_v = if fore { 0.0 } else { u.voltage[0] };
-            act.pump_throttle = Some(u.voltage[0] / supply);
-            act.selector = Some(if fore { 1.0 } else { 0.0 });
-        } else {
-            act.voltage_fore_v = u.voltage[0];
-            act.voltage_aft_v = u.voltage[1];
-            act.pump_fore = Some(u.voltage[0] / supply);
-            act.pump_aft = Some(u.voltage[1] / supply);
-        }
-        act
-    };
+    let actuators = |u: &Inputs| link.echo(u);
     let ms = |t: f64| (t * 1e3).round() as u64;
     let mut last_inputs: Option<Inputs> = None;
     let mut changes = s.plan.changes.iter().peekable();
@@ -455,29 +431,13 @@ fn write_mcap(
                         last: &mut Option<Inputs>|
      -> Result<(), CliError> {
         let lt = epoch + ns(t);
-        let fractions = |u: &Inputs| {
-            let mut f: Vec<(Output, f64)> = vec![
-                (Output::VentFore, u.vent_ratio[0] / kmax),
-                (Output::VentAft, u.vent_ratio[1] / kmax),
-            ];
-            if shared {
-                f.push((Output::Pump, u.voltage[0] / supply));
-                let fore = u.selector == vbs_model::params::Tank::Fore;
-                f.push((Output::Selector, if fore { 1.0 } else { 0.0 }));
-            } else {
-                f.push((Output::PumpFore, u.voltage[0] / supply));
-                f.push((Output::PumpAft, u.voltage[1] / supply));
-            }
-            f
-        };
-        let before = last.as_ref().map(fractions);
-        for (k, (out, frac)) in fractions(u).into_iter().enumerate() {
-            if before.as_ref().is_some_and(|b| b[k].1 == frac) {
+        let before = last.as_ref().map(|b| link.fractions(b));
+        let now = link.fractions(u);
+        for (servo, out) in link.outputs() {
+            let frac = link.get(&now, out);
+            if before.as_ref().is_some_and(|b| link.get(b, out) == frac) {
                 continue;
             }
-            let Some(servo) = map.servo(out) else {
-                continue;
-            };
             let c = Command {
                 output: servo,
                 pwm_us: pwm(frac),
