@@ -1,0 +1,297 @@
+//! Access by key: get and set one value (`section.key` or `vehicle.COMPONENT.FIELD`), the
+//! `--set` overrides, and the values derived from others (precharge, supply voltage).
+
+use super::components::{COMPONENT_FIELDS, Component, Tank};
+use super::error::ParamError;
+use super::schema::{KEYS, KeySpec, SECTIONS, Section, allowed_keys, key_spec};
+use super::set::{Environment, Params, Topology};
+
+impl Params {
+    /// Apply one `section.key=value` override (the `--set` syntax), without validating.
+    pub fn apply_override(&mut self, arg: &str) -> Result<(), ParamError> {
+        let Some((key, value)) = arg.split_once('=') else {
+            return Err(ParamError::BadOverride {
+                arg: arg.to_string(),
+                message: "expected section.key=value, e.g. actuator.initial_fill=0.5".to_string(),
+            });
+        };
+        let key = key.trim();
+        let value = value.trim();
+        if key == "actuator.topology" {
+            self.actuator.topology =
+                Topology::parse(value).ok_or_else(|| ParamError::BadOverride {
+                    arg: arg.to_string(),
+                    message: format!(
+                        "\"{value}\" is not a topology (allowed: pump_per_tank, shared_pump)"
+                    ),
+                })?;
+            self.provenance
+                .insert(key.to_string(), "set on the command line".to_string());
+            return Ok(());
+        }
+        let number: f64 = value.parse().map_err(|_| ParamError::BadOverride {
+            arg: arg.to_string(),
+            message: format!("\"{value}\" is not a number"),
+        })?;
+        self.set(key, number)?;
+        self.provenance
+            .insert(key.to_string(), "set on the command line".to_string());
+        Ok(())
+    }
+
+    /// The value of a parameter by key: `section.key`, or `vehicle.COMPONENT.FIELD`.
+    pub fn get(&self, key: &str) -> Result<f64, ParamError> {
+        if let Some(rest) = key.strip_prefix("vehicle.") {
+            let (ci, field) = self.component_field(key, rest)?;
+            let c = &self.components[ci];
+            return Ok(match field {
+                "mass" => c.mass,
+                "buoyancy" => c.buoyancy,
+                "x" => c.x,
+                _ => c.z,
+            });
+        }
+        let spec = self.numeric_spec(key)?;
+        if spec.section == Section::Hull && self.hull.is_none() {
+            return Err(ParamError::Missing {
+                key: key.to_string(),
+                why: "this parameter set has no [hull]".to_string(),
+            });
+        }
+        if key == "actuator.precharge" {
+            return Ok(self.precharge());
+        }
+        spec.get(self).ok_or_else(|| ParamError::Missing {
+            key: key.to_string(),
+            why: "not given in this parameter set".to_string(),
+        })
+    }
+
+    /// Set a parameter by key (no validation: call [`Params::validate`] after a batch).
+    pub fn set(&mut self, key: &str, value: f64) -> Result<(), ParamError> {
+        if let Some(rest) = key.strip_prefix("vehicle.") {
+            let (ci, field) = self.component_field(key, rest)?;
+            let c = &mut self.components[ci];
+            match field {
+                "mass" => c.mass = value,
+                "buoyancy" => c.buoyancy = value,
+                "x" => c.x = value,
+                _ => c.z = value,
+            }
+            return Ok(());
+        }
+        let spec = self.numeric_spec(key)?;
+        if spec.section == Section::Hull && self.hull.is_none() {
+            return Err(ParamError::Missing {
+                key: key.to_string(),
+                why: "this parameter set has no [hull] to set it in".to_string(),
+            });
+        }
+        (spec.set)(self, value);
+        Ok(())
+    }
+
+    fn numeric_spec(&self, key: &str) -> Result<&'static KeySpec, ParamError> {
+        if let Some(spec) = key_spec(key) {
+            return Ok(spec);
+        }
+        let (section, _) = key.split_once('.').unwrap_or((key, ""));
+        let allowed = match section {
+            "environment" => allowed_keys(Section::Environment),
+            "actuator" => allowed_keys(Section::Actuator),
+            "hull" => allowed_keys(Section::Hull),
+            _ => format!(
+                "section.key with a section among {SECTIONS} (scenarios are set in a scenario file)"
+            ),
+        };
+        Err(ParamError::UnknownKey {
+            key: key.to_string(),
+            allowed,
+        })
+    }
+
+    fn component_field<'k>(
+        &self,
+        key: &str,
+        rest: &'k str,
+    ) -> Result<(usize, &'k str), ParamError> {
+        let names = || {
+            self.components
+                .iter()
+                .map(|c| c.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let Some((name, field)) = rest.rsplit_once('.') else {
+            return Err(ParamError::UnknownKey {
+                key: key.to_string(),
+                allowed: format!("vehicle.COMPONENT.FIELD with COMPONENT among: {}", names()),
+            });
+        };
+        let Some(ci) = self.components.iter().position(|c| c.name == name) else {
+            return Err(ParamError::UnknownKey {
+                key: key.to_string(),
+                allowed: format!("components: {}", names()),
+            });
+        };
+        if !COMPONENT_FIELDS.iter().any(|(f, _)| *f == field) {
+            return Err(ParamError::UnknownKey {
+                key: key.to_string(),
+                allowed: "fields: mass, buoyancy, x, z".to_string(),
+            });
+        }
+        Ok((ci, field))
+    }
+
+    /// The effective precharge Pg0 [Pa]: as given, else eq. 3, `σ (Patm + ρ g Zmax)`.
+    /// NaN when neither is available (refused by [`Params::validate`]).
+    pub fn precharge(&self) -> f64 {
+        if let Some(p) = self.actuator.precharge_given {
+            return p;
+        }
+        match (self.actuator.safety_factor, self.actuator.depth_limit) {
+            (Some(sigma), Some(z)) => precharge_rule(sigma, z, &self.environment),
+            _ => f64::NAN,
+        }
+    }
+
+    /// The pump supply voltage at full throttle: `supply_voltage`, else `nominal_voltage`.
+    pub fn supply_voltage(&self) -> f64 {
+        self.actuator
+            .supply_voltage
+            .unwrap_or(self.actuator.nominal_voltage)
+    }
+
+    /// A copy whose precharge is re-derived by eq. 3 at design depth limit `z` (and, if given,
+    /// safety factor `sigma`), as the analyses' `--depth-limit` does.
+    pub fn with_depth_limit(&self, z: f64, sigma: Option<f64>) -> Result<Self, ParamError> {
+        let mut p = self.clone();
+        if let Some(s) = sigma {
+            p.actuator.safety_factor = Some(s);
+        }
+        if p.actuator.safety_factor.is_none() {
+            return Err(ParamError::Missing {
+                key: "actuator.safety_factor".to_string(),
+                why: "a depth limit sets the precharge by eq. 3, which needs the safety factor; give it in the file, with --set or --safety-factor".to_string(),
+            });
+        }
+        p.actuator.depth_limit = Some(z);
+        p.actuator.precharge_given = None;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// The component that is tank `t`.
+    pub fn tank_component(&self, t: Tank) -> Option<&Component> {
+        self.components.iter().find(|c| c.tank == Some(t))
+    }
+
+    /// Every numeric key this set has a value for, in table order, with the vehicle's
+    /// component fields last.
+    pub fn keys(&self) -> Vec<String> {
+        let mut out: Vec<String> = KEYS
+            .iter()
+            .filter(|k| k.key != "topology")
+            .filter(|k| !(k.section == Section::Hull && self.hull.is_none()))
+            .filter(|k| self.get(&k.full_key()).is_ok())
+            .map(|k| k.full_key())
+            .collect();
+        for c in &self.components {
+            for (f, _) in COMPONENT_FIELDS {
+                out.push(format!("vehicle.{}.{}", c.name, f));
+            }
+        }
+        out
+    }
+}
+
+/// Eq. 3: `Pg0 = σ (Patm + ρ g Zmax)`.
+pub fn precharge_rule(sigma: f64, depth_limit: f64, env: &Environment) -> f64 {
+    sigma * (env.p_atm + env.rho * env.g * depth_limit)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::fixtures::{edited, load, notional};
+    use super::super::*;
+
+    #[test]
+    fn precharge_rules() {
+        // Without precharge and without safety factor there is no way to get it.
+        let t = edited(
+            "safety_factor    = [1.1,     \"1\",     \"assumed: reproduces 2.7/4.4/7.6 bar at 15/30/60 m (Fig. 3)\"]\n",
+            "",
+        );
+        let e = load(&t).unwrap_err();
+        assert!(
+            matches!(&e, ParamError::Missing { key, .. } if key == "actuator.precharge"),
+            "{e}"
+        );
+        // A given precharge wins over eq. 3.
+        let p = Params::parse_with_overrides(
+            NOTIONAL_VEHICLE_TOML,
+            "t",
+            &["actuator.precharge=5e5".to_string()],
+        )
+        .unwrap();
+        assert_eq!(p.precharge(), 5e5);
+        // --depth-limit re-derives it by eq. 3: 1.1 × (101325 + 9810 × 60) = 758917.5 Pa.
+        let q = p.with_depth_limit(60.0, None).unwrap();
+        assert!((q.precharge() - 758_917.5).abs() < 1e-6);
+        // The demo platform has no safety factor: a depth limit alone cannot set a precharge.
+        let d = Params::demo_platform().unwrap();
+        assert!(matches!(
+            d.with_depth_limit(10.0, None),
+            Err(ParamError::Missing { .. })
+        ));
+        assert!(d.with_depth_limit(10.0, Some(1.1)).is_ok());
+    }
+
+    #[test]
+    fn overrides_reach_every_kind_of_key() {
+        let p = Params::parse_with_overrides(
+            NOTIONAL_VEHICLE_TOML,
+            "t",
+            &[
+                "actuator.initial_fill=0.5".to_string(),
+                "vehicle.electronics.buoyancy = 10.4".to_string(),
+                "hull.length=0.7".to_string(),
+                "actuator.topology=shared_pump".to_string(),
+            ],
+        )
+        .unwrap();
+        assert_eq!(p.actuator.initial_fill, 0.5);
+        assert_eq!(p.get("vehicle.electronics.buoyancy").unwrap(), 10.4);
+        assert_eq!(p.hull.unwrap().length, 0.7);
+        assert_eq!(p.actuator.topology, Topology::SharedPump);
+        assert_eq!(
+            p.provenance["actuator.initial_fill"],
+            "set on the command line"
+        );
+        for (arg, needle) in [
+            ("actuator.initial_fil=0.5", "unknown key"),
+            ("actuator.initial_fill", "section.key=value"),
+            ("actuator.initial_fill=abc", "not a number"),
+            ("actuator.initial_fill=1.0", "[0, 1)"),
+            ("vehicle.nothing.mass=1", "components:"),
+            ("vehicle.keel.volume=1", "fields:"),
+            ("scenario.pitch.duration=3", "scenario file"),
+        ] {
+            let e = Params::parse_with_overrides(NOTIONAL_VEHICLE_TOML, "t", &[arg.to_string()])
+                .unwrap_err();
+            assert!(e.to_string().contains(needle), "{arg}: {e}");
+        }
+    }
+
+    #[test]
+    fn get_and_set_round_trip_every_key() {
+        let mut p = notional();
+        for key in p.keys() {
+            let v = p.get(&key).unwrap();
+            p.set(&key, v * 1.0).unwrap();
+            assert_eq!(p.get(&key).unwrap(), v, "{key}");
+        }
+        assert!(p.keys().contains(&"vehicle.keel.x".to_string()));
+        assert!(p.validate().is_ok());
+    }
+}

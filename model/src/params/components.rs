@@ -1,0 +1,255 @@
+//! The vehicle's components (`[[vehicle.component]]`): point masses and buoyancies, two of
+//! which are the tanks.
+
+use super::entry::{as_number, describe_toml_type};
+use super::error::ParamError;
+use super::rule::Rule;
+use std::collections::BTreeSet;
+use std::fmt;
+
+/// Which tank a component is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Tank {
+    /// The forward tank.
+    Fore,
+    /// The aft tank.
+    Aft,
+}
+
+impl Tank {
+    /// `"fore"` or `"aft"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Tank::Fore => "fore",
+            Tank::Aft => "aft",
+        }
+    }
+}
+
+impl fmt::Display for Tank {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A point mass with a point buoyancy (thesis Table 3).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Component {
+    /// Name, unique in the vehicle.
+    pub name: String,
+    /// Dry mass [kg].
+    pub mass: f64,
+    /// Buoyancy [N].
+    pub buoyancy: f64,
+    /// Position forward from the aft end of the hull [m].
+    pub x: f64,
+    /// Position down from the hull axis [m].
+    pub z: f64,
+    /// The tank this component is, if any (its water sits at its position).
+    pub tank: Option<Tank>,
+}
+
+/// The fields of a vehicle component: (name, unit).
+pub const COMPONENT_FIELDS: [(&str, &str); 4] =
+    [("mass", "kg"), ("buoyancy", "N"), ("x", "m"), ("z", "m")];
+
+pub(super) fn parse_vehicle(content: &toml::Value) -> Result<Vec<Component>, ParamError> {
+    let toml::Value::Table(table) = content else {
+        return Err(ParamError::Form {
+            key: "vehicle".to_string(),
+            message: "must be a table".to_string(),
+        });
+    };
+    let mut out = Vec::new();
+    for (key, value) in table {
+        if key != "component" {
+            return Err(ParamError::UnknownKey {
+                key: format!("vehicle.{key}"),
+                allowed: "component".to_string(),
+            });
+        }
+        let toml::Value::Array(items) = value else {
+            return Err(ParamError::Form {
+                key: "vehicle.component".to_string(),
+                message: "must be an array of tables { name, mass, buoyancy, x, z, tank }"
+                    .to_string(),
+            });
+        };
+        for (i, item) in items.iter().enumerate() {
+            out.push(parse_component(i, item)?);
+        }
+    }
+    Ok(out)
+}
+
+fn parse_component(index: usize, item: &toml::Value) -> Result<Component, ParamError> {
+    let here = format!("vehicle.component[{index}]");
+    let toml::Value::Table(t) = item else {
+        return Err(ParamError::Form {
+            key: here,
+            message: "must be a table { name, mass, buoyancy, x, z, tank }".to_string(),
+        });
+    };
+    let name = match t.get("name") {
+        Some(toml::Value::String(s)) if !s.is_empty() && !s.contains('.') && !s.contains('=') => {
+            s.clone()
+        }
+        Some(_) => {
+            return Err(ParamError::Form {
+                key: format!("{here}.name"),
+                message: "must be a non-empty string without '.' or '='".to_string(),
+            });
+        }
+        None => {
+            return Err(ParamError::Missing {
+                key: format!("{here}.name"),
+                why: "every component needs a name".to_string(),
+            });
+        }
+    };
+    let mut c = Component {
+        name: name.clone(),
+        mass: f64::NAN,
+        buoyancy: f64::NAN,
+        x: f64::NAN,
+        z: f64::NAN,
+        tank: None,
+    };
+    for (k, v) in t {
+        let key = format!("vehicle.{name}.{k}");
+        match k.as_str() {
+            "name" => {}
+            "tank" => {
+                c.tank = match v {
+                    toml::Value::String(s) if s == "fore" => Some(Tank::Fore),
+                    toml::Value::String(s) if s == "aft" => Some(Tank::Aft),
+                    _ => {
+                        return Err(ParamError::Form {
+                            key,
+                            message: "must be \"fore\" or \"aft\"".to_string(),
+                        });
+                    }
+                }
+            }
+            "mass" | "buoyancy" | "x" | "z" => {
+                let x = as_number(v).ok_or_else(|| ParamError::Form {
+                    key: key.clone(),
+                    message: format!("must be a number, found {}", describe_toml_type(v)),
+                })?;
+                match k.as_str() {
+                    "mass" => c.mass = x,
+                    "buoyancy" => c.buoyancy = x,
+                    "x" => c.x = x,
+                    _ => c.z = x,
+                }
+            }
+            _ => {
+                return Err(ParamError::UnknownKey {
+                    key,
+                    allowed: "name, mass [kg], buoyancy [N], x [m], z [m], tank".to_string(),
+                });
+            }
+        }
+    }
+    for (field, unit) in COMPONENT_FIELDS {
+        let v = match field {
+            "mass" => c.mass,
+            "buoyancy" => c.buoyancy,
+            "x" => c.x,
+            _ => c.z,
+        };
+        if v.is_nan() && !t.contains_key(field) {
+            return Err(ParamError::Missing {
+                key: format!("vehicle.{name}.{field}"),
+                why: format!("every component needs {field} [{unit}]"),
+            });
+        }
+    }
+    Ok(c)
+}
+
+pub(super) fn validate_components(components: &[Component]) -> Result<(), ParamError> {
+    if components.is_empty() {
+        return Ok(());
+    }
+    let mut names = BTreeSet::new();
+    for c in components {
+        if !names.insert(c.name.as_str()) {
+            return Err(ParamError::Form {
+                key: format!("vehicle.{}", c.name),
+                message: "component names must be unique".to_string(),
+            });
+        }
+        for (field, unit, v, rule) in [
+            ("mass", "kg", c.mass, Rule::NonNegative),
+            ("buoyancy", "N", c.buoyancy, Rule::NonNegative),
+            ("x", "m", c.x, Rule::Finite),
+            ("z", "m", c.z, Rule::Finite),
+        ] {
+            if let Err((why, allowed)) = rule.check(v) {
+                return Err(ParamError::OutOfRange {
+                    key: format!("vehicle.{}.{}", c.name, field),
+                    value: v,
+                    unit: unit.to_string(),
+                    why: why.to_string(),
+                    allowed: allowed.to_string(),
+                });
+            }
+        }
+    }
+    for t in [Tank::Fore, Tank::Aft] {
+        let n = components.iter().filter(|c| c.tank == Some(t)).count();
+        if n != 1 {
+            return Err(ParamError::Form {
+                key: "vehicle.component".to_string(),
+                message: format!("exactly one component must be tank = \"{t}\", found {n}"),
+            });
+        }
+    }
+    let mass: f64 = components.iter().map(|c| c.mass).sum();
+    let buoyancy: f64 = components.iter().map(|c| c.buoyancy).sum();
+    if mass <= 0.0 || buoyancy <= 0.0 {
+        return Err(ParamError::Form {
+            key: "vehicle.component".to_string(),
+            message: format!(
+                "the vehicle needs a positive total mass and buoyancy (found {mass} kg, {buoyancy} N)"
+            ),
+        });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::fixtures::{edited, load};
+    use super::super::*;
+
+    #[test]
+    fn vehicle_components_are_checked() {
+        let e = load(&edited("tank = \"aft\"", "tank = \"fore\"")).unwrap_err();
+        assert!(e.to_string().contains("exactly one component"), "{e}");
+        let e = load(&edited("mass = 0.650", "mass = -0.650")).unwrap_err();
+        assert!(
+            matches!(&e, ParamError::OutOfRange { key, .. } if key == "vehicle.electronics.mass"),
+            "{e}"
+        );
+        let e = load(&edited(
+            "{ name = \"keel\",",
+            "{ name = \"keel\", colour = 1,",
+        ))
+        .unwrap_err();
+        assert!(
+            matches!(&e, ParamError::UnknownKey { key, .. } if key == "vehicle.keel.colour"),
+            "{e}"
+        );
+        let e = load(&edited(
+            "width    = [0.10, \"m\"",
+            "width    = [0.90, \"m\"",
+        ))
+        .unwrap_err();
+        assert!(
+            matches!(&e, ParamError::OutOfRange { key, .. } if key == "hull.width"),
+            "{e}"
+        );
+    }
+}

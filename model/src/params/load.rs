@@ -1,0 +1,488 @@
+//! Loading and validation: TOML text to a typed, validated [`Params`].
+
+use super::components::{parse_vehicle, validate_components};
+use super::entry::{describe_toml_type, parse_entry};
+use super::error::ParamError;
+use super::scenarios::parse_scenarios;
+use super::schema::{KEYS, SECTIONS, Section, allowed_keys, allowed_required, key_spec};
+use super::set::{ActuatorParams, Environment, Params, Topology};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// The notional vehicle shipped in `data/` (thesis Tables 1 and 3, §6–7).
+pub const NOTIONAL_VEHICLE_TOML: &str = include_str!("../../../data/notional_vehicle.toml");
+/// The pool prototype shipped in `data/` (thesis §8).
+pub const DEMO_PLATFORM_TOML: &str = include_str!("../../../data/demo_platform.toml");
+
+impl Params {
+    /// The built-in notional vehicle (`data/notional_vehicle.toml`).
+    pub fn notional() -> Result<Self, ParamError> {
+        Self::parse(
+            NOTIONAL_VEHICLE_TOML,
+            "built-in notional vehicle (data/notional_vehicle.toml)",
+        )
+    }
+
+    /// The built-in pool prototype (`data/demo_platform.toml`).
+    pub fn demo_platform() -> Result<Self, ParamError> {
+        Self::parse(
+            DEMO_PLATFORM_TOML,
+            "built-in demo platform (data/demo_platform.toml)",
+        )
+    }
+
+    /// Parse and validate a parameter file.
+    pub fn parse(text: &str, source_name: &str) -> Result<Self, ParamError> {
+        Self::parse_with_overrides(text, source_name, &[])
+    }
+
+    /// Parse a parameter file, apply `section.key=value` overrides in order, then validate.
+    pub fn parse_with_overrides(
+        text: &str,
+        source_name: &str,
+        overrides: &[String],
+    ) -> Result<Self, ParamError> {
+        let doc: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| ParamError::Toml {
+                source_name: source_name.to_string(),
+                message: e.to_string().trim().to_string(),
+            })?;
+        let mut p = Params {
+            environment: Environment {
+                rho: f64::NAN,
+                g: f64::NAN,
+                p_atm: f64::NAN,
+            },
+            actuator: ActuatorParams {
+                topology: Topology::PumpPerTank,
+                tank_volume: f64::NAN,
+                tank_area: f64::NAN,
+                safety_factor: None,
+                depth_limit: None,
+                precharge_given: None,
+                pressure_limit: f64::NAN,
+                initial_fill: f64::NAN,
+                nominal_voltage: f64::NAN,
+                tubing_area: f64::NAN,
+                nozzle_efficiency: f64::NAN,
+                vent_ratio_max: f64::NAN,
+                pump_displacement: f64::NAN,
+                volumetric_efficiency: f64::NAN,
+                motor_torque_constant: f64::NAN,
+                motor_speed_constant: f64::NAN,
+                motor_resistance: f64::NAN,
+                motor_inductance: f64::NAN,
+                inertia: f64::NAN,
+                viscous_damping: f64::NAN,
+                supply_voltage: None,
+            },
+            hull: None,
+            components: Vec::new(),
+            scenarios: BTreeMap::new(),
+            provenance: BTreeMap::new(),
+            source: source_name.to_string(),
+        };
+        let mut seen: BTreeSet<String> = BTreeSet::new();
+        for (section_name, content) in &doc {
+            let section = match section_name.as_str() {
+                "environment" => Section::Environment,
+                "actuator" => Section::Actuator,
+                "hull" => Section::Hull,
+                "vehicle" => {
+                    p.components = parse_vehicle(content)?;
+                    continue;
+                }
+                "scenario" => {
+                    p.scenarios = parse_scenarios(content)?;
+                    continue;
+                }
+                other => {
+                    return Err(ParamError::UnknownSection {
+                        section: other.to_string(),
+                        allowed: SECTIONS.to_string(),
+                    });
+                }
+            };
+            let toml::Value::Table(table) = content else {
+                return Err(ParamError::Form {
+                    key: section_name.clone(),
+                    message: format!("must be a table, found {}", describe_toml_type(content)),
+                });
+            };
+            if section == Section::Hull {
+                p.hull_mut();
+            }
+            for (key, value) in table {
+                let full = format!("{section_name}.{key}");
+                if section == Section::Actuator && key == "topology" {
+                    let toml::Value::String(s) = value else {
+                        return Err(ParamError::Form {
+                            key: full,
+                            message: format!(
+                                "must be the string \"pump_per_tank\" or \"shared_pump\", found {}",
+                                describe_toml_type(value)
+                            ),
+                        });
+                    };
+                    p.actuator.topology = Topology::parse(s).ok_or_else(|| ParamError::Form {
+                        key: full.clone(),
+                        message: format!(
+                            "\"{s}\" is not a topology (allowed: \"pump_per_tank\", \"shared_pump\")"
+                        ),
+                    })?;
+                    continue;
+                }
+                let spec = key_spec(&full).ok_or_else(|| ParamError::UnknownKey {
+                    key: full.clone(),
+                    allowed: allowed_keys(section),
+                })?;
+                let (number, provenance) = parse_entry(&full, spec.unit, value)?;
+                (spec.set)(&mut p, number);
+                p.provenance.insert(full.clone(), provenance);
+                seen.insert(full);
+            }
+        }
+        // Required keys.
+        for spec in KEYS.iter().filter(|k| k.required) {
+            if spec.section == Section::Hull && p.hull.is_none() {
+                continue;
+            }
+            let full = spec.full_key();
+            if !seen.contains(&full) {
+                return Err(ParamError::Missing {
+                    key: full,
+                    why: format!(
+                        "[{}] needs every one of: {}",
+                        spec.section.name(),
+                        allowed_required(spec.section)
+                    ),
+                });
+            }
+        }
+        for o in overrides {
+            p.apply_override(o)?;
+        }
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// Check every value against its rule and the rules between values.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for spec in KEYS.iter().filter(|k| k.key != "topology") {
+            if spec.section == Section::Hull && self.hull.is_none() {
+                continue;
+            }
+            let Some(v) = spec.get(self) else { continue };
+            if let Err((why, allowed)) = spec.rule.check(v) {
+                return Err(ParamError::OutOfRange {
+                    key: spec.full_key(),
+                    value: v,
+                    unit: spec.unit.to_string(),
+                    why: why.to_string(),
+                    allowed: allowed.to_string(),
+                });
+            }
+        }
+        let a = &self.actuator;
+        let env = &self.environment;
+        let pg0 = self.precharge();
+        if a.precharge_given.is_none() && !pg0.is_finite() {
+            return Err(ParamError::Missing {
+                key: "actuator.precharge".to_string(),
+                why: "give it, or both actuator.safety_factor and actuator.depth_limit (eq. 3)"
+                    .to_string(),
+            });
+        }
+        let precharge_key = if a.precharge_given.is_some() {
+            "actuator.precharge"
+        } else {
+            "actuator.precharge (from safety_factor and depth_limit, eq. 3)"
+        };
+        if pg0 < env.p_atm {
+            return Err(ParamError::OutOfRange {
+                key: precharge_key.to_string(),
+                value: pg0,
+                unit: "Pa".to_string(),
+                why: "the precharge is an absolute pressure and cannot be below atmospheric"
+                    .to_string(),
+                allowed: format!(">= environment.p_atm = {} Pa", env.p_atm),
+            });
+        }
+        if a.pressure_limit < pg0 {
+            return Err(ParamError::OutOfRange {
+                key: "actuator.pressure_limit".to_string(),
+                value: a.pressure_limit,
+                unit: "Pa".to_string(),
+                why:
+                    "the tank pressure limit is below the precharge: no water could ever be pumped"
+                        .to_string(),
+                allowed: format!(">= the precharge, {pg0} Pa"),
+            });
+        }
+        if let Some(h) = &self.hull
+            && h.width >= h.length
+        {
+            return Err(ParamError::OutOfRange {
+                key: "hull.width".to_string(),
+                value: h.width,
+                unit: "m".to_string(),
+                why:
+                    "the hull is modelled as a prolate ellipsoid, so it must be narrower than long"
+                        .to_string(),
+                allowed: format!("< hull.length = {} m", h.length),
+            });
+        }
+        validate_components(&self.components)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::fixtures::{edited, load, notional};
+    use super::super::*;
+
+    #[test]
+    fn shipped_files_load_with_their_values() {
+        let p = notional();
+        // Values straight from data/notional_vehicle.toml.
+        assert_eq!(p.actuator.tank_volume, 250e-6);
+        assert_eq!(p.actuator.motor_torque_constant, 0.01772);
+        assert_eq!(p.actuator.topology, Topology::PumpPerTank);
+        assert_eq!(p.components.len(), 6);
+        // Eq. 3: 1.1 × (101325 + 1000 × 9.81 × 30) = 435187.5 Pa (MODEL.md: "4.35 bar").
+        assert!((p.precharge() - 435_187.5).abs() < 1e-6);
+        assert_eq!(
+            p.provenance["actuator.nozzle_efficiency"],
+            "thesis: Table 1"
+        );
+        let d = Params::demo_platform().expect("the shipped demo platform must load");
+        assert_eq!(d.actuator.topology, Topology::SharedPump);
+        assert_eq!(d.precharge(), 101_325.0);
+        assert_eq!(d.supply_voltage(), 11.1);
+        assert!(d.actuator.safety_factor.is_none());
+    }
+
+    #[test]
+    fn unknown_keys_and_sections_are_named() {
+        let e = load(&edited("tank_area        =", "tank_aera        =")).unwrap_err();
+        assert!(
+            matches!(&e, ParamError::UnknownKey { key, .. } if key == "actuator.tank_aera"),
+            "{e}"
+        );
+        assert!(
+            e.to_string().contains("tank_area"),
+            "the message lists what is allowed: {e}"
+        );
+        let e = load(&format!("{NOTIONAL_VEHICLE_TOML}\n[motor]\nx = 1\n")).unwrap_err();
+        assert!(matches!(e, ParamError::UnknownSection { .. }), "{e}");
+    }
+
+    #[test]
+    fn a_wrong_unit_is_refused_with_both_units() {
+        let e = load(&edited("[250e-6,  \"m^3\"", "[250.0,  \"ml\"")).unwrap_err();
+        let ParamError::Unit {
+            key,
+            found,
+            expected,
+        } = &e
+        else {
+            panic!("{e}")
+        };
+        assert_eq!(key, "actuator.tank_volume");
+        assert_eq!(found, "ml");
+        assert_eq!(expected, "m^3");
+    }
+
+    #[test]
+    fn non_positive_volumes_and_areas_are_refused() {
+        for (from, to, key) in [
+            (
+                "[250e-6,  \"m^3\"",
+                "[0.0,  \"m^3\"",
+                "actuator.tank_volume",
+            ),
+            (
+                "[250e-6,  \"m^3\"",
+                "[-1e-4,  \"m^3\"",
+                "actuator.tank_volume",
+            ),
+            (
+                "[3.02e-3, \"m^2\"",
+                "[-3.02e-3, \"m^2\"",
+                "actuator.tank_area",
+            ),
+            ("[5.7e-6,  \"m^2\"", "[0,  \"m^2\"", "actuator.tubing_area"),
+            (
+                "[7e-8,    \"m^3/rev\"",
+                "[0.0, \"m^3/rev\"",
+                "actuator.pump_displacement",
+            ),
+        ] {
+            let e = load(&edited(from, to)).unwrap_err();
+            assert!(
+                matches!(&e, ParamError::OutOfRange { key: k, .. } if k == key),
+                "{to}: {e}"
+            );
+            assert!(e.to_string().contains("> 0"), "{e}");
+        }
+    }
+
+    #[test]
+    fn vent_ratio_and_efficiencies_have_their_ranges() {
+        for (from, to, key) in [
+            (
+                "[3e-4,    \"1\"",
+                "[1.0,    \"1\"",
+                "actuator.vent_ratio_max",
+            ),
+            (
+                "[3e-4,    \"1\"",
+                "[-1e-5,    \"1\"",
+                "actuator.vent_ratio_max",
+            ),
+            (
+                "[0.9,     \"1\",     \"thesis: Table 1\"]",
+                "[0.0, \"1\", \"x\"]",
+                "actuator.nozzle_efficiency",
+            ),
+            (
+                "[0.9,     \"1\",     \"thesis: Table 1\"]",
+                "[1.2, \"1\", \"x\"]",
+                "actuator.nozzle_efficiency",
+            ),
+            (
+                "[1.0,\"1\",",
+                "[1.0001,\"1\",",
+                "actuator.volumetric_efficiency",
+            ),
+        ] {
+            let e = load(&edited(from, to)).unwrap_err();
+            assert!(
+                matches!(&e, ParamError::OutOfRange { key: k, .. } if k == key),
+                "{to}: {e}"
+            );
+        }
+        // The closed ends are allowed: κ = 0 (a vent that never opens), η = 1.
+        assert!(load(&edited("[3e-4,    \"1\"", "[0.0,    \"1\"")).is_ok());
+        assert!(
+            load(&edited(
+                "[0.9,     \"1\",     \"thesis: Table 1\"]",
+                "[1.0, \"1\", \"x\"]"
+            ))
+            .is_ok()
+        );
+    }
+
+    #[test]
+    fn pressures_must_be_ordered() {
+        // Precharge below atmospheric.
+        let t = edited(
+            "safety_factor    = [1.1,",
+            "precharge = [9e4, \"Pa\", \"test\"]\nsafety_factor    = [1.1,",
+        );
+        let e = load(&t).unwrap_err();
+        assert!(
+            matches!(&e, ParamError::OutOfRange { key, .. } if key == "actuator.precharge"),
+            "{e}"
+        );
+        // Pressure limit below the (derived) precharge of 4.35 bar.
+        let e = load(&edited("[25e5,    \"Pa\"", "[4e5,    \"Pa\"")).unwrap_err();
+        assert!(
+            matches!(&e, ParamError::OutOfRange { key, .. } if key == "actuator.pressure_limit"),
+            "{e}"
+        );
+        assert!(
+            e.to_string().contains("435187.5"),
+            "names the precharge: {e}"
+        );
+    }
+
+    #[test]
+    fn nan_and_infinity_are_refused() {
+        for bad in ["nan", "inf", "-inf"] {
+            let e = load(&edited("[13.8,   \"ohm\"", &format!("[{bad},   \"ohm\""))).unwrap_err();
+            assert!(
+                matches!(&e, ParamError::OutOfRange { key, .. } if key == "actuator.motor_resistance"),
+                "{bad}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn malformed_entries_are_explained() {
+        let e = load(&edited(
+            "[13.8,   \"ohm\",     \"thesis: Table 1\"]",
+            "13.8",
+        ))
+        .unwrap_err();
+        assert!(
+            matches!(&e, ParamError::Form { key, .. } if key == "actuator.motor_resistance"),
+            "{e}"
+        );
+        let e = load(&edited(
+            "[13.8,   \"ohm\",     \"thesis: Table 1\"]",
+            "[13.8, \"ohm\"]",
+        ))
+        .unwrap_err();
+        assert!(e.to_string().contains("3 items"), "{e}");
+        let e = load(&edited("[13.8,   \"ohm\"", "[\"13.8\",   \"ohm\"")).unwrap_err();
+        assert!(e.to_string().contains("must be a number"), "{e}");
+        let e = load("this is = not [toml").unwrap_err();
+        assert!(matches!(e, ParamError::Toml { .. }), "{e}");
+        let e = load(&edited(
+            "motor_inductance      = [0.89e-3,\"H\",       \"thesis: Table 1\"]\n",
+            "",
+        ))
+        .unwrap_err();
+        assert!(
+            matches!(&e, ParamError::Missing { key, .. } if key == "actuator.motor_inductance"),
+            "{e}"
+        );
+    }
+}
+
+#[cfg(test)]
+mod robustness {
+    use super::*;
+
+    /// Every single-line deletion of the shipped file, and every line with its first number
+    /// replaced by a hostile token, loads or is refused: never a panic. Refusals name a key
+    /// or the file.
+    #[test]
+    fn mutated_files_never_panic() {
+        let lines: Vec<&str> = NOTIONAL_VEHICLE_TOML.lines().collect();
+        let tokens = [
+            "nan", "-inf", "-1", "0", "1e308", "\"text\"", "[]", "{}", "true",
+        ];
+        let mut refused = 0;
+        for i in 0..lines.len() {
+            let mut variants = Vec::new();
+            let mut without = lines.clone();
+            without.remove(i);
+            variants.push(without.join("\n"));
+            if let Some(pos) = lines[i].find(|c: char| c.is_ascii_digit()) {
+                let end = lines[i][pos..]
+                    .find(|c: char| !(c.is_ascii_alphanumeric() || c == '.' || c == '-'))
+                    .map_or(lines[i].len(), |e| pos + e);
+                for t in tokens {
+                    let mut changed = lines.clone();
+                    let line = format!("{}{}{}", &lines[i][..pos], t, &lines[i][end..]);
+                    changed[i] = &line;
+                    variants.push(changed.join("\n"));
+                }
+            }
+            for text in variants {
+                match std::panic::catch_unwind(|| Params::parse(&text, "mutant.toml")) {
+                    Ok(Ok(_)) => {}
+                    Ok(Err(e)) => {
+                        refused += 1;
+                        assert!(!e.to_string().is_empty());
+                    }
+                    Err(_) => panic!("panicked on a mutant of line {}: {}", i + 1, lines[i]),
+                }
+            }
+        }
+        assert!(refused > 100, "most mutants must be refused ({refused})");
+    }
+}
