@@ -4,7 +4,7 @@
 use super::entry::{as_number, describe_toml_type};
 use super::error::ParamError;
 use super::rule::Rule;
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 
 /// Which tank a component is.
@@ -107,20 +107,14 @@ fn parse_component(index: usize, item: &toml::Value) -> Result<Component, ParamE
             });
         }
     };
-    let mut c = Component {
-        name: name.clone(),
-        mass: f64::NAN,
-        buoyancy: f64::NAN,
-        x: f64::NAN,
-        z: f64::NAN,
-        tank: None,
-    };
+    let mut numbers: BTreeMap<&str, f64> = BTreeMap::new();
+    let mut tank = None;
     for (k, v) in t {
         let key = format!("vehicle.{name}.{k}");
         match k.as_str() {
             "name" => {}
             "tank" => {
-                c.tank = match v {
+                tank = match v {
                     toml::Value::String(s) if s == "fore" => Some(Tank::Fore),
                     toml::Value::String(s) if s == "aft" => Some(Tank::Aft),
                     _ => {
@@ -131,17 +125,12 @@ fn parse_component(index: usize, item: &toml::Value) -> Result<Component, ParamE
                     }
                 }
             }
-            "mass" | "buoyancy" | "x" | "z" => {
+            field @ ("mass" | "buoyancy" | "x" | "z") => {
                 let x = as_number(v).ok_or_else(|| ParamError::Form {
                     key: key.clone(),
                     message: format!("must be a number, found {}", describe_toml_type(v)),
                 })?;
-                match k.as_str() {
-                    "mass" => c.mass = x,
-                    "buoyancy" => c.buoyancy = x,
-                    "x" => c.x = x,
-                    _ => c.z = x,
-                }
+                numbers.insert(field, x);
             }
             _ => {
                 return Err(ParamError::UnknownKey {
@@ -152,20 +141,31 @@ fn parse_component(index: usize, item: &toml::Value) -> Result<Component, ParamE
         }
     }
     for (field, unit) in COMPONENT_FIELDS {
-        let v = match field {
-            "mass" => c.mass,
-            "buoyancy" => c.buoyancy,
-            "x" => c.x,
-            _ => c.z,
-        };
-        if v.is_nan() && !t.contains_key(field) {
+        if !numbers.contains_key(field) {
             return Err(ParamError::Missing {
                 key: format!("vehicle.{name}.{field}"),
                 why: format!("every component needs {field} [{unit}]"),
             });
         }
     }
-    Ok(c)
+    // Every field is there (checked just above, in the order of COMPONENT_FIELDS).
+    let number = |field: &str| {
+        numbers
+            .get(field)
+            .copied()
+            .ok_or_else(|| ParamError::Missing {
+                key: format!("vehicle.{name}.{field}"),
+                why: "required".to_string(),
+            })
+    };
+    Ok(Component {
+        mass: number("mass")?,
+        buoyancy: number("buoyancy")?,
+        x: number("x")?,
+        z: number("z")?,
+        tank,
+        name,
+    })
 }
 
 pub(super) fn validate_components(components: &[Component]) -> Result<(), ParamError> {
@@ -251,5 +251,24 @@ mod tests {
             matches!(&e, ParamError::OutOfRange { key, .. } if key == "hull.width"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn component_fields_are_read_back_and_a_missing_one_is_named() {
+        // data/notional_vehicle.toml: { name = "keel", mass = 0.01907, buoyancy = 0.0165,
+        // x = 0.4549, z = 0.040 }.
+        let p = load(NOTIONAL_VEHICLE_TOML).unwrap();
+        let keel = p.components.iter().find(|c| c.name == "keel").unwrap();
+        assert_eq!(
+            (keel.mass, keel.buoyancy, keel.x, keel.z, keel.tank),
+            (0.01907, 0.0165, 0.4549, 0.040, None)
+        );
+        assert_eq!(p.tank_component(Tank::Aft).unwrap().name, "tank_aft");
+        let e = load(&edited("x = 0.4549, z = 0.040", "x = 0.4549")).unwrap_err();
+        assert!(
+            matches!(&e, ParamError::Missing { key, .. } if key == "vehicle.keel.z"),
+            "{e}"
+        );
+        assert!(e.to_string().contains("every component needs z [m]"), "{e}");
     }
 }

@@ -1,12 +1,14 @@
 //! Loading and validation: TOML text to a typed, validated [`Params`].
 
+use super::components::Component;
 use super::components::{parse_vehicle, validate_components};
 use super::entry::{describe_toml_type, parse_entry};
 use super::error::ParamError;
 use super::scenarios::parse_scenarios;
 use super::schema::{KEYS, SECTIONS, Section, allowed_keys, allowed_required, key_spec};
+use super::set::HullParams;
 use super::set::{ActuatorParams, Environment, Params, Topology};
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 
 /// The notional vehicle shipped in `data/` (thesis Tables 1 and 3, §6–7).
 pub const NOTIONAL_VEHICLE_TOML: &str = include_str!("../../../data/notional_vehicle.toml");
@@ -47,118 +49,9 @@ impl Params {
                 source_name: source_name.to_string(),
                 message: e.to_string().trim().to_string(),
             })?;
-        let mut p = Params {
-            environment: Environment {
-                rho: f64::NAN,
-                g: f64::NAN,
-                p_atm: f64::NAN,
-            },
-            actuator: ActuatorParams {
-                topology: Topology::PumpPerTank,
-                tank_volume: f64::NAN,
-                tank_area: f64::NAN,
-                safety_factor: None,
-                depth_limit: None,
-                precharge_given: None,
-                pressure_limit: f64::NAN,
-                initial_fill: f64::NAN,
-                nominal_voltage: f64::NAN,
-                tubing_area: f64::NAN,
-                nozzle_efficiency: f64::NAN,
-                vent_ratio_max: f64::NAN,
-                pump_displacement: f64::NAN,
-                volumetric_efficiency: f64::NAN,
-                motor_torque_constant: f64::NAN,
-                motor_speed_constant: f64::NAN,
-                motor_resistance: f64::NAN,
-                motor_inductance: f64::NAN,
-                inertia: f64::NAN,
-                viscous_damping: f64::NAN,
-                supply_voltage: None,
-            },
-            hull: None,
-            components: Vec::new(),
-            scenarios: BTreeMap::new(),
-            provenance: BTreeMap::new(),
-            source: source_name.to_string(),
-        };
-        let mut seen: BTreeSet<String> = BTreeSet::new();
-        for (section_name, content) in &doc {
-            let section = match section_name.as_str() {
-                "environment" => Section::Environment,
-                "actuator" => Section::Actuator,
-                "hull" => Section::Hull,
-                "vehicle" => {
-                    p.components = parse_vehicle(content)?;
-                    continue;
-                }
-                "scenario" => {
-                    p.scenarios = parse_scenarios(content)?;
-                    continue;
-                }
-                other => {
-                    return Err(ParamError::UnknownSection {
-                        section: other.to_string(),
-                        allowed: SECTIONS.to_string(),
-                    });
-                }
-            };
-            let toml::Value::Table(table) = content else {
-                return Err(ParamError::Form {
-                    key: section_name.clone(),
-                    message: format!("must be a table, found {}", describe_toml_type(content)),
-                });
-            };
-            if section == Section::Hull {
-                p.hull_mut();
-            }
-            for (key, value) in table {
-                let full = format!("{section_name}.{key}");
-                if section == Section::Actuator && key == "topology" {
-                    let toml::Value::String(s) = value else {
-                        return Err(ParamError::Form {
-                            key: full,
-                            message: format!(
-                                "must be the string \"pump_per_tank\" or \"shared_pump\", found {}",
-                                describe_toml_type(value)
-                            ),
-                        });
-                    };
-                    p.actuator.topology = Topology::parse(s).ok_or_else(|| ParamError::Form {
-                        key: full.clone(),
-                        message: format!(
-                            "\"{s}\" is not a topology (allowed: \"pump_per_tank\", \"shared_pump\")"
-                        ),
-                    })?;
-                    continue;
-                }
-                let spec = key_spec(&full).ok_or_else(|| ParamError::UnknownKey {
-                    key: full.clone(),
-                    allowed: allowed_keys(section),
-                })?;
-                let (number, provenance) = parse_entry(&full, spec.unit, value)?;
-                (spec.set)(&mut p, number);
-                p.provenance.insert(full.clone(), provenance);
-                seen.insert(full);
-            }
-        }
-        // Required keys.
-        for spec in KEYS.iter().filter(|k| k.required) {
-            if spec.section == Section::Hull && p.hull.is_none() {
-                continue;
-            }
-            let full = spec.full_key();
-            if !seen.contains(&full) {
-                return Err(ParamError::Missing {
-                    key: full,
-                    why: format!(
-                        "[{}] needs every one of: {}",
-                        spec.section.name(),
-                        allowed_required(spec.section)
-                    ),
-                });
-            }
-        }
+        let found = Found::collect(&doc)?;
+        found.check_required()?;
+        let mut p = found.build(source_name)?;
         for o in overrides {
             p.apply_override(o)?;
         }
@@ -237,6 +130,184 @@ impl Params {
     }
 }
 
+/// What a file gives, collected before the set is built once with every field known: no
+/// field of a [`Params`] ever holds a placeholder, and a field the build does not name is a
+/// compile error.
+#[derive(Default)]
+struct Found {
+    /// The numeric entries, by full key.
+    numbers: BTreeMap<String, f64>,
+    /// Their provenance, by full key.
+    provenance: BTreeMap<String, String>,
+    /// `actuator.topology` (one pump per tank unless the file says otherwise).
+    topology: Topology,
+    /// Whether the file has a `[hull]` section.
+    has_hull: bool,
+    /// `[[vehicle.component]]`.
+    components: Vec<Component>,
+    /// `[scenario.NAME]`.
+    scenarios: BTreeMap<String, toml::Table>,
+}
+
+impl Found {
+    /// Every entry of the file's sections, each checked for its form and unit.
+    fn collect(doc: &toml::Table) -> Result<Self, ParamError> {
+        let mut found = Found::default();
+        for (section_name, content) in doc {
+            let section = match section_name.as_str() {
+                "environment" => Section::Environment,
+                "actuator" => Section::Actuator,
+                "hull" => Section::Hull,
+                "vehicle" => {
+                    found.components = parse_vehicle(content)?;
+                    continue;
+                }
+                "scenario" => {
+                    found.scenarios = parse_scenarios(content)?;
+                    continue;
+                }
+                other => {
+                    return Err(ParamError::UnknownSection {
+                        section: other.to_string(),
+                        allowed: SECTIONS.to_string(),
+                    });
+                }
+            };
+            let toml::Value::Table(table) = content else {
+                return Err(ParamError::Form {
+                    key: section_name.clone(),
+                    message: format!("must be a table, found {}", describe_toml_type(content)),
+                });
+            };
+            if section == Section::Hull {
+                found.has_hull = true;
+            }
+            for (key, value) in table {
+                let full = format!("{section_name}.{key}");
+                if section == Section::Actuator && key == "topology" {
+                    found.topology = parse_topology(&full, value)?;
+                    continue;
+                }
+                let spec = key_spec(&full).ok_or_else(|| ParamError::UnknownKey {
+                    key: full.clone(),
+                    allowed: allowed_keys(section),
+                })?;
+                let (number, provenance) = parse_entry(&full, spec.unit, value)?;
+                found.numbers.insert(full.clone(), number);
+                found.provenance.insert(full, provenance);
+            }
+        }
+        Ok(found)
+    }
+
+    /// Every key the schema requires is given (those of `[hull]` only with a hull), checked
+    /// in the schema's order.
+    fn check_required(&self) -> Result<(), ParamError> {
+        for spec in KEYS.iter().filter(|k| k.required) {
+            if spec.section == Section::Hull && !self.has_hull {
+                continue;
+            }
+            let full = spec.full_key();
+            if !self.numbers.contains_key(&full) {
+                return Err(ParamError::Missing {
+                    key: full,
+                    why: format!(
+                        "[{}] needs every one of: {}",
+                        spec.section.name(),
+                        allowed_required(spec.section)
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// A required number (given: [`Found::check_required`] ran first).
+    fn req(&self, key: &str) -> Result<f64, ParamError> {
+        self.numbers
+            .get(key)
+            .copied()
+            .ok_or_else(|| ParamError::Missing {
+                key: key.to_string(),
+                why: "required".to_string(),
+            })
+    }
+
+    /// An optional number.
+    fn opt(&self, key: &str) -> Option<f64> {
+        self.numbers.get(key).copied()
+    }
+
+    /// The set, every field from the file (validation follows).
+    fn build(self, source_name: &str) -> Result<Params, ParamError> {
+        let environment = Environment {
+            rho: self.req("environment.rho")?,
+            g: self.req("environment.g")?,
+            p_atm: self.req("environment.p_atm")?,
+        };
+        let actuator = ActuatorParams {
+            topology: self.topology,
+            tank_volume: self.req("actuator.tank_volume")?,
+            tank_area: self.req("actuator.tank_area")?,
+            safety_factor: self.opt("actuator.safety_factor"),
+            depth_limit: self.opt("actuator.depth_limit"),
+            precharge_given: self.opt("actuator.precharge"),
+            pressure_limit: self.req("actuator.pressure_limit")?,
+            initial_fill: self.req("actuator.initial_fill")?,
+            nominal_voltage: self.req("actuator.nominal_voltage")?,
+            tubing_area: self.req("actuator.tubing_area")?,
+            nozzle_efficiency: self.req("actuator.nozzle_efficiency")?,
+            vent_ratio_max: self.req("actuator.vent_ratio_max")?,
+            pump_displacement: self.req("actuator.pump_displacement")?,
+            volumetric_efficiency: self.req("actuator.volumetric_efficiency")?,
+            motor_torque_constant: self.req("actuator.motor_torque_constant")?,
+            motor_speed_constant: self.req("actuator.motor_speed_constant")?,
+            motor_resistance: self.req("actuator.motor_resistance")?,
+            motor_inductance: self.req("actuator.motor_inductance")?,
+            inertia: self.req("actuator.inertia")?,
+            viscous_damping: self.req("actuator.viscous_damping")?,
+            supply_voltage: self.opt("actuator.supply_voltage"),
+        };
+        let hull = if self.has_hull {
+            Some(HullParams {
+                length: self.req("hull.length")?,
+                width: self.req("hull.width")?,
+                centre_x: self.req("hull.centre_x")?,
+                axial_drag_coefficient: self.req("hull.axial_drag_coefficient")?,
+                crossflow_drag_coefficient: self.req("hull.crossflow_drag_coefficient")?,
+            })
+        } else {
+            None
+        };
+        Ok(Params {
+            environment,
+            actuator,
+            hull,
+            components: self.components,
+            scenarios: self.scenarios,
+            provenance: self.provenance,
+            source: source_name.to_string(),
+        })
+    }
+}
+
+/// `actuator.topology`: a plain string.
+fn parse_topology(full: &str, value: &toml::Value) -> Result<Topology, ParamError> {
+    let toml::Value::String(s) = value else {
+        return Err(ParamError::Form {
+            key: full.to_string(),
+            message: format!(
+                "must be the string \"pump_per_tank\" or \"shared_pump\", found {}",
+                describe_toml_type(value)
+            ),
+        });
+    };
+    Topology::parse(s).ok_or_else(|| ParamError::Form {
+        key: full.to_string(),
+        message: format!("\"{s}\" is not a topology (allowed: \"pump_per_tank\", \"shared_pump\")"),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::fixtures::{edited, load, notional};
@@ -261,6 +332,32 @@ mod tests {
         assert_eq!(d.precharge(), 101_325.0);
         assert_eq!(d.supply_voltage(), 11.1);
         assert!(d.actuator.safety_factor.is_none());
+    }
+
+    /// The loader builds the set once, naming each field by its key; the schema's accessors
+    /// name them a second time. Every number the shipped files give must come back through
+    /// its own key's accessor (read here from the TOML independently of the loader), every
+    /// key a file leaves out must read as absent, and between them the two files must give
+    /// every numeric key.
+    #[test]
+    fn every_number_a_file_gives_is_read_back_by_its_key() {
+        let mut covered = std::collections::BTreeSet::new();
+        for text in [NOTIONAL_VEHICLE_TOML, DEMO_PLATFORM_TOML] {
+            let p = Params::parse(text, "t").unwrap();
+            let doc: toml::Table = text.parse().unwrap();
+            for spec in KEYS.iter().filter(|k| k.key != "topology") {
+                let given = doc
+                    .get(spec.section.name())
+                    .and_then(|s| s.get(spec.key))
+                    .and_then(|e| e.get(0))
+                    .and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64)));
+                assert_eq!(spec.get(&p), given, "{}", spec.full_key());
+                if given.is_some() {
+                    covered.insert(spec.full_key());
+                }
+            }
+        }
+        assert_eq!(covered.len(), KEYS.len() - 1, "{covered:?}");
     }
 
     #[test]

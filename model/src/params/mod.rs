@@ -10,6 +10,12 @@
 //! non-positive volumes and areas, vent ratios outside `[0, 1)`, efficiencies outside `(0, 1]`,
 //! a precharge below atmospheric, a tank pressure limit below the precharge, and more. It never
 //! panics on bad input.
+//!
+//! The rooms: [`set`](Params) holds the typed values; `schema` the table and `rule` the
+//! ranges; `entry` the form of one `[value, "unit", "provenance"]`; `load` reads a file's
+//! entries, checks that every required key is there, builds the set once with every field
+//! known (no placeholder value ever stands in a field) and validates it; `access` gets and
+//! sets by key and applies `--set`; `components` and `scenarios` read their tables.
 
 mod access;
 mod components;

@@ -2,7 +2,7 @@
 //! it is read from and written to a [`Params`]. The table [`KEYS`] is the one source of truth.
 
 use super::rule::Rule;
-use super::set::{HullParams, Params};
+use super::set::Params;
 use std::fmt;
 
 /// Where a parameter lives.
@@ -78,7 +78,13 @@ macro_rules! key {
             required: true,
             description: $desc,
             get: |p| p.hull.map(|h| h.$field),
-            set: |p, v| p.hull_mut().$field = v,
+            // `Params::set` refuses a hull key where there is no hull; the `if let` keeps the
+            // accessor total all the same.
+            set: |p, v| {
+                if let Some(h) = p.hull.as_mut() {
+                    h.$field = v;
+                }
+            },
         }
     };
     ($sec:ident, $key:literal, $unit:literal, $rule:ident, req, $desc:literal, $($field:ident).+) => {
@@ -356,20 +362,6 @@ pub static KEYS: [KeySpec; 29] = [
         set: |_, _| {},
     },
 ];
-
-// The hull is optional in a file but its keys live in one table: accessors go through a
-// hull that exists once a `[hull]` section was seen (the loader creates it before setting).
-impl Params {
-    pub(super) fn hull_mut(&mut self) -> &mut HullParams {
-        self.hull.get_or_insert(HullParams {
-            length: f64::NAN,
-            width: f64::NAN,
-            centre_x: f64::NAN,
-            axial_drag_coefficient: f64::NAN,
-            crossflow_drag_coefficient: f64::NAN,
-        })
-    }
-}
 
 /// The spec of `section.key` among [`KEYS`] (numeric keys only).
 pub fn key_spec(full_key: &str) -> Option<&'static KeySpec> {
