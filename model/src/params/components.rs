@@ -3,7 +3,7 @@
 
 use super::entry::{as_number, describe_toml_type};
 use super::error::ParamError;
-use super::rule::Rule;
+use super::rule::{Rule, Violation};
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 
@@ -186,7 +186,7 @@ pub(super) fn validate_components(components: &[Component]) -> Result<(), ParamE
             ("x", "m", c.x, Rule::Finite),
             ("z", "m", c.z, Rule::Finite),
         ] {
-            if let Err((why, allowed)) = rule.check(v) {
+            if let Err(Violation { why, allowed }) = rule.check(v) {
                 return Err(ParamError::OutOfRange {
                     key: format!("vehicle.{}.{}", c.name, field),
                     value: v,

@@ -4,6 +4,7 @@ use super::components::Component;
 use super::components::{parse_vehicle, validate_components};
 use super::entry::{describe_toml_type, parse_entry};
 use super::error::ParamError;
+use super::rule::Violation;
 use super::scenarios::parse_scenarios;
 use super::schema::{KEYS, SECTIONS, Section, allowed_keys, allowed_required, key_spec};
 use super::set::HullParams;
@@ -66,7 +67,7 @@ impl Params {
                 continue;
             }
             let Some(v) = spec.get(self) else { continue };
-            if let Err((why, allowed)) = spec.rule.check(v) {
+            if let Err(Violation { why, allowed }) = spec.rule.check(v) {
                 return Err(ParamError::OutOfRange {
                     key: spec.full_key(),
                     value: v,

@@ -31,7 +31,7 @@ pub use access::precharge_rule;
 pub use components::{COMPONENT_FIELDS, Component, Tank};
 pub use error::ParamError;
 pub use load::{DEMO_PLATFORM_TOML, NOTIONAL_VEHICLE_TOML};
-pub use rule::Rule;
+pub use rule::{Rule, Violation};
 pub use scenarios::SCENARIO_KEYS;
 pub use schema::{KEYS, KeySpec, Section, key_spec};
 pub use set::{ActuatorParams, Environment, HullParams, Params, Topology};
