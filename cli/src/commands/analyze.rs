@@ -97,9 +97,7 @@ pub fn run(a: Analyze) -> Result<(), CliError> {
             out,
         } => {
             let params = load_params(&p)?;
-            let sigma = safety_factor
-                .or(params.actuator.safety_factor)
-                .unwrap_or(1.1);
+            let sigma = safety_factor.unwrap_or_else(|| params.safety_factor());
             let beta = match beta {
                 Some(b) => b,
                 None => default_efficiency(&params, depth, sigma)?,

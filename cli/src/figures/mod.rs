@@ -27,9 +27,9 @@ impl Ctx {
         Self { params, act }
     }
 
-    /// The safety factor of eq. 3 (the params', else the thesis' 1.1).
+    /// The safety factor of eq. 3 (the params', else the model's default, the thesis' 1.1).
     pub fn sigma(&self) -> f64 {
-        self.params.actuator.safety_factor.unwrap_or(1.1)
+        self.params.safety_factor()
     }
 
     /// The actuator precharged for design depth `zmax` by eq. 3.

@@ -5,7 +5,7 @@
 //! eq. 3 at the cycle depth.
 
 use super::{AnalysisError, in_range};
-use crate::params::Environment;
+use crate::params::{Environment, precharge_rule};
 use serde::Serialize;
 
 /// Li-Po volumetric energy density of the thesis: 1.2 MJ/L [J/m³].
@@ -81,7 +81,7 @@ pub fn compare(env: &Environment, c: &CabsInput) -> Result<Cabs, AnalysisError> 
         "0 < B <= 1",
     )?;
     let vw = in_range("--water-volume", c.water_volume, |v| v > 0.0, "> 0 m^3")?;
-    let pg0 = c.safety_factor * (env.p_atm + env.rho * env.g * depth);
+    let pg0 = precharge_rule(c.safety_factor, depth, env);
     let p_cabs = super::finite("--cabs-pressure", c.cabs_pressure)?;
     if p_cabs <= pg0 {
         return Err(AnalysisError::bad(

@@ -155,6 +155,13 @@ impl Params {
         }
     }
 
+    /// The safety factor σ of eq. 3: `actuator.safety_factor`, else [`DEFAULT_SAFETY_FACTOR`].
+    /// (The precharge itself is never derived with the default: [`Params::with_depth_limit`]
+    /// refuses a set without a safety factor.)
+    pub fn safety_factor(&self) -> f64 {
+        self.actuator.safety_factor.unwrap_or(DEFAULT_SAFETY_FACTOR)
+    }
+
     /// The pump supply voltage at full throttle: `supply_voltage`, else `nominal_voltage`.
     pub fn supply_voltage(&self) -> f64 {
         self.actuator
@@ -205,6 +212,11 @@ impl Params {
     }
 }
 
+/// The safety factor σ of eq. 3 the analyses use where a parameter set gives none: the
+/// thesis' 1.1, which with fresh water reproduces the precharges of its Fig. 3 (2.7, 4.4 and
+/// 7.6 bar at 15, 30 and 60 m).
+pub const DEFAULT_SAFETY_FACTOR: f64 = 1.1;
+
 /// Eq. 3: `Pg0 = σ (Patm + ρ g Zmax)`.
 pub fn precharge_rule(sigma: f64, depth_limit: f64, env: &Environment) -> f64 {
     sigma * (env.p_atm + env.rho * env.g * depth_limit)
@@ -245,6 +257,25 @@ mod tests {
             Err(ParamError::Missing { .. })
         ));
         assert!(d.with_depth_limit(10.0, Some(1.1)).is_ok());
+    }
+
+    #[test]
+    fn the_safety_factor_is_the_files_else_the_default() {
+        // data/notional_vehicle.toml gives 1.1; data/demo_platform.toml gives none.
+        let p = Params::parse_with_overrides(
+            NOTIONAL_VEHICLE_TOML,
+            "t",
+            &["actuator.safety_factor=1.3".to_string()],
+        )
+        .unwrap();
+        assert_eq!(p.safety_factor(), 1.3);
+        let d = Params::demo_platform().unwrap();
+        assert_eq!(d.actuator.safety_factor, None);
+        assert_eq!(d.safety_factor(), DEFAULT_SAFETY_FACTOR);
+        // Eq. 3 with the default at 15 m: 1.1 × (101325 + 1000 × 9.81 × 15) = 273322.5 Pa,
+        // Fig. 3's 2.7 bar.
+        let pg0 = precharge_rule(DEFAULT_SAFETY_FACTOR, 15.0, &notional().environment);
+        assert!((pg0 - 273_322.5).abs() < 1e-6, "{pg0}");
     }
 
     #[test]

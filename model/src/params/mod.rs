@@ -27,7 +27,7 @@ mod scenarios;
 mod schema;
 mod set;
 
-pub use access::precharge_rule;
+pub use access::{DEFAULT_SAFETY_FACTOR, precharge_rule};
 pub use components::{COMPONENT_FIELDS, Component, Tank};
 pub use error::ParamError;
 pub use load::{DEMO_PLATFORM_TOML, NOTIONAL_VEHICLE_TOML};
