@@ -19,7 +19,7 @@ use vbs_bridge::record::{
 };
 use vbs_bridge::signing::SigningKey;
 use vbs_bridge::sim_vehicle::{InitialFill, Noise, SimConfig, VirtualVehicle};
-use vbs_model::params::Params;
+use vbs_model::params::{BuiltIn, Params};
 use vbs_telemetry::FileMetadata;
 
 /// An outcome that is not success.
@@ -55,22 +55,14 @@ fn main() -> ExitCode {
 
 /// The parameter set, its description for the log's metadata, and its text.
 fn load_params(path: Option<&Path>, sets: &[String]) -> Result<(Params, String, String), Failure> {
-    let (text, source) = match path {
-        Some(p) => (
-            std::fs::read_to_string(p)
-                .map_err(|e| usage(format!("--params {}: cannot read it: {e}", p.display())))?,
-            p.display().to_string(),
-        ),
-        None => (
-            vbs_model::params::DEMO_PLATFORM_TOML.to_string(),
-            "built-in demo platform (data/demo_platform.toml)".to_string(),
-        ),
-    };
-    let params = Params::parse_with_overrides(&text, &source, sets).map_err(usage)?;
+    let (params, text) = Params::load(path, BuiltIn::DemoPlatform, sets, |p| {
+        std::fs::read_to_string(p)
+    })
+    .map_err(usage)?;
     let described = if sets.is_empty() {
-        source
+        params.source.clone()
     } else {
-        format!("{source} with --set {}", sets.join(" --set "))
+        format!("{} with --set {}", params.source, sets.join(" --set "))
     };
     Ok((params, described, text))
 }

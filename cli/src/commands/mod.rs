@@ -8,28 +8,18 @@ pub mod simulate;
 
 use crate::cli::ParamsSel;
 use crate::error::CliError;
-use vbs_model::params::{NOTIONAL_VEHICLE_TOML, Params};
+use vbs_model::params::{BuiltIn, Params};
 
 /// The parameter set a command runs on: the file given (or the built-in notional vehicle),
 /// with the `--set` overrides applied, validated.
 pub fn load_params(sel: &ParamsSel) -> Result<Params, CliError> {
-    match &sel.params {
-        None => Ok(Params::parse_with_overrides(
-            NOTIONAL_VEHICLE_TOML,
-            "built-in notional vehicle (data/notional_vehicle.toml)",
-            &sel.set,
-        )?),
-        Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| {
-                CliError::BadInput(format!("--params {}: cannot read it: {e}", path.display()))
-            })?;
-            Ok(Params::parse_with_overrides(
-                &text,
-                &path.display().to_string(),
-                &sel.set,
-            )?)
-        }
-    }
+    let (params, _) = Params::load(
+        sel.params.as_deref(),
+        BuiltIn::NotionalVehicle,
+        &sel.set,
+        |p| std::fs::read_to_string(p),
+    )?;
+    Ok(params)
 }
 
 /// Print a result: pretty JSON with `--json`, else one `name = value` line per field.

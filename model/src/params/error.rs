@@ -67,6 +67,14 @@ pub enum ParamError {
         /// What is allowed.
         allowed: String,
     },
+    /// A parameter file that could not be read (the reader's error, as text).
+    #[error("--params {path}: cannot read it: {message}")]
+    Read {
+        /// The file, as given.
+        path: String,
+        /// Why it could not be read.
+        message: String,
+    },
     /// A `--set` argument that is not `section.key=value`.
     #[error("--set {arg}: {message}")]
     BadOverride {

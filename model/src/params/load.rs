@@ -10,27 +10,85 @@ use super::schema::{KEYS, SECTIONS, Section, allowed_keys, allowed_required, key
 use super::set::HullParams;
 use super::set::{ActuatorParams, Environment, Params, Topology};
 use std::collections::BTreeMap;
+use std::path::Path;
 
 /// The notional vehicle shipped in `data/` (thesis Tables 1 and 3, §6–7).
 pub const NOTIONAL_VEHICLE_TOML: &str = include_str!("../../../data/notional_vehicle.toml");
 /// The pool prototype shipped in `data/` (thesis §8).
 pub const DEMO_PLATFORM_TOML: &str = include_str!("../../../data/demo_platform.toml");
 
+/// A parameter set shipped in `data/`, compiled into the crate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BuiltIn {
+    /// The notional vehicle, `data/notional_vehicle.toml` (the `vbs` command's default).
+    NotionalVehicle,
+    /// The pool prototype, `data/demo_platform.toml` (the bridge's default).
+    DemoPlatform,
+}
+
+impl BuiltIn {
+    /// The file's text.
+    pub fn text(self) -> &'static str {
+        match self {
+            BuiltIn::NotionalVehicle => NOTIONAL_VEHICLE_TOML,
+            BuiltIn::DemoPlatform => DEMO_PLATFORM_TOML,
+        }
+    }
+
+    /// The name a set loaded from it carries ([`Params::source`]).
+    pub fn source_name(self) -> &'static str {
+        match self {
+            BuiltIn::NotionalVehicle => "built-in notional vehicle (data/notional_vehicle.toml)",
+            BuiltIn::DemoPlatform => "built-in demo platform (data/demo_platform.toml)",
+        }
+    }
+}
+
 impl Params {
     /// The built-in notional vehicle (`data/notional_vehicle.toml`).
     pub fn notional() -> Result<Self, ParamError> {
-        Self::parse(
-            NOTIONAL_VEHICLE_TOML,
-            "built-in notional vehicle (data/notional_vehicle.toml)",
-        )
+        Self::built_in(BuiltIn::NotionalVehicle)
     }
 
     /// The built-in pool prototype (`data/demo_platform.toml`).
     pub fn demo_platform() -> Result<Self, ParamError> {
-        Self::parse(
-            DEMO_PLATFORM_TOML,
-            "built-in demo platform (data/demo_platform.toml)",
-        )
+        Self::built_in(BuiltIn::DemoPlatform)
+    }
+
+    /// A built-in set.
+    pub fn built_in(b: BuiltIn) -> Result<Self, ParamError> {
+        Self::parse(b.text(), b.source_name())
+    }
+
+    /// The set a program runs on, as its `--params FILE` and `--set KEY=VALUE` options give
+    /// it: the file at `path` (named by its path), else the built-in `default`; the overrides
+    /// applied in order; validated. Returns the set and the text it was parsed from (for a
+    /// log's metadata).
+    ///
+    /// This crate does no I/O: `read` reads the file — a program passes
+    /// `|p| std::fs::read_to_string(p)` — and a file it cannot read is refused as
+    /// [`ParamError::Read`] naming the path.
+    pub fn load(
+        path: Option<&Path>,
+        default: BuiltIn,
+        overrides: &[String],
+        read: impl FnOnce(&Path) -> std::io::Result<String>,
+    ) -> Result<(Self, String), ParamError> {
+        let (text, source) = match path {
+            Some(p) => {
+                let text = read(p).map_err(|e| ParamError::Read {
+                    path: p.display().to_string(),
+                    message: e.to_string(),
+                })?;
+                (text, p.display().to_string())
+            }
+            None => (
+                default.text().to_string(),
+                default.source_name().to_string(),
+            ),
+        };
+        let params = Self::parse_with_overrides(&text, &source, overrides)?;
+        Ok((params, text))
     }
 
     /// Parse and validate a parameter file.
@@ -313,6 +371,7 @@ fn parse_topology(full: &str, value: &toml::Value) -> Result<Topology, ParamErro
 mod tests {
     use super::super::fixtures::{edited, load, notional};
     use super::super::*;
+    use std::path::Path;
 
     #[test]
     fn shipped_files_load_with_their_values() {
@@ -359,6 +418,57 @@ mod tests {
             }
         }
         assert_eq!(covered.len(), KEYS.len() - 1, "{covered:?}");
+    }
+
+    /// `Params::load` with a reader standing in for the file system.
+    #[test]
+    fn load_reads_the_file_named_else_the_default() {
+        let path = Path::new("some/dir/pool.toml");
+        // A file: parsed from what the reader returns, named by its path, overrides applied.
+        let (p, text) = Params::load(
+            Some(path),
+            BuiltIn::NotionalVehicle,
+            &["actuator.initial_fill=0.5".to_string()],
+            |p| {
+                assert_eq!(p, path);
+                Ok(DEMO_PLATFORM_TOML.to_string())
+            },
+        )
+        .unwrap();
+        assert_eq!(p.source, "some/dir/pool.toml");
+        assert_eq!(p.actuator.topology, Topology::SharedPump);
+        assert_eq!(p.actuator.initial_fill, 0.5);
+        assert_eq!(text, DEMO_PLATFORM_TOML);
+        // No file: the default, never read.
+        let (p, text) = Params::load(None, BuiltIn::DemoPlatform, &[], |_| {
+            Err(std::io::Error::other("must not be read"))
+        })
+        .unwrap();
+        assert_eq!(p, Params::demo_platform().unwrap());
+        assert_eq!(p.source, "built-in demo platform (data/demo_platform.toml)");
+        assert_eq!(text, DEMO_PLATFORM_TOML);
+        // A file that cannot be read: named, with the reader's reason.
+        let e = Params::load(Some(path), BuiltIn::NotionalVehicle, &[], |_| {
+            Err(std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                "No such file or directory (os error 2)",
+            ))
+        })
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "--params some/dir/pool.toml: cannot read it: No such file or directory (os error 2)"
+        );
+        // A file that is read but refused: named by its path.
+        let e = Params::load(Some(path), BuiltIn::NotionalVehicle, &[], |_| {
+            Ok("x = [".to_string())
+        })
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("some/dir/pool.toml: not valid TOML"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -30,7 +30,7 @@ mod set;
 pub use access::{DEFAULT_SAFETY_FACTOR, precharge_rule};
 pub use components::{COMPONENT_FIELDS, Component, Tank};
 pub use error::ParamError;
-pub use load::{DEMO_PLATFORM_TOML, NOTIONAL_VEHICLE_TOML};
+pub use load::{BuiltIn, DEMO_PLATFORM_TOML, NOTIONAL_VEHICLE_TOML};
 pub use rule::{Rule, Violation};
 pub use scenarios::SCENARIO_KEYS;
 pub use schema::{KEYS, KeySpec, Section, key_spec};
