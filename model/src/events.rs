@@ -20,8 +20,8 @@ pub enum EventKind {
     /// The ambient pressure exceeds the tank pressure: water can drive the pump forward and
     /// the vent flows backwards (warning: deeper than the precharge supports).
     InflowThroughPump,
-    /// A tank or the vehicle rose above the surface (warning: no free surface is modelled).
-    AboveSurface,
+    /// The CB crossed the water surface (Z = 0), either way.
+    Surface,
 }
 
 impl EventKind {
@@ -35,7 +35,7 @@ impl EventKind {
             EventKind::Empty => "empty",
             EventKind::PressureLimit => "pressure_limit",
             EventKind::InflowThroughPump => "inflow_through_pump",
-            EventKind::AboveSurface => "above_surface",
+            EventKind::Surface => "surface",
         }
     }
 

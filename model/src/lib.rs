@@ -15,8 +15,10 @@
 //! - [`events`]: the kinds of event a run reports.
 //! - [`actuator`]: one tank with its motor, pump and vent valve (MODEL.md §1).
 //! - [`tank`]: one actuator on its own at a fixed depth, with its energy bookkeeping.
-//! - [`vehicle`]: the 3-DOF body (mass, added mass, damping, restoring forces) and the bare
-//!   hull driven from outside.
+//! - [`vehicle`]: the 3-DOF body (mass, added mass, damping, restoring forces).
+//! - [`surface`]: the free surface (buoyant components as spheres, their immersed fractions)
+//!   and [`floating`]: the floating equilibrium.
+//! - [`hull`]: the bare hull driven from outside (tank water masses in).
 //! - [`maneuver`]: the whole vehicle, body and two actuators in either pump topology.
 //! - [`scenario`]: scenario tables and files, turned into timed input plans.
 //! - [`analysis`]: the design analyses of MODEL.md §2–4 (fill limit, force, venting,
@@ -28,11 +30,14 @@
 pub mod actuator;
 pub mod analysis;
 pub mod events;
+pub mod floating;
+pub mod hull;
 pub mod maneuver;
 pub mod ode;
 pub mod params;
 pub mod scenario;
 pub mod sim;
+pub mod surface;
 pub mod tank;
 pub mod vehicle;
 pub mod words;

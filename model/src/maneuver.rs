@@ -13,7 +13,8 @@ use crate::events::EventRecord;
 use crate::ode::{Dynamics, Options, Stats, Vector};
 use crate::params::{Params, Tank, Topology};
 use crate::sim::{Flow, Grid, Hybrid, SimError, cut_voltage};
-use crate::vehicle::{Body, VehicleError};
+use crate::surface::{self, MAX_SPHERES};
+use crate::vehicle::{Body, FloatError, VehicleError};
 use crate::words::{Reader, Words};
 
 /// Number of states.
@@ -42,10 +43,14 @@ pub const VOLUME0: usize = 8;
 pub const ENERGY0: usize = 12;
 
 /// Event slots: pumps (2 × 2), tanks (2 × 3), surface crossings of the fore tank, the aft
-/// tank and the CB.
-pub const SLOTS: usize = 2 * PUMP_SLOTS + 2 * TANK_SLOTS + 3;
+/// tank and the CB, and the spheres' wet/dry kinks (2 × [`MAX_SPHERES`]).
+pub const SLOTS: usize = 2 * PUMP_SLOTS + 2 * TANK_SLOTS + 3 + 2 * MAX_SPHERES;
 const TANK_SLOT0: usize = 2 * PUMP_SLOTS;
 const SURFACE_SLOT0: usize = TANK_SLOT0 + 2 * TANK_SLOTS;
+const KINK_SLOT0: usize = SURFACE_SLOT0 + 3;
+/// The surface slot of the CB (its crossings are the `surface` events; the tanks' are kinks of
+/// their ambient pressure, located but not reported).
+const CB: usize = 2;
 
 /// Index of a tank in `[fore, aft]` arrays.
 pub fn tank_index(t: Tank) -> usize {
@@ -90,6 +95,8 @@ pub struct Modes {
     pub tanks: [TankModes; 2],
     /// Above the surface (Z < 0): fore tank, aft tank, CB.
     pub above: [bool; 3],
+    /// Each sphere's `[top, bottom]` under water (the free surface's kinks).
+    pub wet: [[bool; 2]; MAX_SPHERES],
 }
 
 /// The coupled system: body, actuators, topology, inputs and modes.
@@ -185,6 +192,16 @@ impl Vehicle {
         y[VOLUME0] = fill[0] * self.act.tank_volume;
         y[VOLUME0 + 3] = fill[1] * self.act_aft.tank_volume;
         y
+    }
+
+    /// The tank volumes `[fore, aft]` [m³].
+    pub fn tank_volumes(&self) -> [f64; 2] {
+        [self.act.tank_volume, self.act_aft.tank_volume]
+    }
+
+    /// At rest floating at the surface with fills `fill` (see [`Start::floating`]).
+    pub fn floating_start(&self, fill: [f64; 2]) -> Result<Start, FloatError> {
+        Start::floating(&self.body, self.tank_volumes(), fill)
     }
 
     /// The rest state a run starts from: `start`'s depth and fills, and its pitch or else the
@@ -311,7 +328,7 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
                 .0;
         }
         let nu = [y[U], y[W], y[Q]];
-        let acc = self.body.accelerations(Self::water(y), y[THETA], nu);
+        let acc = self.body.accelerations(Self::water(y), y[Z], y[THETA], nu);
         let kin = Body::kinematics(y[THETA], nu);
         dy[X] = kin[0];
         dy[Z] = kin[1];
@@ -366,6 +383,15 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
         for (j, d) in [zt[0], zt[1], y[Z]].into_iter().enumerate() {
             g[SURFACE_SLOT0 + j] = if self.modes.above[j] { -d } else { d };
         }
+        let (s, c) = y[THETA].sin_cos();
+        surface::kink_functions(
+            &self.body.spheres,
+            &self.modes.wet,
+            y[Z],
+            s,
+            c,
+            &mut g[KINK_SLOT0..],
+        );
     }
 }
 
@@ -432,17 +458,13 @@ impl Hybrid<STATES, SLOTS> for Vehicle {
                 });
             }
         }
-        let depths = [zt[0], zt[1], y[Z]];
-        for (j, d) in depths.iter().enumerate() {
-            let above = *d < 0.0;
-            if above && previous.is_some_and(|(m, _)| !m.above[j]) {
-                self.events.push(EventRecord {
-                    t,
-                    kind: EventKind::AboveSurface,
-                    tank: TANKS.get(j).copied(),
-                });
+        // Inputs do not move the body: only a start reads the surface modes off the pose.
+        if previous.is_none() {
+            for (j, d) in [zt[0], zt[1], y[Z]].into_iter().enumerate() {
+                self.modes.above[j] = d < 0.0;
             }
-            self.modes.above[j] = above;
+            let (s, c) = y[THETA].sin_cos();
+            self.modes.wet = surface::wetness(&self.body.spheres, y[Z], s, c);
         }
     }
 
@@ -500,16 +522,19 @@ impl Hybrid<STATES, SLOTS> for Vehicle {
                     tank: Some(TANKS[k]),
                 });
             }
-        } else {
+        } else if slot < KINK_SLOT0 {
             let j = slot - SURFACE_SLOT0;
             self.modes.above[j] = !self.modes.above[j];
-            if self.modes.above[j] {
+            if j == CB {
                 self.events.push(EventRecord {
                     t,
-                    kind: EventKind::AboveSurface,
-                    tank: TANKS.get(j).copied(),
+                    kind: EventKind::Surface,
+                    tank: None,
                 });
             }
+        } else {
+            let (n, side) = ((slot - KINK_SLOT0) / 2, (slot - KINK_SLOT0) % 2);
+            self.modes.wet[n][side] = !self.modes.wet[n][side];
         }
         Flow::Continue
     }
@@ -550,7 +575,7 @@ pub struct Plan {
     pub duration: f64,
 }
 
-/// Where a run starts.
+/// Where a run starts (at rest).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Start {
     /// Depth of the CB [m].
@@ -559,6 +584,24 @@ pub struct Start {
     pub pitch: Option<f64>,
     /// Fill fractions `[fore, aft]`.
     pub fill: [f64; 2],
+}
+
+impl Start {
+    /// At rest floating at the surface with fills `fill`: the stable floating equilibrium of
+    /// `body` (see [`Body::floating_equilibrium`]); refused when it is heavy at those fills.
+    pub fn floating(
+        body: &Body,
+        tank_volume: [f64; 2],
+        fill: [f64; 2],
+    ) -> Result<Self, FloatError> {
+        let vw = [fill[0] * tank_volume[0], fill[1] * tank_volume[1]];
+        let (depth, pitch) = body.floating_equilibrium(vw)?;
+        Ok(Self {
+            depth,
+            pitch: Some(pitch),
+            fill,
+        })
+    }
 }
 
 /// The outcome of [`run`].
@@ -636,12 +679,14 @@ impl Words for Modes {
         self.pumps.put(out);
         self.tanks.put(out);
         self.above.put(out);
+        self.wet.put(out);
     }
     fn take(r: &mut Reader<'_>) -> Option<Self> {
         Some(Self {
             pumps: Words::take(r)?,
             tanks: Words::take(r)?,
             above: Words::take(r)?,
+            wet: Words::take(r)?,
         })
     }
 }

@@ -1,7 +1,8 @@
 //! Scenarios: a params file's `[scenario.NAME]` tables, or a scenario file holding the same
-//! keys at its top level (INTERFACES.md §1), turned into a [`Plan`] for [`crate::maneuver::run`].
+//! keys at its top level, turned into a [`Plan`] for [`crate::maneuver::run`].
 //!
-//! Keys: `initial_depth` [m], `duration` [s], `fore`/`aft` = `{voltage, vent_ratio,
+//! Keys: `initial_depth` [m] or `"float"` (at rest at the floating equilibrium of the initial
+//! fills; `initial_pitch` is then not allowed), `duration` [s], `fore`/`aft` = `{voltage, vent_ratio,
 //! cut_at_stall}` (a pump per tank), `pump = {voltage, tank, cut_at_stall}` (a shared pump, in
 //! place of the per-tank voltages), `initial_pitch` [rad] (default: the static pitch of the
 //! initial fills), `initial_fill = {fore, aft}` (default: the params' `initial_fill`),
@@ -10,8 +11,8 @@
 //! overrides the top-level inputs. Unknown keys, steps out of order or past `duration`, and
 //! values out of range are errors naming the key.
 
-use crate::maneuver::{Change, Inputs, Plan, Start};
-use crate::params::{Params, Tank, Topology};
+use crate::maneuver::{Change, Inputs, Plan, Start, Vehicle};
+use crate::params::{Params, SCENARIO_KEYS, Tank, Topology};
 
 /// The scenarios of MODEL.md §6, by name, as the shipped params files define them.
 pub const BUILT_IN: [&str; 3] = ["pitch", "pitch_depth", "depth"];
@@ -37,6 +38,20 @@ pub struct Scenario {
     pub plan: Plan,
     /// The params file it names (`params = "FILE"`), relative to the scenario file.
     pub params_file: Option<String>,
+    /// It starts floating (`initial_depth = "float"`): the plan's start is the floating
+    /// equilibrium of its fills.
+    pub floating: bool,
+}
+
+/// The floating start of the vehicle of `params` with fills `fill`, or why there is none.
+fn floating_start(cx: &Ctx<'_>, params: &Params, fill: [f64; 2]) -> Result<Start, ScenarioError> {
+    let v = Vehicle::from_params(params).map_err(|e| cx.err("initial_depth", e.to_string()))?;
+    v.floating_start(fill).map_err(|e| {
+        cx.err(
+            "initial_depth",
+            format!("\"float\" at fills {} fore, {} aft: {e}", fill[0], fill[1]),
+        )
+    })
 }
 
 struct Ctx<'a> {
@@ -174,18 +189,17 @@ impl Ctx<'_> {
     }
 }
 
-/// The keys a scenario file may hold at its top level.
-pub const FILE_KEYS: [&str; 9] = [
-    "initial_depth",
-    "duration",
-    "fore",
-    "aft",
-    "pump",
-    "initial_pitch",
-    "initial_fill",
-    "step",
-    "params",
-];
+/// The keys a scenario file may hold at its top level: a `[scenario.NAME]` table's, and
+/// `params`.
+pub const FILE_KEYS: [&str; 9] = {
+    let mut keys = ["params"; 9];
+    let mut k = 0;
+    while k < SCENARIO_KEYS.len() {
+        keys[k] = SCENARIO_KEYS[k];
+        k += 1;
+    }
+    keys
+};
 
 impl Scenario {
     /// A named scenario of the params file (`[scenario.NAME]`).
@@ -234,13 +248,21 @@ impl Scenario {
             scenario: name,
             params,
         };
-        let allowed: &[&str] = if file { &FILE_KEYS } else { &FILE_KEYS[..8] };
+        let allowed: &[&str] = if file { &FILE_KEYS } else { &SCENARIO_KEYS };
         cx.check_keys("", t, allowed)?;
-        let initial_depth = t
-            .get("initial_depth")
-            .map(|v| cx.number("initial_depth", v))
-            .transpose()?
-            .unwrap_or(0.0);
+        let floating =
+            matches!(t.get("initial_depth"), Some(toml::Value::String(s)) if s == "float");
+        let initial_depth = match t.get("initial_depth") {
+            Some(toml::Value::String(s)) if s == "float" => 0.0,
+            Some(toml::Value::String(s)) => {
+                return Err(cx.err(
+                    "initial_depth",
+                    format!("\"{s}\": must be a depth in m or \"float\" (at rest at the floating equilibrium of the initial fills)"),
+                ));
+            }
+            Some(v) => cx.number("initial_depth", v)?,
+            None => 0.0,
+        };
         let duration = match t.get("duration") {
             Some(v) => cx.number("duration", v)?,
             None => return Err(cx.err("duration", "missing: how long to simulate [s]")),
@@ -252,6 +274,12 @@ impl Scenario {
             .get("initial_pitch")
             .map(|v| cx.number("initial_pitch", v))
             .transpose()?;
+        if floating && initial_pitch.is_some() {
+            return Err(cx.err(
+                "initial_pitch",
+                "not allowed with initial_depth = \"float\" (a floating start has the pitch of its equilibrium)",
+            ));
+        }
         let h0 = params.actuator.initial_fill;
         let mut fill = [h0, h0];
         if let Some(v) = t.get("initial_fill") {
@@ -326,14 +354,20 @@ impl Scenario {
                 .ok_or_else(|| cx.err("params", "must be a file name (a string)"))
         });
         let params_file = params_file.transpose()?;
+        let start = if floating {
+            floating_start(&cx, params, fill)?
+        } else {
+            Start {
+                depth: initial_depth,
+                pitch: initial_pitch,
+                fill,
+            }
+        };
         Ok(Self {
             name: name.to_string(),
+            floating,
             plan: Plan {
-                start: Start {
-                    depth: initial_depth,
-                    pitch: initial_pitch,
-                    fill,
-                },
+                start,
                 initial,
                 changes,
                 duration,
@@ -373,6 +407,41 @@ mod tests {
 
     fn notional() -> Params {
         Params::notional().unwrap()
+    }
+
+    #[test]
+    fn a_floating_start_is_the_floating_equilibrium_of_the_fills() {
+        let p = Params::demo_platform().unwrap();
+        let s = Scenario::parse(
+            "initial_depth = \"float\"\nduration = 5\ninitial_fill = { fore = 0.6, aft = 0.2 }",
+            "f.toml",
+            &p,
+        )
+        .unwrap();
+        assert!(s.floating);
+        // The worked pose of the demo platform at these fills (see floating.rs).
+        assert!((s.plan.start.depth - 0.043_891).abs() < 1e-6);
+        let pitch = s.plan.start.pitch.unwrap().to_degrees();
+        assert!((pitch - -10.004_38).abs() < 1e-5, "{pitch}");
+        let e = Scenario::parse("initial_depth = \"surface\"\nduration = 5", "f.toml", &p)
+            .unwrap_err();
+        assert!(e.message.contains("\"float\""), "{e}");
+        let e = Scenario::parse(
+            "initial_depth = \"float\"\ninitial_pitch = 0.1\nduration = 5",
+            "f.toml",
+            &p,
+        )
+        .unwrap_err();
+        assert_eq!(e.key, "initial_pitch", "{e}");
+        // Heavy at full tanks: refused, naming W − B (17.658 − 16.7 N).
+        let e = Scenario::parse(
+            "initial_depth = \"float\"\nduration = 5\ninitial_fill = { fore = 0.99, aft = 0.99 }",
+            "f.toml",
+            &p,
+        )
+        .unwrap_err();
+        assert_eq!(e.key, "initial_depth");
+        assert!(e.message.contains("W - B = 0.9"), "{e}");
     }
 
     #[test]

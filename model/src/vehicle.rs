@@ -6,7 +6,9 @@
 //! `ν = [u, w, q]`, `η = [X, Z, θ]` (Z is depth). Equation 32:
 //! `M ν̇ + C(ν) ν + D(ν) + G(η) = 0` with `M = M_RB(Vw) + M_A`.
 
+pub use crate::hull::{HULL_STATES, HullRun};
 use crate::params::{Component, Params, Tank};
+use crate::surface::{self, Immersion, MAX_SPHERES, Sphere};
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 
@@ -99,8 +101,13 @@ pub struct Body {
     pub axial_drag: f64,
     /// Crossflow drag coefficient Cdn = CDq.
     pub crossflow_drag: f64,
+    /// The buoyant components as spheres, for the free surface (at most [`MAX_SPHERES`]).
+    pub spheres: Vec<Sphere>,
     /// Switch damping off (energy-conservation checks). On by default.
     pub damping: bool,
+    /// Switch the added mass off (energy checks across the surface, where the neglected
+    /// `φ̇ M_A ν` would move energy). On by default.
+    pub added_mass: bool,
     // Sums over the dry points, precomputed.
     dry_mass: f64,
     dry_mx: f64,
@@ -114,6 +121,37 @@ pub enum VehicleError {
     /// The set has no `[hull]` or no vehicle components.
     #[error("{0}")]
     Incomplete(String),
+    /// More buoyant components than the free surface's event slots.
+    #[error(
+        "{set}: {count} components have buoyancy; the free surface allows at most {max} (merge components that sit together)"
+    )]
+    TooManyBuoyant {
+        /// The parameter set.
+        set: String,
+        /// Buoyant components given.
+        count: usize,
+        /// The largest number allowed.
+        max: usize,
+    },
+}
+
+/// Why a vehicle has no floating equilibrium.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum FloatError {
+    /// It is heavy at these fills: it sinks.
+    #[error(
+        "no floating equilibrium: the vehicle is heavy at these fills (W - B = {excess_n:.6} N; it floats only with W < B)"
+    )]
+    Heavy {
+        /// W − B [N] (≥ 0).
+        excess_n: f64,
+    },
+    /// No stable pose was found (not expected for W < B).
+    #[error("no stable floating pose found at these fills (W - B = {excess_n:.6} N)")]
+    NoStablePose {
+        /// W − B [N] (< 0).
+        excess_n: f64,
+    },
 }
 
 impl Body {
@@ -131,6 +169,14 @@ impl Body {
             })
         };
         let (fore, aft) = (tank(Tank::Fore)?, tank(Tank::Aft)?);
+        let count = p.components.iter().filter(|c| c.buoyancy > 0.0).count();
+        if count > MAX_SPHERES {
+            return Err(VehicleError::TooManyBuoyant {
+                set: p.source.clone(),
+                count,
+                max: MAX_SPHERES,
+            });
+        }
         Ok(Self::new(
             &p.components,
             (fore.x, fore.z),
@@ -179,6 +225,11 @@ impl Body {
             .iter()
             .map(|p| p.mass * (p.x * p.x + p.z * p.z))
             .sum();
+        let spheres = points
+            .iter()
+            .filter(|p| p.buoyancy > 0.0)
+            .map(|p| Sphere::new(p.buoyancy, p.x, p.z, rho, g))
+            .collect();
         Self {
             rho,
             g,
@@ -192,7 +243,9 @@ impl Body {
             hull_centre: centre_x - xcb,
             axial_drag,
             crossflow_drag,
+            spheres,
             damping: true,
+            added_mass: true,
             dry_mass,
             dry_mx,
             dry_mz,
@@ -256,19 +309,65 @@ impl Body {
         [fa, k * j0, -k * (self.hull_centre * j0 + a * j1)]
     }
 
-    /// Accelerations `ν̇ = −M⁻¹ (C(ν) ν + D(ν) + G(η))` at pitch `theta` with water `vw`.
+    /// The buoyancy of the spheres with the CB at `depth` and pitch `theta`.
     #[inline]
-    pub fn accelerations(&self, vw: [f64; 2], theta: f64, nu: [f64; 3]) -> [f64; 3] {
-        let mp = self.mass_properties(vw);
-        self.accelerations_with(&mp, theta, nu)
+    pub fn immersion(&self, depth: f64, theta: f64) -> Immersion {
+        let (s, c) = theta.sin_cos();
+        surface::immersion(&self.spheres, self.buoyancy, depth, s, c)
     }
 
-    /// As [`Body::accelerations`], with the mass properties already at hand.
+    /// The restoring forces G (eq. 42, and across the surface each component's weight less
+    /// its immersed buoyancy at its position) with pitch `(sin θ, cos θ)`.
     #[inline]
-    pub fn accelerations_with(&self, mp: &MassProperties, theta: f64, nu: [f64; 3]) -> [f64; 3] {
+    pub fn restoring(&self, mp: &MassProperties, im: &Immersion, s: f64, c: f64) -> [f64; 3] {
+        let w = mp.weight;
+        let moment = mp.zg * w * s + mp.xg * w * c;
+        if im.submerged {
+            let wb = w - self.buoyancy;
+            [wb * s, -wb * c, moment]
+        } else {
+            let wb = w - im.buoyancy;
+            [wb * s, -wb * c, moment - im.moment]
+        }
+    }
+
+    /// Accelerations `ν̇ = −M⁻¹ (C(ν) ν + D(ν) + G(η))` at depth `depth` and pitch `theta`
+    /// with water `vw`.
+    #[inline]
+    pub fn accelerations(&self, vw: [f64; 2], depth: f64, theta: f64, nu: [f64; 3]) -> [f64; 3] {
+        let mp = self.mass_properties(vw);
+        self.accelerations_with(&mp, depth, theta, nu)
+    }
+
+    /// The added-mass coefficients `[A11, A33, A55]` that act with immersed fraction `phi`.
+    #[inline]
+    fn added(&self, phi: f64) -> [f64; 3] {
+        if !self.added_mass {
+            return [0.0; 3];
+        }
+        [
+            -self.added.x_udot * phi,
+            -self.added.z_wdot * phi,
+            -self.added.m_qdot * phi,
+        ]
+    }
+
+    /// As [`Body::accelerations`], with the mass properties already at hand. Across the
+    /// surface the added mass and the damping act in proportion to the immersed fraction
+    /// `φ = B′/B` (the term `φ̇ M_A ν` neglected).
+    #[inline]
+    pub fn accelerations_with(
+        &self,
+        mp: &MassProperties,
+        depth: f64,
+        theta: f64,
+        nu: [f64; 3],
+    ) -> [f64; 3] {
         let [u, w, q] = nu;
         let (m, xg, zg) = (mp.mass, mp.xg, mp.zg);
-        let (a11, a33, a55) = (-self.added.x_udot, -self.added.z_wdot, -self.added.m_qdot);
+        let (s, co) = theta.sin_cos();
+        let im = surface::immersion(&self.spheres, self.buoyancy, depth, s, co);
+        let [a11, a33, a55] = self.added(im.phi);
         let mass = Matrix3::new(
             m + a11,
             0.0,
@@ -285,10 +384,13 @@ impl Body {
             m * (-u * q - zg * q * q) - a11 * u * q,
             m * zg * w * q + m * xg * u * q + (a11 - a33) * u * w,
         ];
-        let dmp = self.damping(nu);
-        let (s, co) = theta.sin_cos();
-        let wb = mp.weight - self.buoyancy;
-        let gr = [wb * s, -wb * co, zg * mp.weight * s + xg * mp.weight * co];
+        let mut dmp = self.damping(nu);
+        if !im.submerged {
+            for d in &mut dmp {
+                *d *= im.phi;
+            }
+        }
+        let gr = self.restoring(mp, &im, s, co);
         let rhs = -Vector3::new(
             c[0] + dmp[0] + gr[0],
             c[1] + dmp[1] + gr[1],
@@ -305,11 +407,16 @@ impl Body {
         [u * c + w * s, -u * s + w * c, q]
     }
 
-    /// Kinetic energy `½ νᵀ M ν` [J].
+    /// Kinetic energy `½ νᵀ M ν` [J] with the whole added mass (submerged).
     pub fn kinetic_energy(&self, vw: [f64; 2], nu: [f64; 3]) -> f64 {
+        self.kinetic_energy_immersed(vw, 1.0, nu)
+    }
+
+    /// Kinetic energy `½ νᵀ (M_RB + φ M_A) ν` [J] with immersed fraction `phi`.
+    pub fn kinetic_energy_immersed(&self, vw: [f64; 2], phi: f64, nu: [f64; 3]) -> f64 {
         let mp = self.mass_properties(vw);
         let [u, w, q] = nu;
-        let (a11, a33, a55) = (-self.added.x_udot, -self.added.z_wdot, -self.added.m_qdot);
+        let [a11, a33, a55] = self.added(phi);
         0.5 * ((mp.mass + a11) * u * u
             + (mp.mass + a33) * w * w
             + (mp.iy + a55) * q * q
@@ -317,12 +424,34 @@ impl Body {
             - 2.0 * mp.mass * mp.xg * w * q)
     }
 
-    /// Potential energy of weight and buoyancy, `−(W − B) Z + W xg sin θ − W zg cos θ` [J]
-    /// (its gradient through the kinematics is G).
+    /// Potential energy of weight and buoyancy [J] (its gradient through the kinematics is
+    /// G): `−(W − B) Z + W xg sin θ − W zg cos θ` submerged; across the surface each sphere's
+    /// buoyancy contributes `B_n r_n F(Z_n / r_n)`, F the integral of the immersed fraction.
     pub fn potential_energy(&self, vw: [f64; 2], depth: f64, theta: f64) -> f64 {
         let mp = self.mass_properties(vw);
         let (s, c) = theta.sin_cos();
-        -(mp.weight - self.buoyancy) * depth + mp.weight * mp.xg * s - mp.weight * mp.zg * c
+        let weight = -mp.weight * depth + mp.weight * mp.xg * s - mp.weight * mp.zg * c;
+        if self.immersion(depth, theta).submerged {
+            return weight + self.buoyancy * depth;
+        }
+        let buoyancy: f64 = self
+            .spheres
+            .iter()
+            .map(|sp| {
+                sp.buoyancy
+                    * sp.r
+                    * surface::immersed_fraction_integral(sp.depth(depth, s, c) / sp.r)
+            })
+            .sum();
+        weight + buoyancy
+    }
+
+    /// The vehicle floating at rest with water `vw`: the depth and pitch `(Z, θ)` [m, rad] at
+    /// which the immersed buoyancy equals the weight and the restoring moment vanishes, a
+    /// stable one (the moment rising through 0 with θ while Z keeps W = B′), the one nearest
+    /// the static pitch where there are several.
+    pub fn floating_equilibrium(&self, vw: [f64; 2]) -> Result<(f64, f64), FloatError> {
+        crate::floating::equilibrium(self, vw)
     }
 }
 
@@ -424,7 +553,7 @@ mod tests {
         let mp = b.mass_properties(vw);
         assert!(((mp.weight - b.buoyancy) / b.buoyancy).abs() < 2e-4);
         // At rest in that pose the accelerations vanish.
-        let acc = b.accelerations(vw, b.static_pitch(vw), [0.0; 3]);
+        let acc = b.accelerations(vw, 5.0, b.static_pitch(vw), [0.0; 3]);
         assert!(acc.iter().all(|a| a.abs() < 2e-3), "{acc:?}");
     }
 
@@ -571,126 +700,5 @@ mod tests {
                 }
             }
         }
-    }
-}
-
-/// The bare hull driven from outside: the body with the tanks' water masses as inputs (from
-/// actuator models), for co-simulation. State `[X, Z, θ, u, w, q]`; one event slot, the CB
-/// crossing the surface (a warning: no free surface is modelled).
-#[derive(Debug, Clone)]
-pub struct HullRun {
-    /// The body.
-    pub body: Body,
-    /// Water mass in each tank `[fore, aft]` [kg].
-    pub water_mass: [f64; 2],
-    /// Above the surface.
-    pub above: bool,
-    /// Events so far.
-    pub events: Vec<crate::tank::EventRecord>,
-}
-
-/// Number of states of a [`HullRun`].
-pub const HULL_STATES: usize = 6;
-
-impl HullRun {
-    /// A hull at rest at `depth` and `pitch` with water masses `water_mass`.
-    pub fn stepper(
-        body: Body,
-        water_mass: [f64; 2],
-        depth: f64,
-        pitch: f64,
-        opts: crate::ode::Options,
-    ) -> Result<crate::sim::Stepper<Self, HULL_STATES, 1>, crate::sim::SimError> {
-        let mut y = crate::ode::Vector::<HULL_STATES>::zeros();
-        y[1] = depth;
-        y[2] = pitch;
-        let sys = Self {
-            body,
-            water_mass,
-            above: false,
-            events: Vec::new(),
-        };
-        crate::sim::Stepper::start(sys, 0.0, y, opts)
-    }
-
-    /// Water volumes from the masses.
-    #[inline]
-    pub fn water(&self) -> [f64; 2] {
-        [
-            self.water_mass[0] / self.body.rho,
-            self.water_mass[1] / self.body.rho,
-        ]
-    }
-}
-
-impl crate::ode::Dynamics<HULL_STATES, 1> for HullRun {
-    fn rhs(&self, y: &crate::ode::Vector<HULL_STATES>, dy: &mut crate::ode::Vector<HULL_STATES>) {
-        let nu = [y[3], y[4], y[5]];
-        let acc = self.body.accelerations(self.water(), y[2], nu);
-        let kin = Body::kinematics(y[2], nu);
-        for k in 0..3 {
-            dy[k] = kin[k];
-            dy[3 + k] = acc[k];
-        }
-    }
-    fn scales(&self) -> crate::ode::Vector<HULL_STATES> {
-        crate::ode::Vector::<HULL_STATES>::from([1.0, 1.0, 1.0, 0.1, 0.1, 0.1])
-    }
-    fn event_functions(&self, y: &crate::ode::Vector<HULL_STATES>, g: &mut [f64; 1]) {
-        g[0] = if self.above { -y[1] } else { y[1] };
-    }
-}
-
-impl crate::sim::Hybrid<HULL_STATES, 1> for HullRun {
-    type Inputs = [f64; 2];
-    type Modes = bool;
-
-    fn inputs(&self) -> [f64; 2] {
-        self.water_mass
-    }
-
-    fn modes(&self) -> bool {
-        self.above
-    }
-
-    fn restore(&mut self, modes: bool, inputs: [f64; 2]) {
-        self.above = modes;
-        self.water_mass = inputs;
-    }
-
-    fn resolve(
-        &mut self,
-        _t: f64,
-        previous: Option<(bool, [f64; 2])>,
-        y: &mut crate::ode::Vector<HULL_STATES>,
-    ) {
-        if previous.is_none() {
-            self.above = y[1] < 0.0;
-        }
-    }
-
-    fn on_event(
-        &mut self,
-        _slot: usize,
-        t: f64,
-        _y: &mut crate::ode::Vector<HULL_STATES>,
-    ) -> crate::sim::Flow {
-        self.above = !self.above;
-        if self.above {
-            self.events.push(crate::tank::EventRecord {
-                t,
-                kind: crate::actuator::EventKind::AboveSurface,
-                tank: None,
-            });
-        }
-        crate::sim::Flow::Continue
-    }
-
-    fn events(&self) -> &[crate::events::EventRecord] {
-        &self.events
-    }
-
-    fn events_mut(&mut self) -> &mut Vec<crate::events::EventRecord> {
-        &mut self.events
     }
 }

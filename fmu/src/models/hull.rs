@@ -5,8 +5,7 @@ use super::vehicle::{body_outputs, start_parameters};
 use super::{LoggedEvent, drain_events, notional, options, value};
 use crate::vars::{Var, environment_parameters};
 use vbs_model::params::{Params, Rule};
-use vbs_model::sim::Stepper;
-use vbs_model::vehicle::{Body, HULL_STATES, HullRun};
+use vbs_model::vehicle::{Body, HullRun};
 
 /// First input (fore.water_mass, aft.water_mass).
 pub const VR_INPUTS: usize = 0;
@@ -76,7 +75,7 @@ pub fn variables(p: &Params) -> Vec<Var> {
 #[derive(Debug, Clone)]
 pub struct HullFmu {
     /// The body and its integrator.
-    pub stepper: Stepper<HullRun, HULL_STATES, 1>,
+    pub stepper: vbs_model::hull::HullStepper,
 }
 
 impl HullFmu {
