@@ -19,7 +19,7 @@ mod writer;
 
 pub use reader::{Log, ReadError, Record, read_log};
 pub use topics::{Actuators, Attitude, Command, Depth, Event, Level, Pump, RAW_RX, RAW_TX, Topic};
-pub use writer::{FileMetadata, LogWriter, WriteError};
+pub use writer::{Compression, FileMetadata, LogWriter, WriteError};
 
 /// The name of the file metadata record.
 pub const METADATA_NAME: &str = "vbs";

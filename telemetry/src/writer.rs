@@ -1,6 +1,7 @@
-//! Writing a log: schemas and channels are added on first use; chunks are uncompressed and
-//! [`LogWriter::flush`] closes the current one, so a file cut off after a flush still holds
-//! every message written before it.
+//! Writing a log: schemas and channels are added on first use; [`LogWriter::flush`] closes
+//! the current chunk, so a file cut off after a flush still holds every message written
+//! before it. Chunks are uncompressed unless asked otherwise ([`Compression`]): then even the
+//! chunk being written when a recording is killed keeps the messages that reached the disk.
 
 use crate::topics::{RAW_RX, RAW_TX, Topic};
 use mcap::records::{MessageHeader, Metadata};
@@ -23,6 +24,60 @@ pub enum WriteError {
         /// The encoder's error.
         source: serde_json::Error,
     },
+}
+
+/// How the chunks of a log are compressed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Compression {
+    /// Uncompressed chunks (the default): a recording killed mid-chunk keeps every message
+    /// of that chunk that reached the disk.
+    #[default]
+    None,
+    /// zstd (what the other MCAP tools write by default): files several times smaller; a
+    /// chunk cut by a kill is lost whole, so a kill loses what came after the last flush.
+    Zstd,
+    /// lz4: faster, larger than zstd.
+    Lz4,
+}
+
+impl Compression {
+    /// All of them, in the order of their names in [`Compression::NAMES`].
+    pub const ALL: [Compression; 3] = [Compression::None, Compression::Zstd, Compression::Lz4];
+    /// Their names (the command line's and the chunk records' but for `none`, which MCAP
+    /// writes as an empty string).
+    pub const NAMES: [&'static str; 3] = ["none", "zstd", "lz4"];
+
+    /// The name: `none`, `zstd` or `lz4`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Compression::None => "none",
+            Compression::Zstd => "zstd",
+            Compression::Lz4 => "lz4",
+        }
+    }
+
+    fn mcap(self) -> Option<mcap::Compression> {
+        match self {
+            Compression::None => None,
+            Compression::Zstd => Some(mcap::Compression::Zstd),
+            Compression::Lz4 => Some(mcap::Compression::Lz4),
+        }
+    }
+}
+
+impl std::str::FromStr for Compression {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Compression::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| {
+                format!(
+                    "compression {s:?} is not known (allowed: {})",
+                    Compression::NAMES.join(", ")
+                )
+            })
+    }
 }
 
 /// The file metadata record `vbs` (all strings, as MCAP metadata is).
@@ -50,10 +105,22 @@ pub struct LogWriter<W: Write + Seek> {
 }
 
 impl<W: Write + Seek> LogWriter<W> {
-    /// Start a log on `w` with its metadata record.
+    /// Start a log on `w` with its metadata record, chunks uncompressed.
     pub fn new(w: W, meta: &FileMetadata) -> Result<Self, WriteError> {
+        Self::with_compression(w, meta, Compression::None)
+    }
+
+    /// Start a log on `w` with its metadata record, chunks compressed as asked.
+    pub fn with_compression(
+        w: W,
+        meta: &FileMetadata,
+        compression: Compression,
+    ) -> Result<Self, WriteError> {
+        // One thread: a recorder compresses little at a time, and the output is then the
+        // same bytes from run to run.
         let opts = WriteOptions::new()
-            .compression(None)
+            .compression(compression.mcap())
+            .compression_threads(0)
             .profile("")
             .chunk_size(Some(256 * 1024));
         let mut inner = opts.create(w)?;
@@ -117,6 +184,19 @@ impl<W: Write + Seek> LogWriter<W> {
         })?;
         let channel_id = self.channel(topic)?;
         self.put(channel_id, log_time_ns, publish_time_ns, &data)
+    }
+
+    /// Write a message already encoded as JSON (a copy of another log's message, byte for
+    /// byte). The bytes are written as they are: they must be the topic's JSON.
+    pub fn write_json_bytes(
+        &mut self,
+        topic: Topic,
+        log_time_ns: u64,
+        publish_time_ns: u64,
+        json: &[u8],
+    ) -> Result<(), WriteError> {
+        let channel_id = self.channel(topic)?;
+        self.put(channel_id, log_time_ns, publish_time_ns, json)
     }
 
     /// Write a raw MAVLink frame, received (`rx`) or sent.
