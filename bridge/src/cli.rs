@@ -1,6 +1,6 @@
 //! The command line (clap types).
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
 /// vbs-bridge: MAVLink over serial to the pool prototype, recorded to MCAP; and the virtual
@@ -68,9 +68,32 @@ pub struct RecordArgs {
         allow_negative_numbers = true
     )]
     pub speed: f64,
+    /// Chunk compression of the log: none keeps, after a kill, every message that reached the
+    /// disk; zstd makes the file about 4 times smaller and loses, after a kill, what came
+    /// after the last flush (at most 0.5 s).
+    #[arg(long, value_enum, default_value_t = LogCompression::None)]
+    pub compression: LogCompression,
     /// No status line on stderr.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// `--compression`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LogCompression {
+    /// Uncompressed chunks.
+    None,
+    /// zstd-compressed chunks.
+    Zstd,
+}
+
+impl From<LogCompression> for vbs_telemetry::Compression {
+    fn from(c: LogCompression) -> Self {
+        match c {
+            LogCompression::None => vbs_telemetry::Compression::None,
+            LogCompression::Zstd => vbs_telemetry::Compression::Zstd,
+        }
+    }
 }
 
 /// `vbs-bridge sim-vehicle`.

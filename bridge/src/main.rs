@@ -171,6 +171,7 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
     cfg.plan = plan;
     cfg.heartbeat_interval_s = 1.0 / (a.heartbeat_hz * a.speed);
     cfg.vehicle_speed = a.speed;
+    cfg.compression = a.compression.into();
     let epoch_ns = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_nanos() as u64)

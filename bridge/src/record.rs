@@ -15,7 +15,7 @@ use mavlink::dialects::ardupilotmega::{
 use serde::Serialize;
 use std::io::{ErrorKind, Read, Seek, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
-use vbs_telemetry::{FileMetadata, Level, LogWriter, Topic, WriteError};
+use vbs_telemetry::{Compression, FileMetadata, Level, LogWriter, Topic, WriteError};
 
 /// Our system id (a ground station's, as QGroundControl and MAVProxy use).
 pub const GCS_SYSTEM_ID: u8 = 255;
@@ -50,6 +50,9 @@ pub struct RecorderConfig {
     /// How many times faster than real time the vehicle's clock runs (1 for the pool
     /// prototype; a virtual prototype's `--speed`): the plan runs on the vehicle's clock.
     pub vehicle_speed: f64,
+    /// Chunk compression of the log (none by default: a kill loses nothing that reached the
+    /// disk).
+    pub compression: Compression,
 }
 
 impl RecorderConfig {
@@ -64,6 +67,7 @@ impl RecorderConfig {
             link_timeout_s: 3.0,
             report_interval_s: 5.0,
             vehicle_speed: 1.0,
+            compression: Compression::None,
         }
     }
 }
@@ -244,7 +248,7 @@ impl<W: Write + Seek> Recorder<W> {
         cfg: RecorderConfig,
         epoch_ns: u64,
     ) -> Result<Self, RecordError> {
-        let log = LogWriter::new(w, meta)?;
+        let log = LogWriter::with_compression(w, meta, cfg.compression)?;
         let encoder = Encoder::new(
             GCS_SYSTEM_ID,
             GCS_COMPONENT_ID,
