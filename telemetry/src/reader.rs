@@ -378,9 +378,14 @@ pub fn read_log(bytes: &[u8]) -> Result<Log, ReadError> {
         let offset = pos as u64;
         let Some((opcode, len)) = record_head(&bytes[..end], pos) else {
             let problem = if pos == end {
-                "the file ends after a whole record, before the end of its data section"
+                "the file ends after a whole record, before the end of its data section".into()
+            } else if bytes[pos] == op::CHUNK {
+                format!("the file ends inside the head of chunk {chunks}")
             } else {
-                "the file ends inside the head of a record"
+                format!(
+                    "the file ends inside the head of a {}",
+                    record_kind(bytes[pos])
+                )
             };
             if complete {
                 return Err(ReadError::BadRecord {
