@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
 # Sets up and runs every test of the project (the README's test command; CI runs it).
 # Installs what the tests need itself: a Python venv in .venv (tests/requirements.txt: fmpy,
-# libcosimpy, pymavlink, mcap) and socat, through scripts/python-env.sh.
+# libcosimpy, pymavlink, mcap) and socat, through scripts/python-env.sh; Foxglove's MCAP reader
+# for node (tests/node, npm ci), through scripts/node-env.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 step() { printf '\n== %s\n' "$*" >&2; }
 
-step "setup: Python venv and socat"
+step "setup: Python venv and socat; npm packages (tests/node)"
 VBS_PYTHON=$(./scripts/python-env.sh)
-export VBS_PYTHON
+VBS_NODE=$(./scripts/node-env.sh)
+export VBS_PYTHON VBS_NODE
 
 step "format"
 cargo fmt --all --check
