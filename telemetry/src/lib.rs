@@ -9,6 +9,11 @@
 //! send) time in ns since the Unix epoch; `publish_time` the vehicle's `time_boot_ms` in ns
 //! where the message has it. Raw MAVLink frames go to `/mavlink/raw` (received) and
 //! `/mavlink/raw_tx` (sent), schema id 0, message encoding `mavlink`.
+//!
+//! The reader takes logs from any MCAP writer, chunks uncompressed, zstd or lz4; it tells a
+//! file cut short (fitted on what it holds) from a damaged one (an error naming the chunk):
+//! see [`read_log`]. The writer writes uncompressed chunks unless asked otherwise
+//! ([`Compression`]).
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 

@@ -1,24 +1,9 @@
-//! Reading a log from any MCAP writer: chunks uncompressed, zstd or lz4 (the `mcap` crate's
-//! decoders), messages in chunks or not; also a log cut short by a killed recording.
+//! Reading a log from any MCAP writer: chunks uncompressed, zstd or lz4 (decoded by the `zstd`
+//! and `lz4` crates, the `mcap` crate's own), messages in chunks or not; also a log cut short
+//! by a killed recording. The records are parsed by the `mcap` crate; the walk over them is
+//! ours, to know which chunk and byte a problem is at.
 //!
-//! # Cut short or damaged
-//!
-//! A recording killed mid-write ends without its summary, footer and end magic, and its last
-//! record (the chunk being written, or one cut by the kill) runs past the end of the file. Such
-//! a file is *cut short*: every record before that last one is read, [`Log::truncated`] is set
-//! and [`Log::damage`] says where the cut is. Of a cut uncompressed chunk, the records that are
-//! whole are kept as well (its CRC cannot be checked: the writer had not written it yet); a cut
-//! compressed chunk is lost whole. A file that ends without its end magic is always
-//! `truncated`, even when every message was read (it was cut in its summary).
-//!
-//! Anything else is *damage*, a [`ReadError`] naming the chunk or record: a chunk lying wholly
-//! inside the file whose CRC does not match its records, whose data does not decompress (or
-//! decompresses short), whose compression is unknown, or whose records do not line up; a
-//! message on a channel never defined; and, in a complete file (ending in the end magic), any
-//! record running past the end, a data section without its end record, or a data section
-//! whose CRC does not match. A kill only ever takes the end of a file, so a bad record before
-//! the last is not a cut: reading on past it would silently fit a run with a hole in it, and
-//! stopping there would pass a part of the run off as the whole.
+//! The rule for what is cut short and what is damaged is on [`read_log`].
 
 use mcap::McapError;
 use mcap::read::parse_record;
@@ -355,8 +340,26 @@ fn chunk_prefix(body: &[u8]) -> Option<(&str, usize)> {
     (body.len() >= records_at).then_some((name, records_at))
 }
 
-/// Read a whole log held in memory: every message in file order and the metadata, or why not
-/// (see the module's documentation for what is cut short and what is damaged).
+/// Read a whole log held in memory: every message in file order and the metadata, or why not.
+///
+/// # Cut short or damaged
+///
+/// A recording killed mid-write ends without its summary, footer and end magic, and its last
+/// record (the chunk being written, or one cut by the kill) runs past the end of the file. Such
+/// a file is *cut short*: every record before that last one is read, [`Log::truncated`] is set
+/// and [`Log::damage`] says where the cut is. Of a cut uncompressed chunk, the records that are
+/// whole are kept as well (its CRC cannot be checked: the writer had not written it yet); a cut
+/// compressed chunk is lost whole. A file that ends without its end magic is always
+/// `truncated`, even when every message was read (it was cut in its summary).
+///
+/// Anything else is *damage*, a [`ReadError`] naming the chunk or record: a chunk lying wholly
+/// inside the file whose CRC does not match its records, whose data does not decompress (or
+/// decompresses short), whose compression is unknown, or whose records do not line up; a
+/// message on a channel never defined; and, in a complete file (ending in the end magic), any
+/// record running past the end, a data section without its end record, or a data section
+/// whose CRC does not match. A kill only ever takes the end of a file, so a bad record before
+/// the last is not a cut: reading on past it would silently fit a run with a hole in it, and
+/// stopping there would pass a part of the run off as the whole.
 pub fn read_log(bytes: &[u8]) -> Result<Log, ReadError> {
     let magic = mcap::MAGIC;
     if bytes.len() < magic.len() || &bytes[..magic.len()] != magic {
