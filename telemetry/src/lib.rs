@@ -9,6 +9,11 @@
 //! send) time in ns since the Unix epoch; `publish_time` the vehicle's `time_boot_ms` in ns
 //! where the message has it. Raw MAVLink frames go to `/mavlink/raw` (received) and
 //! `/mavlink/raw_tx` (sent), schema id 0, message encoding `mavlink`.
+//!
+//! The reader takes logs from any MCAP writer, chunks uncompressed, zstd or lz4; it tells a
+//! file cut short (fitted on what it holds) from a damaged one (an error naming the chunk):
+//! see [`read_log`]. The writer writes uncompressed chunks unless asked otherwise
+//! ([`Compression`]).
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
@@ -19,7 +24,7 @@ mod writer;
 
 pub use reader::{Log, ReadError, Record, read_log};
 pub use topics::{Actuators, Attitude, Command, Depth, Event, Level, Pump, RAW_RX, RAW_TX, Topic};
-pub use writer::{FileMetadata, LogWriter, WriteError};
+pub use writer::{Compression, FileMetadata, LogWriter, WriteError};
 
 /// The name of the file metadata record.
 pub const METADATA_NAME: &str = "vbs";
