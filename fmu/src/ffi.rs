@@ -10,6 +10,7 @@
 //! fmi2FunctionTypes.h) rather than generated, so building needs no libclang.
 #![allow(unsafe_code)]
 
+use crate::info::LogCategory;
 use crate::instance::{Instance, LogSink, Snapshot, Status, mask};
 use crate::vars::Type;
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
@@ -216,7 +217,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let sink = sink(functions, name);
         let refuse = |msg: &str| {
             if let Some(s) = &sink {
-                s(Status::Error, "logStatusError", msg);
+                s(Status::Error, LogCategory::StatusError.name(), msg);
             }
             std::ptr::null_mut()
         };
@@ -235,7 +236,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             Err(e) => {
                 // The sink moved into the failed instance attempt: log through a new one.
                 if let Some(s) = self::sink(functions, name) {
-                    s(Status::Error, "logStatusError", &e);
+                    s(Status::Error, LogCategory::StatusError.name(), &e);
                 }
                 std::ptr::null_mut()
             }

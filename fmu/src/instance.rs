@@ -8,6 +8,7 @@
 //! naming the function and the problem and moves the instance to Terminated (from where
 //! Reset, FreeInstance, the getters and the FMU-state functions remain).
 
+use crate::info::LogCategory;
 use crate::models::{Kind, Model};
 use crate::vars::{Causality, Type, Var};
 use vbs_model::words::{Reader, Words};
@@ -85,22 +86,35 @@ pub mod mask {
     pub const STATUS: u32 = StepComplete as u32 | StepFailed as u32 | Terminated as u32;
 }
 
-/// The log categories (declared in the modelDescription, honoured here).
-pub const LOG_CATEGORIES: [(&str, &str); 4] = [
-    (
-        "logEvents",
-        "Model events: pump start and stop, stall, empty tank, warnings of the model's validity",
-    ),
-    ("logStatusWarning", "Calls that return fmi2Warning"),
-    (
-        "logStatusError",
-        "Calls that return fmi2Error (always passed to the logger)",
-    ),
-    ("logAll", "Everything, including each call"),
-];
+/// A set of log categories.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Categories(u8);
 
-/// Categories enabled at instantiation when logging is on: all but the per-call `logAll`.
-const DEFAULT_CATEGORIES: [bool; 4] = [true, true, true, false];
+impl Categories {
+    /// No category.
+    pub const NONE: Self = Self(0);
+    /// Every declared category.
+    pub const EVERY: Self = Self::DEFAULT.with(LogCategory::All);
+    /// Enabled at instantiation when logging is on: all but the per-call `logAll`.
+    pub const DEFAULT: Self = Self::NONE
+        .with(LogCategory::Events)
+        .with(LogCategory::StatusWarning)
+        .with(LogCategory::StatusError);
+
+    const fn bit(c: LogCategory) -> u8 {
+        1 << c as u8
+    }
+
+    /// This set and `c`.
+    pub const fn with(self, c: LogCategory) -> Self {
+        Self(self.0 | Self::bit(c))
+    }
+
+    /// Whether `c` is in the set.
+    pub const fn contains(self, c: LogCategory) -> bool {
+        self.0 & Self::bit(c) != 0
+    }
+}
 
 /// How messages reach the host: `(status, category, message)`.
 pub type LogSink = Box<dyn Fn(Status, &str, &str)>;
@@ -112,7 +126,7 @@ pub struct Instance {
     kind: Kind,
     log: Option<LogSink>,
     logging_on: bool,
-    categories: [bool; 4],
+    categories: Categories,
     state: State,
     vars: Vec<Var>,
     values: Vec<f64>,
@@ -163,7 +177,7 @@ impl Instance {
                     kind,
                     log,
                     logging_on,
-                    categories: DEFAULT_CATEGORIES,
+                    categories: Categories::DEFAULT,
                     state: State::Instantiated,
                     vars,
                     values,
@@ -194,13 +208,14 @@ impl Instance {
     }
 
     /// Log a message in a category, if enabled (errors always reach the logger).
-    pub fn log(&self, status: Status, category: &str, msg: &str) {
+    pub fn log(&self, status: Status, category: LogCategory, msg: &str) {
         let Some(sink) = &self.log else { return };
-        let idx = LOG_CATEGORIES.iter().position(|(c, _)| *c == category);
         let enabled = status >= Status::Error
-            || (self.logging_on && (self.categories[3] || idx.is_some_and(|i| self.categories[i])));
+            || (self.logging_on
+                && (self.categories.contains(LogCategory::All)
+                    || self.categories.contains(category)));
         if enabled {
-            sink(status, category, msg);
+            sink(status, category.name(), msg);
         }
     }
 
@@ -208,7 +223,7 @@ impl Instance {
     pub fn fail(&mut self, function: &str, msg: &str) -> Status {
         self.log(
             Status::Error,
-            "logStatusError",
+            LogCategory::StatusError,
             &format!("{function}: {msg}"),
         );
         self.state = State::Terminated;
@@ -218,9 +233,7 @@ impl Instance {
     /// Check the state against a mask; on failure log and terminate.
     pub fn check_state(&mut self, function: &str, allowed: u32) -> Result<(), Status> {
         if self.state as u32 & allowed != 0 {
-            if self.logging_on && self.categories[3] {
-                self.log(Status::Ok, "logAll", function);
-            }
+            self.log(Status::Ok, LogCategory::All, function);
             Ok(())
         } else {
             Err(self.fail(function, &format!("not allowed in state {:?}", self.state)))
@@ -231,15 +244,15 @@ impl Instance {
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Status {
         self.logging_on = on;
         if categories.is_empty() {
-            self.categories = [true; 4];
+            self.categories = Categories::EVERY;
             return Status::Ok;
         }
-        let mut flags = [false; 4];
+        let mut flags = Categories::NONE;
         for c in categories {
-            match LOG_CATEGORIES.iter().position(|(n, _)| n == c) {
-                Some(i) => flags[i] = true,
+            match LogCategory::from_name(c) {
+                Some(c) => flags = flags.with(c),
                 None => {
-                    let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+                    let known: Vec<&str> = LogCategory::DECLARED.iter().map(|c| c.name()).collect();
                     return self.fail(
                         "fmi2SetDebugLogging",
                         &format!(
@@ -469,7 +482,7 @@ impl Instance {
                         },
                         format!("t = {:.9} s: {}", e.t + self.start_time, e.text),
                     );
-                    self.log(status, "logEvents", &text);
+                    self.log(status, LogCategory::Events, &text);
                 }
                 Status::Ok
             }

@@ -16,6 +16,7 @@
 #![deny(missing_docs)]
 
 pub mod ffi;
+pub mod info;
 pub mod instance;
 pub mod md;
 pub mod models;

@@ -1,20 +1,9 @@
 //! modelDescription.xml, written from a model's variable table (the same table the binary
 //! checks every call against). Deterministic: no dates, no host names.
 
+use crate::info::{LogCategory, ModelInfo};
 use crate::vars::{Causality, Type, UNITS, Var};
 use std::fmt::Write as _;
-
-/// What the modelDescription says about a model besides its variables.
-pub struct ModelInfo {
-    /// modelName and modelIdentifier.
-    pub name: &'static str,
-    /// Description.
-    pub description: &'static str,
-    /// Default experiment stop time [s].
-    pub stop_time: f64,
-    /// Default experiment step size [s].
-    pub step_size: f64,
-}
 
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -77,11 +66,12 @@ pub fn model_description(info: &ModelInfo, vars: &[Var], guid: &str) -> String {
     }
     let _ = writeln!(x, "  </UnitDefinitions>");
     let _ = writeln!(x, "  <LogCategories>");
-    for (name, d) in crate::instance::LOG_CATEGORIES {
+    for c in LogCategory::DECLARED {
         let _ = writeln!(
             x,
-            r#"    <Category name="{name}" description="{}"/>"#,
-            escape(d)
+            r#"    <Category name="{}" description="{}"/>"#,
+            c.name(),
+            escape(c.description())
         );
     }
     let _ = writeln!(x, "  </LogCategories>");

@@ -5,7 +5,7 @@ pub mod actuator;
 pub mod hull;
 pub mod vehicle;
 
-use crate::md::ModelInfo;
+use crate::info::ModelInfo;
 use crate::vars::Var;
 use vbs_model::ode::Options;
 use vbs_model::params::{NOTIONAL_VEHICLE_TOML, Params};
