@@ -11,7 +11,10 @@
 #![allow(unsafe_code)]
 
 use crate::info::LogCategory;
-use crate::instance::{Instance, LogSink, Snapshot, Status, mask};
+use crate::instance::Instance;
+use crate::logging::LogSink;
+use crate::snapshot::Snapshot;
+use crate::state::{Status, mask};
 use crate::vars::Type;
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -669,7 +672,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
             if state.is_null() || size.is_null() {
                 return inst.fail("fmi2SerializedFMUstateSize", "FMUstate or size is NULL");
             }
-            *size = Instance::serialize(&*(state as *const Snapshot)).len();
+            *size = (*(state as *const Snapshot)).to_bytes().len();
             Status::Ok
         })
     }
@@ -692,7 +695,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
             if state.is_null() {
                 return inst.fail("fmi2SerializeFMUstate", "FMUstate is NULL");
             }
-            let data = Instance::serialize(&*(state as *const Snapshot));
+            let data = (*(state as *const Snapshot)).to_bytes();
             if size < data.len() {
                 let msg = format!(
                     "buffer of {size} bytes for a state of {} bytes (ask fmi2SerializedFMUstateSize)",

@@ -18,8 +18,11 @@
 pub mod ffi;
 pub mod info;
 pub mod instance;
+pub mod logging;
 pub mod md;
 pub mod models;
+pub mod snapshot;
+pub mod state;
 pub mod vars;
 
 pub use models::Kind;

@@ -1,6 +1,7 @@
 //! Variable tables: the single description of each FMU's variables, from which the
 //! modelDescription.xml is written and against which every get/set is checked.
 
+use std::hash::Hasher as _;
 use vbs_model::params::{KEYS, Rule, Section};
 
 /// FMI causality.
@@ -509,12 +510,9 @@ pub fn guid(model: &str, vars: &[Var]) -> String {
     }
     // Two FNV-1a 64-bit hashes with different offsets: 128 bits.
     let fnv = |seed: u64| {
-        let mut h = seed;
-        for b in text.bytes() {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-        h
+        let mut h = fnv::FnvHasher::with_key(seed);
+        h.write(text.as_bytes());
+        h.finish()
     };
     let (a, b) = (fnv(0xcbf2_9ce4_8422_2325), fnv(0x8422_2325_cbf2_9ce4));
     format!(
