@@ -10,6 +10,7 @@
 
 use crate::info::LogCategory;
 use crate::logging::{LogSink, Logger};
+use crate::models::table::Table;
 use crate::models::{Kind, Model};
 use crate::snapshot::Snapshot;
 use crate::state::{State, Status};
@@ -23,6 +24,9 @@ pub struct Instance {
     logger: Logger,
     /// Everything an FMU state saves.
     run: Snapshot,
+    /// Whether a parameter or input changed since the outputs in the values were computed
+    /// (they are computed on demand in Initialization Mode only).
+    outputs_stale: bool,
 }
 
 impl Instance {
@@ -43,6 +47,7 @@ impl Instance {
                     run: Snapshot::start(kind, &vars),
                     vars,
                     logger: Logger::new(log, logging_on),
+                    outputs_stale: true,
                 });
             }
             known.push(format!("{} {g}", kind.info().name));
@@ -135,7 +140,7 @@ impl Instance {
 
     /// fmi2ExitInitializationMode: build the model from the parameters and inputs.
     pub fn exit_initialization_mode(&mut self) -> Status {
-        match Model::build(self.run.kind, &self.vars, &self.run.values, &self.run.set) {
+        match self.build() {
             Ok(m) => {
                 m.outputs(0.0, &mut self.run.values);
                 self.run.model = Some(m);
@@ -156,6 +161,7 @@ impl Instance {
     /// fmi2Reset: back to the state after fmi2Instantiate, start values restored.
     pub fn reset(&mut self) -> Status {
         self.run = Snapshot::start(self.run.kind, &self.vars);
+        self.outputs_stale = true;
         Status::Ok
     }
 
@@ -172,14 +178,22 @@ impl Instance {
         }
     }
 
-    /// In Initialization Mode, outputs are computed from the current parameters on demand.
+    /// The model of the current parameters and inputs, at model time 0.
+    fn build(&self) -> Result<Model, String> {
+        let table = Table::new(&self.vars, &self.run.values, &self.run.set);
+        self.run.kind.build(&table)
+    }
+
+    /// In Initialization Mode, outputs are computed from the current parameters and inputs on
+    /// demand: again only after one of them changed.
     fn refresh_outputs_in_init(&mut self, function: &str) -> Result<(), Status> {
-        if self.run.state != State::InitializationMode {
+        if self.run.state != State::InitializationMode || !self.outputs_stale {
             return Ok(());
         }
-        match Model::build(self.run.kind, &self.vars, &self.run.values, &self.run.set) {
+        match self.build() {
             Ok(m) => {
                 m.outputs(0.0, &mut self.run.values);
+                self.outputs_stale = false;
                 Ok(())
             }
             Err(e) => Err(self.fail(function, &e)),
@@ -260,6 +274,9 @@ impl Instance {
             if self.run.values[i] != x && self.vars[i].causality == Causality::Input {
                 self.run.inputs_dirty = true;
             }
+            if self.run.values[i].to_bits() != x.to_bits() || !self.run.set[i] {
+                self.outputs_stale = true;
+            }
             self.run.values[i] = x;
             self.run.set[i] = true;
         }
@@ -293,7 +310,7 @@ impl Instance {
             return self.fail(F, "the model is not initialised");
         };
         if self.run.inputs_dirty {
-            if let Err(e) = model.set_inputs(t0, &self.vars, &self.run.values) {
+            if let Err(e) = model.set_inputs(t0, &self.run.values) {
                 return self.fail(F, &e);
             }
             self.run.inputs_dirty = false;
@@ -340,6 +357,7 @@ impl Instance {
             return self.fail("fmi2SetFMUstate", &msg);
         }
         self.run = s.clone();
+        self.outputs_stale = true;
         Status::Ok
     }
 
@@ -493,6 +511,56 @@ mod tests {
             "{:?}",
             log.borrow().last()
         );
+    }
+
+    #[test]
+    fn outputs_in_initialization_mode_are_recomputed_only_after_a_change() {
+        let (mut inst, _) = instance(Kind::Hull);
+        inst.setup_experiment(None, 0.0, None);
+        inst.enter_initialization_mode();
+        let (d0, xg) = (vr(&inst, "initial_depth"), vr(&inst, "xg"));
+        let (depth, m0, wf) = (
+            vr(&inst, "depth"),
+            vr(&inst, "initial_fore_water_mass"),
+            vr(&inst, "fore.water_mass"),
+        );
+        let get = |inst: &mut Instance, r: u32| {
+            let mut out = [f64::NAN];
+            assert_eq!(
+                inst.get("fmi2GetReal", Type::Real, &[r], &mut out),
+                Status::Ok
+            );
+            out[0]
+        };
+        assert_eq!(get(&mut inst, depth), 5.0);
+        assert!(!inst.outputs_stale, "computed once");
+        assert_eq!(get(&mut inst, depth), 5.0);
+        // The same value again, once set: nothing to recompute.
+        inst.set("fmi2SetReal", Type::Real, &[d0], &[5.0]);
+        let _ = get(&mut inst, depth);
+        inst.set("fmi2SetReal", Type::Real, &[d0], &[5.0]);
+        assert!(!inst.outputs_stale, "an unchanged value keeps the outputs");
+        // A changed parameter: recomputed.
+        inst.set("fmi2SetReal", Type::Real, &[d0], &[7.0]);
+        assert!(inst.outputs_stale);
+        assert_eq!(get(&mut inst, depth), 7.0);
+        // An input set to its start value still counts: once set, it replaces the initial
+        // water mass (0.1 kg) that an unset input stands for.
+        let xg_trimmed = get(&mut inst, xg);
+        inst.set("fmi2SetReal", Type::Real, &[m0], &[0.3]);
+        let xg_fore_heavy = get(&mut inst, xg);
+        assert!(
+            xg_fore_heavy > xg_trimmed,
+            "{xg_fore_heavy} vs {xg_trimmed}"
+        );
+        inst.set("fmi2SetReal", Type::Real, &[wf], &[0.1]);
+        assert!(inst.outputs_stale, "an input set for the first time");
+        assert_eq!(get(&mut inst, xg), xg_trimmed);
+        // A restored state recomputes (its outputs may be of other values).
+        let snap = inst.snapshot();
+        inst.restore(&snap);
+        assert!(inst.outputs_stale);
+        assert_eq!(get(&mut inst, xg), xg_trimmed);
     }
 
     #[test]

@@ -11,6 +11,7 @@
 //! but a whole, unaltered state of the same model and format version, and checks every value
 //! against the table again.
 
+use crate::models::table::Table;
 use crate::models::{Kind, Model};
 use crate::state::State;
 use crate::vars::Var;
@@ -185,7 +186,8 @@ impl Snapshot {
             set.push(r.bool().ok_or_else(bad)?);
         }
         let model = if r.bool().ok_or_else(bad)? {
-            let mut m = Model::build(kind, vars, &values, &set)
+            let mut m = kind
+                .build(&Table::new(vars, &values, &set))
                 .map_err(|e| format!("the state's parameters: {e}"))?;
             m.take_words(r).ok_or_else(bad)?;
             Some(m)

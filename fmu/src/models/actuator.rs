@@ -1,20 +1,13 @@
 //! VbsActuator: one tank with its motor, pump and vent, at the depth a vehicle simulator gives.
 
-use super::{LoggedEvent, actuator_params, drain_events, options, value};
-use crate::vars::{Var, actuator_outputs, actuator_parameters, environment_parameters};
-use vbs_model::actuator::{Actuator, Input};
+use super::table::{Table, bit, group};
+use super::{FmuModel, LoggedEvent, Model, drain_events, options};
+use crate::vars::{Causality, Var, actuator_outputs, actuator_parameters, environment_parameters};
+use vbs_model::actuator::{Actuator, Input, Outputs};
 use vbs_model::params::{Params, Rule};
 use vbs_model::sim::Stepper;
 use vbs_model::tank::{Q_ELECTRICAL, SLOTS, STATES, TankInputs, TankRun};
-
-/// Value references of the inputs.
-pub const VR_VOLTAGE: usize = 0;
-/// Vent ratio input.
-pub const VR_VENT: usize = 1;
-/// Depth input.
-pub const VR_DEPTH: usize = 2;
-/// First output.
-pub const VR_OUTPUTS: usize = 3;
+use vbs_model::words::Reader;
 
 /// The variable table.
 pub fn variables(p: &Params) -> Vec<Var> {
@@ -38,6 +31,56 @@ pub fn variables(p: &Params) -> Vec<Var> {
     v
 }
 
+group!(
+    /// VbsActuator's inputs.
+    Inputs, InputRefs, Causality::Input; voltage, vent_ratio, depth
+);
+
+group!(
+    /// The outputs of one tank (VbsActuator's, and each side's of VbsVehicle).
+    TankOut, TankOutRefs, Causality::Output;
+    water_volume, fill_fraction, flow_rate, tank_pressure, current, pump_speed,
+    buoyancy_change, water_mass, power, energy, stalled,
+);
+
+impl TankOut {
+    /// The outputs of a tank of `act` from its model outputs, the energy drawn and the water
+    /// volume at the start (the buoyancy change is counted from it).
+    pub fn new(act: &Actuator, o: &Outputs, energy: f64, vw0: f64) -> Self {
+        Self {
+            water_volume: o.water_volume,
+            fill_fraction: o.fill_fraction,
+            flow_rate: o.flow_rate,
+            tank_pressure: o.tank_pressure,
+            current: o.current,
+            pump_speed: o.pump_speed,
+            buoyancy_change: buoyancy_change(act, o.water_volume, vw0),
+            water_mass: o.water_mass,
+            power: o.power,
+            energy,
+            stalled: bit(o.stalled),
+        }
+    }
+}
+
+/// The buoyancy change of a tank of `act` holding `vw` of water, `vw0` at the start: positive
+/// up.
+pub fn buoyancy_change(act: &Actuator, vw: f64, vw0: f64) -> f64 {
+    -act.rho * act.g * (vw - vw0)
+}
+
+/// The vent ratio `kappa` of the input `PREFIXvent_ratio`, refused above the fully open valve
+/// `vent_max`.
+pub fn vent_ratio(prefix: &str, kappa: f64, vent_max: f64) -> Result<f64, String> {
+    if kappa > vent_max {
+        let name = format!("{prefix}vent_ratio");
+        return Err(format!(
+            "{name} = {kappa}: above the fully open valve (allowed: 0 <= {name} <= {name}_max = {vent_max})"
+        ));
+    }
+    Ok(kappa)
+}
+
 /// The built model.
 #[derive(Debug, Clone)]
 pub struct ActuatorFmu {
@@ -45,33 +88,36 @@ pub struct ActuatorFmu {
     pub stepper: Stepper<TankRun<STATES>, STATES, SLOTS>,
     vw0: f64,
     vent_max: f64,
-}
-
-fn inputs(vars: &[Var], values: &[f64], vent_max: f64) -> Result<TankInputs, String> {
-    let kappa = values[VR_VENT];
-    if kappa > vent_max {
-        return Err(format!(
-            "vent_ratio = {kappa}: above the fully open valve (allowed: 0 <= vent_ratio <= vent_ratio_max = {vent_max})"
-        ));
-    }
-    let _ = vars;
-    Ok(TankInputs {
-        input: Input {
-            voltage: values[VR_VOLTAGE],
-            vent_ratio: kappa,
-        },
-        depth: values[VR_DEPTH],
-    })
+    inputs: InputRefs,
+    outputs: TankOutRefs,
 }
 
 impl ActuatorFmu {
-    /// Build from the parameters and inputs.
-    pub fn build(vars: &[Var], values: &[f64]) -> Result<Self, String> {
-        let p = actuator_params(vars, values, "")?;
+    fn inputs(&self, values: &[f64]) -> Result<TankInputs, String> {
+        read_inputs(&self.inputs, values, self.vent_max)
+    }
+}
+
+fn read_inputs(refs: &InputRefs, values: &[f64], vent_max: f64) -> Result<TankInputs, String> {
+    let u = refs.read(values);
+    Ok(TankInputs {
+        input: Input {
+            voltage: u.voltage,
+            vent_ratio: vent_ratio("", u.vent_ratio, vent_max)?,
+        },
+        depth: u.depth,
+    })
+}
+
+impl FmuModel for ActuatorFmu {
+    fn build(table: &Table<'_>) -> Result<Self, String> {
+        let p = table.params("")?;
         let act = Actuator::from_params(&p);
         let vent_max = p.actuator.vent_ratio_max;
-        let u = inputs(vars, values, vent_max)?;
-        let fill = value(vars, values, "initial_fill")?;
+        let inputs = InputRefs::resolve(table, "")?;
+        let outputs = TankOutRefs::resolve(table, "")?;
+        let u = read_inputs(&inputs, table.values(), vent_max)?;
+        let fill = table.value("initial_fill")?;
         let stepper = TankRun::<STATES>::new(act, u.depth, u.input)
             .stepper(fill, options())
             .map_err(|e| e.to_string())?;
@@ -79,41 +125,39 @@ impl ActuatorFmu {
             stepper,
             vw0: fill * act.tank_volume,
             vent_max,
+            inputs,
+            outputs,
         })
     }
 
-    /// New inputs from model time `t`.
-    pub fn set_inputs(&mut self, t: f64, vars: &[Var], values: &[f64]) -> Result<(), String> {
-        let u = inputs(vars, values, self.vent_max)?;
+    fn set_inputs(&mut self, t: f64, values: &[f64]) -> Result<(), String> {
+        let u = self.inputs(values)?;
         self.stepper.set_inputs(t, u);
         Ok(())
     }
 
-    /// Integrate to `t`.
-    pub fn advance(&mut self, t: f64) -> Result<Vec<LoggedEvent>, String> {
+    fn advance(&mut self, t: f64) -> Result<Vec<LoggedEvent>, String> {
         self.stepper.cover(t).map_err(|e| e.to_string())?;
         Ok(drain_events(&mut self.stepper.system.events, t))
     }
 
-    /// Outputs at `t`.
-    pub fn outputs(&self, t: f64, values: &mut [f64]) {
+    fn outputs(&self, t: f64, values: &mut [f64]) {
         let (o, energy) = self
             .stepper
             .at(t, |sys, y| (sys.outputs(y), y[Q_ELECTRICAL]));
-        let act = &self.stepper.system.act;
-        let out = [
-            o.water_volume,
-            o.fill_fraction,
-            o.flow_rate,
-            o.tank_pressure,
-            o.current,
-            o.pump_speed,
-            -act.rho * act.g * (o.water_volume - self.vw0),
-            o.water_mass,
-            o.power,
-            energy,
-            if o.stalled { 1.0 } else { 0.0 },
-        ];
-        values[VR_OUTPUTS..VR_OUTPUTS + out.len()].copy_from_slice(&out);
+        let out = TankOut::new(&self.stepper.system.act, &o, energy, self.vw0);
+        self.outputs.write(&out, values);
+    }
+
+    fn put_words(&self, out: &mut Vec<f64>) {
+        self.stepper.put_words(out);
+    }
+
+    fn take_words(&mut self, r: &mut Reader<'_>) -> Option<()> {
+        self.stepper.take_words(r)
+    }
+
+    fn boxed(&self) -> Model {
+        Box::new(self.clone())
     }
 }

@@ -1,17 +1,16 @@
 //! VbsHull: the vehicle body alone, water masses in, pose and each tank's depth out — the
 //! stand-in for an external vehicle simulator in co-simulation with two VbsActuators.
 
-use super::vehicle::{body_outputs, start_parameters};
-use super::{LoggedEvent, drain_events, notional, options, value};
-use crate::vars::{Var, environment_parameters};
+use super::table::{Table, group};
+use super::vehicle::{
+    BodyOut, BodyOutRefs, TankDepth, TankDepthRefs, body_outputs, start_parameters,
+};
+use super::{FmuModel, LoggedEvent, Model, drain_events, options};
+use crate::vars::{Causality, Var, environment_parameters};
 use vbs_model::params::{Params, Rule};
 use vbs_model::sim::Stepper;
 use vbs_model::vehicle::{Body, HULL_STATES, HullRun};
-
-/// First input (fore.water_mass, aft.water_mass).
-pub const VR_INPUTS: usize = 0;
-/// First output.
-pub const VR_OUTPUTS: usize = 2;
+use vbs_model::words::Reader;
 
 /// The variable table.
 pub fn variables(p: &Params) -> Vec<Var> {
@@ -72,63 +71,83 @@ pub fn variables(p: &Params) -> Vec<Var> {
     v
 }
 
+group!(
+    /// The input of one side of VbsHull.
+    WaterIn, WaterInRefs, Causality::Input; water_mass
+);
+
 /// The built model.
 #[derive(Debug, Clone)]
 pub struct HullFmu {
     /// The body and its integrator.
     pub stepper: Stepper<HullRun, HULL_STATES, 1>,
+    inputs: [WaterInRefs; 2],
+    body: BodyOutRefs,
+    depths: [TankDepthRefs; 2],
 }
 
 impl HullFmu {
-    /// Build from the parameters and inputs (unset inputs take the initial water masses).
-    pub fn build(vars: &[Var], values: &[f64], set: &[bool]) -> Result<Self, String> {
-        let mut p = notional()?;
-        for key in ["rho", "g"] {
-            p.set(&format!("environment.{key}"), value(vars, values, key)?)
-                .map_err(|e| e.to_string())?;
-        }
-        p.validate().map_err(|e| format!("parameters: {e}"))?;
+    fn masses(&self, values: &[f64]) -> [f64; 2] {
+        self.inputs.map(|r| r.read(values).water_mass)
+    }
+}
+
+impl FmuModel for HullFmu {
+    /// Built from the parameters and inputs; an input the master has not set takes its
+    /// initial water mass.
+    fn build(table: &Table<'_>) -> Result<Self, String> {
+        let p = table.params("")?;
         let body = Body::from_params(&p).map_err(|e| e.to_string())?;
         let initial = [
-            value(vars, values, "initial_fore_water_mass")?,
-            value(vars, values, "initial_aft_water_mass")?,
+            table.value("initial_fore_water_mass")?,
+            table.value("initial_aft_water_mass")?,
         ];
-        let mut mass = [values[VR_INPUTS], values[VR_INPUTS + 1]];
+        let inputs = [
+            WaterInRefs::resolve(table, "fore.")?,
+            WaterInRefs::resolve(table, "aft.")?,
+        ];
+        let mut mass = [0.0; 2];
         for k in 0..2 {
-            if !set.get(VR_INPUTS + k).copied().unwrap_or(false) {
-                mass[k] = initial[k];
-            }
+            mass[k] = if table.is_set(inputs[k].water_mass) {
+                inputs[k].read(table.values()).water_mass
+            } else {
+                initial[k]
+            };
         }
-        let trim = value(vars, values, "trim_initial_pitch")? != 0.0;
-        let pitch = if trim {
+        let pitch = if table.flag("trim_initial_pitch")? {
             body.static_pitch([
                 initial[0] / p.environment.rho,
                 initial[1] / p.environment.rho,
             ])
         } else {
-            value(vars, values, "initial_pitch")?
+            table.value("initial_pitch")?
         };
-        let depth = value(vars, values, "initial_depth")?;
+        let depth = table.value("initial_depth")?;
         let stepper =
             HullRun::stepper(body, mass, depth, pitch, options()).map_err(|e| e.to_string())?;
-        Ok(Self { stepper })
+        Ok(Self {
+            stepper,
+            inputs,
+            body: BodyOutRefs::resolve(table, "")?,
+            depths: [
+                TankDepthRefs::resolve(table, "fore.")?,
+                TankDepthRefs::resolve(table, "aft.")?,
+            ],
+        })
     }
 
-    /// New inputs from model time `t`.
-    pub fn set_inputs(&mut self, t: f64, values: &[f64]) -> Result<(), String> {
-        self.stepper
-            .set_inputs(t, [values[VR_INPUTS], values[VR_INPUTS + 1]]);
+    fn set_inputs(&mut self, t: f64, values: &[f64]) -> Result<(), String> {
+        let mass = self.masses(values);
+        self.stepper.set_inputs(t, mass);
         Ok(())
     }
 
-    /// Integrate to `t`.
-    pub fn advance(&mut self, t: f64) -> Result<Vec<LoggedEvent>, String> {
+    fn advance(&mut self, t: f64) -> Result<Vec<LoggedEvent>, String> {
         self.stepper.cover(t).map_err(|e| e.to_string())?;
         Ok(drain_events(&mut self.stepper.system.events, t))
     }
 
-    /// Outputs at `t`.
-    pub fn outputs(&self, t: f64, values: &mut [f64]) {
+    fn outputs(&self, t: f64, values: &mut [f64]) {
         let (y, mp, tanks) = self.stepper.at(t, |h, y| {
             (
                 *y,
@@ -136,10 +155,32 @@ impl HullFmu {
                 h.body.tank_depths(y[1], y[2]),
             )
         });
-        let heave = Body::kinematics(y[2], [y[3], y[4], y[5]])[1];
-        let out = [
-            y[0], y[1], y[2], y[3], y[4], y[5], mp.xg, mp.zg, heave, tanks[0], tanks[1],
-        ];
-        values[VR_OUTPUTS..VR_OUTPUTS + out.len()].copy_from_slice(&out);
+        let body = BodyOut {
+            x: y[0],
+            depth: y[1],
+            pitch: y[2],
+            u: y[3],
+            w: y[4],
+            q: y[5],
+            xg: mp.xg,
+            zg: mp.zg,
+            heave_velocity: Body::kinematics(y[2], [y[3], y[4], y[5]])[1],
+        };
+        self.body.write(&body, values);
+        for (refs, depth) in self.depths.iter().zip(tanks) {
+            refs.write(&TankDepth { depth }, values);
+        }
+    }
+
+    fn put_words(&self, out: &mut Vec<f64>) {
+        self.stepper.put_words(out);
+    }
+
+    fn take_words(&mut self, r: &mut Reader<'_>) -> Option<()> {
+        self.stepper.take_words(r)
+    }
+
+    fn boxed(&self) -> Model {
+        Box::new(self.clone())
     }
 }

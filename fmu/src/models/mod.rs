@@ -1,14 +1,17 @@
 //! The three models: each one file with its variable table, how it is built from its
-//! parameters, how inputs reach it, and its outputs. The physics is `vbs-model`'s.
+//! parameters, how inputs reach it, and its outputs, behind the [`FmuModel`] trait the
+//! instance drives. The physics is `vbs-model`'s.
 
 pub mod actuator;
 pub mod hull;
+pub mod table;
 pub mod vehicle;
 
 use crate::info::ModelInfo;
 use crate::vars::Var;
+use table::Table;
 use vbs_model::ode::Options;
-use vbs_model::params::{NOTIONAL_VEHICLE_TOML, Params};
+use vbs_model::params::Params;
 use vbs_model::words::Reader;
 
 /// Relative tolerance of the FMUs' integrators.
@@ -82,6 +85,15 @@ impl Kind {
         Ok(crate::vars::guid(self.info().name, &self.variables()?))
     }
 
+    /// Build the model from the values (parameters and inputs) at model time 0.
+    pub fn build(self, table: &Table<'_>) -> Result<Model, String> {
+        Ok(match self {
+            Kind::Actuator => Box::new(actuator::ActuatorFmu::build(table)?),
+            Kind::Hull => Box::new(hull::HullFmu::build(table)?),
+            Kind::Vehicle => Box::new(vehicle::VehicleFmu::build(table)?),
+        })
+    }
+
     /// The modelDescription.xml text.
     pub fn model_description(self) -> Result<String, String> {
         let vars = self.variables()?;
@@ -95,44 +107,7 @@ impl Kind {
 
 /// The built-in notional vehicle (its file ships in the binary and is tested to load).
 pub fn notional() -> Result<Params, String> {
-    Params::parse(NOTIONAL_VEHICLE_TOML, "built-in notional vehicle").map_err(|e| e.to_string())
-}
-
-/// The value of the variable named `name`.
-pub fn value(vars: &[Var], values: &[f64], name: &str) -> Result<f64, String> {
-    vars.iter()
-        .position(|v| v.name == name)
-        .and_then(|i| values.get(i).copied())
-        .ok_or_else(|| format!("internal: no variable {name}"))
-}
-
-/// The notional params with the actuator parameters `prefix*` and the environment taken
-/// from the FMU's values, validated (the message names the FMU variable).
-pub fn actuator_params(vars: &[Var], values: &[f64], prefix: &str) -> Result<Params, String> {
-    let mut p = notional()?;
-    for (v, x) in vars.iter().zip(values) {
-        if let Some(key) = v.key
-            && v.name.strip_prefix(prefix) == Some(key)
-        {
-            p.set(&format!("actuator.{key}"), *x)
-                .map_err(|e| e.to_string())?;
-        }
-    }
-    for key in ["rho", "g", "p_atm"] {
-        if let Ok(x) = value(vars, values, key) {
-            p.set(&format!("environment.{key}"), x)
-                .map_err(|e| e.to_string())?;
-        }
-    }
-    p.validate().map_err(|e| {
-        let side = prefix.trim_end_matches('.');
-        if side.is_empty() {
-            format!("parameters: {e}")
-        } else {
-            format!("{side} parameters: {e}")
-        }
-    })?;
-    Ok(p)
+    Params::notional().map_err(|e| e.to_string())
 }
 
 /// An event to log.
@@ -146,73 +121,42 @@ pub struct LoggedEvent {
     pub warning: bool,
 }
 
-/// A built model. (The variants differ in size; an instance holds one model, so boxing
-/// them would only add an indirection to every step.)
-#[derive(Debug, Clone)]
-#[allow(clippy::large_enum_variant)]
-pub enum Model {
-    /// VbsActuator.
-    Actuator(actuator::ActuatorFmu),
-    /// VbsHull.
-    Hull(hull::HullFmu),
-    /// VbsVehicle.
-    Vehicle(vehicle::VehicleFmu),
-}
-
-impl Model {
-    /// Build a model of `kind` from the values (parameters and inputs) at model time 0.
-    /// `set`: which variables the master has set (inputs left unset may default).
-    pub fn build(kind: Kind, vars: &[Var], values: &[f64], set: &[bool]) -> Result<Self, String> {
-        Ok(match kind {
-            Kind::Actuator => Model::Actuator(actuator::ActuatorFmu::build(vars, values)?),
-            Kind::Hull => Model::Hull(hull::HullFmu::build(vars, values, set)?),
-            Kind::Vehicle => Model::Vehicle(vehicle::VehicleFmu::build(vars, values)?),
-        })
-    }
+/// A built FMU model, as the instance drives it. Model time is 0 at the experiment's start.
+///
+/// Each model finds its variables by name when it is built ([`Table`], [`table::group`]) and
+/// keeps their value references; afterwards it reads its inputs from, and writes its outputs
+/// into, the instance's values by those references.
+pub trait FmuModel: std::fmt::Debug {
+    /// Build from the values (parameters and inputs) at model time 0.
+    fn build(table: &Table<'_>) -> Result<Self, String>
+    where
+        Self: Sized;
 
     /// Read the inputs from `values`, in force from model time `t`.
-    pub fn set_inputs(&mut self, t: f64, vars: &[Var], values: &[f64]) -> Result<(), String> {
-        match self {
-            Model::Actuator(m) => m.set_inputs(t, vars, values),
-            Model::Hull(m) => m.set_inputs(t, values),
-            Model::Vehicle(m) => m.set_inputs(t, vars, values),
-        }
-    }
+    fn set_inputs(&mut self, t: f64, values: &[f64]) -> Result<(), String>;
 
     /// Integrate to model time `t`; the events up to it.
-    pub fn advance(&mut self, t: f64) -> Result<Vec<LoggedEvent>, String> {
-        match self {
-            Model::Actuator(m) => m.advance(t),
-            Model::Hull(m) => m.advance(t),
-            Model::Vehicle(m) => m.advance(t),
-        }
-    }
+    fn advance(&mut self, t: f64) -> Result<Vec<LoggedEvent>, String>;
 
     /// Write the outputs at model time `t` into `values`.
-    pub fn outputs(&self, t: f64, values: &mut [f64]) {
-        match self {
-            Model::Actuator(m) => m.outputs(t, values),
-            Model::Hull(m) => m.outputs(t, values),
-            Model::Vehicle(m) => m.outputs(t, values),
-        }
-    }
+    fn outputs(&self, t: f64, values: &mut [f64]);
 
     /// The dynamic state as words.
-    pub fn put_words(&self, out: &mut Vec<f64>) {
-        match self {
-            Model::Actuator(m) => m.stepper.put_words(out),
-            Model::Hull(m) => m.stepper.put_words(out),
-            Model::Vehicle(m) => m.stepper.put_words(out),
-        }
-    }
+    fn put_words(&self, out: &mut Vec<f64>);
 
     /// Restore the dynamic state from words (the model built from the same parameters).
-    pub fn take_words(&mut self, r: &mut Reader<'_>) -> Option<()> {
-        match self {
-            Model::Actuator(m) => m.stepper.take_words(r),
-            Model::Hull(m) => m.stepper.take_words(r),
-            Model::Vehicle(m) => m.stepper.take_words(r),
-        }
+    fn take_words(&mut self, r: &mut Reader<'_>) -> Option<()>;
+
+    /// A copy, boxed (FMU states are copies of the instance).
+    fn boxed(&self) -> Model;
+}
+
+/// A built model of any kind.
+pub type Model = Box<dyn FmuModel>;
+
+impl Clone for Model {
+    fn clone(&self) -> Self {
+        self.boxed()
     }
 }
 
@@ -230,4 +174,108 @@ pub fn drain_events(events: &mut Vec<vbs_model::tank::EventRecord>, t: f64) -> V
             warning: e.kind.is_warning(),
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vars::Causality;
+    use std::collections::HashMap;
+
+    /// Every variable's value after a model of `kind` at its start values wrote its outputs
+    /// at time 0 into values that were all NaN before.
+    fn written_at_start(kind: Kind) -> (Vec<Var>, Vec<f64>) {
+        let vars = kind.variables().unwrap();
+        let values: Vec<f64> = vars.iter().map(|v| v.start.unwrap_or(0.0)).collect();
+        let set = vec![false; vars.len()];
+        let m = kind.build(&Table::new(&vars, &values, &set)).unwrap();
+        let mut out = vec![f64::NAN; vars.len()];
+        m.outputs(0.0, &mut out);
+        (vars, out)
+    }
+
+    fn by_name(kind: Kind) -> HashMap<String, f64> {
+        let (vars, out) = written_at_start(kind);
+        let starts = vars.iter().filter_map(|v| Some((v.name.clone(), v.start?)));
+        let outputs = vars
+            .iter()
+            .zip(out)
+            .filter(|(v, _)| v.causality == Causality::Output)
+            .map(|(v, x)| (v.name.clone(), x));
+        starts.chain(outputs).collect()
+    }
+
+    #[test]
+    fn every_output_is_written_and_nothing_else() {
+        for kind in Kind::ALL {
+            let (vars, out) = written_at_start(kind);
+            for (v, x) in vars.iter().zip(&out) {
+                assert_eq!(
+                    v.causality == Causality::Output,
+                    x.is_finite(),
+                    "{kind:?} {} = {x}",
+                    v.name
+                );
+            }
+        }
+    }
+
+    /// Outputs land in the variables of their names: each start value checked against what
+    /// the parameters make it (a value written under another name would fail one of these).
+    #[test]
+    fn outputs_at_the_start_are_those_of_their_names() {
+        let a = by_name(Kind::Actuator);
+        let vw = a["initial_fill"] * a["tank_volume"];
+        assert_eq!(a["water_volume"], vw);
+        assert_eq!(a["fill_fraction"], a["initial_fill"]);
+        assert!((a["water_mass"] - a["rho"] * vw).abs() < 1e-15);
+        for zero in [
+            "flow_rate",
+            "current",
+            "pump_speed",
+            "buoyancy_change",
+            "power",
+            "energy",
+        ] {
+            assert_eq!(a[zero], 0.0, "{zero}");
+        }
+        assert_eq!(a["stalled"], 0.0);
+        assert!(a["tank_pressure"] > a["p_atm"], "{}", a["tank_pressure"]);
+
+        let v = by_name(Kind::Vehicle);
+        let h = by_name(Kind::Hull);
+        for side in ["fore", "aft"] {
+            let f = v[&format!("{side}.initial_fill")];
+            let vw = f * v[&format!("{side}.tank_volume")];
+            assert_eq!(v[&format!("{side}.fill_fraction")], f);
+            assert_eq!(v[&format!("{side}.water_volume")], vw);
+            assert!((v[&format!("{side}.water_mass")] - v["rho"] * vw).abs() < 1e-15);
+            assert_eq!(v[&format!("{side}.buoyancy_change")], 0.0);
+            assert_eq!(v[&format!("{side}.stalled")], 0.0);
+        }
+        // The same body trimmed at the same water: VbsHull and VbsVehicle agree.
+        for m in [&v, &h] {
+            assert_eq!(m["depth"], m["initial_depth"]);
+            assert_eq!((m["x"], m["u"], m["w"], m["q"]), (0.0, 0.0, 0.0, 0.0));
+            assert_eq!(m["heave_velocity"], 0.0);
+        }
+        for name in ["pitch", "xg", "zg", "fore.depth", "aft.depth"] {
+            assert!(
+                (v[name] - h[name]).abs() < 1e-12,
+                "{name}: {} vs {}",
+                v[name],
+                h[name]
+            );
+        }
+        // The fore tank sits ahead of the aft one: they differ in depth by their spacing
+        // times the sine of the pitch, so the pitch alone decides which is deeper.
+        assert_eq!(
+            v["fore.depth"] < v["aft.depth"],
+            v["pitch"] > 0.0,
+            "pitch {} fore {} aft {}",
+            v["pitch"],
+            v["fore.depth"],
+            v["aft.depth"]
+        );
+    }
 }

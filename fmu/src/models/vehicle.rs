@@ -1,26 +1,23 @@
 //! VbsVehicle: the notional vehicle, both actuators and the 3-DOF body, monolithic.
 
-use super::{LoggedEvent, actuator_params, drain_events, options, value};
-use crate::vars::{Var, actuator_outputs, actuator_parameters, environment_parameters};
+use super::actuator::{TankOut, TankOutRefs, buoyancy_change, vent_ratio};
+use super::table::{Table, bit, group};
+use super::{FmuModel, LoggedEvent, Model, drain_events, options};
+use crate::vars::{Causality, Var, actuator_outputs, actuator_parameters, environment_parameters};
 use vbs_model::actuator::Actuator;
 use vbs_model::maneuver::{
     ENERGY0, Inputs, Q, Start, Stepper, THETA, U, VOLUME0, Vehicle, W, X, Z,
 };
 use vbs_model::params::{Params, Rule, Tank};
+use vbs_model::words::Reader;
 
-/// First input (fore.voltage, fore.vent_ratio, aft.voltage, aft.vent_ratio).
-pub const VR_INPUTS: usize = 0;
-/// First output.
-pub const VR_OUTPUTS: usize = 4;
-/// Outputs of the body.
-const BODY_OUTPUTS: usize = 9;
-/// Outputs per tank.
-const TANK_OUTPUTS: usize = 12;
+/// The sides, in the order of the model's arrays.
+const SIDES: [&str; 2] = ["fore", "aft"];
 
 /// The variable table.
 pub fn variables(p: &Params) -> Vec<Var> {
     let mut v = Vec::new();
-    for side in ["fore", "aft"] {
+    for side in SIDES {
         v.push(
             Var::input(
                 format!("{side}.voltage"),
@@ -41,7 +38,7 @@ pub fn variables(p: &Params) -> Vec<Var> {
         );
     }
     v.extend(body_outputs());
-    for side in ["fore", "aft"] {
+    for side in SIDES {
         v.extend(actuator_outputs(&format!("{side}.")));
         v.push(Var::output(
             format!("{side}.depth"),
@@ -50,7 +47,7 @@ pub fn variables(p: &Params) -> Vec<Var> {
         ));
     }
     v.extend(start_parameters(p));
-    for side in ["fore", "aft"] {
+    for side in SIDES {
         v.extend(actuator_parameters(&format!("{side}."), p));
     }
     v.extend(environment_parameters(p, true));
@@ -116,6 +113,31 @@ pub fn start_parameters(p: &Params) -> Vec<Var> {
     ]
 }
 
+group!(
+    /// The inputs of one side of VbsVehicle.
+    SideIn, SideInRefs, Causality::Input; voltage, vent_ratio
+);
+
+group!(
+    /// The outputs of the body (VbsVehicle's and VbsHull's).
+    BodyOut, BodyOutRefs, Causality::Output;
+    x, depth, pitch, u, w, q, xg, zg, heave_velocity,
+);
+
+group!(
+    /// The depth of one tank (VbsVehicle's and VbsHull's `fore.depth`, `aft.depth`).
+    TankDepth, TankDepthRefs, Causality::Output; depth
+);
+
+/// One side's value references.
+#[derive(Debug, Clone, Copy)]
+struct SideRefs {
+    prefix: &'static str,
+    inputs: SideInRefs,
+    tank: TankOutRefs,
+    depth: TankDepthRefs,
+}
+
 /// The built model.
 #[derive(Debug, Clone)]
 pub struct VehicleFmu {
@@ -123,40 +145,35 @@ pub struct VehicleFmu {
     pub stepper: Stepper,
     vw0: [f64; 2],
     vent_max: [f64; 2],
+    body: BodyOutRefs,
+    sides: [SideRefs; 2],
 }
 
-fn inputs(values: &[f64], vent_max: [f64; 2]) -> Result<Inputs, String> {
+fn inputs(sides: &[SideRefs; 2], values: &[f64], vent_max: [f64; 2]) -> Result<Inputs, String> {
     let mut u = Inputs::default();
-    for (k, side) in ["fore", "aft"].iter().enumerate() {
-        u.voltage[k] = values[VR_INPUTS + 2 * k];
-        u.vent_ratio[k] = values[VR_INPUTS + 2 * k + 1];
-        if u.vent_ratio[k] > vent_max[k] {
-            return Err(format!(
-                "{side}.vent_ratio = {}: above the fully open valve (allowed: 0 <= {side}.vent_ratio <= {side}.vent_ratio_max = {})",
-                u.vent_ratio[k], vent_max[k]
-            ));
-        }
+    for (k, side) in sides.iter().enumerate() {
+        let s = side.inputs.read(values);
+        u.voltage[k] = s.voltage;
+        u.vent_ratio[k] = vent_ratio(side.prefix, s.vent_ratio, vent_max[k])?;
     }
     u.selector = Tank::Aft;
     Ok(u)
 }
 
-impl VehicleFmu {
-    /// Build from the parameters and inputs.
-    pub fn build(vars: &[Var], values: &[f64]) -> Result<Self, String> {
-        let pf = actuator_params(vars, values, "fore.")?;
-        let pa = actuator_params(vars, values, "aft.")?;
+impl FmuModel for VehicleFmu {
+    fn build(table: &Table<'_>) -> Result<Self, String> {
+        let pf = table.params("fore.")?;
+        let pa = table.params("aft.")?;
         let mut vehicle = Vehicle::from_params(&pf).map_err(|e| e.to_string())?;
         vehicle.act_aft = Actuator::from_params(&pa);
         let vent_max = [pf.actuator.vent_ratio_max, pa.actuator.vent_ratio_max];
         let fill = [pf.actuator.initial_fill, pa.actuator.initial_fill];
-        let trim = value(vars, values, "trim_initial_pitch")? != 0.0;
         let start = Start {
-            depth: value(vars, values, "initial_depth")?,
-            pitch: if trim {
+            depth: table.value("initial_depth")?,
+            pitch: if table.flag("trim_initial_pitch")? {
                 None
             } else {
-                Some(value(vars, values, "initial_pitch")?)
+                Some(table.value("initial_pitch")?)
             },
             fill,
         };
@@ -164,62 +181,86 @@ impl VehicleFmu {
             fill[0] * vehicle.act.tank_volume,
             fill[1] * vehicle.act_aft.tank_volume,
         ];
-        let stepper = Stepper::new(vehicle, start, inputs(values, vent_max)?, options())
-            .map_err(|e| e.to_string())?;
+        let side = |prefix: &'static str| -> Result<SideRefs, String> {
+            Ok(SideRefs {
+                prefix,
+                inputs: SideInRefs::resolve(table, prefix)?,
+                tank: TankOutRefs::resolve(table, prefix)?,
+                depth: TankDepthRefs::resolve(table, prefix)?,
+            })
+        };
+        let sides = [side("fore.")?, side("aft.")?];
+        let u = inputs(&sides, table.values(), vent_max)?;
+        let stepper = Stepper::new(vehicle, start, u, options()).map_err(|e| e.to_string())?;
         Ok(Self {
             stepper,
             vw0,
             vent_max,
+            body: BodyOutRefs::resolve(table, "")?,
+            sides,
         })
     }
 
-    /// New inputs from model time `t`.
-    pub fn set_inputs(&mut self, t: f64, _vars: &[Var], values: &[f64]) -> Result<(), String> {
-        let u = inputs(values, self.vent_max)?;
+    fn set_inputs(&mut self, t: f64, values: &[f64]) -> Result<(), String> {
+        let u = inputs(&self.sides, values, self.vent_max)?;
         self.stepper.set_inputs(t, u);
         Ok(())
     }
 
-    /// Integrate to `t`.
-    pub fn advance(&mut self, t: f64) -> Result<Vec<LoggedEvent>, String> {
+    fn advance(&mut self, t: f64) -> Result<Vec<LoggedEvent>, String> {
         self.stepper.cover(t).map_err(|e| e.to_string())?;
         Ok(drain_events(&mut self.stepper.system.events, t))
     }
 
-    /// Outputs at `t`.
-    pub fn outputs(&self, t: f64, values: &mut [f64]) {
+    fn outputs(&self, t: f64, values: &mut [f64]) {
         let (o, y) = self.stepper.at(t, |v, y| (v.outputs(y), *y));
-        let body = [
-            y[X],
-            y[Z],
-            y[THETA],
-            y[U],
-            y[W],
-            y[Q],
-            o.xg,
-            o.zg,
-            o.heave_velocity,
-        ];
-        values[VR_OUTPUTS..VR_OUTPUTS + BODY_OUTPUTS].copy_from_slice(&body);
-        for k in 0..2 {
+        let body = BodyOut {
+            x: y[X],
+            depth: y[Z],
+            pitch: y[THETA],
+            u: y[U],
+            w: y[W],
+            q: y[Q],
+            xg: o.xg,
+            zg: o.zg,
+            heave_velocity: o.heave_velocity,
+        };
+        self.body.write(&body, values);
+        for (k, side) in self.sides.iter().enumerate() {
             let act = self.stepper.system.actuator(k);
             let vw = y[VOLUME0 + 3 * k];
-            let tank = [
-                vw,
-                o.fill[k],
-                o.flow[k],
-                o.tank_pressure[k],
-                o.current[k],
-                o.pump_speed[k],
-                -act.rho * act.g * (vw - self.vw0[k]),
-                act.rho * vw,
-                o.voltage[k] * o.current[k],
-                y[ENERGY0 + k],
-                if o.stalled[k] { 1.0 } else { 0.0 },
-                o.tank_depth[k],
-            ];
-            let base = VR_OUTPUTS + BODY_OUTPUTS + k * TANK_OUTPUTS;
-            values[base..base + TANK_OUTPUTS].copy_from_slice(&tank);
+            let tank = TankOut {
+                water_volume: vw,
+                fill_fraction: o.fill[k],
+                flow_rate: o.flow[k],
+                tank_pressure: o.tank_pressure[k],
+                current: o.current[k],
+                pump_speed: o.pump_speed[k],
+                buoyancy_change: buoyancy_change(act, vw, self.vw0[k]),
+                water_mass: act.rho * vw,
+                power: o.voltage[k] * o.current[k],
+                energy: y[ENERGY0 + k],
+                stalled: bit(o.stalled[k]),
+            };
+            side.tank.write(&tank, values);
+            side.depth.write(
+                &TankDepth {
+                    depth: o.tank_depth[k],
+                },
+                values,
+            );
         }
+    }
+
+    fn put_words(&self, out: &mut Vec<f64>) {
+        self.stepper.put_words(out);
+    }
+
+    fn take_words(&mut self, r: &mut Reader<'_>) -> Option<()> {
+        self.stepper.take_words(r)
+    }
+
+    fn boxed(&self) -> Model {
+        Box::new(self.clone())
     }
 }
