@@ -168,7 +168,7 @@ impl Var {
             return Err(format!("{} = {v}: not a finite number", self.name));
         }
         if let Some(rule) = self.rule
-            && !rule_holds(rule, v)
+            && rule.check(v).is_err()
         {
             return Err(format!(
                 "{} = {v}: out of range (allowed: {})",
@@ -185,17 +185,6 @@ impl Var {
             ));
         }
         Ok(())
-    }
-}
-
-fn rule_holds(rule: Rule, v: f64) -> bool {
-    match rule {
-        Rule::Positive => v > 0.0,
-        Rule::NonNegative => v >= 0.0,
-        Rule::UnitInterval => (0.0..1.0).contains(&v),
-        Rule::Efficiency => v > 0.0 && v <= 1.0,
-        Rule::AtLeastOne => v >= 1.0,
-        Rule::Finite => true,
     }
 }
 

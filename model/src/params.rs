@@ -136,7 +136,8 @@ pub enum Rule {
 }
 
 impl Rule {
-    fn check(self, x: f64) -> Result<(), (&'static str, &'static str)> {
+    /// Whether `x` satisfies the rule; if not, why not and what is allowed.
+    pub fn check(self, x: f64) -> Result<(), (&'static str, &'static str)> {
         if !x.is_finite() {
             return Err(("not a finite number", "a finite number"));
         }
