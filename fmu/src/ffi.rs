@@ -7,7 +7,8 @@
 //! returned as fmi2Error). The allowed states of every call are checked by the instance.
 //!
 //! Types are written out here from the FMI 2.0 headers (fmi2TypesPlatform.h,
-//! fmi2FunctionTypes.h) rather than generated, so building needs no libclang.
+//! fmi2FunctionTypes.h) rather than generated, so building needs no libclang; tests/abi.rs
+//! checks every exported signature against the `fmi` crate's generated bindings.
 #![allow(unsafe_code)]
 
 use crate::info::LogCategory;
@@ -16,7 +17,7 @@ use crate::logging::LogSink;
 use crate::snapshot::Snapshot;
 use crate::state::{Status, mask};
 use crate::vars::Type;
-use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// fmi2Component.
@@ -37,8 +38,13 @@ pub type Fmi2Boolean = c_int;
 pub type Fmi2String = *const c_char;
 /// fmi2Byte.
 pub type Fmi2Byte = c_char;
-/// fmi2Status.
-pub type Fmi2Status = c_int;
+/// fmi2Status. The C enums are `unsigned int` on the System V targets these FMUs are built
+/// for (an enum without negative values), as the `fmi` crate's bindings see them.
+pub type Fmi2Status = c_uint;
+/// fmi2Type (the C enum, as [`Fmi2Status`]).
+pub type Fmi2Type = c_uint;
+/// fmi2StatusKind (the C enum, as [`Fmi2Status`]).
+pub type Fmi2StatusKind = c_uint;
 
 /// fmi2CallbackLogger: `(env, instanceName, status, category, message, ...)`.
 pub type Fmi2CallbackLogger = Option<
@@ -67,9 +73,10 @@ pub struct Fmi2CallbackFunctions {
     pub component_environment: Fmi2ComponentEnvironment,
 }
 
-const FMI2_CO_SIMULATION: c_int = 1;
-const ERROR: Fmi2Status = Status::Error as c_int;
-const OK: Fmi2Status = Status::Ok as c_int;
+/// fmi2CoSimulation.
+pub const FMI2_CO_SIMULATION: Fmi2Type = 1;
+const ERROR: Fmi2Status = Status::Error as Fmi2Status;
+const OK: Fmi2Status = Status::Ok as Fmi2Status;
 
 /// A C string argument as `&str` (NULL or invalid UTF-8 is None).
 ///
@@ -137,7 +144,7 @@ unsafe fn call(
         }
     }));
     match outcome {
-        Ok(s) => s as c_int,
+        Ok(s) => s as Fmi2Status,
         Err(_) => {
             let _ = catch_unwind(AssertUnwindSafe(|| {
                 // SAFETY: as above; the instance's data is plain Rust and still valid.
@@ -172,7 +179,7 @@ fn sink(functions: &Fmi2CallbackFunctions, name: &str) -> Option<LogSink> {
                 logger(
                     env,
                     name.as_ptr(),
-                    status as c_int,
+                    status as Fmi2Status,
                     cat.as_ptr(),
                     c"%s".as_ptr(),
                     m.as_ptr(),
@@ -202,7 +209,7 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Instantiate(
     instance_name: Fmi2String,
-    fmu_type: c_int,
+    fmu_type: Fmi2Type,
     fmu_guid: Fmi2String,
     _fmu_resource_location: Fmi2String,
     functions: *const Fmi2CallbackFunctions,
@@ -855,7 +862,7 @@ pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetStatus(
     c: Fmi2Component,
-    kind: c_int,
+    kind: Fmi2StatusKind,
     value: *mut Fmi2Status,
 ) -> Fmi2Status {
     // SAFETY: instance and pointer by the contract.
@@ -882,7 +889,7 @@ pub unsafe extern "C" fn fmi2GetStatus(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetRealStatus(
     c: Fmi2Component,
-    kind: c_int,
+    kind: Fmi2StatusKind,
     value: *mut Fmi2Real,
 ) -> Fmi2Status {
     // SAFETY: instance and pointer by the contract.
@@ -909,7 +916,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: Fmi2Component,
-    _kind: c_int,
+    _kind: Fmi2StatusKind,
     _value: *mut Fmi2Integer,
 ) -> Fmi2Status {
     // SAFETY: instance by the contract.
@@ -923,7 +930,7 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(
     c: Fmi2Component,
-    kind: c_int,
+    kind: Fmi2StatusKind,
     value: *mut Fmi2Boolean,
 ) -> Fmi2Status {
     // SAFETY: instance and pointer by the contract.
@@ -950,7 +957,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetStringStatus(
     c: Fmi2Component,
-    _kind: c_int,
+    _kind: Fmi2StatusKind,
     _value: *mut Fmi2String,
 ) -> Fmi2Status {
     // SAFETY: instance by the contract.
