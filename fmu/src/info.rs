@@ -9,9 +9,9 @@ pub struct ModelInfo {
     pub name: &'static str,
     /// Description.
     pub description: &'static str,
-    /// Default experiment stop time [s].
+    /// Default experiment stop time, s.
     pub stop_time: f64,
-    /// Default experiment step size [s].
+    /// Default experiment step size, s.
     pub step_size: f64,
 }
 

@@ -9,10 +9,11 @@
 //!
 //! One binary serves the three: `fmi2Instantiate` picks the model by its GUID. Layers, as in
 //! rust-fmi's fmi-export: [`ffi`] (`extern "C"` shims: pointer checks, `catch_unwind`; the only
-//! `unsafe`) → [`instance::Instance`] (safe: the FMI state machine, value checks, logging,
-//! FMU states) → [`models`] (each model one file: variable table, build, inputs, outputs) →
+//! `unsafe`) → [`instance::Instance`] (safe: each call against the [`state`] machine, value
+//! checks, [`logging`], its live state a [`snapshot::Snapshot`]) → [`models`] (the
+//! [`models::FmuModel`] trait; each model one file: variable table, build, inputs, outputs) →
 //! `vbs-model` (the physics, pure). modelDescription.xml is written by [`md`] from the same
-//! variable tables ([`vars`]) the binary checks every call against.
+//! variable tables ([`vars`]) the binary checks every call against, and from [`info`].
 #![deny(missing_docs)]
 
 pub mod ffi;
@@ -49,6 +50,14 @@ mod tests {
         }
     }
 
+    fn names(kind: Kind) -> Vec<String> {
+        kind.variables()
+            .unwrap()
+            .into_iter()
+            .map(|v| v.name)
+            .collect()
+    }
+
     #[test]
     fn variable_tables_are_sound() {
         for kind in Kind::ALL {
@@ -76,13 +85,8 @@ mod tests {
                 }
             }
         }
-        // INTERFACES.md §2 names.
-        let a: Vec<String> = Kind::Actuator
-            .variables()
-            .unwrap()
-            .into_iter()
-            .map(|v| v.name)
-            .collect();
+        // The names the FMUs promise to their users.
+        let a = names(Kind::Actuator);
         for n in [
             "voltage",
             "vent_ratio",
@@ -110,12 +114,7 @@ mod tests {
             assert!(a.iter().any(|x| x == n), "VbsActuator lacks {n}");
         }
         assert!(!a.iter().any(|x| x == "safety_factor" || x == "depth_limit"));
-        let h: Vec<String> = Kind::Hull
-            .variables()
-            .unwrap()
-            .into_iter()
-            .map(|v| v.name)
-            .collect();
+        let h = names(Kind::Hull);
         for n in [
             "fore.water_mass",
             "aft.water_mass",
@@ -139,12 +138,7 @@ mod tests {
         ] {
             assert!(h.iter().any(|x| x == n), "VbsHull lacks {n}");
         }
-        let v: Vec<String> = Kind::Vehicle
-            .variables()
-            .unwrap()
-            .into_iter()
-            .map(|v| v.name)
-            .collect();
+        let v = names(Kind::Vehicle);
         for n in [
             "fore.voltage",
             "fore.vent_ratio",

@@ -201,146 +201,52 @@ pub struct UnitDef {
     pub display: &'static [(&'static str, f64)],
 }
 
-/// Every unit the FMUs use.
+/// A unit with factor 1.
+const fn unit(
+    name: &'static str,
+    exponents: [i32; 5],
+    display: &'static [(&'static str, f64)],
+) -> UnitDef {
+    UnitDef {
+        name,
+        exponents,
+        factor: 1.0,
+        display,
+    }
+}
+
+/// Every unit the FMUs use: name, exponents of (kg, m, s, A, rad), display units.
 pub const UNITS: &[UnitDef] = &[
+    unit("m", [0, 1, 0, 0, 0], &[]),
+    unit("m2", [0, 2, 0, 0, 0], &[]),
+    unit("m3", [0, 3, 0, 0, 0], &[("ml", 1e6)]),
+    unit("m3/s", [0, 3, -1, 0, 0], &[("ml/s", 1e6)]),
     UnitDef {
-        name: "m",
-        exponents: [0, 1, 0, 0, 0],
-        factor: 1.0,
-        display: &[],
-    },
-    UnitDef {
-        name: "m2",
-        exponents: [0, 2, 0, 0, 0],
-        factor: 1.0,
-        display: &[],
-    },
-    UnitDef {
-        name: "m3",
-        exponents: [0, 3, 0, 0, 0],
-        factor: 1.0,
-        display: &[("ml", 1e6)],
-    },
-    UnitDef {
-        name: "m3/s",
-        exponents: [0, 3, -1, 0, 0],
-        factor: 1.0,
-        display: &[("ml/s", 1e6)],
-    },
-    UnitDef {
-        name: "m3/rev",
-        exponents: [0, 3, 0, 0, -1],
         factor: 1.0 / (2.0 * std::f64::consts::PI),
-        display: &[("ml/rev", 1e6)],
+        ..unit("m3/rev", [0, 3, 0, 0, -1], &[("ml/rev", 1e6)])
     },
-    UnitDef {
-        name: "m/s",
-        exponents: [0, 1, -1, 0, 0],
-        factor: 1.0,
-        display: &[],
-    },
-    UnitDef {
-        name: "m/s2",
-        exponents: [0, 1, -2, 0, 0],
-        factor: 1.0,
-        display: &[],
-    },
-    UnitDef {
-        name: "rad",
-        exponents: [0, 0, 0, 0, 1],
-        factor: 1.0,
-        display: &[("deg", 57.295_779_513_082_32)],
-    },
-    UnitDef {
-        name: "rad/s",
-        exponents: [0, 0, -1, 0, 1],
-        factor: 1.0,
-        display: &[("deg/s", 57.295_779_513_082_32)],
-    },
-    UnitDef {
-        name: "kg",
-        exponents: [1, 0, 0, 0, 0],
-        factor: 1.0,
-        display: &[],
-    },
-    UnitDef {
-        name: "kg/m3",
-        exponents: [1, -3, 0, 0, 0],
-        factor: 1.0,
-        display: &[],
-    },
-    UnitDef {
-        name: "kg.m2",
-        exponents: [1, 2, 0, 0, 0],
-        factor: 1.0,
-        display: &[],
-    },
-    UnitDef {
-        name: "N",
-        exponents: [1, 1, -2, 0, 0],
-        factor: 1.0,
-        display: &[],
-    },
-    UnitDef {
-        name: "Pa",
-        exponents: [1, -1, -2, 0, 0],
-        factor: 1.0,
-        display: &[("bar", 1e-5)],
-    },
-    UnitDef {
-        name: "J",
-        exponents: [1, 2, -2, 0, 0],
-        factor: 1.0,
-        display: &[],
-    },
-    UnitDef {
-        name: "W",
-        exponents: [1, 2, -3, 0, 0],
-        factor: 1.0,
-        display: &[],
-    },
-    UnitDef {
-        name: "A",
-        exponents: [0, 0, 0, 1, 0],
-        factor: 1.0,
-        display: &[],
-    },
-    UnitDef {
-        name: "V",
-        exponents: [1, 2, -3, -1, 0],
-        factor: 1.0,
-        display: &[],
-    },
-    UnitDef {
-        name: "Ohm",
-        exponents: [1, 2, -3, -2, 0],
-        factor: 1.0,
-        display: &[],
-    },
-    UnitDef {
-        name: "H",
-        exponents: [1, 2, -2, -2, 0],
-        factor: 1.0,
-        display: &[],
-    },
-    UnitDef {
-        name: "N.m/A",
-        exponents: [1, 2, -2, -1, 0],
-        factor: 1.0,
-        display: &[],
-    },
-    UnitDef {
-        name: "V.s/rad",
-        exponents: [1, 2, -2, -1, -1],
-        factor: 1.0,
-        display: &[],
-    },
-    UnitDef {
-        name: "N.m.s/rad",
-        exponents: [1, 2, -1, 0, -1],
-        factor: 1.0,
-        display: &[],
-    },
+    unit("m/s", [0, 1, -1, 0, 0], &[]),
+    unit("m/s2", [0, 1, -2, 0, 0], &[]),
+    unit("rad", [0, 0, 0, 0, 1], &[("deg", 57.295_779_513_082_32)]),
+    unit(
+        "rad/s",
+        [0, 0, -1, 0, 1],
+        &[("deg/s", 57.295_779_513_082_32)],
+    ),
+    unit("kg", [1, 0, 0, 0, 0], &[]),
+    unit("kg/m3", [1, -3, 0, 0, 0], &[]),
+    unit("kg.m2", [1, 2, 0, 0, 0], &[]),
+    unit("N", [1, 1, -2, 0, 0], &[]),
+    unit("Pa", [1, -1, -2, 0, 0], &[("bar", 1e-5)]),
+    unit("J", [1, 2, -2, 0, 0], &[]),
+    unit("W", [1, 2, -3, 0, 0], &[]),
+    unit("A", [0, 0, 0, 1, 0], &[]),
+    unit("V", [1, 2, -3, -1, 0], &[]),
+    unit("Ohm", [1, 2, -3, -2, 0], &[]),
+    unit("H", [1, 2, -2, -2, 0], &[]),
+    unit("N.m/A", [1, 2, -2, -1, 0], &[]),
+    unit("V.s/rad", [1, 2, -2, -1, -1], &[]),
+    unit("N.m.s/rad", [1, 2, -1, 0, -1], &[]),
 ];
 
 /// The FMI unit of a parameter-file unit (`m^3` → `m3`, `1` → none).

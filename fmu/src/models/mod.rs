@@ -113,7 +113,7 @@ pub fn notional() -> Result<Params, String> {
 /// An event to log.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoggedEvent {
-    /// Model time [s].
+    /// Model time, s.
     pub t: f64,
     /// What.
     pub text: String,
@@ -123,7 +123,7 @@ pub struct LoggedEvent {
 
 /// A built FMU model, as the instance drives it. Model time is 0 at the experiment's start.
 ///
-/// Each model finds its variables by name when it is built ([`Table`], [`table::group`]) and
+/// Each model finds its variables by name when it is built ([`Table`], `group!` in [`table`]) and
 /// keeps their value references; afterwards it reads its inputs from, and writes its outputs
 /// into, the instance's values by those references.
 pub trait FmuModel: std::fmt::Debug {
