@@ -69,6 +69,7 @@ impl Instance {
     }
 
     /// Log a message in a category, if enabled (errors always reach the logger).
+    #[inline]
     pub fn log(&self, status: Status, category: LogCategory, msg: &str) {
         self.logger.log(status, category, msg);
     }
@@ -200,8 +201,20 @@ impl Instance {
         }
     }
 
-    /// fmi2GetReal / fmi2GetBoolean (as 0/1).
+    /// fmi2GetReal / fmi2GetBoolean (as 0/1) into `out`.
     pub fn get(&mut self, function: &str, ty: Type, vrs: &[u32], out: &mut [f64]) -> Status {
+        self.get_each(function, ty, vrs, |k, x| out[k] = x)
+    }
+
+    /// fmi2GetReal / fmi2GetBoolean (as 0/1): the value of `vrs[k]` handed to `put(k, value)`
+    /// for every `k`, once all of them have been checked (nothing is handed on an error).
+    pub fn get_each(
+        &mut self,
+        function: &str,
+        ty: Type,
+        vrs: &[u32],
+        mut put: impl FnMut(usize, f64),
+    ) -> Status {
         if vrs.iter().any(|&vr| {
             self.vars
                 .get(vr as usize)
@@ -210,7 +223,7 @@ impl Instance {
         {
             return s;
         }
-        for (k, &vr) in vrs.iter().enumerate() {
+        for &vr in vrs {
             let i = match self.var(function, vr) {
                 Ok(i) => i,
                 Err(s) => return s,
@@ -225,7 +238,9 @@ impl Instance {
                     ),
                 );
             }
-            out[k] = self.run.values[i];
+        }
+        for (k, &vr) in vrs.iter().enumerate() {
+            put(k, self.run.values[vr as usize]);
         }
         Status::Ok
     }

@@ -56,6 +56,7 @@ impl Logger {
     }
 
     /// Pass a message to the host if its category is enabled (errors always pass).
+    #[inline]
     pub fn log(&self, status: Status, category: LogCategory, msg: &str) {
         let Some(sink) = &self.sink else { return };
         let enabled = status >= Status::Error

@@ -133,6 +133,7 @@ unsafe fn arr_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
 /// # Safety
 /// `c` is NULL or a pointer returned by [`fmi2Instantiate`] and not yet freed, used by one
 /// thread at a time (FMI 2.0 §2.1.5).
+#[inline]
 unsafe fn call(
     c: Fmi2Component,
     function: &str,

@@ -16,6 +16,7 @@ use std::ffi::c_int;
 ///
 /// # Safety
 /// As the accessors.
+#[inline]
 unsafe fn with_values<A>(
     c: Fmi2Component,
     function: &str,
@@ -38,8 +39,9 @@ unsafe fn with_values<A>(
     }
 }
 
-/// A typed getter on checked slices: the values as f64, each converted with `put`; `out` is
-/// written only when the whole call succeeds.
+/// A typed getter on checked slices: each value converted with `put`; `out` is written only
+/// when the whole call succeeds.
+#[inline]
 fn get_into<T>(
     inst: &mut Instance,
     function: &str,
@@ -48,17 +50,11 @@ fn get_into<T>(
     out: &mut [T],
     put: impl Fn(f64) -> T,
 ) -> Status {
-    let mut tmp = vec![0.0; vrs.len()];
-    let s = inst.get(function, ty, vrs, &mut tmp);
-    if s == Status::Ok {
-        for (o, x) in out.iter_mut().zip(tmp) {
-            *o = put(x);
-        }
-    }
-    s
+    inst.get_each(function, ty, vrs, |k, x| out[k] = put(x))
 }
 
 /// A typed setter on checked slices: each value converted with `take`.
+#[inline]
 fn set_from<T: Copy>(
     inst: &mut Instance,
     function: &str,

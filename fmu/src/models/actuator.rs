@@ -65,6 +65,7 @@ impl TankOut {
 
 /// The buoyancy change of a tank of `act` holding `vw` of water, `vw0` at the start: positive
 /// up.
+#[inline]
 pub fn buoyancy_change(act: &Actuator, vw: f64, vw0: f64) -> f64 {
     -act.rho * act.g * (vw - vw0)
 }

@@ -113,6 +113,9 @@ macro_rules! group {
         #[derive(Debug, Clone, Copy, PartialEq, Eq)]
         pub struct $refs {
             $($field: usize,)+
+            /// The first value reference, when the group's follow each other in field order
+            /// (then the group is written as one slice).
+            contiguous_from: Option<usize>,
         }
 
         impl $refs {
@@ -121,12 +124,17 @@ macro_rules! group {
                 table: &$crate::models::table::Table<'_>,
                 prefix: &str,
             ) -> Result<Self, String> {
+                let vrs = [$(table.vr(&format!("{prefix}{}", stringify!($field)), $causality)?),+];
+                let [$($field),+] = vrs;
+                let contiguous = vrs.windows(2).all(|w| w[1] == w[0] + 1);
                 Ok(Self {
-                    $($field: table.vr(&format!("{prefix}{}", stringify!($field)), $causality)?,)+
+                    $($field,)+
+                    contiguous_from: contiguous.then_some(vrs[0]),
                 })
             }
 
             /// The group's values.
+            #[inline]
             pub fn read(&self, values: &[f64]) -> $values {
                 $values {
                     $($field: values[self.$field],)+
@@ -134,8 +142,16 @@ macro_rules! group {
             }
 
             /// Write the group's values.
+            #[inline]
             pub fn write(&self, v: &$values, values: &mut [f64]) {
-                $(values[self.$field] = v.$field;)+
+                let all = [$(v.$field),+];
+                if let Some(first) = self.contiguous_from
+                    && let Some(to) = values.get_mut(first..first + all.len())
+                {
+                    to.copy_from_slice(&all);
+                } else {
+                    $(values[self.$field] = v.$field;)+
+                }
             }
         }
     };
@@ -143,6 +159,7 @@ macro_rules! group {
 pub(crate) use group;
 
 /// A Boolean as the 0/1 of a value.
+#[inline]
 pub fn bit(b: bool) -> f64 {
     if b { 1.0 } else { 0.0 }
 }
@@ -156,6 +173,8 @@ mod tests {
         Pair, PairRefs, Causality::Input; voltage, vent_ratio
     );
 
+    /// Forward, the group's references follow each other (written as one slice); backward,
+    /// they do not (written one by one): both land by name.
     #[test]
     fn a_group_is_found_by_name_whatever_the_order_of_the_table() {
         let forward = vec![
