@@ -1,7 +1,7 @@
 //! VbsActuator: one tank with its motor, pump and vent, at the depth a vehicle simulator gives.
 
+use super::model::{FmuModel, LoggedEvent, Model, drain_events, options};
 use super::table::{Table, bit, group};
-use super::{FmuModel, LoggedEvent, Model, drain_events, options};
 use crate::vars::{Causality, Var, actuator_outputs, actuator_parameters, environment_parameters};
 use vbs_model::actuator::{Actuator, Input, Outputs};
 use vbs_model::params::{Params, Rule};

@@ -1,11 +1,11 @@
 //! VbsHull: the vehicle body alone, water masses in, pose and each tank's depth out — the
 //! stand-in for an external vehicle simulator in co-simulation with two VbsActuators.
 
+use super::model::{FmuModel, LoggedEvent, Model, drain_events, options};
 use super::table::{Table, group};
 use super::vehicle::{
     BodyOut, BodyOutRefs, TankDepth, TankDepthRefs, body_outputs, start_parameters,
 };
-use super::{FmuModel, LoggedEvent, Model, drain_events, options};
 use crate::vars::{Causality, Var, environment_parameters};
 use vbs_model::params::{Params, Rule};
 use vbs_model::sim::Stepper;

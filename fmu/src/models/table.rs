@@ -66,7 +66,7 @@ impl<'a> Table<'a> {
     /// that carry a parameter-file key) and the environment (`rho`, `g`, `p_atm`, those the
     /// table has) taken from the values, validated; the message names the FMU's side.
     pub fn params(&self, prefix: &str) -> Result<Params, String> {
-        let mut p = super::notional()?;
+        let mut p = notional()?;
         for (v, x) in self.vars.iter().zip(self.values) {
             if let Some(key) = v.key
                 && v.name.strip_prefix(prefix) == Some(key)
@@ -157,6 +157,11 @@ macro_rules! group {
     };
 }
 pub(crate) use group;
+
+/// The built-in notional vehicle (its file ships in the binary and is tested to load).
+pub fn notional() -> Result<Params, String> {
+    Params::notional().map_err(|e| e.to_string())
+}
 
 /// A Boolean as the 0/1 of a value.
 #[inline]

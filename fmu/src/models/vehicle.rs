@@ -1,8 +1,8 @@
 //! VbsVehicle: the notional vehicle, both actuators and the 3-DOF body, monolithic.
 
 use super::actuator::{TankOut, TankOutRefs, buoyancy_change, vent_ratio};
+use super::model::{FmuModel, LoggedEvent, Model, drain_events, options};
 use super::table::{Table, bit, group};
-use super::{FmuModel, LoggedEvent, Model, drain_events, options};
 use crate::vars::{Causality, Var, actuator_outputs, actuator_parameters, environment_parameters};
 use vbs_model::actuator::Actuator;
 use vbs_model::maneuver::{

@@ -1,0 +1,80 @@
+//! What an FMU model is to the instance: the [`FmuModel`] trait it implements, the events it
+//! reports, and the integrator options the three share.
+
+use super::table::Table;
+use vbs_model::ode::Options;
+use vbs_model::words::Reader;
+
+/// Relative tolerance of the FMUs' integrators.
+pub const RTOL: f64 = 1e-8;
+
+/// Integrator options of the FMUs.
+pub fn options() -> Options {
+    Options::with_rtol(RTOL)
+}
+
+/// An event to log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoggedEvent {
+    /// Model time, s.
+    pub t: f64,
+    /// What.
+    pub text: String,
+    /// Whether it is a warning.
+    pub warning: bool,
+}
+
+/// A built FMU model, as the instance drives it. Model time is 0 at the experiment's start.
+///
+/// Each model finds its variables by name when it is built ([`Table`], `group!` in [`super::table`]) and
+/// keeps their value references; afterwards it reads its inputs from, and writes its outputs
+/// into, the instance's values by those references.
+pub trait FmuModel: std::fmt::Debug {
+    /// Build from the values (parameters and inputs) at model time 0.
+    fn build(table: &Table<'_>) -> Result<Self, String>
+    where
+        Self: Sized;
+
+    /// Read the inputs from `values`, in force from model time `t`.
+    fn set_inputs(&mut self, t: f64, values: &[f64]) -> Result<(), String>;
+
+    /// Integrate to model time `t`; the events up to it.
+    fn advance(&mut self, t: f64) -> Result<Vec<LoggedEvent>, String>;
+
+    /// Write the outputs at model time `t` into `values`.
+    fn outputs(&self, t: f64, values: &mut [f64]);
+
+    /// The dynamic state as words.
+    fn put_words(&self, out: &mut Vec<f64>);
+
+    /// Restore the dynamic state from words (the model built from the same parameters).
+    fn take_words(&mut self, r: &mut Reader<'_>) -> Option<()>;
+
+    /// A copy, boxed (FMU states are copies of the instance).
+    fn boxed(&self) -> Model;
+}
+
+/// A built model of any kind.
+pub type Model = Box<dyn FmuModel>;
+
+impl Clone for Model {
+    fn clone(&self) -> Self {
+        self.boxed()
+    }
+}
+
+/// Events of `events` up to `t`, as log lines; they are removed from the list.
+pub fn drain_events(events: &mut Vec<vbs_model::tank::EventRecord>, t: f64) -> Vec<LoggedEvent> {
+    let n = events.iter().take_while(|e| e.t <= t).count();
+    events
+        .drain(..n)
+        .map(|e| LoggedEvent {
+            t: e.t,
+            text: match e.tank {
+                Some(k) => format!("{} ({k})", e.kind.name()),
+                None => e.kind.name().to_string(),
+            },
+            warning: e.kind.is_warning(),
+        })
+        .collect()
+}
