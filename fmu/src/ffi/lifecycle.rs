@@ -1,8 +1,9 @@
 //! Creation, logging, initialisation, termination, reset.
 
-use super::{
+use super::shim::{arr, call, sink, str_arg};
+use super::types::{
     FMI2_CO_SIMULATION, Fmi2Boolean, Fmi2CallbackFunctions, Fmi2Component, Fmi2Real, Fmi2Status,
-    Fmi2String, Fmi2Type, arr, call, sink, str_arg,
+    Fmi2String, Fmi2Type,
 };
 use crate::info::LogCategory;
 use crate::instance::Instance;

@@ -1,6 +1,7 @@
 //! FMU states: get, set, free, serialise, deserialise.
 
-use super::{Fmi2Byte, Fmi2Component, Fmi2FmuState, Fmi2Status, arr, arr_mut, call};
+use super::shim::{arr, arr_mut, call};
+use super::types::{Fmi2Byte, Fmi2Component, Fmi2FmuState, Fmi2Status};
 use crate::snapshot::Snapshot;
 use crate::state::{Status, mask};
 

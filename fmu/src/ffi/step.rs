@@ -1,8 +1,9 @@
 //! Stepping and the status queries; the derivative functions this FMU does not provide.
 
-use super::{
+use super::shim::call;
+use super::types::{
     Fmi2Boolean, Fmi2Component, Fmi2Integer, Fmi2Real, Fmi2Status, Fmi2StatusKind, Fmi2String,
-    Fmi2ValueReference, OK, call,
+    Fmi2ValueReference, OK,
 };
 use crate::instance::Instance;
 use crate::state::{Status, mask};

@@ -1,9 +1,9 @@
 //! fmi2Get* and fmi2Set* of values (Real and Boolean; the FMUs have no Integer or String
 //! variables).
 
-use super::{
+use super::shim::{arr, arr_mut, call};
+use super::types::{
     Fmi2Boolean, Fmi2Component, Fmi2Integer, Fmi2Real, Fmi2Status, Fmi2String, Fmi2ValueReference,
-    arr, arr_mut, call,
 };
 use crate::instance::Instance;
 use crate::state::{Status, mask};
