@@ -63,6 +63,7 @@ pub fn fig03(ctx: &Ctx) -> Result<Figure, CliError> {
             "Depth Z [m]",
             "Fill fraction limit (Vw/Vt)lim [-]",
         )
+        .x_range(0.0, zmax)
         .y_range(0.0, 1.0)
         .legend(Legend::LowerRight);
         for (k, e) in VOLTAGES.into_iter().enumerate() {

@@ -1,0 +1,119 @@
+//! Clipping: the visible parts of polylines inside a rectangle (Liang–Barsky).
+
+use super::axes::Axis;
+
+/// A clipped segment: start, end, and whether the start / the end was cut.
+type ClippedSegment = ((f64, f64), (f64, f64), bool, bool);
+
+/// The visible rectangle in axis space (slightly enlarged so that points on
+/// the boundary are kept).
+pub(super) struct ClipRect {
+    pub(super) x0: f64,
+    pub(super) x1: f64,
+    pub(super) y0: f64,
+    pub(super) y1: f64,
+}
+
+impl ClipRect {
+    pub(super) fn new(x: &Axis, y: &Axis) -> Self {
+        let ex = (x.max() - x.min()) * 1e-9;
+        let ey = (y.max() - y.min()) * 1e-9;
+        Self {
+            x0: x.min() - ex,
+            x1: x.max() + ex,
+            y0: y.min() - ey,
+            y1: y.max() + ey,
+        }
+    }
+
+    pub(super) fn contains(&self, p: (f64, f64)) -> bool {
+        p.0 >= self.x0 && p.0 <= self.x1 && p.1 >= self.y0 && p.1 <= self.y1
+    }
+
+    /// Liang–Barsky: the visible part of segment `p`–`q`, with flags telling
+    /// whether its start and its end were cut.
+    fn segment(&self, p: (f64, f64), q: (f64, f64)) -> Option<ClippedSegment> {
+        let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for (pk, qk) in [
+            (-dx, p.0 - self.x0),
+            (dx, self.x1 - p.0),
+            (-dy, p.1 - self.y0),
+            (dy, self.y1 - p.1),
+        ] {
+            if pk == 0.0 {
+                if qk < 0.0 {
+                    return None;
+                }
+            } else {
+                let t = qk / pk;
+                if pk < 0.0 {
+                    if t > t1 {
+                        return None;
+                    }
+                    t0 = t0.max(t);
+                } else {
+                    if t < t0 {
+                        return None;
+                    }
+                    t1 = t1.min(t);
+                }
+            }
+        }
+        let at = |t: f64| (p.0 + t * dx, p.1 + t * dy);
+        let a = if t0 > 0.0 { at(t0) } else { p };
+        let b = if t1 < 1.0 { at(t1) } else { q };
+        Some((a, b, t0 > 0.0, t1 < 1.0))
+    }
+}
+
+/// The visible polylines of one run.
+pub(super) fn clip_run(run: &[(f64, f64)], rect: &ClipRect) -> Vec<Vec<(f64, f64)>> {
+    let mut out = Vec::new();
+    let mut current: Vec<(f64, f64)> = Vec::new();
+    let mut flush = |current: &mut Vec<(f64, f64)>| {
+        if current.len() >= 2 {
+            out.push(std::mem::take(current));
+        } else {
+            current.clear();
+        }
+    };
+    for w in run.windows(2) {
+        match rect.segment(w[0], w[1]) {
+            None => flush(&mut current),
+            Some((a, b, start_cut, end_cut)) => {
+                if start_cut || current.is_empty() {
+                    flush(&mut current);
+                    current.push(a);
+                }
+                current.push(b);
+                if end_cut {
+                    flush(&mut current);
+                }
+            }
+        }
+    }
+    flush(&mut current);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clip_splits_excursions() {
+        let rect = ClipRect {
+            x0: 0.0,
+            x1: 10.0,
+            y0: 0.0,
+            y1: 1.0,
+        };
+        let run = [(1.0, 0.5), (2.0, 0.5), (3.0, 5.0), (4.0, 0.5), (5.0, 0.5)];
+        let out = clip_run(&run, &rect);
+        assert_eq!(out.len(), 2, "{out:?}");
+        assert_eq!(out[0][0], (1.0, 0.5));
+        assert_eq!(*out[1].last().unwrap(), (5.0, 0.5));
+        assert!(clip_run(&[(20.0, 0.5), (30.0, 0.5)], &rect).is_empty());
+    }
+}
