@@ -5,6 +5,7 @@
 
 mod cli;
 mod commands;
+mod design;
 mod error;
 mod figures;
 mod plot;

@@ -2,6 +2,7 @@
 
 use crate::cli::{Analyze, OutputSel};
 use crate::commands::{load_params, print_result};
+use crate::design::force_params;
 use crate::error::CliError;
 use crate::figures::analysis_plots;
 use crate::plot;
@@ -165,27 +166,6 @@ fn check_rtol(rtol: f64) -> Result<(), CliError> {
             "--rtol {rtol}: outside what the integrator accepts (allowed: 1e-14 <= rtol <= 1e-2)"
         )))
     }
-}
-
-/// The params with the precharge of eq. 3 at `depth_limit` and the given tank pressure limit.
-pub fn force_params(
-    params: &Params,
-    depth_limit: f64,
-    pressure_limit: f64,
-    safety_factor: Option<f64>,
-) -> Result<Params, CliError> {
-    if !depth_limit.is_finite() || depth_limit < 0.0 {
-        return Err(CliError::BadInput(format!(
-            "--depth-limit {depth_limit}: a design depth must be a finite number of metres (allowed: >= 0)"
-        )));
-    }
-    let mut p = params.clone();
-    p.actuator.pressure_limit = pressure_limit;
-    p.with_depth_limit(depth_limit, safety_factor).map_err(|e| {
-        CliError::BadInput(format!(
-            "--depth-limit {depth_limit} --pressure-limit {pressure_limit}: {e}"
-        ))
-    })
 }
 
 /// β̄ at the nominal voltage of a VBS whose precharge follows eq. 3 at the cycle depth.

@@ -1,6 +1,6 @@
 //! The plots of `vbs analyze … --plot FILE`: the analysis' curve around the point asked for.
 
-use crate::commands::analyze::force_params;
+use crate::design::{deepest_design_depth, force_params};
 use crate::error::CliError;
 use crate::plot::{Dash, Figure, Legend, Panel, Series};
 use vbs_model::actuator::Actuator;
@@ -38,6 +38,10 @@ pub fn fill_limit(act: &Actuator, voltage: f64, depth: f64) -> Result<Figure, Cl
 }
 
 /// Eq. 13 against the design depth at the pressure limit asked for.
+///
+/// The curve ends where the precharge of eq. 3 reaches the pressure limit (deeper designs do
+/// not exist: no water could be pumped), and the panel's title says so; any other failure at a
+/// point of the sweep fails the plot, naming the point.
 pub fn force(
     params: &Params,
     voltage: f64,
@@ -45,24 +49,38 @@ pub fn force(
     zmax: f64,
     plim: f64,
 ) -> Result<Figure, CliError> {
+    let sigma = params.actuator.safety_factor.unwrap_or(f64::NAN);
+    let sweep_end = (2.0 * zmax).max(100.0);
+    let deepest = deepest_design_depth(sigma, plim, &params.environment);
+    let end = deepest.map_or(sweep_end, |d| d.min(sweep_end));
     let (mut x, mut y) = (Vec::new(), Vec::new());
-    for z in linspace(0.0, (2.0 * zmax).max(100.0), 201) {
-        let Ok(p) = force_params(params, z, plim, None) else {
-            break; // the precharge has passed the pressure limit
-        };
+    for z in linspace(0.0, end, 201) {
+        let p = force_params(params, z, plim, None).map_err(|e| {
+            CliError::Failed(format!("the force plot at a design depth of {z} m: {e}"))
+        })?;
         let f = force_analysis::max_force(&Actuator::from_params(&p), voltage, depth)?;
         x.push(z);
         y.push(f.max_force_n);
     }
     let at = force_params(params, zmax, plim, None)?;
     let f = force_analysis::max_force(&Actuator::from_params(&at), voltage, depth)?;
+    let title = format!(
+        "Pg,f = {:.1} bar, {voltage} V, tank at {depth} m, σ = {sigma}",
+        plim / 1e5
+    );
+    // Where the precharge reaches the pressure limit before the sweep's end, say so.
+    let label = if deepest.is_some_and(|d| d < sweep_end) {
+        format!("eq. 13 (ends at {end:.1} m: Pg0 = Pg,f)")
+    } else {
+        "eq. 13".to_string()
+    };
     let panel = Panel::new(
-        format!("Pg,f = {:.1} bar, {voltage} V", plim / 1e5),
+        title,
         "Depth limit Zmax [m]",
         "Max. bidirectional force [N]",
     )
     .legend(Legend::UpperRight)
-    .series(Series::new("eq. 13", x, y).color(0))
+    .series(Series::new(label, x, y).color(0))
     .series(point("asked", zmax, f.max_force_n));
     Ok(Figure::new("force", "Maximum bidirectional force").panel(panel))
 }
