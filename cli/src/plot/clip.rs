@@ -1,12 +1,15 @@
-//! Clipping: the visible parts of polylines inside a rectangle (Liang–Barsky).
+//! Clipping: the visible parts of polylines (Liang–Barsky) and polygons (Sutherland–Hodgman)
+//! inside a rectangle. Used twice: in axis space, when a panel is prepared, and in pixels, by
+//! the drawing surface (`canvas`), so that no stroke, dash or marker leaves its panel.
 
 use super::axes::Axis;
 
 /// A clipped segment: start, end, and whether the start / the end was cut.
 type ClippedSegment = ((f64, f64), (f64, f64), bool, bool);
 
-/// The visible rectangle in axis space (slightly enlarged so that points on
-/// the boundary are kept).
+/// A visible rectangle: in axis space (slightly enlarged so that points on the boundary are
+/// kept, [`ClipRect::new`]) or in pixels ([`ClipRect::from_bounds`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct ClipRect {
     pub(super) x0: f64,
     pub(super) x1: f64,
@@ -24,6 +27,11 @@ impl ClipRect {
             y0: y.min() - ey,
             y1: y.max() + ey,
         }
+    }
+
+    /// The rectangle `[x0, x1] × [y0, y1]` (bounds included).
+    pub(super) fn from_bounds(x0: f64, x1: f64, y0: f64, y1: f64) -> Self {
+        Self { x0, x1, y0, y1 }
     }
 
     pub(super) fn contains(&self, p: (f64, f64)) -> bool {
@@ -97,6 +105,38 @@ pub(super) fn clip_run(run: &[(f64, f64)], rect: &ClipRect) -> Vec<Vec<(f64, f64
     out
 }
 
+/// Sutherland–Hodgman: the part of the polygon `poly` (closed implicitly) inside `rect`;
+/// empty when nothing of it is inside. Exact for convex polygons (markers, capsules).
+pub(super) fn clip_polygon(poly: &[(f64, f64)], rect: &ClipRect) -> Vec<(f64, f64)> {
+    /// The signed distance of a point inside one edge (>= 0: inside).
+    type Inside = fn((f64, f64), &ClipRect) -> f64;
+    let edges: [Inside; 4] = [
+        |p, r| p.0 - r.x0,
+        |p, r| r.x1 - p.0,
+        |p, r| p.1 - r.y0,
+        |p, r| r.y1 - p.1,
+    ];
+    let mut out = poly.to_vec();
+    for inside in edges {
+        if out.is_empty() {
+            break;
+        }
+        let input = std::mem::take(&mut out);
+        for (i, &q) in input.iter().enumerate() {
+            let p = input[(i + input.len() - 1) % input.len()];
+            let (dp, dq) = (inside(p, rect), inside(q, rect));
+            if (dp >= 0.0) != (dq >= 0.0) {
+                let t = dp / (dp - dq);
+                out.push((p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)));
+            }
+            if dq >= 0.0 {
+                out.push(q);
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -115,5 +155,25 @@ mod tests {
         assert_eq!(out[0][0], (1.0, 0.5));
         assert_eq!(*out[1].last().unwrap(), (5.0, 0.5));
         assert!(clip_run(&[(20.0, 0.5), (30.0, 0.5)], &rect).is_empty());
+    }
+
+    #[test]
+    fn polygons_are_cut_to_the_rectangle() {
+        let rect = ClipRect::from_bounds(0.0, 10.0, 0.0, 10.0);
+        // A square straddling the right edge keeps its inside half: 4 corners, area 50.
+        let out = clip_polygon(&[(5.0, 0.0), (15.0, 0.0), (15.0, 10.0), (5.0, 10.0)], &rect);
+        let area = 0.5
+            * out
+                .iter()
+                .zip(out.iter().cycle().skip(1))
+                .map(|(a, b)| a.0 * b.1 - b.0 * a.1)
+                .sum::<f64>()
+                .abs();
+        assert!((area - 50.0).abs() < 1e-9, "{out:?}");
+        assert!(out.iter().all(|&p| rect.contains(p)), "{out:?}");
+        // Inside: unchanged; outside: nothing.
+        let inside = [(1.0, 1.0), (2.0, 1.0), (2.0, 2.0)];
+        assert_eq!(clip_polygon(&inside, &rect), inside.to_vec());
+        assert!(clip_polygon(&[(20.0, 20.0), (30.0, 20.0), (30.0, 30.0)], &rect).is_empty());
     }
 }

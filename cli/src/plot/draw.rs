@@ -6,8 +6,10 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::FONT;
+use super::canvas::Clip;
 use super::model::{Dash, Figure, Legend, PALETTE};
 use super::prepare::PreparedPanel;
+use super::raster::PixelRect;
 
 /// Height in pixels of the band holding the figure title.
 const TITLE_BAND: u32 = 50;
@@ -40,7 +42,8 @@ pub(super) fn draw_figure<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     fig: &Figure,
     panels: &[PreparedPanel<'_>],
-) -> Result<(), String> {
+    clip: &Clip,
+) -> Result<Vec<PixelRect>, String> {
     root.fill(&WHITE).map_err(err_text)?;
     let body = if fig.title.is_empty() {
         root.clone()
@@ -59,16 +62,20 @@ pub(super) fn draw_figure<DB: DrawingBackend>(
         body
     };
     let cells = body.split_evenly(fig.grid());
-    for (panel, cell) in panels.iter().zip(&cells) {
-        draw_panel(cell, panel).map_err(err_text)?;
-    }
-    root.present().map_err(err_text)
+    let areas = panels
+        .iter()
+        .zip(&cells)
+        .map(|(panel, cell)| draw_panel(cell, panel, clip).map_err(err_text))
+        .collect::<Result<Vec<_>, _>>()?;
+    root.present().map_err(err_text)?;
+    Ok(areas)
 }
 
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: &PreparedPanel<'_>,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    clip: &Clip,
+) -> Result<PixelRect, DrawingAreaErrorKind<DB::ErrorType>> {
     let mut builder = ChartBuilder::on(area);
     builder
         .margin(12)
@@ -94,6 +101,15 @@ fn draw_panel<DB: DrawingBackend>(
         .axis_desc_style((FONT, 19))
         .draw()?;
 
+    // The curves are cut to the plotting area (the pixels inside the axes); see `canvas`.
+    let (xs, ys) = chart.plotting_area().get_pixel_range();
+    let area = PixelRect {
+        x0: xs.start,
+        y0: ys.start,
+        x1: xs.end - 1,
+        y1: ys.end - 1,
+    };
+    let inside = clip.scope(area);
     let mut labelled = false;
     for s in &p.series {
         let style = s.series.style;
@@ -137,12 +153,14 @@ fn draw_panel<DB: DrawingBackend>(
         }
     }
 
+    drop(inside);
+
     let position = match p.panel.legend {
         Legend::UpperRight => SeriesLabelPosition::UpperRight,
         Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
         Legend::LowerRight => SeriesLabelPosition::LowerRight,
         Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
-        Legend::None => return Ok(()),
+        Legend::None => return Ok(area),
     };
     if labelled {
         chart
@@ -155,5 +173,5 @@ fn draw_panel<DB: DrawingBackend>(
             .margin(8)
             .draw()?;
     }
-    Ok(())
+    Ok(area)
 }

@@ -24,11 +24,13 @@
 //! `clip` (the visible parts of lines) and `draw` (onto a plotters backend).
 
 mod axes;
+mod canvas;
 mod clip;
 mod draw;
 pub mod model;
 mod output;
 mod prepare;
+mod raster;
 #[cfg(test)]
 mod testutil;
 

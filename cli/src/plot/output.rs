@@ -7,9 +7,11 @@ use std::sync::OnceLock;
 use plotters::prelude::*;
 
 use super::FONT;
+use super::canvas::{Canvas, Clip, Surface};
 use super::draw::draw_figure;
 use super::model::Figure;
 use super::prepare::{PreparedPanel, prepare};
+use super::raster::PixelRect;
 
 /// Errors of figure rendering.
 #[derive(Debug, thiserror::Error)]
@@ -104,11 +106,11 @@ pub fn render_to(fig: &Figure, path: &Path) -> Result<(), PlotError> {
     match ext.as_deref() {
         Some("png") => {
             let panels = prepare(fig)?;
-            write_png(fig, &panels, path)
+            write_png(fig, &panels, path).map(|_| ())
         }
         Some("svg") => {
             let panels = prepare(fig)?;
-            write_svg(fig, &panels, path)
+            write_svg(fig, &panels, path).map(|_| ())
         }
         _ => Err(PlotError::Extension {
             path: path.to_path_buf(),
@@ -195,7 +197,12 @@ fn write_file(path: &Path, bytes: &[u8]) -> Result<(), PlotError> {
     })
 }
 
-fn write_png(fig: &Figure, panels: &[PreparedPanel<'_>], path: &Path) -> Result<(), PlotError> {
+/// Write the PNG; return each panel's plotting area (the pixels inside its axes).
+pub(super) fn write_png(
+    fig: &Figure,
+    panels: &[PreparedPanel<'_>],
+    path: &Path,
+) -> Result<Vec<PixelRect>, PlotError> {
     ensure_font()?;
     // The bitmap backend only opens the file when presenting, and reports
     // failures in its own error type; create it first for a clear io error.
@@ -203,24 +210,34 @@ fn write_png(fig: &Figure, panels: &[PreparedPanel<'_>], path: &Path) -> Result<
         path: path.to_path_buf(),
         source,
     })?;
-    let root = BitMapBackend::new(path, fig.size()).into_drawing_area();
-    draw_figure(root, fig, panels).map_err(|message| PlotError::Draw {
+    let clip = Clip::default();
+    let backend = BitMapBackend::new(path, fig.size());
+    let root = Canvas::new(backend, clip.clone(), Surface::Raster).into_drawing_area();
+    draw_figure(root, fig, panels, &clip).map_err(|message| PlotError::Draw {
         path: path.to_path_buf(),
         message,
     })
 }
 
-fn write_svg(fig: &Figure, panels: &[PreparedPanel<'_>], path: &Path) -> Result<(), PlotError> {
+/// Write the SVG; return each panel's plotting area (in SVG user units).
+pub(super) fn write_svg(
+    fig: &Figure,
+    panels: &[PreparedPanel<'_>],
+    path: &Path,
+) -> Result<Vec<PixelRect>, PlotError> {
     ensure_font()?;
     let mut text = String::new();
-    {
-        let root = SVGBackend::with_string(&mut text, fig.size()).into_drawing_area();
-        draw_figure(root, fig, panels).map_err(|message| PlotError::Draw {
+    let areas = {
+        let clip = Clip::default();
+        let backend = SVGBackend::with_string(&mut text, fig.size());
+        let root = Canvas::new(backend, clip.clone(), Surface::Vector).into_drawing_area();
+        draw_figure(root, fig, panels, &clip).map_err(|message| PlotError::Draw {
             path: path.to_path_buf(),
             message,
-        })?;
-    }
-    write_file(path, text.as_bytes())
+        })?
+    };
+    write_file(path, text.as_bytes())?;
+    Ok(areas)
 }
 
 /// Register the embedded DejaVu Sans (regular and bold) once.
