@@ -12,6 +12,10 @@ use vbs_model::params::Params;
 
 /// Run one analysis.
 pub fn run(a: Analyze) -> Result<(), CliError> {
+    // A plot file the command cannot write is refused before any work.
+    if let Some(path) = &output_of(&a).plot {
+        plot::check_extension(path).map_err(|e| plot_error(path, e))?;
+    }
     match a {
         Analyze::FillLimit {
             voltage,
@@ -144,6 +148,28 @@ pub fn run(a: Analyze) -> Result<(), CliError> {
     }
 }
 
+/// The output selection of an analysis.
+fn output_of(a: &Analyze) -> &OutputSel {
+    match a {
+        Analyze::FillLimit { out, .. }
+        | Analyze::Force { out, .. }
+        | Analyze::VentTime { out, .. }
+        | Analyze::Efficiency { out, .. }
+        | Analyze::Cabs { out, .. }
+        | Analyze::Size { out, .. } => out,
+    }
+}
+
+/// `--plot PATH` could not be drawn: a bad name is the user's (exit 2), the rest the work's.
+fn plot_error(path: &std::path::Path, e: plot::PlotError) -> CliError {
+    match e {
+        plot::PlotError::Extension { .. } | plot::PlotError::Io { .. } => {
+            CliError::BadInput(format!("--plot {}: {e}", path.display()))
+        }
+        other => CliError::Failed(format!("--plot {}: {other}", path.display())),
+    }
+}
+
 /// Print the result, then draw the plot if asked.
 fn finish<T: serde::Serialize>(
     result: &T,
@@ -152,8 +178,7 @@ fn finish<T: serde::Serialize>(
 ) -> Result<(), CliError> {
     if let Some(path) = &out.plot {
         let fig = figure()?;
-        plot::render_to(&fig, path)
-            .map_err(|e| CliError::BadInput(format!("--plot {}: {e}", path.display())))?;
+        plot::render_to(&fig, path).map_err(|e| plot_error(path, e))?;
     }
     print_result(result, out.json)
 }

@@ -148,6 +148,16 @@ fn sigma(name: &str, v: Option<f64>) -> Result<Option<f64>, CliError> {
 /// Run `vbs fit`.
 pub fn run(args: &FitArgs) -> Result<(), CliError> {
     let started = Instant::now();
+    // The plot file is checked before the fit, so a bad name does not lose a long result.
+    let plot_path = (!args.no_plot).then(|| {
+        args.plot
+            .clone()
+            .unwrap_or_else(|| beside(&args.log, "_fit.png"))
+    });
+    if let Some(path) = &plot_path {
+        plot::check_extension(path)
+            .map_err(|e| CliError::BadInput(format!("--plot {}: {e}", path.display())))?;
+    }
     let bytes = std::fs::read(&args.log)
         .map_err(|e| CliError::BadInput(format!("{}: cannot read it: {e}", args.log.display())))?;
     let log = vbs_telemetry::read_log(&bytes).map_err(|e| {
@@ -210,16 +220,10 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let plot_path = if args.no_plot {
-        None
-    } else {
-        let path = args
-            .plot
-            .clone()
-            .unwrap_or_else(|| beside(&args.log, "_fit.png"));
-        draw(&path, &data, &result)?;
-        Some(path.display().to_string())
-    };
+    if let Some(path) = &plot_path {
+        draw(path, &data, &result)?;
+    }
+    let plot_path = plot_path.map(|p| p.display().to_string());
     let report = Report {
         parameters: result.estimates.iter().cloned().collect(),
         rmse: Rmse::from(result.rmse),

@@ -35,7 +35,7 @@ mod raster;
 mod testutil;
 
 pub use model::{Dash, Figure, Legend, Panel, Series};
-pub use output::{PlotError, render, render_to};
+pub use output::{PlotError, check_extension, render, render_to};
 
 /// The font family name under which the embedded DejaVu Sans is registered.
 const FONT: &str = "sans-serif";

@@ -97,21 +97,25 @@ pub fn render(fig: &Figure, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     Ok(vec![png, svg, csv_path])
 }
 
-/// Write only the PNG or the SVG, chosen by the extension of `path`
-/// (`.png` or `.svg`, case-insensitive); any other extension is refused.
-pub fn render_to(fig: &Figure, path: &Path) -> Result<(), PlotError> {
+/// The file formats [`render_to`] writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// `.png`
+    Png,
+    /// `.svg`
+    Svg,
+}
+
+/// The format a plot file's extension asks for (`.png` or `.svg`, case-insensitive); any
+/// other extension, or none, is [`PlotError::Extension`]. Commands call this on `--plot`
+/// before any work, so a bad name is refused at once, not after a long computation.
+pub fn check_extension(path: &Path) -> Result<Format, PlotError> {
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
     match ext.as_deref() {
-        Some("png") => {
-            let panels = prepare(fig)?;
-            write_png(fig, &panels, path).map(|_| ())
-        }
-        Some("svg") => {
-            let panels = prepare(fig)?;
-            write_svg(fig, &panels, path).map(|_| ())
-        }
+        Some("png") => Ok(Format::Png),
+        Some("svg") => Ok(Format::Svg),
         _ => Err(PlotError::Extension {
             path: path.to_path_buf(),
             extension: path
@@ -119,6 +123,17 @@ pub fn render_to(fig: &Figure, path: &Path) -> Result<(), PlotError> {
                 .map(|e| format!(".{}", e.to_string_lossy()))
                 .unwrap_or_default(),
         }),
+    }
+}
+
+/// Write only the PNG or the SVG, chosen by the extension of `path`
+/// (`.png` or `.svg`, case-insensitive); any other extension is refused.
+pub fn render_to(fig: &Figure, path: &Path) -> Result<(), PlotError> {
+    let format = check_extension(path)?;
+    let panels = prepare(fig)?;
+    match format {
+        Format::Png => write_png(fig, &panels, path).map(|_| ()),
+        Format::Svg => write_svg(fig, &panels, path).map(|_| ()),
     }
 }
 
