@@ -10,9 +10,9 @@
 //!
 //! * PNG ([`Surface::Raster`]): strokes are painted pixel by pixel inside the area (round
 //!   joins, no slivers); text is drawn with the glyph placement fixed;
-//! * SVG ([`Surface::Vector`]): each polyline is cut to the area shrunk by half its stroke
-//!   width, so the viewer's stroke ends at the area's edge; polygons and markers are cut
-//!   to the area.
+//! * SVG ([`Surface::Vector`]): polylines, polygons and markers are cut to the area, and the
+//!   panel's curves sit in a group with a clip path of the area (`svgclip`), so the viewer
+//!   trims the strokes' width at its edge as the PNG does.
 
 use std::cell::Cell;
 use std::rc::Rc;
@@ -26,6 +26,7 @@ use plotters_backend::{
 use super::FONT;
 use super::clip::{ClipRect, clip_polygon, clip_run};
 use super::raster::{self, PixelRect};
+use super::svgclip;
 
 /// How the backend under the canvas draws.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -69,6 +70,8 @@ pub(super) struct Canvas<DB> {
     surface: Surface,
     /// DejaVu Sans regular and bold for the raster's text (`None`: plotters' own drawing).
     fonts: Option<(FontRef<'static>, FontRef<'static>)>,
+    /// The vector surface's clip group now open in the output (`svgclip`).
+    open: Option<PixelRect>,
 }
 
 impl<DB: DrawingBackend> Canvas<DB> {
@@ -85,18 +88,33 @@ impl<DB: DrawingBackend> Canvas<DB> {
             clip,
             surface,
             fonts,
+            open: None,
         }
     }
 
-    /// The clip in force as a rectangle of real coordinates, shrunk by `inset` per side
-    /// (`None`: no clip).
-    fn clip_rect(&self, inset: f64) -> Option<ClipRect> {
+    /// On the vector surface, open or close the output's clip group to follow the clip.
+    fn sync(&mut self) -> Result<(), DrawingErrorKind<DB::ErrorType>> {
+        let want = self.clip.get();
+        if self.surface == Surface::Vector && want != self.open {
+            if self.open.is_some() {
+                svgclip::end(&mut self.inner)?;
+            }
+            if let Some(area) = want {
+                svgclip::begin(&mut self.inner, area)?;
+            }
+            self.open = want;
+        }
+        Ok(())
+    }
+
+    /// The clip in force as a rectangle of real coordinates (`None`: no clip).
+    fn clip_rect(&self) -> Option<ClipRect> {
         self.clip.get().map(|r| {
             ClipRect::from_bounds(
-                f64::from(r.x0) + inset,
-                f64::from(r.x1) - inset,
-                f64::from(r.y0) + inset,
-                f64::from(r.y1) - inset,
+                f64::from(r.x0),
+                f64::from(r.x1),
+                f64::from(r.y0),
+                f64::from(r.y1),
             )
         })
     }
@@ -165,6 +183,7 @@ impl<DB: DrawingBackend> DrawingBackend for Canvas<DB> {
     }
 
     fn present(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.sync()?;
         self.inner.present()
     }
 
@@ -173,6 +192,7 @@ impl<DB: DrawingBackend> DrawingBackend for Canvas<DB> {
         point: BackendCoord,
         color: BackendColor,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.sync()?;
         match self.clip.get() {
             Some(c) if !c.contains(point) => Ok(()),
             _ => self.inner.draw_pixel(point, color),
@@ -195,6 +215,7 @@ impl<DB: DrawingBackend> DrawingBackend for Canvas<DB> {
         style: &S,
         fill: bool,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.sync()?;
         let Some(c) = self.clip.get() else {
             return self.inner.draw_rect(upper_left, bottom_right, style, fill);
         };
@@ -214,18 +235,13 @@ impl<DB: DrawingBackend> DrawingBackend for Canvas<DB> {
         path: I,
         style: &S,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.sync()?;
         if style.color().alpha == 0.0 {
             return Ok(());
         }
         let points: Vec<(f64, f64)> = path.into_iter().map(real).collect();
-        // The viewer strokes vector paths: keep the whole stroke inside the clip.
-        let inset = match self.surface {
-            Surface::Raster => 0.0,
-            Surface::Vector => f64::from(style.stroke_width()) / 2.0,
-        };
-        match self.clip_rect(inset) {
+        match self.clip_rect() {
             None => self.stroke(&points, style),
-            Some(rect) if rect.x0 > rect.x1 || rect.y0 > rect.y1 => Ok(()),
             Some(rect) => {
                 if points.len() == 1 {
                     return if rect.contains(points[0]) {
@@ -249,6 +265,7 @@ impl<DB: DrawingBackend> DrawingBackend for Canvas<DB> {
         style: &S,
         fill: bool,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.sync()?;
         let r = i32::try_from(radius).unwrap_or(i32::MAX / 4);
         let Some(c) = self.clip.get() else {
             return self.inner.draw_circle(center, radius, style, fill);
@@ -278,7 +295,8 @@ impl<DB: DrawingBackend> DrawingBackend for Canvas<DB> {
         vert: I,
         style: &S,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        match self.clip_rect(0.0) {
+        self.sync()?;
+        match self.clip_rect() {
             None => self.inner.fill_polygon(vert, style),
             Some(rect) => {
                 let poly: Vec<(f64, f64)> = vert.into_iter().map(real).collect();
@@ -297,6 +315,7 @@ impl<DB: DrawingBackend> DrawingBackend for Canvas<DB> {
         style: &TStyle,
         pos: BackendCoord,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.sync()?;
         let Some((regular, bold)) = self
             .fonts
             .as_ref()
@@ -360,6 +379,7 @@ impl<DB: DrawingBackend> DrawingBackend for Canvas<DB> {
         size: (u32, u32),
         src: &[u8],
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.sync()?;
         self.inner.blit_bitmap(pos, size, src)
     }
 }
@@ -492,11 +512,10 @@ mod tests {
         assert!(inside.iter().all(|&n| n > 100), "{inside:?}");
     }
 
-    /// `(name, attributes)` of each element of an SVG text.
+    /// `(name, attributes)` of each tag of an SVG text, closing tags as `/name`.
     fn svg_elements(svg: &str) -> Vec<(String, Vec<(String, String)>)> {
         svg.split('<')
             .skip(1)
-            .filter(|t| !t.starts_with('/'))
             .map(|t| {
                 let t = &t[..t.find('>').unwrap_or(t.len())];
                 let name = t.split_whitespace().next().unwrap_or("").to_string();
@@ -515,12 +534,16 @@ mod tests {
     }
 
     #[test]
-    fn every_svg_point_of_a_curve_lies_inside_its_panel() {
+    fn every_svg_point_of_a_curve_lies_inside_its_panel_under_its_clip_path() {
         let fig = outliers();
         let path = temp_dir("clip-svg").join("clipping.svg");
         let areas = write_svg(&fig, &prepare(&fig).unwrap(), &path).unwrap();
         let a = areas[0];
         let svg = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            !svg.contains("vbs-clip-marker"),
+            "a clip marker is left in the SVG"
+        );
         let hex = |k: usize| {
             let (r, g, b) = PALETTE[k];
             format!("#{r:02X}{g:02X}{b:02X}")
@@ -531,9 +554,33 @@ mod tests {
                 && y >= f64::from(a.y0) + margin
                 && y <= f64::from(a.y1) - margin
         };
+        let num = |s: &str| s.parse::<f64>().unwrap();
+        // The clip path's rectangle covers the area's pixels (each pixel x spans x ± 0.5).
+        let expected_clip = [
+            f64::from(a.x0) - 0.5,
+            f64::from(a.y0) - 0.5,
+            f64::from(a.x1 - a.x0 + 1),
+            f64::from(a.y1 - a.y0 + 1),
+        ];
+        let mut clips: Vec<(String, [f64; 4])> = Vec::new();
+        let mut in_clip_path: Option<String> = None;
+        let mut group: Vec<Option<String>> = Vec::new();
         let mut seen = [0usize; 3];
         for (name, attrs) in svg_elements(&svg) {
             let get = |k: &str| attrs.iter().find(|(n, _)| n == k).map(|(_, v)| v.as_str());
+            match name.as_str() {
+                "clipPath" => in_clip_path = get("id").map(String::from),
+                "/clipPath" => in_clip_path = None,
+                "rect" if in_clip_path.is_some() => {
+                    let r = ["x", "y", "width", "height"].map(|k| num(get(k).unwrap()));
+                    clips.push((in_clip_path.clone().unwrap(), r));
+                }
+                "g" => group.push(get("clip-path").map(String::from)),
+                "/g" => {
+                    group.pop();
+                }
+                _ => {}
+            }
             let Some(k) = COLOURS
                 .iter()
                 .position(|&c| attrs.iter().any(|(_, v)| *v == hex(c)))
@@ -541,17 +588,29 @@ mod tests {
                 continue;
             };
             seen[k] += 1;
-            let num = |s: &str| s.parse::<f64>().unwrap();
+            // In the legend (drawn after the curves, outside any group) or clipped to the area.
+            let clip = group.iter().flatten().next_back();
+            if let Some(clip) = clip {
+                let id = clip.trim_start_matches("url(#").trim_end_matches(')');
+                let rect = clips.iter().find(|(i, _)| i == id).map(|(_, r)| *r);
+                assert_eq!(rect, Some(expected_clip), "<{name}> under {clip}");
+            }
             match name.as_str() {
                 "polyline" | "polygon" => {
-                    // A stroke reaches half its width beyond its points.
-                    let half = get("stroke-width").map_or(0.0, |w| num(w) / 2.0);
                     for p in get("points").unwrap().split_whitespace() {
                         let (x, y) = p.split_once(',').unwrap();
                         assert!(
-                            inside(num(x), num(y), half),
-                            "{name} point {p} (half width {half}) outside {a:?}"
+                            inside(num(x), num(y), 0.0),
+                            "{name} point {p} outside {a:?}"
                         );
+                    }
+                    if clip.is_none() {
+                        // Only legend swatches are unclipped: short and inside the area.
+                        let half = get("stroke-width").map_or(0.0, |w| num(w) / 2.0);
+                        for p in get("points").unwrap().split_whitespace() {
+                            let (x, y) = p.split_once(',').unwrap();
+                            assert!(inside(num(x), num(y), half), "unclipped {name} at {p}");
+                        }
                     }
                 }
                 "circle" => {
@@ -562,5 +621,6 @@ mod tests {
             }
         }
         assert!(seen.iter().all(|&n| n > 0), "{seen:?}");
+        assert_eq!(clips.len(), 2, "one clip path per panel: {clips:?}");
     }
 }

@@ -31,6 +31,7 @@ pub mod model;
 mod output;
 mod prepare;
 mod raster;
+mod svgclip;
 #[cfg(test)]
 mod testutil;
 

@@ -12,6 +12,7 @@ use super::draw::draw_figure;
 use super::model::Figure;
 use super::prepare::{PreparedPanel, prepare};
 use super::raster::PixelRect;
+use super::svgclip;
 
 /// Errors of figure rendering.
 #[derive(Debug, thiserror::Error)]
@@ -251,7 +252,7 @@ pub(super) fn write_svg(
             message,
         })?
     };
-    write_file(path, text.as_bytes())?;
+    write_file(path, svgclip::apply(&text).as_bytes())?;
     Ok(areas)
 }
 
