@@ -64,7 +64,11 @@ pub fn run(a: Analyze) -> Result<(), CliError> {
             check_rtol(rtol)?;
             let act = Actuator::from_params(&params);
             let r = vent::vent_time(&act, vent_ratio, from_fill, to_fill, depth, rtol)?;
-            finish(&r, &out, || Ok(analysis_plots::vent(&r, vent_ratio)))
+            finish(&r, &out, || {
+                Ok(analysis_plots::vent(
+                    &act, &r, vent_ratio, from_fill, to_fill, depth,
+                ))
+            })
         }
         Analyze::Efficiency {
             voltage,
@@ -88,7 +92,7 @@ pub fn run(a: Analyze) -> Result<(), CliError> {
             let act = Actuator::from_params(&params);
             let v = voltage.unwrap_or(params.actuator.nominal_voltage);
             let r = efficiency::efficiency(&act, v, rtol, curve_points)?;
-            finish(&r, &out, || Ok(analysis_plots::efficiency(&r)))
+            finish(&r, &out, || Ok(analysis_plots::efficiency(&act, v, &r)))
         }
         Analyze::Cabs {
             depth,

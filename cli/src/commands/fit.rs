@@ -5,7 +5,7 @@
 use crate::cli::FitArgs;
 use crate::commands::load_params;
 use crate::error::CliError;
-use crate::plot::{self, Figure, Panel, Series};
+use crate::plot::{self, Figure, Legend, Panel, Series};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -221,7 +221,7 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
         b.finish_and_clear();
     }
     if let Some(path) = &plot_path {
-        draw(path, &data, &result)?;
+        draw(path, &args.log, &data, &result)?;
     }
     let plot_path = plot_path.map(|p| p.display().to_string());
     let report = Report {
@@ -311,51 +311,95 @@ fn print_summary(r: &Report) {
     }
 }
 
-/// Measured against fitted, and the residuals, for depth, pitch and current.
-fn draw(path: &Path, data: &LogData, r: &FitResult) -> Result<(), CliError> {
+/// `v` with three significant digits (scientific below 1e-3).
+fn three_digits(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        format!("{v}")
+    } else if v.abs() < 1e-3 || v.abs() >= 1e5 {
+        format!("{v:.2e}")
+    } else {
+        let decimals = (2 - v.abs().log10().floor() as i32).max(0);
+        format!("{v:.*}", decimals as usize)
+    }
+}
+
+/// Measured against fitted, and the residuals, for depth, pitch and current: the fitted curve
+/// wide and under the measured one (thin, on top), so both stay visible where they agree; each
+/// residual panel titled with its RMSE.
+fn draw(path: &Path, log: &Path, data: &LogData, r: &FitResult) -> Result<(), CliError> {
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "fit".into());
-    let mut fig = Figure::new(stem, "Fit of the model to the log").columns(2);
+    let log_name = log
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mut fig = Figure::new(stem, format!("Fit of the model to {log_name}")).columns(2);
+    let deg = 180.0 / std::f64::consts::PI;
     let signals = [
-        ("Depth", "depth [m]", &data.depth, &r.prediction.depth, 1.0),
+        (
+            "Depth",
+            "m",
+            &data.depth,
+            &r.prediction.depth,
+            1.0,
+            r.rmse[0],
+        ),
         (
             "Pitch",
-            "pitch [deg]",
+            "deg",
             &data.pitch,
             &r.prediction.pitch,
-            180.0 / std::f64::consts::PI,
+            deg,
+            r.rmse[1],
         ),
         (
             "Pump current",
-            "current [A]",
+            "A",
             &data.current,
             &r.prediction.current,
             1.0,
+            r.rmse[2],
         ),
     ];
-    for (name, unit, measured, fitted, scale) in signals {
+    for (name, unit, measured, fitted, scale, rmse) in signals {
         let m: Vec<f64> = measured.v.iter().map(|v| v * scale).collect();
         let f: Vec<f64> = fitted.iter().map(|v| v * scale).collect();
         let res: Vec<f64> = m.iter().zip(&f).map(|(a, b)| a - b).collect();
         fig = fig
             .panel(
-                Panel::new(format!("{name}: measured and fitted"), "t [s]", unit)
-                    .series(Series::new("measured", measured.t.clone(), m).color(0))
-                    .series(
-                        Series::new("fitted", measured.t.clone(), f)
-                            .color(1)
-                            .width(2),
-                    ),
+                Panel::new(
+                    format!("{name}: measured and fitted"),
+                    "Time t [s]",
+                    format!("{name} [{unit}]"),
+                )
+                .series(
+                    Series::new("fitted (model)", measured.t.clone(), f)
+                        .color(1)
+                        .width(4),
+                )
+                .series(
+                    Series::new("measured (log)", measured.t.clone(), m)
+                        .color(0)
+                        .width(1),
+                ),
             )
             .panel(
                 Panel::new(
-                    format!("{name}: residual (measured - fitted)"),
-                    "t [s]",
-                    unit,
+                    format!(
+                        "{name}: residual, RMSE {} {unit}",
+                        three_digits(rmse * scale)
+                    ),
+                    "Time t [s]",
+                    format!("Measured − fitted [{unit}]"),
                 )
-                .series(Series::new("residual", measured.t.clone(), res).color(2)),
+                .legend(Legend::None)
+                .series(
+                    Series::new("residual", measured.t.clone(), res)
+                        .color(4)
+                        .width(1),
+                ),
             );
     }
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {

@@ -18,7 +18,7 @@ fn bar(p: f64) -> f64 {
 pub fn fig02(ctx: &Ctx) -> Result<Figure, CliError> {
     let z = linspace(0.0, 100.0, 401);
     let mut panel = Panel::new(
-        "Fmax = rho g Vt (1 - Pg0/Pg,f) / 2, Pg0 = sigma (Patm + rho g Zmax)",
+        "Fmax = ρ g Vt (1 − Pg0/Pg,f) / 2, Pg0 = σ (Patm + ρ g Zmax)",
         "Depth limit Zmax [m]",
         "Max. bidirectional force per tank volume [N/L]",
     )
@@ -91,7 +91,7 @@ pub fn fig04(ctx: &Ctx) -> Result<Figure, CliError> {
                 "Precharge {:.1} bar [depth limit {zmax} m]",
                 bar(a.precharge)
             ),
-            "Pump torque / motor stall torque  tau R / (Ke E) [-]",
+            "Pump torque / motor stall torque, τ R / (Ke E) [-]",
             "Fill fraction h [-]",
         )
         .legend(Legend::UpperLeft);
@@ -119,7 +119,7 @@ pub fn fig05(ctx: &Ctx) -> Result<Figure, CliError> {
     let a = ctx.precharged_for(30.0);
     let mut curves = Panel::new(
         format!(
-            "Venting from h = 0.8, precharge {:.1} bar",
+            "Venting from h = 0.8 at the surface, precharge {:.1} bar",
             bar(a.precharge)
         ),
         "Time [s]",
@@ -132,7 +132,7 @@ pub fn fig05(ctx: &Ctx) -> Result<Figure, CliError> {
         let r = vent::vent_time(&a, kappa, 0.8, 0.0, 0.0, RTOL)?;
         curves = curves.series(
             Series::new(
-                format!("kappa = {kappa:.1e}"),
+                format!("κ = {kappa:.1e}"),
                 r.curve.t_s.clone(),
                 r.curve.fill.clone(),
             )
@@ -142,9 +142,9 @@ pub fn fig05(ctx: &Ctx) -> Result<Figure, CliError> {
         ts.push(r.vent_time_s);
     }
     let times = Panel::new(
-        "Time to empty: falls as kappa grows, ever less",
-        "Vent area ratio kappa = Av/At [-]",
-        "Venting time 0.8 -> 0 [s]",
+        "Time to empty: each step of κ saves less",
+        "Vent area ratio κ = Av/At [-]",
+        "Venting time, h = 0.8 → 0 [s]",
     )
     .legend(Legend::None)
     .series(Series::new("vent time", ks, ts).color(0).markers());
@@ -165,9 +165,9 @@ pub fn fig06(ctx: &Ctx) -> Result<Figure, CliError> {
             bar(a.precharge)
         ),
         "Fill fraction h [-]",
-        "Instantaneous efficiency beta [-]",
+        "Instantaneous efficiency β [-]",
     )
-    .legend(Legend::LowerLeft)
+    .legend(Legend::Best)
     .y_range(0.0, 1.0);
     for (k, e) in VOLTAGES.into_iter().enumerate() {
         let r = efficiency::efficiency(&a, e, RTOL, 201)?;
@@ -188,7 +188,7 @@ pub fn fig07(ctx: &Ctx) -> Result<Figure, CliError> {
     let deltas = logspace(0.005e-6, 0.7e-6, 36);
     let x_ml: Vec<f64> = deltas.iter().map(|d| d * 1e6).collect();
     let mut whole = Panel::new(
-        "Average over the whole fill 0 - h_end",
+        "Average over the whole fill, 0 to h_end",
         "Pump displacement [ml/rev]",
         "Average efficiency [-]",
     )
@@ -196,7 +196,7 @@ pub fn fig07(ctx: &Ctx) -> Result<Figure, CliError> {
     .legend(Legend::LowerLeft)
     .y_range(0.0, 1.0);
     let mut mid = Panel::new(
-        "Average over fills 0.4 - 0.8",
+        "Average over fills 0.4 to 0.8",
         "Pump displacement [ml/rev]",
         "Average efficiency [-]",
     )

@@ -1,8 +1,9 @@
 //! The plots of `vbs analyze … --plot FILE`: the analysis' curve around the point asked for.
+//! Their curves depend on what is asked, so each legend goes where it hides the least.
 
 use crate::design::{deepest_design_depth, force_params};
 use crate::error::CliError;
-use crate::plot::{Dash, Figure, Legend, Panel, Series};
+use crate::plot::{Dash, Figure, Panel, Series};
 use vbs_model::actuator::Actuator;
 use vbs_model::analysis::cabs::{CabsInput, compare};
 use vbs_model::analysis::efficiency::Efficiency;
@@ -11,8 +12,9 @@ use vbs_model::analysis::vent::VentTime;
 use vbs_model::analysis::{force as force_analysis, linspace};
 use vbs_model::params::{Environment, Params};
 
-fn point(label: &str, x: f64, y: f64) -> Series {
-    Series::new(label, vec![x], vec![y]).color(5).markers()
+/// The point asked for, as a marker.
+fn point(label: String, x: f64, y: f64) -> Series {
+    Series::new(label, vec![x], vec![y]).color(5).markers_only()
 }
 
 /// Eq. 14 against depth at the voltage asked for, with the point.
@@ -27,10 +29,12 @@ pub fn fill_limit(act: &Actuator, voltage: f64, depth: f64) -> Result<Figure, Cl
         "Depth Z [m]",
         "Fill fraction limit [-]",
     )
-    .legend(Legend::LowerRight)
     .series(Series::new("eq. 14", z, y).color(0))
     .series(point(
-        "asked",
+        format!(
+            "asked: {depth} m, {:.4}",
+            act.stall_fill_limit(voltage, depth)
+        ),
         depth.max(0.0),
         act.stall_fill_limit(voltage, depth),
     ));
@@ -79,40 +83,61 @@ pub fn force(
         "Depth limit Zmax [m]",
         "Max. bidirectional force [N]",
     )
-    .legend(Legend::UpperRight)
     .series(Series::new(label, x, y).color(0))
-    .series(point("asked", zmax, f.max_force_n));
+    .series(point(
+        format!("asked: Zmax = {zmax} m, {:.3} N", f.max_force_n),
+        zmax,
+        f.max_force_n,
+    ));
     Ok(Figure::new("force", "Maximum bidirectional force").panel(panel))
 }
 
-/// The venting trajectory.
-pub fn vent(r: &VentTime, kappa: f64) -> Figure {
+/// The venting trajectory asked for: from `from` to `to` (0: empty) at `depth`.
+pub fn vent(act: &Actuator, r: &VentTime, kappa: f64, from: f64, to: f64, depth: f64) -> Figure {
+    let end = if to > 0.0 {
+        format!("{to}")
+    } else {
+        "empty".to_string()
+    };
     let panel = Panel::new(
-        format!("kappa = {kappa:e}"),
+        format!(
+            "κ = Av/At = {kappa:e}, precharge {:.2} bar",
+            act.precharge / 1e5
+        ),
         "Time [s]",
         "Fill fraction h [-]",
     )
-    .legend(Legend::UpperRight)
     .series(Series::new("venting", r.curve.t_s.clone(), r.curve.fill.clone()).color(0));
-    Figure::new("vent_time", format!("Venting: {:.3} s", r.vent_time_s)).panel(panel)
+    Figure::new(
+        "vent_time",
+        format!(
+            "Venting from h = {from} to {end} at {depth} m: {:.3} s",
+            r.vent_time_s
+        ),
+    )
+    .panel(panel)
 }
 
-/// The instantaneous efficiency along the fill.
-pub fn efficiency(r: &Efficiency) -> Figure {
+/// The instantaneous efficiency along the fill at `voltage`.
+pub fn efficiency(act: &Actuator, voltage: f64, r: &Efficiency) -> Figure {
     let c = r.curve.clone().unwrap_or_default();
+    let setting = format!(
+        "{voltage} V, {} ml/rev, precharge {:.2} bar",
+        act.pump_displacement * 1e6,
+        act.precharge / 1e5
+    );
     let title = match r.average_efficiency {
-        Some(b) => format!("Efficiency along the fill: average {:.1} %", b * 100.0),
-        None => "The pump cannot start".to_string(),
+        Some(b) => format!("{setting}: average {:.1} %", b * 100.0),
+        None => format!("{setting}: the pump cannot start"),
     };
     let panel = Panel::new(
         &title,
         "Fill fraction h [-]",
-        "Instantaneous efficiency beta [-]",
+        "Instantaneous efficiency β [-]",
     )
     .y_range(0.0, 1.0)
-    .legend(Legend::LowerLeft)
-    .series(Series::new("beta (eq. 15)", c.fill, c.efficiency).color(0));
-    Figure::new("efficiency", "Instantaneous system efficiency").panel(panel)
+    .series(Series::new("β (eq. 15)", c.fill, c.efficiency).color(0));
+    Figure::new("efficiency", "Instantaneous system efficiency along a fill").panel(panel)
 }
 
 /// Storage volumes against the VBS efficiency, with the CABS's as a line and the break-even.
@@ -141,17 +166,20 @@ pub fn cabs(env: &Environment, input: &CabsInput) -> Result<Figure, CliError> {
             input.cycles
         ),
         "VBS average efficiency [-]",
-        "Energy storage volume [m^3]",
+        "Energy storage volume [m³]",
     )
     .log_y()
-    .legend(Legend::UpperRight)
     .series(Series::new("VBS (eq. 21)", betas.clone(), vbs).color(0))
     .series(
         Series::new("CABS (eq. 20)", betas, cabs)
             .color(1)
             .dash(Dash::Dashed),
     )
-    .series(point("asked", input.efficiency, at.vbs_storage_volume_m3));
+    .series(point(
+        format!("asked: efficiency {:.3}", input.efficiency),
+        input.efficiency,
+        at.vbs_storage_volume_m3,
+    ));
     Ok(Figure::new("cabs", "Energy storage volume, VBS against CABS").panel(panel))
 }
 
@@ -172,24 +200,86 @@ pub fn size(act: &Actuator, r: &Size) -> Figure {
         }
     }
     let force = Panel::new(
-        format!("V0,NB = {:.4} L", v0 * 1e3),
+        format!("Fmax = ρ g (Vt − V0,NB), V0,NB = {:.4} L", v0 * 1e3),
         "Tank volume Vt [L]",
-        "Fmax [N]",
+        "Max. bidirectional force Fmax [N]",
     )
-    .legend(Legend::UpperLeft)
     .series(Series::new("eq. 29", x.clone(), f).color(0))
-    .series(point("sized", r.tank_volume_m3 * 1e3, r.max_force_n));
+    .series(point(
+        format!("sized: Vt = {:.4} L", r.tank_volume_m3 * 1e3),
+        r.tank_volume_m3 * 1e3,
+        r.max_force_n,
+    ));
     let ratio = Panel::new(
-        "Required pressure ratio",
+        "Pg,f/Pg0 = Vt / (2 V0,NB − Vt)",
         "Tank volume Vt [L]",
-        "Pg,f/Pg0 [-]",
+        "Required pressure ratio Pg,f/Pg0 [-]",
     )
     .log_y()
-    .legend(Legend::UpperLeft)
-    .series(Series::new("Vt/(2 V0,NB - Vt)", x, q).color(0))
-    .series(point("sized", r.tank_volume_m3 * 1e3, r.pressure_ratio));
+    .series(Series::new("pressure ratio", x, q).color(0))
+    .series(point(
+        format!("sized: ratio {:.2}", r.pressure_ratio),
+        r.tank_volume_m3 * 1e3,
+        r.pressure_ratio,
+    ));
     Figure::new("size", "Tank sizing")
         .columns(2)
         .panel(force)
         .panel(ratio)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vbs_model::analysis::vent::vent_time;
+
+    #[test]
+    fn the_vent_plot_names_what_was_asked() {
+        let act = Actuator::from_params(&Params::notional().unwrap());
+        let r = vent_time(&act, 1e-4, 0.7, 0.1, 10.0, 1e-8).unwrap();
+        let fig = vent(&act, &r, 1e-4, 0.7, 0.1, 10.0);
+        for needed in [
+            "h = 0.7",
+            "to 0.1",
+            "at 10 m",
+            &format!("{:.3} s", r.vent_time_s),
+        ] {
+            assert!(
+                fig.title.contains(needed),
+                "{:?} lacks {needed:?}",
+                fig.title
+            );
+        }
+        let panel = &fig.panels[0].title;
+        assert!(
+            panel.contains("κ = Av/At = 1e-4") && !panel.contains("kappa"),
+            "{panel}"
+        );
+        let to_empty = vent_time(&act, 1e-4, 0.7, 0.0, 0.0, 1e-8).unwrap();
+        let fig = vent(&act, &to_empty, 1e-4, 0.7, 0.0, 0.0);
+        assert!(fig.title.contains("to empty at 0 m"), "{}", fig.title);
+    }
+
+    #[test]
+    fn the_force_curve_ends_where_the_precharge_reaches_the_limit() {
+        // 9 bar, sigma 1.1: the deepest design is (9e5 / 1.1 - Patm) / (rho g), about 71 m,
+        // short of the sweep's 100 m; the curve ends there at zero force (Pg0 = Pg,f).
+        let base = Params::notional().unwrap();
+        let params = force_params(&base, 30.0, 9e5, Some(1.1)).unwrap();
+        let env = &params.environment;
+        let deepest = (9e5 / 1.1 - env.p_atm) / (env.rho * env.g);
+        let fig = force(&params, 18.0, 0.0, 30.0, 9e5).unwrap();
+        let curve = &fig.panels[0].series[0];
+        let (&z_end, &f_end) = (curve.x.last().unwrap(), curve.y.last().unwrap());
+        assert!(
+            (z_end - deepest).abs() < 1e-6 * deepest,
+            "{z_end} vs {deepest}"
+        );
+        assert!(f_end.abs() < 1e-6, "force at the end {f_end}");
+        assert!(
+            curve.label.contains(&format!("{deepest:.1} m")),
+            "{}",
+            curve.label
+        );
+    }
 }

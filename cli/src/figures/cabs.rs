@@ -28,9 +28,9 @@ pub fn fig08(ctx: &Ctx) -> Result<Figure, CliError> {
     let env = &ctx.params.environment;
     let fills = linspace(0.01, 0.95, 95);
     let mut panel = Panel::new(
-        "Energy per descend/ascend cycle, per m^3 of water volume limit",
+        "Energy per descent/ascent cycle, per m³ of water volume limit",
         "VBS fill fraction limit H [-]",
-        "Ideal energy per cycle [MJ per m^3 of water]",
+        "Ideal energy per cycle [MJ per m³ of water]",
     )
     .legend(Legend::UpperLeft);
     for (k, depth) in [15.0, 30.0, 60.0].into_iter().enumerate() {
@@ -45,7 +45,7 @@ pub fn fig08(ctx: &Ctx) -> Result<Figure, CliError> {
             .series(Series::new(format!("VBS Wgas, {depth} m"), fills.clone(), vbs).color(k))
             .series(
                 Series::new(
-                    format!("VBS Wgas - Patm Vw, {depth} m"),
+                    format!("VBS Wgas − Patm Vw, {depth} m"),
                     fills.clone(),
                     gauge,
                 )
@@ -54,7 +54,7 @@ pub fn fig08(ctx: &Ctx) -> Result<Figure, CliError> {
             )
             .series(
                 Series::new(
-                    format!("CABS (Pg0 - Patm) Vw, {depth} m"),
+                    format!("CABS (Pg0 − Patm) Vw, {depth} m"),
                     fills.clone(),
                     cabs,
                 )
@@ -79,10 +79,10 @@ pub fn fig09(ctx: &Ctx) -> Result<Figure, CliError> {
     let mut volumes = Panel::new(
         "Storage volume for 20 cycles (VBS: H = 0.8)",
         "Depth limit Zmax [m]",
-        "Energy storage volume [m^3 per m^3 of water]",
+        "Energy storage volume [m³ per m³ of water]",
     )
     .log_y()
-    .legend(Legend::UpperLeft);
+    .legend(Legend::LowerRight);
     for (k, p) in pressures.into_iter().enumerate() {
         let y = depths
             .iter()

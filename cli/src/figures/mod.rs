@@ -106,3 +106,86 @@ pub const ALL: [Spec; 10] = [
 
 /// The voltages of Figs. 3, 4, 6, 7: 12–28 V in 4 V steps.
 pub const VOLTAGES: [f64; 5] = [12.0, 16.0, 20.0, 24.0, 28.0];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plot::Dash;
+
+    fn every_figure() -> Vec<Figure> {
+        let ctx = Ctx::new(Params::notional().unwrap());
+        ALL.iter().map(|s| (s.build)(&ctx).unwrap()).collect()
+    }
+
+    /// Every text of a figure: its title, and per panel the title, axis labels and legend.
+    fn texts(fig: &Figure) -> Vec<String> {
+        let mut out = vec![fig.title.clone()];
+        for p in &fig.panels {
+            out.extend([p.title.clone(), p.x_label.clone(), p.y_label.clone()]);
+            out.extend(p.series.iter().map(|s| s.label.clone()));
+        }
+        out
+    }
+
+    #[test]
+    fn figures_write_symbols_not_their_names() {
+        // κ, ρ, σ, β, τ, m³, −, → as the thesis sets them; the names were placeholders.
+        for fig in every_figure() {
+            for text in texts(&fig) {
+                let words: Vec<&str> = text
+                    .split(|c: char| !c.is_alphanumeric() && c != '^')
+                    .collect();
+                for name in ["kappa", "rho", "sigma", "beta", "tau", "m^3"] {
+                    assert!(
+                        !words.contains(&name),
+                        "{}: {text:?} spells {name}",
+                        fig.name
+                    );
+                }
+                assert!(!text.contains("->"), "{}: {text:?}", fig.name);
+            }
+        }
+    }
+
+    #[test]
+    fn fig14_legends_show_fore_solid_and_aft_dashed_in_their_own_colours() {
+        let fig = every_figure()
+            .into_iter()
+            .find(|f| f.name == "fig14_step_responses")
+            .unwrap();
+        for panel in &fig.panels[2..4] {
+            assert!(
+                panel.title.contains("fore solid, aft dashed"),
+                "{}",
+                panel.title
+            );
+            assert_eq!(panel.series.len(), 6, "{}", panel.title);
+            for pair in panel.series.chunks(2) {
+                let (fore, aft) = (&pair[0], &pair[1]);
+                // Both in the legend, each as it is drawn.
+                assert!(fore.label.ends_with("fore") && aft.label.ends_with("aft"));
+                assert_eq!(
+                    (fore.style.dash, aft.style.dash),
+                    (Dash::Solid, Dash::Dashed)
+                );
+                // Distinct colours, the aft one narrower and drawn after (on top): where the
+                // two curves coincide (maneuver 3) both stay visible.
+                assert_ne!(fore.style.color, aft.style.color, "{}", fore.label);
+                assert!(aft.style.width < fore.style.width, "{}", fore.label);
+            }
+            let colours: std::collections::BTreeSet<usize> =
+                panel.series.iter().map(|s| s.style.color).collect();
+            assert_eq!(colours.len(), 6, "{}", panel.title);
+        }
+        // Maneuver 3 fills both tanks alike: its two curves do coincide, so the above matters.
+        let water = &fig.panels[2];
+        let (fore, aft) = (&water.series[4], &water.series[5]);
+        let most = fore
+            .y
+            .iter()
+            .zip(&aft.y)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(most < 1.0, "fore and aft differ by {most} ml");
+    }
+}

@@ -11,19 +11,19 @@ use vbs_model::analysis::size::{SizeInput, size};
 pub fn fig11(ctx: &Ctx) -> Result<Figure, CliError> {
     let v = ctx.params.actuator.nominal_voltage;
     let mut force = Panel::new(
-        "(a) Fmax = rho g (Vt - V0,NB)",
+        "(a) Fmax = ρ g (Vt − V0,NB)",
         "Tank volume Vt [L]",
         "Max. bidirectional force Fmax [N]",
     )
     .legend(Legend::UpperLeft);
     let mut ratio = Panel::new(
-        "(b) Pg,f/Pg0 = Vt / (2 V0,NB - Vt)",
+        "(b) Pg,f/Pg0 = Vt / (2 V0,NB − Vt)",
         "Tank volume Vt [L]",
         "Required pressure ratio Pg,f/Pg0 [-]",
     )
     .log_y()
     .y_range(1.0, 100.0)
-    .legend(Legend::UpperLeft);
+    .legend(Legend::Best);
     for (k, v0_l) in [0.1, 0.2, 0.3, 0.4, 0.5].into_iter().enumerate() {
         let v0 = v0_l * 1e-3;
         let (mut x, mut f, mut r) = (Vec::new(), Vec::new(), Vec::new());

@@ -7,8 +7,12 @@ use vbs_model::maneuver::{self, THETA, Vehicle, Z};
 use vbs_model::ode::Options;
 use vbs_model::scenario::{BUILT_IN, Scenario};
 
-/// The three maneuvers in the thesis' colours: blue, black, red.
+/// The three maneuvers in the thesis' colours: blue, black, red (the fore tank's curves).
 const COLOURS: [usize; 3] = [4, 0, 5];
+/// The aft tank's curves, dashed, in the light partner of each colour (sky blue, grey,
+/// orange) and narrower than the fore ones under them, so that an aft curve on top of its
+/// fore one (maneuver 3: both tanks alike) is still seen, and so is the fore one.
+const AFT_COLOURS: [usize; 3] = [2, 7, 1];
 const LABELS: [&str; 3] = [
     "1: pitch only (fore 18 V to stall, aft vent 7.8e-5)",
     "2: pitch and depth (fore 12 V)",
@@ -44,13 +48,14 @@ pub fn fig14(ctx: &Ctx) -> Result<Figure, CliError> {
         "Time [s]",
         "Water volume [ml]",
     )
-    .y_range(0.0, 260.0)
+    .y_range(-6.0, 300.0)
     .legend(Legend::UpperRight);
     let mut current = Panel::new(
         "(d) Motor currents (fore solid, aft dashed)",
         "Time [s]",
         "Current [A]",
     )
+    .y_range(-0.05, 1.6)
     .legend(Legend::UpperRight);
     for (k, name) in BUILT_IN.iter().enumerate() {
         let plan = Scenario::named(&ctx.params, name)
@@ -67,33 +72,28 @@ pub fn fig14(ctx: &Ctx) -> Result<Figure, CliError> {
         let t: Vec<f64> = r.samples.iter().map(|s| s.t).collect();
         let col =
             |f: &dyn Fn(&maneuver::Sample) -> f64| r.samples.iter().map(f).collect::<Vec<_>>();
-        let (c, label) = (COLOURS[k], LABELS[k]);
+        let (c, aft, label) = (COLOURS[k], AFT_COLOURS[k], LABELS[k]);
+        let (fore_label, aft_label) = (format!("{}: fore", k + 1), format!("{}: aft", k + 1));
         pitch =
             pitch.series(Series::new(label, t.clone(), col(&|s| s.y[THETA].to_degrees())).color(c));
         depth = depth.series(Series::new(label, t.clone(), col(&|s| s.y[Z])).color(c));
+        let ml = |tank: usize| col(&|s| s.out.fill[tank] * ctx.act.tank_volume * 1e6);
         water = water
+            .series(Series::new(&fore_label, t.clone(), ml(0)).color(c).width(4))
             .series(
-                Series::new(
-                    label,
-                    t.clone(),
-                    col(&|s| s.out.fill[0] * ctx.act.tank_volume * 1e6),
-                )
-                .color(c),
-            )
-            .series(
-                Series::new(
-                    "",
-                    t.clone(),
-                    col(&|s| s.out.fill[1] * ctx.act.tank_volume * 1e6),
-                )
-                .color(c)
-                .dash(Dash::Dashed),
+                Series::new(&aft_label, t.clone(), ml(1))
+                    .color(aft)
+                    .dash(Dash::Dashed),
             );
         current = current
-            .series(Series::new(label, t.clone(), col(&|s| s.out.current[0])).color(c))
             .series(
-                Series::new("", t.clone(), col(&|s| s.out.current[1]))
+                Series::new(fore_label, t.clone(), col(&|s| s.out.current[0]))
                     .color(c)
+                    .width(4),
+            )
+            .series(
+                Series::new(aft_label, t.clone(), col(&|s| s.out.current[1]))
+                    .color(aft)
                     .dash(Dash::Dashed),
             );
     }

@@ -38,6 +38,11 @@ impl ClipRect {
         p.0 >= self.x0 && p.0 <= self.x1 && p.1 >= self.y0 && p.1 <= self.y1
     }
 
+    /// Whether any part of segment `p`–`q` is inside.
+    pub(super) fn crosses(&self, p: (f64, f64), q: (f64, f64)) -> bool {
+        self.segment(p, q).is_some()
+    }
+
     /// Liang–Barsky: the visible part of segment `p`–`q`, with flags telling
     /// whether its start and its end were cut.
     fn segment(&self, p: (f64, f64), q: (f64, f64)) -> Option<ClippedSegment> {

@@ -42,6 +42,8 @@ pub struct LineStyle {
     pub width: u32,
     /// Draw a small filled circle at each point.
     pub markers: bool,
+    /// Draw the line through the points (default true; false with markers: points only).
+    pub line: bool,
 }
 
 impl Default for LineStyle {
@@ -51,6 +53,7 @@ impl Default for LineStyle {
             dash: Dash::Solid,
             width: 2,
             markers: false,
+            line: true,
         }
     }
 }
@@ -102,13 +105,24 @@ impl Series {
         self.style.markers = true;
         self
     }
+
+    /// Draw markers at the points and no line through them (the legend shows a marker only).
+    pub fn markers_only(mut self) -> Self {
+        self.style.markers = true;
+        self.style.line = false;
+        self
+    }
 }
 
 /// Where the legend box goes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Legend {
-    /// Top right corner of the axes.
+    /// The corner of the axes where the legend box hides the least of the curves (the
+    /// fewest segments and markers under it; ties go upper right, upper left, lower right,
+    /// lower left).
     #[default]
+    Best,
+    /// Top right corner of the axes.
     UpperRight,
     /// Top left corner of the axes.
     UpperLeft,
@@ -144,7 +158,8 @@ pub struct Panel {
 }
 
 impl Panel {
-    /// An empty panel with linear automatic axes and the legend upper right.
+    /// An empty panel with linear automatic axes and the legend where it hides the least
+    /// ([`Legend::Best`]).
     pub fn new(
         title: impl Into<String>,
         x_label: impl Into<String>,
@@ -159,7 +174,7 @@ impl Panel {
             y_log: false,
             x_range: None,
             y_range: None,
-            legend: Legend::UpperRight,
+            legend: Legend::Best,
         }
     }
 

@@ -257,7 +257,7 @@ pub(super) fn write_svg(
 }
 
 /// Register the embedded DejaVu Sans (regular and bold) once.
-fn ensure_font() -> Result<(), PlotError> {
+pub(super) fn ensure_font() -> Result<(), PlotError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
         let regular =
