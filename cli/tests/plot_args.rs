@@ -83,6 +83,15 @@ fn fit_refuses_a_jpg_plot_before_fitting() {
         fitted > Duration::from_millis(100),
         "the fit took {fitted:?}"
     );
+    // A plot directory that cannot be made is refused before the fit as well.
+    let blocker = dir.join("a_file");
+    std::fs::write(&blocker, b"not a directory").unwrap();
+    let inside = blocker.join("sub").join("fit.png");
+    let (o, took) = vbs(&["fit", log, "--plot", inside.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("cannot create the directory"), "{err}");
+    assert!(took < Duration::from_millis(100), "refused after {took:?}");
 }
 
 #[test]

@@ -157,6 +157,15 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
     if let Some(path) = &plot_path {
         plot::check_extension(path)
             .map_err(|e| CliError::BadInput(format!("--plot {}: {e}", path.display())))?;
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| {
+                CliError::BadInput(format!(
+                    "--plot {}: cannot create the directory {}: {e}",
+                    path.display(),
+                    dir.display()
+                ))
+            })?;
+        }
     }
     let bytes = std::fs::read(&args.log)
         .map_err(|e| CliError::BadInput(format!("{}: cannot read it: {e}", args.log.display())))?;
@@ -401,10 +410,6 @@ fn draw(path: &Path, log: &Path, data: &LogData, r: &FitResult) -> Result<(), Cl
                         .width(1),
                 ),
             );
-    }
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", dir.display())))?;
     }
     plot::render_to(&fig, path).map_err(|e| match e {
         plot::PlotError::Extension { .. } => {
