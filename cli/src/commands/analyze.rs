@@ -2,6 +2,7 @@
 
 use crate::cli::{Analyze, OutputSel};
 use crate::commands::{load_params, print_result};
+use crate::design::force_params;
 use crate::error::CliError;
 use crate::figures::analysis_plots;
 use crate::plot;
@@ -11,6 +12,10 @@ use vbs_model::params::Params;
 
 /// Run one analysis.
 pub fn run(a: Analyze) -> Result<(), CliError> {
+    // A plot file the command cannot write is refused before any work.
+    if let Some(path) = &output_of(&a).plot {
+        plot::check_extension(path).map_err(|e| plot_error(path, e))?;
+    }
     match a {
         Analyze::FillLimit {
             voltage,
@@ -59,7 +64,11 @@ pub fn run(a: Analyze) -> Result<(), CliError> {
             check_rtol(rtol)?;
             let act = Actuator::from_params(&params);
             let r = vent::vent_time(&act, vent_ratio, from_fill, to_fill, depth, rtol)?;
-            finish(&r, &out, || Ok(analysis_plots::vent(&r, vent_ratio)))
+            finish(&r, &out, || {
+                Ok(analysis_plots::vent(
+                    &act, &r, vent_ratio, from_fill, to_fill, depth,
+                ))
+            })
         }
         Analyze::Efficiency {
             voltage,
@@ -83,7 +92,7 @@ pub fn run(a: Analyze) -> Result<(), CliError> {
             let act = Actuator::from_params(&params);
             let v = voltage.unwrap_or(params.actuator.nominal_voltage);
             let r = efficiency::efficiency(&act, v, rtol, curve_points)?;
-            finish(&r, &out, || Ok(analysis_plots::efficiency(&r)))
+            finish(&r, &out, || Ok(analysis_plots::efficiency(&act, v, &r)))
         }
         Analyze::Cabs {
             depth,
@@ -141,6 +150,28 @@ pub fn run(a: Analyze) -> Result<(), CliError> {
     }
 }
 
+/// The output selection of an analysis.
+fn output_of(a: &Analyze) -> &OutputSel {
+    match a {
+        Analyze::FillLimit { out, .. }
+        | Analyze::Force { out, .. }
+        | Analyze::VentTime { out, .. }
+        | Analyze::Efficiency { out, .. }
+        | Analyze::Cabs { out, .. }
+        | Analyze::Size { out, .. } => out,
+    }
+}
+
+/// `--plot PATH` could not be drawn: a bad name is the user's (exit 2), the rest the work's.
+fn plot_error(path: &std::path::Path, e: plot::PlotError) -> CliError {
+    match e {
+        plot::PlotError::Extension { .. } | plot::PlotError::Io { .. } => {
+            CliError::BadInput(format!("--plot {}: {e}", path.display()))
+        }
+        other => CliError::Failed(format!("--plot {}: {other}", path.display())),
+    }
+}
+
 /// Print the result, then draw the plot if asked.
 fn finish<T: serde::Serialize>(
     result: &T,
@@ -149,8 +180,7 @@ fn finish<T: serde::Serialize>(
 ) -> Result<(), CliError> {
     if let Some(path) = &out.plot {
         let fig = figure()?;
-        plot::render_to(&fig, path)
-            .map_err(|e| CliError::BadInput(format!("--plot {}: {e}", path.display())))?;
+        plot::render_to(&fig, path).map_err(|e| plot_error(path, e))?;
     }
     print_result(result, out.json)
 }
@@ -163,27 +193,6 @@ fn check_rtol(rtol: f64) -> Result<(), CliError> {
             "--rtol {rtol}: outside what the integrator accepts (allowed: 1e-14 <= rtol <= 1e-2)"
         )))
     }
-}
-
-/// The params with the precharge of eq. 3 at `depth_limit` and the given tank pressure limit.
-pub fn force_params(
-    params: &Params,
-    depth_limit: f64,
-    pressure_limit: f64,
-    safety_factor: Option<f64>,
-) -> Result<Params, CliError> {
-    if !depth_limit.is_finite() || depth_limit < 0.0 {
-        return Err(CliError::BadInput(format!(
-            "--depth-limit {depth_limit}: a design depth must be a finite number of metres (allowed: >= 0)"
-        )));
-    }
-    let mut p = params.clone();
-    p.actuator.pressure_limit = pressure_limit;
-    p.with_depth_limit(depth_limit, safety_factor).map_err(|e| {
-        CliError::BadInput(format!(
-            "--depth-limit {depth_limit} --pressure-limit {pressure_limit}: {e}"
-        ))
-    })
 }
 
 /// β̄ at the nominal voltage of a VBS whose precharge follows eq. 3 at the cycle depth.
