@@ -3,6 +3,7 @@
 
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
+use vbs_model::scenario::InitialDepth;
 
 /// The VBS model on the desktop: design analyses, simulations, the thesis' figures, fitting.
 #[derive(Debug, Parser)]
@@ -195,6 +196,10 @@ pub struct SimulateArgs {
     /// Simulated time [s] (default: the scenario's duration).
     #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
+    /// Start at rest at this depth of the CB [m], or `float`: at the floating equilibrium of
+    /// the initial fills (default: the scenario's `initial_depth`).
+    #[arg(long, value_name = "Z|float", allow_negative_numbers = true)]
+    pub initial_depth: Option<InitialDepth>,
     /// Relative tolerance of the integration.
     #[arg(long, default_value_t = 1e-8)]
     pub rtol: f64,

@@ -43,6 +43,30 @@ pub struct Scenario {
     pub floating: bool,
 }
 
+/// Where a run starts: at a depth, or floating at the surface.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum InitialDepth {
+    /// At rest at this depth of the CB [m].
+    At(f64),
+    /// At rest at the floating equilibrium of the initial fills.
+    Float,
+}
+
+impl std::str::FromStr for InitialDepth {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s.trim() == "float" {
+            return Ok(Self::Float);
+        }
+        match s.trim().parse::<f64>() {
+            Ok(z) if z.is_finite() => Ok(Self::At(z)),
+            _ => Err(format!(
+                "\"{s}\": a depth in m or \"float\" (at rest at the floating equilibrium of the initial fills)"
+            )),
+        }
+    }
+}
+
 /// The floating start of the vehicle of `params` with fills `fill`, or why there is none.
 fn floating_start(cx: &Ctx<'_>, params: &Params, fill: [f64; 2]) -> Result<Start, ScenarioError> {
     let v = Vehicle::from_params(params).map_err(|e| cx.err("initial_depth", e.to_string()))?;
@@ -83,9 +107,23 @@ impl Ctx<'_> {
         }
     }
 
-    fn table<'v>(&self, key: &str, v: &'v toml::Value) -> Result<&'v toml::Table, ScenarioError> {
-        v.as_table()
-            .ok_or_else(|| self.err(key, format!("must be a table, found {}", v.type_str())))
+    /// `v` as a table, or an error naming the keys such a table takes.
+    fn table<'v>(
+        &self,
+        key: &str,
+        v: &'v toml::Value,
+        keys: &[&str],
+    ) -> Result<&'v toml::Table, ScenarioError> {
+        v.as_table().ok_or_else(|| {
+            self.err(
+                key,
+                format!(
+                    "must be a table {{ {} }}, found {}",
+                    keys.join(", "),
+                    v.type_str()
+                ),
+            )
+        })
     }
 
     fn check_keys(
@@ -110,6 +148,57 @@ impl Ctx<'_> {
         Ok(())
     }
 
+    /// `initial_fill`: `{ fore = H, aft = H }` (a missing one: the params' `initial_fill`), one
+    /// fill H for both tanks, or `"neutral"` (equal fills at which the weight equals the
+    /// buoyancy).
+    fn fills(&self, v: &toml::Value) -> Result<[f64; 2], ScenarioError> {
+        let key = "initial_fill";
+        let h0 = self.params.actuator.initial_fill;
+        let check = |key: &str, h: f64| {
+            if (0.0..1.0).contains(&h) {
+                Ok(h)
+            } else {
+                Err(self.err(key, format!("{h} (allowed: 0 <= h < 1)")))
+            }
+        };
+        match v {
+            toml::Value::String(s) if s == "neutral" => {
+                let v = Vehicle::from_params(self.params).map_err(|e| self.err(key, e.to_string()))?;
+                let h = v.body.neutral_water_volume() / (v.tank_volumes()[0] + v.tank_volumes()[1]);
+                if (0.0..1.0).contains(&h) {
+                    Ok([h, h])
+                } else {
+                    Err(self.err(
+                        key,
+                        format!("\"neutral\": this vehicle is neutral at no fill in 0 <= h < 1 (it needs {h:.3} of both tanks)"),
+                    ))
+                }
+            }
+            toml::Value::Float(_) | toml::Value::Integer(_) => {
+                let h = check(key, self.number(key, v)?)?;
+                Ok([h, h])
+            }
+            toml::Value::Table(ft) => {
+                self.check_keys(key, ft, &["fore", "aft"])?;
+                let mut fill = [h0, h0];
+                for (k, side) in ["fore", "aft"].iter().enumerate() {
+                    if let Some(x) = ft.get(*side) {
+                        let key = format!("initial_fill.{side}");
+                        fill[k] = check(&key, self.number(&key, x)?)?;
+                    }
+                }
+                Ok(fill)
+            }
+            other => Err(self.err(
+                key,
+                format!(
+                    "must be a table {{ fore, aft }}, one fill for both tanks or \"neutral\", found {}",
+                    other.type_str()
+                ),
+            )),
+        }
+    }
+
     /// Apply an actuator table (`fore`, `aft` or `pump`) to `inputs`.
     fn apply(
         &self,
@@ -119,7 +208,6 @@ impl Ctx<'_> {
         inputs: &mut Inputs,
     ) -> Result<(), ScenarioError> {
         let shared = self.params.actuator.topology == Topology::SharedPump;
-        let t = self.table(key, v)?;
         let is_pump = name == "pump";
         if is_pump && !shared {
             return Err(self.err(
@@ -134,6 +222,7 @@ impl Ctx<'_> {
         } else {
             &["voltage", "vent_ratio", "cut_at_stall"]
         };
+        let t = self.table(key, v, allowed)?;
         for k in t.keys() {
             if !allowed.contains(&k.as_str()) {
                 let hint = if shared && !is_pump && (k == "voltage" || k == "cut_at_stall") {
@@ -281,21 +370,10 @@ impl Scenario {
             ));
         }
         let h0 = params.actuator.initial_fill;
-        let mut fill = [h0, h0];
-        if let Some(v) = t.get("initial_fill") {
-            let ft = cx.table("initial_fill", v)?;
-            cx.check_keys("initial_fill", ft, &["fore", "aft"])?;
-            for (k, side) in ["fore", "aft"].iter().enumerate() {
-                if let Some(x) = ft.get(*side) {
-                    let key = format!("initial_fill.{side}");
-                    let h = cx.number(&key, x)?;
-                    if !(0.0..1.0).contains(&h) {
-                        return Err(cx.err(&key, format!("{h} (allowed: 0 <= h < 1)")));
-                    }
-                    fill[k] = h;
-                }
-            }
-        }
+        let fill = match t.get("initial_fill") {
+            None => [h0, h0],
+            Some(v) => cx.fills(v)?,
+        };
         let mut initial = Inputs::default();
         for side in ["fore", "aft", "pump"] {
             if let Some(v) = t.get(side) {
@@ -311,7 +389,7 @@ impl Scenario {
             let mut last_t = f64::NEG_INFINITY;
             for (i, s) in steps.iter().enumerate() {
                 let key = format!("step[{}]", i + 1);
-                let st = cx.table(&key, s)?;
+                let st = cx.table(&key, s, &["t_s", "fore", "aft", "pump"])?;
                 cx.check_keys(&key, st, &["t_s", "fore", "aft", "pump"])?;
                 let ts = match st.get("t_s") {
                     Some(v) => cx.number(&format!("{key}.t_s"), v)?,
@@ -376,6 +454,39 @@ impl Scenario {
         })
     }
 
+    /// The same scenario started elsewhere: at depth `z` (with its pitch as before), or
+    /// floating (the pitch of the equilibrium; an `initial_pitch` is overridden).
+    pub fn with_initial_depth(
+        mut self,
+        params: &Params,
+        depth: InitialDepth,
+    ) -> Result<Self, ScenarioError> {
+        match depth {
+            InitialDepth::At(z) => {
+                if self.floating {
+                    self.plan.start.pitch = None;
+                }
+                self.plan.start.depth = z;
+                self.floating = false;
+            }
+            InitialDepth::Float => {
+                let cx = Ctx {
+                    scenario: &self.name,
+                    params,
+                };
+                self.plan.start =
+                    floating_start(&cx, params, self.plan.start.fill).map_err(|e| {
+                        ScenarioError {
+                            key: "--initial-depth".to_string(),
+                            ..e
+                        }
+                    })?;
+                self.floating = true;
+            }
+        }
+        Ok(self)
+    }
+
     /// The same scenario with another duration (steps past it are dropped; none may be left
     /// out silently: those are reported as an error).
     pub fn with_duration(mut self, duration: f64) -> Result<Self, ScenarioError> {
@@ -423,8 +534,8 @@ mod tests {
         assert!((s.plan.start.depth - 0.043_891).abs() < 1e-6);
         let pitch = s.plan.start.pitch.unwrap().to_degrees();
         assert!((pitch - -10.004_38).abs() < 1e-5, "{pitch}");
-        let e = Scenario::parse("initial_depth = \"surface\"\nduration = 5", "f.toml", &p)
-            .unwrap_err();
+        let e =
+            Scenario::parse("initial_depth = \"surface\"\nduration = 5", "f.toml", &p).unwrap_err();
         assert!(e.message.contains("\"float\""), "{e}");
         let e = Scenario::parse(
             "initial_depth = \"float\"\ninitial_pitch = 0.1\nduration = 5",
@@ -442,6 +553,40 @@ mod tests {
         .unwrap_err();
         assert_eq!(e.key, "initial_depth");
         assert!(e.message.contains("W - B = 0.9"), "{e}");
+    }
+
+    #[test]
+    fn initial_fills_as_a_table_one_number_or_neutral() {
+        let p = Params::demo_platform().unwrap();
+        let fill = |v: &str| {
+            Scenario::parse(&format!("duration = 5\ninitial_fill = {v}"), "f.toml", &p)
+                .map(|s| s.plan.start.fill)
+        };
+        assert_eq!(fill("0.5").unwrap(), [0.5, 0.5]);
+        assert_eq!(
+            fill("{ aft = 0.3 }").unwrap(),
+            [0.4, 0.3],
+            "fore: the params' 0.4"
+        );
+        // Neutral: (16.7 N / 9.81 − 1.3 kg) / 1000 kg/m³ = 402.3 ml over two 250 ml tanks.
+        let [f, a] = fill("\"neutral\"").unwrap();
+        assert_eq!(f, a);
+        assert!(
+            (f - (16.7 / 9.81 - 1.3) / 1000.0 / 500e-6).abs() < 1e-12,
+            "{f}"
+        );
+        let e = fill("true").unwrap_err();
+        assert!(
+            e.message.contains("fore, aft") && e.message.contains("neutral"),
+            "{e}"
+        );
+        let e = fill("1.5").unwrap_err();
+        assert!(e.message.contains("0 <= h < 1"), "{e}");
+        let e = Scenario::parse("duration = 5\nfore = 0.5", "f.toml", &p).unwrap_err();
+        assert!(
+            e.message.contains("{ vent_ratio }"),
+            "the keys a fore table takes: {e}"
+        );
     }
 
     #[test]

@@ -291,3 +291,45 @@ fn tanks_above_the_surface_see_the_atmosphere() {
     }
     assert!(above > 0, "a tank must reach above the surface in this run");
 }
+
+/// The demo platform's pool maneuvers do what their descriptions say: the dive starts
+/// floating, stays near level while the pump is switched between the tanks and then
+/// descends level; the ascent pitches nose up, breaks the surface and ends afloat.
+#[test]
+fn the_pool_maneuvers_dive_from_and_surface_to_the_water_surface() {
+    let (p, v) = demo();
+    let dive = vbs_model::scenario::Scenario::named(&p, "dive").unwrap();
+    assert!(dive.floating);
+    let eq = v.floating_start([0.4, 0.4]).unwrap();
+    assert_eq!(dive.plan.start, eq);
+    let r = simulate(&v, &dive.plan, 1e-8, 0.1);
+    let max_pitch = r
+        .samples
+        .iter()
+        .map(|s| s.y[THETA].to_degrees().abs())
+        .fold(0.0, f64::max);
+    assert!(max_pitch < 10.0, "a nearly fixed pitch: up to {max_pitch}°");
+    assert!(
+        r.last.y[Z] > 2.0 && r.last.y[Z] < 3.35,
+        "in the 3.35 m pool: {}",
+        r.last.y[Z]
+    );
+    assert!(r.last.out.heave_velocity > 0.0, "still descending");
+    let ascent = vbs_model::scenario::Scenario::named(&p, "ascent").unwrap();
+    let r = simulate(&v, &ascent.plan, 1e-8, 0.1);
+    let peak = r
+        .samples
+        .iter()
+        .map(|s| s.y[THETA].to_degrees())
+        .fold(f64::MIN, f64::max);
+    assert!(peak > 20.0, "pitch-up: {peak}°");
+    // Afloat at the end: at rest near its floating equilibrium with the fills it ended with.
+    let end = v.floating_start(r.last.out.fill).unwrap();
+    assert!(
+        (r.last.y[Z] - end.depth).abs() < 0.02,
+        "{} vs {}",
+        r.last.y[Z],
+        end.depth
+    );
+    assert!(r.last.y[Z] < 0.2 && r.last.y[Z] > -0.1);
+}

@@ -109,12 +109,13 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::BadInput(e.to_string()))?,
         None => scenario,
     };
+    let scenario = match args.initial_depth {
+        Some(d) => scenario
+            .with_initial_depth(&params, d)
+            .map_err(|e| CliError::BadInput(e.to_string()))?,
+        None => scenario,
+    };
     let vehicle = Vehicle::from_params(&params).map_err(|e| CliError::BadInput(e.to_string()))?;
-    if scenario.plan.start.depth < 0.0 && !args.quiet {
-        eprintln!(
-            "vbs: warning: the run starts above the surface (Z < 0): no free surface is modelled"
-        );
-    }
     let wants_samples = sink.is_some();
     let started = Instant::now();
     let mut bar: Option<indicatif::ProgressBar> = None;
@@ -509,8 +510,9 @@ fn write_mcap(
         }
         let depth = Depth {
             time_boot_ms: ms(t),
-            pressure_pa: env.p_atm + env.rho * env.g * y[Z],
-            depth_m: y[Z],
+            // The sensor at the CB reads the atmosphere above the surface.
+            pressure_pa: env.p_atm + env.rho * env.g * y[Z].max(0.0),
+            depth_m: y[Z].max(0.0),
             signed: None,
         };
         w.write(Topic::Depth, lt, pt, &depth)

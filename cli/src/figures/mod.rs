@@ -4,6 +4,7 @@
 pub mod actuator;
 pub mod analysis_plots;
 pub mod cabs;
+pub mod pool;
 pub mod sizing;
 pub mod vehicle;
 
@@ -51,7 +52,7 @@ pub struct Spec {
 }
 
 /// Every figure this model can make, in the thesis' order.
-pub const ALL: [Spec; 10] = [
+pub const ALL: [Spec; 11] = [
     Spec {
         number: 2,
         name: "fig02_max_force",
@@ -101,6 +102,11 @@ pub const ALL: [Spec; 10] = [
         number: 14,
         name: "fig14_step_responses",
         build: vehicle::fig14,
+    },
+    Spec {
+        number: 18,
+        name: "fig18_pool_maneuvers",
+        build: pool::fig18,
     },
 ];
 
