@@ -655,7 +655,11 @@ impl Actuator {
         i: f64,
         feed: Feed,
     ) -> PumpModes {
-        if *omega < 0.0 {
+        // A held rotor does not turn: the integrator's round-off can leave it a hair off 0
+        // (1e-87 rad/s), which must not release it silently and stop it again at once (a
+        // spurious `pump_stop` at every input change).
+        let was_held = previous.is_some_and(|(m, _)| m.rotor == Rotor::Held);
+        if *omega < 0.0 || was_held {
             *omega = 0.0;
         }
         let mut pm = previous.map(|(m, _)| *m).unwrap_or_default();

@@ -288,3 +288,48 @@ fn shared_pump_feeds_only_the_selected_tank() {
     assert!(at(2.0).out.current[0] > 0.0 && at(2.0).out.current[1] == 0.0);
     assert!(at(8.0).out.current[1] > 0.0 && at(8.0).out.current[0] == 0.0);
 }
+
+/// A held rotor re-checked at an input change is no event: through the identification
+/// maneuver (vents opened and closed while the pump rests) each pump's `pump_start` and
+/// `pump_stop` alternate, starting with a start. (Round-off used to leave a held rotor at
+/// 1e-87 rad/s, release it silently at a vent change and stop it again at once.)
+#[test]
+fn pump_starts_and_stops_alternate_through_vent_changes() {
+    let p = Params::demo_platform().unwrap();
+    let s = Scenario::parse(
+        include_str!("../../data/identification_scenario.toml"),
+        "identification_scenario.toml",
+        &p,
+    )
+    .unwrap();
+    let r = run(
+        Vehicle::from_params(&p).unwrap(),
+        &s.plan,
+        Options::with_rtol(1e-8),
+        None,
+        |_| {},
+    )
+    .unwrap();
+    // One pump (shared): its events are attributed to the tank it feeds; take them all.
+    let mut running = false;
+    let mut n = 0;
+    for e in &r.events {
+        match e.kind {
+            EventKind::PumpStart => {
+                assert!(!running, "pump_start at {} while running", e.t);
+                running = true;
+                n += 1;
+            }
+            EventKind::PumpStop => {
+                assert!(
+                    running,
+                    "pump_stop at {} without a start: {:?}",
+                    e.t, r.events
+                );
+                running = false;
+            }
+            _ => {}
+        }
+    }
+    assert!(n >= 5, "the maneuver runs the pump several times: {n}");
+}
