@@ -85,7 +85,7 @@
     <ScalarVariable name="vent_ratio" valueReference="1" causality="input" variability="continuous" description="Vent valve area ratio Av/At (0 closed, at most vent_ratio_max)">
       <Real min="0.0" max="1.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="depth" valueReference="2" causality="input" variability="continuous" description="Depth of the tank below the surface (from the vehicle simulator)">
+    <ScalarVariable name="depth" valueReference="2" causality="input" variability="continuous" description="Depth of the tank below the surface (from the vehicle simulator; below 0 the tank is in the air, at atmospheric pressure)">
       <Real unit="m" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="water_volume" valueReference="3" causality="output" variability="continuous" description="Water volume in the tank Vw">

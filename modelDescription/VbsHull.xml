@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="VbsHull" guid="{7cb208a0-ab5b-77b8-5df2-87bf0e90c817}" description="The notional VBS vehicle&apos;s body alone: longitudinal 3-DOF dynamics (MODEL.md section 5) with the two tanks&apos; water masses as inputs and each tank&apos;s depth as outputs." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="VbsHull" guid="{7e369ffd-29a0-da79-5753-33fcb5726932}" description="The notional VBS vehicle&apos;s body alone: longitudinal 3-DOF dynamics (MODEL.md section 5) with the two tanks&apos; water masses as inputs and each tank&apos;s depth as outputs." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="VbsHull" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -82,16 +82,19 @@
     <ScalarVariable name="trim_initial_pitch" valueReference="15" causality="parameter" variability="fixed" initial="exact" description="Start at the static pitch of the initial water (initial_pitch ignored)">
       <Boolean start="true"/>
     </ScalarVariable>
-    <ScalarVariable name="initial_fore_water_mass" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="Water mass in the fore tank for the initial trim, and the input&apos;s value until set">
+    <ScalarVariable name="initial_floating" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="Start at rest floating at the surface, at the stable floating equilibrium of the initial water (initial_depth, initial_pitch and trim_initial_pitch ignored)">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="initial_fore_water_mass" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="Water mass in the fore tank for the initial trim, and the input&apos;s value until set">
       <Real unit="kg" min="0.0" start="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="initial_aft_water_mass" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="Water mass in the aft tank for the initial trim, and the input&apos;s value until set">
+    <ScalarVariable name="initial_aft_water_mass" valueReference="18" causality="parameter" variability="fixed" initial="exact" description="Water mass in the aft tank for the initial trim, and the input&apos;s value until set">
       <Real unit="kg" min="0.0" start="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="rho" valueReference="18" causality="parameter" variability="fixed" initial="exact" description="Water density">
+    <ScalarVariable name="rho" valueReference="19" causality="parameter" variability="fixed" initial="exact" description="Water density">
       <Real unit="kg/m3" min="0.0" start="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="g" valueReference="19" causality="parameter" variability="fixed" initial="exact" description="Gravitational acceleration">
+    <ScalarVariable name="g" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="Gravitational acceleration">
       <Real unit="m/s2" min="0.0" start="9.81"/>
     </ScalarVariable>
   </ModelVariables>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="VbsVehicle" guid="{45c1772e-d6e5-5a81-ebff-3898749cd5ec}" description="The notional VBS vehicle: fore and aft actuators and the 3-DOF longitudinal dynamics, integrated monolithically (MODEL.md sections 1 and 5)." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="VbsVehicle" guid="{2020cfda-3561-10d0-8c66-6c3614cebd35}" description="The notional VBS vehicle: fore and aft actuators and the 3-DOF longitudinal dynamics, integrated monolithically (MODEL.md sections 1 and 5)." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="VbsVehicle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -206,115 +206,118 @@
     <ScalarVariable name="trim_initial_pitch" valueReference="39" causality="parameter" variability="fixed" initial="exact" description="Start at the static pitch of the initial water (initial_pitch ignored)">
       <Boolean start="true"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.tank_volume" valueReference="40" causality="parameter" variability="fixed" initial="exact" description="Tank volume Vt">
+    <ScalarVariable name="initial_floating" valueReference="40" causality="parameter" variability="fixed" initial="exact" description="Start at rest floating at the surface, at the stable floating equilibrium of the initial water (initial_depth, initial_pitch and trim_initial_pitch ignored)">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="fore.tank_volume" valueReference="41" causality="parameter" variability="fixed" initial="exact" description="Tank volume Vt">
       <Real unit="m3" displayUnit="ml" min="0.0" start="0.00025"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.tank_area" valueReference="41" causality="parameter" variability="fixed" initial="exact" description="Tank cross-section At (vent nozzle inlet)">
+    <ScalarVariable name="fore.tank_area" valueReference="42" causality="parameter" variability="fixed" initial="exact" description="Tank cross-section At (vent nozzle inlet)">
       <Real unit="m2" min="0.0" start="0.00302"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.precharge" valueReference="42" causality="parameter" variability="fixed" initial="exact" description="Captive-air precharge Pg0 (absolute); wins over eq. 3">
+    <ScalarVariable name="fore.precharge" valueReference="43" causality="parameter" variability="fixed" initial="exact" description="Captive-air precharge Pg0 (absolute); wins over eq. 3">
       <Real unit="Pa" displayUnit="bar" min="0.0" start="435187.50000000006"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.pressure_limit" valueReference="43" causality="parameter" variability="fixed" initial="exact" description="Tank pressure rating Pg,f (absolute)">
+    <ScalarVariable name="fore.pressure_limit" valueReference="44" causality="parameter" variability="fixed" initial="exact" description="Tank pressure rating Pg,f (absolute)">
       <Real unit="Pa" displayUnit="bar" min="0.0" start="2500000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.initial_fill" valueReference="44" causality="parameter" variability="fixed" initial="exact" description="Initial fill fraction Vw/Vt">
+    <ScalarVariable name="fore.initial_fill" valueReference="45" causality="parameter" variability="fixed" initial="exact" description="Initial fill fraction Vw/Vt">
       <Real min="0.0" max="1.0" start="0.4"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.nominal_voltage" valueReference="45" causality="parameter" variability="fixed" initial="exact" description="Nominal motor voltage (default of the analyses)">
+    <ScalarVariable name="fore.nominal_voltage" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="Nominal motor voltage (default of the analyses)">
       <Real unit="V" min="0.0" start="18.0"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.tubing_area" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="Tubing cross-section Ap (pump outlet)">
+    <ScalarVariable name="fore.tubing_area" valueReference="47" causality="parameter" variability="fixed" initial="exact" description="Tubing cross-section Ap (pump outlet)">
       <Real unit="m2" min="0.0" start="5.7e-6"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.nozzle_efficiency" valueReference="47" causality="parameter" variability="fixed" initial="exact" description="Vent nozzle efficiency eta">
+    <ScalarVariable name="fore.nozzle_efficiency" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="Vent nozzle efficiency eta">
       <Real min="0.0" max="1.0" start="0.9"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.vent_ratio_max" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="Vent area ratio Av/At of the fully open valve">
+    <ScalarVariable name="fore.vent_ratio_max" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="Vent area ratio Av/At of the fully open valve">
       <Real min="0.0" max="1.0" start="0.0003"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.pump_displacement" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="Pump displacement delta per revolution">
+    <ScalarVariable name="fore.pump_displacement" valueReference="50" causality="parameter" variability="fixed" initial="exact" description="Pump displacement delta per revolution">
       <Real unit="m3/rev" displayUnit="ml/rev" min="0.0" start="7e-8"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.volumetric_efficiency" valueReference="50" causality="parameter" variability="fixed" initial="exact" description="Pump volumetric efficiency mu">
+    <ScalarVariable name="fore.volumetric_efficiency" valueReference="51" causality="parameter" variability="fixed" initial="exact" description="Pump volumetric efficiency mu">
       <Real min="0.0" max="1.0" start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.motor_torque_constant" valueReference="51" causality="parameter" variability="fixed" initial="exact" description="Motor torque constant Ke">
+    <ScalarVariable name="fore.motor_torque_constant" valueReference="52" causality="parameter" variability="fixed" initial="exact" description="Motor torque constant Ke">
       <Real unit="N.m/A" min="0.0" start="0.01772"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.motor_speed_constant" valueReference="52" causality="parameter" variability="fixed" initial="exact" description="Motor speed (back-EMF) constant Kb">
+    <ScalarVariable name="fore.motor_speed_constant" valueReference="53" causality="parameter" variability="fixed" initial="exact" description="Motor speed (back-EMF) constant Kb">
       <Real unit="V.s/rad" min="0.0" start="0.01772"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.motor_resistance" valueReference="53" causality="parameter" variability="fixed" initial="exact" description="Motor resistance R">
+    <ScalarVariable name="fore.motor_resistance" valueReference="54" causality="parameter" variability="fixed" initial="exact" description="Motor resistance R">
       <Real unit="Ohm" min="0.0" start="13.8"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.motor_inductance" valueReference="54" causality="parameter" variability="fixed" initial="exact" description="Motor inductance L">
+    <ScalarVariable name="fore.motor_inductance" valueReference="55" causality="parameter" variability="fixed" initial="exact" description="Motor inductance L">
       <Real unit="H" min="0.0" start="0.00089"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.inertia" valueReference="55" causality="parameter" variability="fixed" initial="exact" description="Motor and pump inertia J">
+    <ScalarVariable name="fore.inertia" valueReference="56" causality="parameter" variability="fixed" initial="exact" description="Motor and pump inertia J">
       <Real unit="kg.m2" min="0.0" start="8.4e-7"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.viscous_damping" valueReference="56" causality="parameter" variability="fixed" initial="exact" description="Motor viscous damping Bv">
+    <ScalarVariable name="fore.viscous_damping" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="Motor viscous damping Bv">
       <Real unit="N.m.s/rad" min="0.0" start="1.75e-7"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.tank_volume" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="Tank volume Vt">
+    <ScalarVariable name="aft.tank_volume" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="Tank volume Vt">
       <Real unit="m3" displayUnit="ml" min="0.0" start="0.00025"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.tank_area" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="Tank cross-section At (vent nozzle inlet)">
+    <ScalarVariable name="aft.tank_area" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="Tank cross-section At (vent nozzle inlet)">
       <Real unit="m2" min="0.0" start="0.00302"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.precharge" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="Captive-air precharge Pg0 (absolute); wins over eq. 3">
+    <ScalarVariable name="aft.precharge" valueReference="60" causality="parameter" variability="fixed" initial="exact" description="Captive-air precharge Pg0 (absolute); wins over eq. 3">
       <Real unit="Pa" displayUnit="bar" min="0.0" start="435187.50000000006"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.pressure_limit" valueReference="60" causality="parameter" variability="fixed" initial="exact" description="Tank pressure rating Pg,f (absolute)">
+    <ScalarVariable name="aft.pressure_limit" valueReference="61" causality="parameter" variability="fixed" initial="exact" description="Tank pressure rating Pg,f (absolute)">
       <Real unit="Pa" displayUnit="bar" min="0.0" start="2500000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.initial_fill" valueReference="61" causality="parameter" variability="fixed" initial="exact" description="Initial fill fraction Vw/Vt">
+    <ScalarVariable name="aft.initial_fill" valueReference="62" causality="parameter" variability="fixed" initial="exact" description="Initial fill fraction Vw/Vt">
       <Real min="0.0" max="1.0" start="0.4"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.nominal_voltage" valueReference="62" causality="parameter" variability="fixed" initial="exact" description="Nominal motor voltage (default of the analyses)">
+    <ScalarVariable name="aft.nominal_voltage" valueReference="63" causality="parameter" variability="fixed" initial="exact" description="Nominal motor voltage (default of the analyses)">
       <Real unit="V" min="0.0" start="18.0"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.tubing_area" valueReference="63" causality="parameter" variability="fixed" initial="exact" description="Tubing cross-section Ap (pump outlet)">
+    <ScalarVariable name="aft.tubing_area" valueReference="64" causality="parameter" variability="fixed" initial="exact" description="Tubing cross-section Ap (pump outlet)">
       <Real unit="m2" min="0.0" start="5.7e-6"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.nozzle_efficiency" valueReference="64" causality="parameter" variability="fixed" initial="exact" description="Vent nozzle efficiency eta">
+    <ScalarVariable name="aft.nozzle_efficiency" valueReference="65" causality="parameter" variability="fixed" initial="exact" description="Vent nozzle efficiency eta">
       <Real min="0.0" max="1.0" start="0.9"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.vent_ratio_max" valueReference="65" causality="parameter" variability="fixed" initial="exact" description="Vent area ratio Av/At of the fully open valve">
+    <ScalarVariable name="aft.vent_ratio_max" valueReference="66" causality="parameter" variability="fixed" initial="exact" description="Vent area ratio Av/At of the fully open valve">
       <Real min="0.0" max="1.0" start="0.0003"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.pump_displacement" valueReference="66" causality="parameter" variability="fixed" initial="exact" description="Pump displacement delta per revolution">
+    <ScalarVariable name="aft.pump_displacement" valueReference="67" causality="parameter" variability="fixed" initial="exact" description="Pump displacement delta per revolution">
       <Real unit="m3/rev" displayUnit="ml/rev" min="0.0" start="7e-8"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.volumetric_efficiency" valueReference="67" causality="parameter" variability="fixed" initial="exact" description="Pump volumetric efficiency mu">
+    <ScalarVariable name="aft.volumetric_efficiency" valueReference="68" causality="parameter" variability="fixed" initial="exact" description="Pump volumetric efficiency mu">
       <Real min="0.0" max="1.0" start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.motor_torque_constant" valueReference="68" causality="parameter" variability="fixed" initial="exact" description="Motor torque constant Ke">
+    <ScalarVariable name="aft.motor_torque_constant" valueReference="69" causality="parameter" variability="fixed" initial="exact" description="Motor torque constant Ke">
       <Real unit="N.m/A" min="0.0" start="0.01772"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.motor_speed_constant" valueReference="69" causality="parameter" variability="fixed" initial="exact" description="Motor speed (back-EMF) constant Kb">
+    <ScalarVariable name="aft.motor_speed_constant" valueReference="70" causality="parameter" variability="fixed" initial="exact" description="Motor speed (back-EMF) constant Kb">
       <Real unit="V.s/rad" min="0.0" start="0.01772"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.motor_resistance" valueReference="70" causality="parameter" variability="fixed" initial="exact" description="Motor resistance R">
+    <ScalarVariable name="aft.motor_resistance" valueReference="71" causality="parameter" variability="fixed" initial="exact" description="Motor resistance R">
       <Real unit="Ohm" min="0.0" start="13.8"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.motor_inductance" valueReference="71" causality="parameter" variability="fixed" initial="exact" description="Motor inductance L">
+    <ScalarVariable name="aft.motor_inductance" valueReference="72" causality="parameter" variability="fixed" initial="exact" description="Motor inductance L">
       <Real unit="H" min="0.0" start="0.00089"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.inertia" valueReference="72" causality="parameter" variability="fixed" initial="exact" description="Motor and pump inertia J">
+    <ScalarVariable name="aft.inertia" valueReference="73" causality="parameter" variability="fixed" initial="exact" description="Motor and pump inertia J">
       <Real unit="kg.m2" min="0.0" start="8.4e-7"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.viscous_damping" valueReference="73" causality="parameter" variability="fixed" initial="exact" description="Motor viscous damping Bv">
+    <ScalarVariable name="aft.viscous_damping" valueReference="74" causality="parameter" variability="fixed" initial="exact" description="Motor viscous damping Bv">
       <Real unit="N.m.s/rad" min="0.0" start="1.75e-7"/>
     </ScalarVariable>
-    <ScalarVariable name="rho" valueReference="74" causality="parameter" variability="fixed" initial="exact" description="Water density">
+    <ScalarVariable name="rho" valueReference="75" causality="parameter" variability="fixed" initial="exact" description="Water density">
       <Real unit="kg/m3" min="0.0" start="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="g" valueReference="75" causality="parameter" variability="fixed" initial="exact" description="Gravitational acceleration">
+    <ScalarVariable name="g" valueReference="76" causality="parameter" variability="fixed" initial="exact" description="Gravitational acceleration">
       <Real unit="m/s2" min="0.0" start="9.81"/>
     </ScalarVariable>
-    <ScalarVariable name="p_atm" valueReference="76" causality="parameter" variability="fixed" initial="exact" description="Atmospheric pressure at the surface">
+    <ScalarVariable name="p_atm" valueReference="77" causality="parameter" variability="fixed" initial="exact" description="Atmospheric pressure at the surface">
       <Real unit="Pa" displayUnit="bar" min="0.0" start="101325.0"/>
     </ScalarVariable>
   </ModelVariables>

@@ -22,7 +22,7 @@ pub fn variables(p: &Params) -> Vec<Var> {
         Var::input(
             "depth",
             Some("m"),
-            "Depth of the tank below the surface (from the vehicle simulator)",
+            "Depth of the tank below the surface (from the vehicle simulator; below 0 the tank is in the air, at atmospheric pressure)",
         ),
     ];
     v.extend(actuator_outputs(""));

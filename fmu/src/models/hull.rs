@@ -4,7 +4,7 @@
 use super::model::{FmuModel, LoggedEvent, Model, drain_events, options};
 use super::table::{Table, group};
 use super::vehicle::{
-    BodyOut, BodyOutRefs, TankDepth, TankDepthRefs, body_outputs, start_parameters,
+    BodyOut, BodyOutRefs, TankDepth, TankDepthRefs, body_outputs, floating_pose, start_parameters,
 };
 use crate::vars::{Causality, Var, environment_parameters};
 use vbs_model::hull::HullStepper;
@@ -114,15 +114,17 @@ impl FmuModel for HullFmu {
                 initial[k]
             };
         }
-        let pitch = if table.flag("trim_initial_pitch")? {
-            body.static_pitch([
-                initial[0] / p.environment.rho,
-                initial[1] / p.environment.rho,
-            ])
+        let vw0 = [
+            initial[0] / p.environment.rho,
+            initial[1] / p.environment.rho,
+        ];
+        let (depth, pitch) = if table.flag("initial_floating")? {
+            floating_pose(&body, vw0)?
+        } else if table.flag("trim_initial_pitch")? {
+            (table.value("initial_depth")?, body.static_pitch(vw0))
         } else {
-            table.value("initial_pitch")?
+            (table.value("initial_depth")?, table.value("initial_pitch")?)
         };
-        let depth = table.value("initial_depth")?;
         let stepper =
             HullRun::stepper(body, mass, depth, pitch, options()).map_err(|e| e.to_string())?;
         Ok(Self {

@@ -9,6 +9,7 @@ use vbs_model::maneuver::{
     ENERGY0, Inputs, Q, Start, Stepper, THETA, U, VOLUME0, Vehicle, W, X, Z,
 };
 use vbs_model::params::{Params, Rule, Tank};
+use vbs_model::vehicle::Body;
 use vbs_model::words::Reader;
 
 /// The sides, in the order of the model's arrays.
@@ -110,7 +111,18 @@ pub fn start_parameters(p: &Params) -> Vec<Var> {
             true,
             "Start at the static pitch of the initial water (initial_pitch ignored)",
         ),
+        Var::bool_parameter(
+            "initial_floating",
+            false,
+            "Start at rest floating at the surface, at the stable floating equilibrium of the initial water (initial_depth, initial_pitch and trim_initial_pitch ignored)",
+        ),
     ]
+}
+
+/// The floating start of `body` with water `vw`, or the error the master sees.
+pub fn floating_pose(body: &Body, vw: [f64; 2]) -> Result<(f64, f64), String> {
+    body.floating_equilibrium(vw)
+        .map_err(|e| format!("initial_floating: {e}"))
 }
 
 group!(
@@ -168,14 +180,27 @@ impl FmuModel for VehicleFmu {
         vehicle.act_aft = Actuator::from_params(&pa);
         let vent_max = [pf.actuator.vent_ratio_max, pa.actuator.vent_ratio_max];
         let fill = [pf.actuator.initial_fill, pa.actuator.initial_fill];
-        let start = Start {
-            depth: table.value("initial_depth")?,
-            pitch: if table.flag("trim_initial_pitch")? {
-                None
-            } else {
-                Some(table.value("initial_pitch")?)
-            },
-            fill,
+        let start = if table.flag("initial_floating")? {
+            let vw = [
+                fill[0] * vehicle.act.tank_volume,
+                fill[1] * vehicle.act_aft.tank_volume,
+            ];
+            let (depth, pitch) = floating_pose(&vehicle.body, vw)?;
+            Start {
+                depth,
+                pitch: Some(pitch),
+                fill,
+            }
+        } else {
+            Start {
+                depth: table.value("initial_depth")?,
+                pitch: if table.flag("trim_initial_pitch")? {
+                    None
+                } else {
+                    Some(table.value("initial_pitch")?)
+                },
+                fill,
+            }
         };
         let vw0 = [
             fill[0] * vehicle.act.tank_volume,
