@@ -1,7 +1,8 @@
 """fmpy drives the FMUs (INTERFACES.md §2 conformance, run by fmu/tests/python.rs).
 
 1. `fmpy validate` finds no problems in any of the three FMUs.
-2. VbsVehicle through fmpy's simulate_fmu, the three Fig. 14 maneuvers as input step changes,
+2. VbsVehicle through fmpy's simulate_fmu, the three Fig. 14 maneuvers and a dive from floating
+   and surfacing (initial_floating) as input step changes,
    at 1 ms, 100 ms and the default output interval, agrees with `vbs simulate` of a scenario
    file with the same timed inputs: depth and pitch to 1e-6 relative, with floors of 1e-6 m
    and 1e-5 deg.
@@ -38,6 +39,16 @@ MANEUVERS = {
     "pitch_depth": [(0.0, {"fore.voltage": 12.0})],
     "depth": [(0.0, {"fore.voltage": 14.0, "aft.voltage": 14.0}), (52.3, {"fore.voltage": 0.0, "aft.voltage": 0.0})],
 }
+# Across the free surface: VbsVehicle started floating (initial_floating, both tanks at 0.2:
+# light) dives with both pumps on, then surfaces with both vents open (as fmu/tests/surface.rs
+# does through the Rust importer).
+FLOATING = {
+    "float_dive_surface": [(0.0, {}), (1.0, {"fore.voltage": 14.0, "aft.voltage": 14.0}),
+                           (12.0, {"fore.voltage": 0.0, "aft.voltage": 0.0}),
+                           (25.0, {"fore.vent_ratio": 7.8e-5, "aft.vent_ratio": 7.8e-5}),
+                           (30.0, {"fore.vent_ratio": 0.0, "aft.vent_ratio": 0.0})],
+}
+FLOATING_START = {"initial_floating": True, "fore.initial_fill": 0.2, "aft.initial_fill": 0.2}
 INPUTS = ["fore.voltage", "fore.vent_ratio", "aft.voltage", "aft.vent_ratio"]
 DURATION = 60.0
 
@@ -45,7 +56,8 @@ DURATION = 60.0
 def scenario_file(name, steps):
     path = os.path.join(work, f"{name}.toml")
     side = lambda k: k.split(".")
-    lines = ["initial_depth = 5.0", f"duration = {DURATION}"]
+    start = ['initial_depth = "float"', "initial_fill = 0.2"] if name in FLOATING else ["initial_depth = 5.0"]
+    lines = start + [f"duration = {DURATION}"]
     first = {}
     for k, v in steps[0][1].items():
         s, f = side(k)
@@ -90,11 +102,12 @@ def input_signal(steps):
 
 
 vehicle = os.path.join(fmu_dir, "VbsVehicle.fmu")
-for name, steps in MANEUVERS.items():
+for name, steps in list(MANEUVERS.items()) + list(FLOATING.items()):
     ref = reference(name, steps)
+    start = FLOATING_START if name in FLOATING else {}
     for interval in [0.001, 0.1, None]:
         r = simulate_fmu(vehicle, stop_time=DURATION, output_interval=interval, input=input_signal(steps),
-                         output=["depth", "pitch"])
+                         output=["depth", "pitch"], start_values=start)
         worst_z = worst_th = 0.0
         for row in r:
             key = round(row["time"] * 1000)
@@ -111,6 +124,9 @@ for name, steps in MANEUVERS.items():
             worst_z, worst_th = max(worst_z, dz), max(worst_th, dth)
         print(f"{name}: output interval {interval}: {len(r)} rows, worst |dZ| = {worst_z:.2e} m, "
               f"|dtheta| = {worst_th:.2e} deg against vbs simulate")
+        if name in FLOATING and not (min(r["depth"]) < 0.1 and max(r["depth"]) > 1.0):
+            failures.append(f"{name}: expected a float, a dive past 1 m and a surfacing: depth "
+                            f"{min(r['depth'])}..{max(r['depth'])}")
 
 # Serialize with fmpy, deserialize into a fresh instance, continue: bit for bit.
 md = read_model_description(vehicle)
