@@ -266,6 +266,12 @@ pub struct FitArgs {
     /// `H` or `HF,HA`.
     #[arg(long, default_value = "params", value_name = "params|neutral|H|HF,HA")]
     pub initial_fill: String,
+    /// How the logged run starts: `rest` (at rest at the first logged depth and pitch, fitted
+    /// alongside), `float` (at rest floating at the surface: the floating equilibrium of each
+    /// parameter set and its fills), or `auto` (float when the first logged samples have the
+    /// vehicle at the surface).
+    #[arg(long, default_value = "auto", value_parser = ["auto", "rest", "float"])]
+    pub start: String,
     /// Depth noise [m] (default: estimated from the log).
     #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub sigma_depth: Option<f64>,

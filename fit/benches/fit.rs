@@ -12,7 +12,7 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use common::{log_of, neutral_fill, plan, truth};
+use common::{log_of, plan, truth};
 use std::time::Instant;
 use vbs_fit::{FitOptions, InitialFill, extract, fit};
 use vbs_model::maneuver::Start;
@@ -20,7 +20,7 @@ use vbs_model::params::Params;
 
 fn main() {
     let truth = truth();
-    let plan = plan(neutral_fill(&truth));
+    let plan = plan(&truth);
     let log = log_of(&truth, &plan, 20.0, [0.002, 0.1f64.to_radians(), 0.01], 11);
     // Three free; the other three known (at the truth).
     let free: Vec<String> = [
@@ -37,7 +37,7 @@ fn main() {
     }
     let data = extract(&log, &base).unwrap();
     let opts = FitOptions {
-        initial_fill: InitialFill::Neutral,
+        initial_fill: InitialFill::Params,
         ..FitOptions::default()
     };
     // Baseline: one simulation of the log.

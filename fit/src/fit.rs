@@ -19,6 +19,11 @@ pub const FIT_RTOL: f64 = 1e-8;
 pub const FORWARD_STEP: f64 = 1e-4;
 /// Relative step of the central-difference Jacobian to start from (≈ ∛[`FIT_RTOL`]).
 pub const CENTRAL_STEP: f64 = 2e-3;
+/// Relative tolerance of the optimiser's stop on the cost and on the step (its default,
+/// 30 ε, polishes the last digits through the simulations' round-off for hundreds of
+/// evaluations; 1e-10 is far below any standard error and any change of the cost a
+/// statistic sees).
+pub const LM_TOLERANCE: f64 = 1e-10;
 /// Correlation above which two parameters are reported as not separable.
 pub const CORRELATION_LIMIT: f64 = 0.99;
 
@@ -154,7 +159,8 @@ pub fn predict(params: &Params, data: &LogData, start: Start) -> Result<Predicti
         s.cover(t).map_err(|e| e.to_string())?;
         let y = s.state_at(t);
         match kind {
-            1 => p.depth[i] = y[Z],
+            // The depth sensor at the CB reads the atmosphere above the surface.
+            1 => p.depth[i] = y[Z].max(0.0),
             2 => p.pitch[i] = y[THETA],
             _ => p.current[i] = y[CURRENT0] + y[CURRENT0 + 3],
         }
@@ -162,13 +168,23 @@ pub fn predict(params: &Params, data: &LogData, start: Start) -> Result<Predicti
     Ok(p)
 }
 
+/// How the logged run starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StartSpec {
+    /// At rest at the logged depth and pitch (the start coordinates, when free, move them).
+    pub logged: Start,
+    /// The tanks' fills.
+    pub initial_fill: InitialFill,
+    /// Floating at rest instead: the floating equilibrium of each parameter set's fills.
+    pub floating: bool,
+}
+
 /// The problem as the optimiser sees it.
 pub struct Problem<'a> {
     base: Params,
     free: &'a [Free],
     data: &'a LogData,
-    start: Start,
-    initial_fill: InitialFill,
+    start: StartSpec,
     sigma: [f64; 3],
     x: DVector<f64>,
     /// Residuals at `x` (cached: the optimiser asks for them and then the Jacobian).
@@ -184,8 +200,7 @@ impl<'a> Problem<'a> {
         base: Params,
         free: &'a [Free],
         data: &'a LogData,
-        start: Start,
-        initial_fill: InitialFill,
+        start: StartSpec,
         sigma: [f64; 3],
         progress: &'a dyn Fn(usize),
     ) -> Self {
@@ -196,7 +211,6 @@ impl<'a> Problem<'a> {
             free,
             data,
             start,
-            initial_fill,
             sigma,
             x,
             r: RefCell::new(None),
@@ -223,10 +237,11 @@ impl<'a> Problem<'a> {
     }
 
     /// The start at coordinates `x` and their parameter set (the fills follow
-    /// `actuator.initial_fill`).
-    pub fn start_at(&self, x: &DVector<f64>, p: &Params) -> Start {
+    /// `actuator.initial_fill` or the option; a floating start is the floating equilibrium of
+    /// those fills, None where the set is heavy at them).
+    pub fn start_at(&self, x: &DVector<f64>, p: &Params) -> Option<Start> {
         let h = p.actuator.initial_fill;
-        let fill = match self.initial_fill {
+        let fill = match self.start.initial_fill {
             InitialFill::Params => [h, h],
             InitialFill::Fixed(f) => f,
             InitialFill::Neutral => match Vehicle::from_params(p) {
@@ -237,7 +252,13 @@ impl<'a> Problem<'a> {
                 Err(_) => [h, h],
             },
         };
-        let mut start = Start { fill, ..self.start };
+        if self.start.floating {
+            return Vehicle::from_params(p).ok()?.floating_start(fill).ok();
+        }
+        let mut start = Start {
+            fill,
+            ..self.start.logged
+        };
         for (f, xi) in self.free.iter().zip(x.iter()) {
             match f.target {
                 Target::StartDepth => start.depth = f.transform.to_p(*xi),
@@ -245,7 +266,7 @@ impl<'a> Problem<'a> {
                 Target::Param(_) => {}
             }
         }
-        start
+        Some(start)
     }
 
     /// Weighted residuals at `x`.
@@ -254,7 +275,7 @@ impl<'a> Problem<'a> {
         let n = self.simulations.get() + 1;
         self.simulations.set(n);
         (self.progress)(n);
-        let pred = predict(&p, self.data, self.start_at(x, &p)).ok()?;
+        let pred = predict(&p, self.data, self.start_at(x, &p)?).ok()?;
         Some(weighted(&pred, self.data, self.sigma))
     }
 
@@ -403,6 +424,9 @@ pub struct FitResult {
     pub params: Params,
     /// Starts tried.
     pub starts: usize,
+    /// The run started floating at rest (the start is each parameter set's floating
+    /// equilibrium; `start` then holds the best set's pose, derived, without errors).
+    pub floating: bool,
 }
 
 /// Fit options.
@@ -417,6 +441,10 @@ pub struct FitOptions {
     pub start: Option<(f64, f64)>,
     /// The tanks' fills at the start.
     pub initial_fill: InitialFill,
+    /// Whether the log starts with the vehicle floating at rest (then the start is the
+    /// floating equilibrium of each parameter set tried and its fills); None: decided from
+    /// the log (floating when the logged start has the vehicle at the surface).
+    pub floating: Option<bool>,
 }
 
 /// The tanks' fills at the start of the logged run (a log does not carry them).
@@ -438,6 +466,7 @@ impl Default for FitOptions {
             max_starts: 4,
             start: None,
             initial_fill: InitialFill::Params,
+            floating: None,
         }
     }
 }
@@ -465,6 +494,76 @@ pub fn logged_start(data: &LogData, params: &Params) -> Start {
         depth: mean_before(&data.depth, first_change).unwrap_or(0.0),
         pitch: mean_before(&data.pitch, first_change),
         fill: [h, h],
+    }
+}
+
+/// Whether the vehicle of `params` at the logged start is at the surface (a buoyant
+/// component not fully under water): then at rest it can only be floating.
+pub fn starts_at_surface(params: &Params, start: &Start) -> bool {
+    Vehicle::from_params(params).is_ok_and(|v| {
+        !v.body
+            .immersion(start.depth, start.pitch.unwrap_or(0.0))
+            .submerged
+    })
+}
+
+/// What a partial fit needs: the whole problem's pieces.
+struct Stage<'a> {
+    params: &'a Params,
+    free: &'a [Free],
+    start: StartSpec,
+    progress: &'a dyn Fn(usize),
+}
+
+impl Stage<'_> {
+    /// The coordinates `part` of `free` fitted alone (the others held at `x0`) with noise
+    /// levels `sigma` (an infinite one leaves its signal out): `x0` with them replaced where
+    /// the fit ran and ended finite, and the simulations it took.
+    fn fit_part(
+        &self,
+        data: &LogData,
+        x0: &[f64],
+        part: &[usize],
+        sigma: [f64; 3],
+    ) -> (Vec<f64>, usize) {
+        let mut base = self.params.clone();
+        let mut start = self.start;
+        for (k, f) in self.free.iter().enumerate() {
+            if part.contains(&k) {
+                continue;
+            }
+            match &f.target {
+                Target::Param(key) => {
+                    if base.set(key, f.transform.to_p(x0[k])).is_err() {
+                        return (x0.to_vec(), 0);
+                    }
+                }
+                Target::StartDepth => start.logged.depth = f.transform.to_p(x0[k]),
+                Target::StartPitch => start.logged.pitch = Some(f.transform.to_p(x0[k])),
+            }
+        }
+        let sub: Vec<Free> = part.iter().map(|&k| self.free[k].clone()).collect();
+        let mut problem = Problem::new(base, &sub, data, start, sigma, self.progress);
+        problem.set_params(&DVector::from_iterator(
+            part.len(),
+            part.iter().map(|&k| x0[k]),
+        ));
+        if problem.residuals().is_none() {
+            return (x0.to_vec(), problem.simulations.get());
+        }
+        let (problem, report) = LevenbergMarquardt::new()
+            .with_patience(60)
+            .with_ftol(LM_TOLERANCE)
+            .with_xtol(LM_TOLERANCE)
+            .minimize(problem);
+        let sims = problem.simulations.get();
+        let mut x = x0.to_vec();
+        if report.objective_function.is_finite() {
+            for (&k, v) in part.iter().zip(problem.params().iter()) {
+                x[k] = *v;
+            }
+        }
+        (x, sims)
     }
 }
 
@@ -543,26 +642,75 @@ pub fn fit(
         start.depth = z;
         start.pitch = Some(th);
     }
-    let free = coordinates(params, free_keys, &start, opts.start.is_some())?;
-    let lm = LevenbergMarquardt::new().with_patience(60);
+    let floating = opts
+        .floating
+        .unwrap_or_else(|| opts.start.is_none() && starts_at_surface(params, &start));
+    if floating && opts.initial_fill == InitialFill::Neutral {
+        return Err("--initial-fill neutral: the log starts floating at the surface, which a vehicle at its neutral fills (W = B) cannot do; give the fills (H or HF,HA), use the params' (`params`), or free actuator.initial_fill".into());
+    }
+    let free = coordinates(params, free_keys, &start, opts.start.is_some() || floating)?;
+    let spec = StartSpec {
+        logged: start,
+        initial_fill: opts.initial_fill,
+        floating,
+    };
+    let lm = LevenbergMarquardt::new()
+        .with_patience(60)
+        .with_ftol(LM_TOLERANCE)
+        .with_xtol(LM_TOLERANCE);
     let mut best: Option<(f64, DVector<f64>, bool, usize)> = None;
     let mut simulations = 0;
     let mut starts = 0;
-    let x0: Vec<f64> = free.iter().map(|f| f.transform.to_x(f.initial)).collect();
+    let mut x0: Vec<f64> = free.iter().map(|f| f.transform.to_x(f.initial)).collect();
     let m = data.depth.len() + data.pitch.len() + data.current.len();
+    // The pump's current first: the motor and pump show in the current almost alone (the
+    // depth moves the ambient a little), so those parameters fitted to the current by
+    // themselves start the whole fit near them; a fit from the file's values can otherwise
+    // land in a local minimum where a wrong pump is made up for by a wrong trim.
+    // Then the rest (vent, trim, start) on every signal with the pump held there, and only
+    // then everything together.
+    let pump: Vec<usize> = (0..free.len())
+        .filter(|&k| PUMP_KEYS.contains(&free[k].key.as_str()))
+        .collect();
+    let rest: Vec<usize> = (0..free.len()).filter(|k| !pump.contains(k)).collect();
+    let stage = Stage {
+        params,
+        free: &free,
+        start: spec,
+        progress,
+    };
+    // The current before the first vent opening depends on the motor, the pump and the fills
+    // alone (not on the vent or the trim): fit the pump there where it runs long enough.
+    let early = data.until(data.first_vent_opening());
+    let window = if early.current.len() >= 20 * pump.len().max(1)
+        && early
+            .inputs
+            .iter()
+            .any(|(_, u)| u.voltage.iter().any(|v| *v > 0.0))
+    {
+        &early
+    } else {
+        data
+    };
+    if !pump.is_empty()
+        && data.current.len() >= 2 * pump.len()
+        && unexcited_channel(&free[pump[0]].key, data).is_none()
+    {
+        let (x, sims) =
+            stage.fit_part(window, &x0, &pump, [f64::INFINITY, f64::INFINITY, sigma[2]]);
+        simulations += sims;
+        x0 = x;
+        if !rest.is_empty() {
+            let (x, sims) = stage.fit_part(data, &x0, &rest, sigma);
+            simulations += sims;
+            x0 = x;
+        }
+    }
     // Start from the params file; restart from spread points while the fit stays poor (a
     // reduced chi-square far above 1: a local minimum, or a model that does not fit).
     let spreads = [0.0, 0.3, -0.3, 0.6];
     let new_problem = || {
-        Problem::new(
-            params.clone(),
-            &free,
-            data,
-            start,
-            opts.initial_fill,
-            sigma,
-            progress,
-        )
+        Problem::new(params.clone(), &free, data, spec, sigma, progress)
     };
     for (s, spread) in spreads.iter().enumerate().take(opts.max_starts.max(1)) {
         let mut problem = new_problem();
@@ -612,7 +760,32 @@ pub fn fit(
     let best_params = problem
         .params_at(&x)
         .ok_or("the optimum is not a valid parameter set")?;
-    let prediction = predict(&best_params, data, problem.start_at(&x, &best_params))?;
+    let mut start_estimates_floating = Vec::new();
+    let best_start = problem
+        .start_at(&x, &best_params)
+        .ok_or("the optimum has no floating equilibrium at its fills")?;
+    let prediction = predict(&best_params, data, best_start)?;
+    if floating {
+        let logged = logged_start(data, params);
+        for (key, value, initial) in [
+            (START_DEPTH, best_start.depth, logged.depth),
+            (
+                START_PITCH,
+                best_start.pitch.unwrap_or(0.0),
+                logged.pitch.unwrap_or(0.0),
+            ),
+        ] {
+            start_estimates_floating.push((
+                key.to_string(),
+                Estimate {
+                    value,
+                    initial,
+                    std_error: None,
+                    ci95: None,
+                },
+            ));
+        }
+    }
     simulations += 1;
     let n = free.len();
     let s2 = 2.0 * cost / m.saturating_sub(n).max(1) as f64;
@@ -627,7 +800,7 @@ pub fn fit(
         .filter(|f| matches!(f.target, Target::Param(_)))
         .count();
     let mut estimates = Vec::new();
-    let mut start_estimates = Vec::new();
+    let mut start_estimates = std::mem::take(&mut start_estimates_floating);
     for (k, f) in free.iter().enumerate() {
         let value = f.transform.to_p(x[k]);
         let (std_error, ci95) = match u.std_error[k] {
@@ -658,12 +831,6 @@ pub fn fit(
     }
     if !converged {
         warnings.push("the optimiser did not report convergence".into());
-    }
-    if let Some(i) = data.depth.v.iter().position(|z| *z <= 0.0) {
-        warnings.push(format!(
-            "the log reaches the surface (depth {:.3} m at t = {:.2} s): the model has no free surface, so it cannot follow the vehicle there; fit a log that stays submerged",
-            data.depth.v[i], data.depth.t[i]
-        ));
     }
     if data.truncated {
         warnings
@@ -697,6 +864,7 @@ pub fn fit(
         prediction,
         params: best_params,
         starts,
+        floating,
     })
 }
 

@@ -50,6 +50,40 @@ pub struct LogData {
     pub input_source: &'static str,
 }
 
+impl Series {
+    /// The samples at or before `t`.
+    pub fn until(&self, t: f64) -> Series {
+        let n = self.t.partition_point(|x| *x <= t);
+        Series {
+            t: self.t[..n].to_vec(),
+            v: self.v[..n].to_vec(),
+        }
+    }
+}
+
+impl LogData {
+    /// The log's first `t` seconds: its samples and input changes at or before `t`.
+    pub fn until(&self, t: f64) -> LogData {
+        LogData {
+            depth: self.depth.until(t),
+            pitch: self.pitch.until(t),
+            current: self.current.until(t),
+            inputs: self.inputs.iter().filter(|c| c.0 <= t).copied().collect(),
+            t_end: self.t_end.min(t),
+            truncated: self.truncated,
+            input_source: self.input_source,
+        }
+    }
+
+    /// When a vent first opens (infinity if none does).
+    pub fn first_vent_opening(&self) -> f64 {
+        self.inputs
+            .iter()
+            .find(|(_, u)| u.vent_ratio.iter().any(|k| *k > 0.0))
+            .map_or(f64::INFINITY, |c| c.0)
+    }
+}
+
 /// Why a log cannot be fitted.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LogError {

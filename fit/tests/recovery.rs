@@ -5,15 +5,15 @@
 
 mod common;
 
-use common::{log_of, neutral_fill, plan, truth};
+use common::{log_of, plan, truth};
 use vbs_fit::{FitOptions, InitialFill, default_free, extract, fit};
 use vbs_model::params::Params;
 
-/// Fit options for a log that starts at rest: both tanks at the neutral fill of the
-/// parameters tried (the log does not carry the fills).
+/// Fit options for the identification logs: they start floating at rest (found from the
+/// log) with both tanks at the params' initial fill (the log does not carry the fills).
 fn at_rest() -> FitOptions {
     FitOptions {
-        initial_fill: InitialFill::Neutral,
+        initial_fill: InitialFill::Params,
         ..FitOptions::default()
     }
 }
@@ -22,7 +22,7 @@ fn at_rest() -> FitOptions {
 fn noise_free_logs_give_the_parameters_back_to_0_1_percent() {
     let truth = truth();
     let base = Params::demo_platform().unwrap();
-    let plan = plan(neutral_fill(&truth));
+    let plan = plan(&truth);
     let log = log_of(&truth, &plan, 20.0, [0.0; 3], 1);
     let data = extract(&log, &base).unwrap();
     assert_eq!(
@@ -65,7 +65,7 @@ fn noise_free_logs_give_the_parameters_back_to_0_1_percent() {
 #[test]
 fn noisy_logs_give_the_parameters_to_3_percent_with_honest_intervals() {
     let truth = truth();
-    let plan = plan(neutral_fill(&truth));
+    let plan = plan(&truth);
     let base = Params::demo_platform().unwrap();
     let free = default_free(&base);
     let mut inside = vec![0usize; free.len()];
@@ -133,7 +133,7 @@ fn noisy_logs_give_the_parameters_to_3_percent_with_honest_intervals() {
 #[test]
 fn a_parameter_whose_channel_is_not_excited_is_named_with_the_reason() {
     let truth = truth();
-    let mut plan = plan(neutral_fill(&truth));
+    let mut plan = plan(&truth);
     plan.duration = 20.0;
     plan.changes.retain(|c| c.t <= 20.0);
     for c in &mut plan.changes {
@@ -176,7 +176,7 @@ fn a_parameter_whose_channel_is_not_excited_is_named_with_the_reason() {
 #[test]
 fn an_unidentifiable_pair_is_reported_not_returned_confidently() {
     let truth = truth();
-    let plan = plan(neutral_fill(&truth));
+    let plan = plan(&truth);
     let base = Params::demo_platform().unwrap();
     let log = log_of(&truth, &plan, 20.0, [0.002, 0.1f64.to_radians(), 0.01], 7);
     let data = extract(&log, &base).unwrap();
@@ -203,7 +203,7 @@ fn an_unidentifiable_pair_is_reported_not_returned_confidently() {
 #[test]
 fn an_echo_without_a_vehicle_time_is_placed_by_the_host_clock() {
     let truth = truth();
-    let plan = plan(neutral_fill(&truth));
+    let plan = plan(&truth);
     let mut log = log_of(&truth, &plan, 20.0, [0.0; 3], 1);
     for r in log
         .records

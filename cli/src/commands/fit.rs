@@ -23,8 +23,11 @@ struct Report {
     residual_plot: Option<String>,
     warnings: Vec<String>,
     correlation: Correlation,
-    /// The start fitted alongside (a nuisance: the logged first samples are noisy).
+    /// The start fitted alongside (a nuisance: the logged first samples are noisy), or, for a
+    /// floating start, the floating pose of the fitted set (derived: no errors).
     start: BTreeMap<String, Estimate>,
+    /// Whether the run was taken to start floating at the surface.
+    start_floating: bool,
     /// The noise levels the residuals were weighted with.
     sigma: Rmse,
     simulations: usize,
@@ -197,6 +200,11 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
         max_starts: args.starts,
         start: None,
         initial_fill: initial_fill(&args.initial_fill)?,
+        floating: match args.start.as_str() {
+            "float" => Some(true),
+            "rest" => Some(false),
+            _ => None,
+        },
     };
     if !args.quiet {
         eprintln!(
@@ -249,6 +257,7 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
                 .collect(),
         },
         start: result.start.iter().cloned().collect(),
+        start_floating: result.floating,
         sigma: Rmse::from(result.sigma),
         simulations: result.simulations,
         starts: result.starts,

@@ -10,18 +10,16 @@ use vbs_model::scenario::Scenario;
 use vbs_telemetry::{Log, Record};
 
 /// The shipped identification maneuver (data/identification_scenario.toml, the same as the
-/// bridge plan data/identification_plan.toml), from rest at the fills given.
-pub fn plan(fill: f64) -> Plan {
+/// bridge plan data/identification_plan.toml) run by the vehicle of `truth`: from floating at
+/// rest at the surface with both tanks at its `actuator.initial_fill`.
+pub fn plan(truth: &Params) -> Plan {
     let text = include_str!(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../data/identification_scenario.toml"
     ));
-    let params = Params::demo_platform().unwrap();
-    let mut plan = Scenario::parse(text, "identification_scenario.toml", &params)
+    Scenario::parse(text, "identification_scenario.toml", truth)
         .unwrap()
-        .plan;
-    plan.start.fill = [fill, fill];
-    plan
+        .plan
 }
 
 struct Noise {
@@ -82,7 +80,7 @@ pub fn log_of(truth: &Params, plan: &Plan, rate: f64, sigma: [f64; 3], seed: u64
         let mut depth = rec(
             "/vbs/depth",
             s.t,
-            serde_json::json!({"time_boot_ms": ms, "pressure_pa": 0.0, "depth_m": s.y[Z] + sigma[0] * noise.gauss()}),
+            serde_json::json!({"time_boot_ms": ms, "pressure_pa": 0.0, "depth_m": s.y[Z].max(0.0) + sigma[0] * noise.gauss()}),
         );
         depth.publish_time = ms * 1_000_000;
         log.records.push(depth);
