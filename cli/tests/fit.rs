@@ -62,15 +62,18 @@ fn truth_sets() -> Vec<(String, f64)> {
     .collect()
 }
 
-/// `vbs simulate` of the truth through the shipped identification scenario, from rest at
-/// its neutral fill, logged at 20 Hz.
-fn simulated_log(dir: &Path) -> PathBuf {
+/// The pool vehicle: the demo platform with the truth's values.
+fn truth() -> Params {
     let mut truth = Params::demo_platform().unwrap();
     for (k, v) in truth_sets() {
         truth.set(&k, v).unwrap();
     }
-    let v = Vehicle::from_params(&truth).unwrap();
-    let neutral = v.body.neutral_water_volume() / (2.0 * v.act.tank_volume);
+    truth
+}
+
+/// `vbs simulate` of the truth through the shipped identification scenario, from floating at
+/// rest at the surface with the params' initial fill, logged at 20 Hz.
+fn simulated_log(dir: &Path) -> PathBuf {
     let out = dir.join("run.mcap");
     let mut args: Vec<String> = [
         "simulate",
@@ -85,11 +88,6 @@ fn simulated_log(dir: &Path) -> PathBuf {
     for (k, v) in truth_sets() {
         args.extend(["--set".to_string(), format!("{k}={v}")]);
     }
-    // Rust prints the shortest text that reads back to the same number: the fill is exact.
-    args.extend([
-        "--set".to_string(),
-        format!("actuator.initial_fill={neutral}"),
-    ]);
     args.extend(
         [
             "--out",
@@ -116,8 +114,6 @@ fn a_simulated_log_gives_the_true_parameters_back_to_0_1_percent_in_the_interfac
         log.to_str().unwrap(),
         "--params",
         &repo("data/demo_platform.toml"),
-        "--initial-fill",
-        "neutral",
         "--plot",
         plot.to_str().unwrap(),
         "--json",
@@ -179,9 +175,14 @@ fn a_simulated_log_gives_the_true_parameters_back_to_0_1_percent_in_the_interfac
     assert_eq!(v["residual_plot"], plot.display().to_string());
     let png = std::fs::read(&plot).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
-    // The start fitted alongside is the scenario's (2 m).
+    // The log starts floating: the start is the fitted set's floating pose, the truth's.
+    assert_eq!(v["start_floating"], true, "{v}");
+    let pose = Vehicle::from_params(&truth())
+        .unwrap()
+        .floating_start([0.4, 0.4])
+        .unwrap();
     assert!(
-        (v["start"]["start.depth_m"]["value"].as_f64().unwrap() - 2.0).abs() < 1e-4,
+        (v["start"]["start.depth_m"]["value"].as_f64().unwrap() - pose.depth).abs() < 1e-6,
         "{v}"
     );
 }
@@ -196,8 +197,6 @@ fn without_params_the_log_names_them_and_the_free_keys_can_be_chosen() {
         log.to_str().unwrap(),
         "--free",
         "actuator.nozzle_efficiency",
-        "--initial-fill",
-        "neutral",
         "--no-plot",
         "--json",
         "--quiet",
@@ -358,8 +357,6 @@ fn a_log_cut_short_is_fitted_on_what_it_holds_with_a_warning() {
         &repo("data/demo_platform.toml"),
         "--free",
         "vehicle.enclosure.buoyancy,actuator.pump_displacement",
-        "--initial-fill",
-        "neutral",
         "--no-plot",
         "--json",
         "--quiet",

@@ -709,9 +709,7 @@ pub fn fit(
     // Start from the params file; restart from spread points while the fit stays poor (a
     // reduced chi-square far above 1: a local minimum, or a model that does not fit).
     let spreads = [0.0, 0.3, -0.3, 0.6];
-    let new_problem = || {
-        Problem::new(params.clone(), &free, data, spec, sigma, progress)
-    };
+    let new_problem = || Problem::new(params.clone(), &free, data, spec, sigma, progress);
     for (s, spread) in spreads.iter().enumerate().take(opts.max_starts.max(1)) {
         let mut problem = new_problem();
         let x_start = DVector::from_iterator(
