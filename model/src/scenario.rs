@@ -423,8 +423,8 @@ mod tests {
         assert!((s.plan.start.depth - 0.043_891).abs() < 1e-6);
         let pitch = s.plan.start.pitch.unwrap().to_degrees();
         assert!((pitch - -10.004_38).abs() < 1e-5, "{pitch}");
-        let e = Scenario::parse("initial_depth = \"surface\"\nduration = 5", "f.toml", &p)
-            .unwrap_err();
+        let e =
+            Scenario::parse("initial_depth = \"surface\"\nduration = 5", "f.toml", &p).unwrap_err();
         assert!(e.message.contains("\"float\""), "{e}");
         let e = Scenario::parse(
             "initial_depth = \"float\"\ninitial_pitch = 0.1\nduration = 5",

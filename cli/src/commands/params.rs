@@ -5,6 +5,10 @@ use crate::commands::load_params;
 use crate::error::CliError;
 use vbs_model::params::{COMPONENT_FIELDS, key_spec};
 
+/// What is printed for a value whose file says nothing of where it comes from (a component
+/// line without `provenance = "..."`; every `[value, unit, provenance]` entry has one).
+const NO_PROVENANCE: &str = "(no provenance given in the file)";
+
 /// Run it.
 pub fn run(args: &ParamsArgs) -> Result<(), CliError> {
     let p = load_params(&args.p)?;
@@ -25,7 +29,10 @@ pub fn run(args: &ParamsArgs) -> Result<(), CliError> {
         let provenance = if key == "actuator.precharge" && p.actuator.precharge_given.is_none() {
             "derived: eq. 3, safety_factor × (p_atm + rho g depth_limit)".to_string()
         } else {
-            p.provenance.get(&key).cloned().unwrap_or_default()
+            p.provenance
+                .get(&key)
+                .cloned()
+                .unwrap_or_else(|| NO_PROVENANCE.to_string())
         };
         rows.push((key, value, unit, provenance));
     }

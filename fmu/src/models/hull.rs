@@ -7,8 +7,8 @@ use super::vehicle::{
     BodyOut, BodyOutRefs, TankDepth, TankDepthRefs, body_outputs, start_parameters,
 };
 use crate::vars::{Causality, Var, environment_parameters};
-use vbs_model::params::{Params, Rule};
 use vbs_model::hull::HullStepper;
+use vbs_model::params::{Params, Rule};
 use vbs_model::vehicle::{Body, HullRun};
 use vbs_model::words::Reader;
 

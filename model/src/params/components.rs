@@ -53,7 +53,12 @@ pub struct Component {
 pub const COMPONENT_FIELDS: [(&str, &str); 4] =
     [("mass", "kg"), ("buoyancy", "N"), ("x", "m"), ("z", "m")];
 
-pub(super) fn parse_vehicle(content: &toml::Value) -> Result<Vec<Component>, ParamError> {
+/// The components of `[vehicle]`, and the provenance of each component's fields by full key
+/// (`vehicle.NAME.FIELD`), from the line's optional `provenance = "..."` (it applies to the
+/// line's four numbers; a line without one leaves them without provenance).
+pub(super) fn parse_vehicle(
+    content: &toml::Value,
+) -> Result<(Vec<Component>, BTreeMap<String, String>), ParamError> {
     let toml::Value::Table(table) = content else {
         return Err(ParamError::Form {
             key: "vehicle".to_string(),
@@ -61,6 +66,7 @@ pub(super) fn parse_vehicle(content: &toml::Value) -> Result<Vec<Component>, Par
         });
     };
     let mut out = Vec::new();
+    let mut provenance = BTreeMap::new();
     for (key, value) in table {
         if key != "component" {
             return Err(ParamError::UnknownKey {
@@ -71,23 +77,33 @@ pub(super) fn parse_vehicle(content: &toml::Value) -> Result<Vec<Component>, Par
         let toml::Value::Array(items) = value else {
             return Err(ParamError::Form {
                 key: "vehicle.component".to_string(),
-                message: "must be an array of tables { name, mass, buoyancy, x, z, tank }"
-                    .to_string(),
+                message:
+                    "must be an array of tables { name, mass, buoyancy, x, z, tank, provenance }"
+                        .to_string(),
             });
         };
         for (i, item) in items.iter().enumerate() {
-            out.push(parse_component(i, item)?);
+            let (c, p) = parse_component(i, item)?;
+            if let Some(p) = p {
+                for (field, _) in COMPONENT_FIELDS {
+                    provenance.insert(format!("vehicle.{}.{field}", c.name), p.clone());
+                }
+            }
+            out.push(c);
         }
     }
-    Ok(out)
+    Ok((out, provenance))
 }
 
-fn parse_component(index: usize, item: &toml::Value) -> Result<Component, ParamError> {
+fn parse_component(
+    index: usize,
+    item: &toml::Value,
+) -> Result<(Component, Option<String>), ParamError> {
     let here = format!("vehicle.component[{index}]");
     let toml::Value::Table(t) = item else {
         return Err(ParamError::Form {
             key: here,
-            message: "must be a table { name, mass, buoyancy, x, z, tank }".to_string(),
+            message: "must be a table { name, mass, buoyancy, x, z, tank, provenance }".to_string(),
         });
     };
     let name = match t.get("name") {
@@ -109,6 +125,7 @@ fn parse_component(index: usize, item: &toml::Value) -> Result<Component, ParamE
     };
     let mut numbers: BTreeMap<&str, f64> = BTreeMap::new();
     let mut tank = None;
+    let mut provenance = None;
     for (k, v) in t {
         let key = format!("vehicle.{name}.{k}");
         match k.as_str() {
@@ -125,6 +142,20 @@ fn parse_component(index: usize, item: &toml::Value) -> Result<Component, ParamE
                     }
                 }
             }
+            "provenance" => {
+                provenance = match v {
+                    toml::Value::String(s) => Some(s.clone()),
+                    _ => {
+                        return Err(ParamError::Form {
+                            key,
+                            message: format!(
+                                "must be a string saying where the line's values come from (thesis, datasheet or assumed, and why), found {}",
+                                describe_toml_type(v)
+                            ),
+                        });
+                    }
+                }
+            }
             field @ ("mass" | "buoyancy" | "x" | "z") => {
                 let x = as_number(v).ok_or_else(|| ParamError::Form {
                     key: key.clone(),
@@ -135,7 +166,8 @@ fn parse_component(index: usize, item: &toml::Value) -> Result<Component, ParamE
             _ => {
                 return Err(ParamError::UnknownKey {
                     key,
-                    allowed: "name, mass [kg], buoyancy [N], x [m], z [m], tank".to_string(),
+                    allowed: "name, mass [kg], buoyancy [N], x [m], z [m], tank, provenance"
+                        .to_string(),
                 });
             }
         }
@@ -158,14 +190,15 @@ fn parse_component(index: usize, item: &toml::Value) -> Result<Component, ParamE
                 why: "required".to_string(),
             })
     };
-    Ok(Component {
+    let component = Component {
         mass: number("mass")?,
         buoyancy: number("buoyancy")?,
         x: number("x")?,
         z: number("z")?,
         tank,
         name,
-    })
+    };
+    Ok((component, provenance))
 }
 
 pub(super) fn validate_components(components: &[Component]) -> Result<(), ParamError> {
@@ -270,5 +303,60 @@ mod tests {
             "{e}"
         );
         assert!(e.to_string().contains("every component needs z [m]"), "{e}");
+    }
+    #[test]
+    fn every_component_line_of_the_shipped_files_has_its_provenance() {
+        // Both shipped files give `provenance = "..."` on every component line; it is each of
+        // the line's four values' provenance, and says where they come from as the other
+        // values do (thesis, datasheet or assumed).
+        for p in [
+            Params::notional().unwrap(),
+            Params::demo_platform().unwrap(),
+        ] {
+            assert!(!p.components.is_empty(), "{}", p.source);
+            for c in &p.components {
+                for (field, _) in COMPONENT_FIELDS {
+                    let key = format!("vehicle.{}.{field}", c.name);
+                    let prov = p.provenance.get(&key).map(String::as_str).unwrap_or("");
+                    assert!(
+                        ["thesis", "datasheet", "assumed"]
+                            .iter()
+                            .any(|w| prov.starts_with(w)),
+                        "{}: {key} has provenance {prov:?}",
+                        p.source
+                    );
+                }
+            }
+        }
+        // The lost keel of the notional vehicle is said to be assumed, the tanks' masses
+        // and buoyancies the thesis' (Table 3).
+        let p = Params::notional().unwrap();
+        assert!(p.provenance["vehicle.keel.mass"].starts_with("assumed"));
+        assert!(p.provenance["vehicle.tank_fore.buoyancy"].contains("Table 3"));
+    }
+
+    #[test]
+    fn a_component_provenance_is_optional_and_must_be_a_string() {
+        // The keel's line with its provenance replaced by `with`.
+        let keel = |with: &str| {
+            let from = "provenance = \"assumed: Table 3's sixth point mass is lost;";
+            let at = NOTIONAL_VEHICLE_TOML.find(from).unwrap();
+            let end = at + NOTIONAL_VEHICLE_TOML[at..].find(" },").unwrap();
+            format!(
+                "{}{with}{}",
+                &NOTIONAL_VEHICLE_TOML[..at],
+                &NOTIONAL_VEHICLE_TOML[end..]
+            )
+        };
+        // Without it the line loads, its values without provenance.
+        let p = load(&keel("tank_free = 1").replace(", tank_free = 1", "")).unwrap();
+        assert!(!p.provenance.contains_key("vehicle.keel.x"));
+        assert!(p.provenance.contains_key("vehicle.electronics.x"));
+        // A number where the text belongs is refused, naming the key.
+        let e = load(&keel("provenance = 3")).unwrap_err();
+        assert!(
+            matches!(&e, ParamError::Form { key, .. } if key == "vehicle.keel.provenance"),
+            "{e}"
+        );
     }
 }

@@ -218,7 +218,9 @@ impl Found {
                 "actuator" => Section::Actuator,
                 "hull" => Section::Hull,
                 "vehicle" => {
-                    found.components = parse_vehicle(content)?;
+                    let (components, provenance) = parse_vehicle(content)?;
+                    found.components = components;
+                    found.provenance.extend(provenance);
                     continue;
                 }
                 "scenario" => {
