@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="VbsActuator" guid="{b542a56f-c103-a48b-7793-718d1c4c02a2}" description="One VBS ballast tank: DC motor, pump, captive air and vent valve (MacLeod 2015; MODEL.md section 1). Input the tank&apos;s depth from a vehicle simulator; outputs include the water mass and the buoyancy change." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="VbsActuator" guid="{b542a56f-c103-a48b-7793-718d1c4c02a2}" description="One VBS ballast tank: DC motor, pump, captive air and vent valve (MacLeod 2015; the VBS repository&apos;s docs/model.md, section 2). Input the tank&apos;s depth from a vehicle simulator; outputs include the water mass and the buoyancy change." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="VbsActuator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="VbsHull" guid="{7cb208a0-ab5b-77b8-5df2-87bf0e90c817}" description="The notional VBS vehicle&apos;s body alone: longitudinal 3-DOF dynamics (MODEL.md section 5) with the two tanks&apos; water masses as inputs and each tank&apos;s depth as outputs." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="VbsHull" guid="{7cb208a0-ab5b-77b8-5df2-87bf0e90c817}" description="The notional VBS vehicle&apos;s body alone: longitudinal 3-DOF dynamics (the VBS repository&apos;s docs/model.md, section 7) with the two tanks&apos; water masses as inputs and each tank&apos;s depth as outputs." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="VbsHull" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">

@@ -1,4 +1,4 @@
-//! MAVLink messages → the telemetry topics of INTERFACES.md §4, and the servo outputs' physical
+//! MAVLink messages → the telemetry topics of docs/interfaces.md §7, and the servo outputs' physical
 //! meaning (the output map and the params): one place, used by the recorder to decode what the
 //! vehicle reports and by the virtual vehicle to apply what it is told.
 

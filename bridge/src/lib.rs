@@ -1,7 +1,7 @@
 //! # vbs-bridge
 //!
-//! The serial MAVLink link to the pool prototype, recorded to the MCAP log of INTERFACES.md
-//! §4, and the virtual prototype behind a pseudo-terminal (§3).
+//! The serial MAVLink link to the pool prototype, recorded to the MCAP log of
+//! docs/interfaces.md §7, and the virtual prototype behind a pseudo-terminal (§5.2).
 //!
 //! - [`frame`]: finding MAVLink 1/2 frames in a byte stream (resync on garbage, CRC errors
 //!   counted, every byte kept), encoding outgoing frames.

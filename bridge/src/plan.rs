@@ -1,4 +1,4 @@
-//! Timed command plans (`--script PLAN.toml`, INTERFACES.md §3) and their execution: each
+//! Timed command plans (`--script PLAN.toml`, docs/interfaces.md §5.3) and their execution: each
 //! command goes out at its time as COMMAND_LONG DO_SET_SERVO, is sent again every 0.5 s until
 //! its COMMAND_ACK arrives, at most 5 times in all, and is given up 0.5 s after the last copy.
 //!

@@ -1,4 +1,4 @@
-//! The recorder: bytes from the vehicle in, the MCAP log of INTERFACES.md §4 and the frames to
+//! The recorder: bytes from the vehicle in, the MCAP log of docs/interfaces.md §7 and the frames to
 //! send out. [`Recorder`] is the core and does no I/O of its own (time is given to it, bytes
 //! are given to it, what it wants sent is taken from it), so it is tested over in-memory
 //! streams; [`run_session`] drives it over any [`Connector`] of `Read + Write` links (a serial
@@ -39,7 +39,7 @@ pub struct RecorderConfig {
     pub signing: Option<SigningKey>,
     /// The command plan, if any.
     pub plan: Option<Plan>,
-    /// GCS heartbeat interval [s] (1 Hz per INTERFACES.md §3).
+    /// GCS heartbeat interval [s] (1 Hz per docs/interfaces.md §6).
     pub heartbeat_interval_s: f64,
     /// Interval between flushes of the log to disk [s] (at most 1).
     pub flush_interval_s: f64,

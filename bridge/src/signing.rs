@@ -1,4 +1,4 @@
-//! MAVLink 2 message signing (INTERFACES.md §3): the key file, signing what is sent and
+//! MAVLink 2 message signing (docs/interfaces.md §5.4): the key file, signing what is sent and
 //! verifying what is received.
 //!
 //! The signature itself, the 48-bit timestamp (10 µs units since 2015-01-01 00:00 UTC, kept

@@ -139,7 +139,7 @@ fn a_full_session_sim_vehicle_and_record_over_a_pty_read_back_in_rust_and_python
         "the virtual vehicle ends cleanly on SIGTERM: {status}"
     );
 
-    // Rust reader: every topic, with the fields of INTERFACES.md §4.
+    // Rust reader: every topic, with the fields of docs/interfaces.md §7.2.
     let log = read_log(&std::fs::read(&out).unwrap()).unwrap();
     assert!(!log.truncated, "{:?}", log.damage);
     for t in Topic::ALL {

@@ -16,7 +16,7 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Design analyses of one actuator (MODEL.md §2–4).
+    /// Design analyses of one actuator (docs/model.md §4–6).
     #[command(subcommand)]
     Analyze(Analyze),
     /// Simulate the vehicle: a named scenario of the params file or a scenario file.

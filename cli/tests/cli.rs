@@ -1,4 +1,4 @@
-//! The `vbs` command line as users call it: JSON contracts of INTERFACES.md §1, exit codes,
+//! The `vbs` command line as users call it: JSON contracts of docs/interfaces.md §3, exit codes,
 //! error messages, figures on disk.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a failed unwrap is a failed test
 
@@ -49,7 +49,7 @@ fn tmpdir(name: &str) -> PathBuf {
 
 #[test]
 fn fill_limit_json() {
-    // MODEL.md §2: 0.800 at 18 V (the nominal voltage), 4.35 bar, surface.
+    // docs/model.md §4.1: 0.800 at 18 V (the nominal voltage), 4.35 bar, surface.
     let v = json(&["analyze", "fill-limit", "--json"]);
     assert!((num(&v, "fill_fraction_limit") - 0.800).abs() < 5e-4, "{v}");
     assert_eq!(v["can_pump"], Value::Bool(true));
@@ -465,7 +465,7 @@ fn simulate_json_matches_the_interface() {
         assert!(!s[key].is_null(), "solver.{key}");
     }
     assert_eq!(s["rtol"].as_f64(), Some(1e-8));
-    // MODEL.md §6: maneuver 1 ends near 0.8 fore, empty aft, at about −74°.
+    // docs/model.md §9: maneuver 1 ends near 0.8 fore, empty aft, at about −74°.
     assert!((f["fill_fore"].as_f64().unwrap() - 0.8).abs() < 0.01);
     assert_eq!(f["fill_aft"].as_f64(), Some(0.0));
     assert!((f["pitch_deg"].as_f64().unwrap() + 74.0).abs() < 1.0);

@@ -1,4 +1,4 @@
-//! `vbs fit` as users call it (INTERFACES.md §1): a log written by `vbs simulate` of a "true"
+//! `vbs fit` as users call it (docs/interfaces.md §3.6): a log written by `vbs simulate` of a "true"
 //! vehicle off the params file, fitted back to 0.1 %; the JSON contract; the default params
 //! named by the log; bad logs refused with exit 2 naming the topic and time; a log cut short
 //! fitted with a warning.

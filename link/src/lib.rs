@@ -61,7 +61,7 @@ pub struct Link {
 }
 
 impl Link {
-    /// From a parameter set: the default output map of its topology (INTERFACES: 9 pump or fore
+    /// From a parameter set: the default output map of its topology (docs/interfaces.md §6: 9 pump or fore
     /// pump, 10 selector or aft pump, 11 fore vent, 12 aft vent), its supply voltage and vent
     /// ratio.
     pub fn from_params(p: &Params) -> Self {

@@ -1,16 +1,16 @@
-//! One ballast tank actuator: DC motor, pump, captive air and vent valve (MODEL.md §1).
+//! One ballast tank actuator: DC motor, pump, captive air and vent valve (docs/model.md §2).
 //!
 //! Continuous state `x = [ω, i, Vw]`: pump shaft speed [rad/s], motor current [A], water
 //! volume in the tank [m³]. Inputs: motor voltage `E ≥ 0` [V], vent area ratio `0 ≤ κ < 1`,
 //! and the depth `Z` of the tank [m].
 //!
-//! The constraints of MODEL.md §1 are modes with state events:
+//! The constraints of docs/model.md §3 are modes with state events:
 //! - the rotor turns one way only: once `ω` reaches 0 it is *held* (by the check valve or
 //!   stalled) while `Ke i − τ(ω = 0) < 0`, and released when the motor torque exceeds the load;
 //! - the bladder cannot hold less than nothing: at `Vw = 0` venting stops (*empty*) until the
 //!   net flow turns inward;
 //! - the practical *stall* of a powered pump: its speed falls below 1 % of the no-load speed
-//!   `E/Kb` after having exceeded 10 % of it (MODEL.md §6; both fractions are parameters of
+//!   `E/Kb` after having exceeded 10 % of it (docs/model.md §3; both fractions are parameters of
 //!   [`StallCriterion`]);
 //! - warnings: the tank pressure reaching its rating `Pg,f`, and the ambient exceeding the
 //!   tank pressure (reverse vent flow, and water driving the pump forward).
@@ -55,7 +55,7 @@ pub const SLOT_PRESSURE: usize = PUMP_SLOTS + TANK_SLOT_PRESSURE;
 /// Actuator slot of the ambient pressure.
 pub const SLOT_AMBIENT: usize = PUMP_SLOTS + TANK_SLOT_AMBIENT;
 
-/// When a powered pump counts as stalled (MODEL.md §6).
+/// When a powered pump counts as stalled (docs/model.md §3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StallCriterion {
     /// The pump must first exceed this fraction of its no-load speed `E/Kb` (default 0.10).
@@ -919,7 +919,7 @@ mod tests {
 
     #[test]
     fn eq14_fill_limit_is_0_800_at_18v_surface() {
-        // MODEL.md §7: Ke = 17.72 mN m/A makes the stall limit 0.80 at 18 V, 4.35 bar, surface.
+        // docs/model.md §10.1: Ke = 17.72 mN m/A makes the stall limit 0.80 at 18 V, 4.35 bar, surface.
         let a = notional();
         let h = a.stall_fill_limit(18.0, 0.0);
         assert!((h - 0.800).abs() < 5e-4, "h_lim = {h}");

@@ -2,7 +2,7 @@
 //!
 //! The physics of a variable buoyancy system (VBS): a DC motor and pump pushing water into a
 //! bladder inside a tank of precharged captive air, and a vent valve that lets the air push it
-//! out again (MacLeod 2015, restated in the project's `MODEL.md`).
+//! out again (MacLeod 2015; the model as implemented: `docs/model.md`).
 //!
 //! This crate is pure: no I/O (it parses parameter *strings*), no `unsafe`, no FFI. Every
 //! consumer — the `vbs` command line, the FMUs, the bridge's virtual vehicle and the fitting —
@@ -13,7 +13,7 @@
 //! - [`sim`]: the one hybrid-system driver (events, input changes, batch runs and runs
 //!   stepped by a caller's clock).
 //! - [`events`]: the kinds of event a run reports.
-//! - [`actuator`]: one tank with its motor, pump and vent valve (MODEL.md §1).
+//! - [`actuator`]: one tank with its motor, pump and vent valve (docs/model.md §2–3).
 //! - [`tank`]: one actuator on its own at a fixed depth, with its energy bookkeeping.
 //! - [`vehicle`]: the 3-DOF body (mass, added mass, damping, restoring forces).
 //! - [`surface`]: the free surface (buoyant components as spheres, their immersed fractions)
@@ -21,7 +21,7 @@
 //! - [`hull`]: the bare hull driven from outside (tank water masses in).
 //! - [`maneuver`]: the whole vehicle, body and two actuators in either pump topology.
 //! - [`scenario`]: scenario tables and files, turned into timed input plans.
-//! - [`analysis`]: the design analyses of MODEL.md §2–4 (fill limit, force, venting,
+//! - [`analysis`]: the design analyses of docs/model.md §4–6 (fill limit, force, venting,
 //!   efficiency, compressed-air comparison, tank sizing).
 //! - [`words`]: plain-data serialisation of a run's dynamic state (for FMU states).
 #![forbid(unsafe_code)]

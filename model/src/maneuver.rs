@@ -71,7 +71,7 @@ pub struct Inputs {
     pub vent_ratio: [f64; 2],
     /// Which tank the shared pump feeds (ignored with a pump per tank). Aft at boot.
     pub selector: Tank,
-    /// Remove a pump's voltage at its stall (MODEL.md §6), per pump.
+    /// Remove a pump's voltage at its stall (docs/model.md §3), per pump.
     pub cut_at_stall: [bool; 2],
 }
 

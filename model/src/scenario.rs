@@ -14,7 +14,7 @@
 use crate::maneuver::{Change, Inputs, Plan, Start, Vehicle};
 use crate::params::{Params, SCENARIO_KEYS, Tank, Topology};
 
-/// The scenarios of MODEL.md §6, by name, as the shipped params files define them.
+/// The scenarios of docs/model.md §9, by name, as the shipped params files define them.
 pub const BUILT_IN: [&str; 3] = ["pitch", "pitch_depth", "depth"];
 
 /// What is wrong with a scenario.

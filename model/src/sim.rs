@@ -65,7 +65,7 @@ pub fn apply_inputs<S: Hybrid<N, M>, const N: usize, const M: usize>(
     sys.resolve(t, Some(previous), y);
 }
 
-/// The stall cut of MODEL.md §6 (`cut_at_stall`): the voltage removed at a pump's stall, i.e.
+/// The stall cut of docs/model.md §3 (`cut_at_stall`): the voltage removed at a pump's stall, i.e.
 /// the inputs `cut` (the ones in force with that pump's voltage at 0) applied at `t`, and a
 /// `voltage_cut` event for `tank`.
 pub fn cut_voltage<S: Hybrid<N, M>, const N: usize, const M: usize>(

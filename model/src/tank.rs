@@ -69,7 +69,7 @@ pub struct TankRun<const N: usize = STATES> {
     pub input: Input,
     /// Current modes.
     pub modes: Modes,
-    /// Remove the voltage at the stall event (MODEL.md §6).
+    /// Remove the voltage at the stall event (docs/model.md §3).
     pub cut_at_stall: bool,
     /// Early ends.
     pub stop_on: StopOn,

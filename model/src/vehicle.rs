@@ -1,4 +1,4 @@
-//! The longitudinal vehicle of MODEL.md §5 (thesis §6): 3 degrees of freedom, point masses and
+//! The longitudinal vehicle of docs/model.md §7 (thesis §6): 3 degrees of freedom, point masses and
 //! buoyancies, water as point masses at the tanks, added mass of a prolate ellipsoid, crossflow
 //! (strip) damping in closed form, restoring forces, kinematics.
 //!
@@ -13,7 +13,7 @@ use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 
 /// Added mass of a prolate ellipsoid of length `l` and width `d` in water of density `rho`
-/// (Fossen, after Lamb; MODEL.md §5, with `e = sqrt(1 − (b/a)²)`).
+/// (Fossen, after Lamb; docs/model.md §7.2, with `e = sqrt(1 − (b/a)²)`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AddedMass {
     /// X_u̇ [kg] (negative).
@@ -74,7 +74,7 @@ pub struct MassProperties {
     pub weight: f64,
 }
 
-/// The rigid body and its hydrodynamics: everything of MODEL.md §5 but the actuators.
+/// The rigid body and its hydrodynamics: everything of docs/model.md §7 but the actuators.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Body {
     /// Water density [kg/m³].
@@ -293,7 +293,7 @@ impl Body {
         [depth - xf * s + zf * c, depth - xa * s + za * c]
     }
 
-    /// The damping vector `D = [FA, Dz, Dθ]` of MODEL.md §5 (zero with damping off).
+    /// The damping vector `D = [FA, Dz, Dθ]` of docs/model.md §7.3 (zero with damping off).
     #[inline]
     pub fn damping(&self, nu: [f64; 3]) -> [f64; 3] {
         if !self.damping {
@@ -521,7 +521,7 @@ mod tests {
 
     #[test]
     fn added_mass_of_the_notional_hull() {
-        // MODEL.md §5: l = 0.68 m, d = 0.1 m, ρ = 1000: −0.1334 kg, −3.312 kg, −0.06719 kg m².
+        // docs/model.md §7.2: l = 0.68 m, d = 0.1 m, ρ = 1000: −0.1334 kg, −3.312 kg, −0.06719 kg m².
         let a = AddedMass::prolate_ellipsoid(0.68, 0.1, 1000.0);
         assert!((a.x_udot - -0.1334).abs() < 0.00005, "{a:?}");
         assert!((a.z_wdot - -3.312).abs() < 0.0005, "{a:?}");
@@ -543,7 +543,7 @@ mod tests {
         let vw = [0.4 * 250e-6; 2];
         let theta = b.static_pitch(vw).to_degrees();
         assert!((theta - -7.6).abs() < 0.05, "static pitch {theta}°");
-        // Neutral with 0.8 Vt of water in total (MODEL.md §7, Table 3's lost keel).
+        // Neutral with 0.8 Vt of water in total (docs/model.md §10.1, Table 3's lost keel).
         let v = b.neutral_water_volume();
         assert!(
             (v / 250e-6 - 0.8).abs() < 2e-3,

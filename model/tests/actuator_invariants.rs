@@ -117,7 +117,7 @@ fn energy_balance_closes_over_a_fill() {
 fn shaft_work_is_the_flow_work_of_a_lossless_pump() {
     // With μ = 1 the pump delivers Qp against Pg − Pz (plus the dynamic-pressure term, which
     // the tank recovers), so ∫τω dt ≈ ∫Qp (Pg − Patm) dt = Wgas − Patm Vw at the surface
-    // (MODEL.md §2, eq. 18): Wflow = Wgas − Patm Vw. The dynamic-pressure term lowers the
+    // (docs/model.md §4.5, eq. 18): Wflow = Wgas − Patm Vw. The dynamic-pressure term lowers the
     // torque by ρ/2 (Qp/Ap)² — a few kPa here — so the two agree to about 1 %.
     let r = fill(1e-8, Output::None);
     let a = act();
@@ -174,7 +174,7 @@ fn output_interval_does_not_change_the_solution() {
         );
         assert_eq!(r.stats, runs[0].stats);
     }
-    // And a 1 ms grid has the row count INTERFACES.md asks for: t = 0, every interval, the end.
+    // And a 1 ms grid has the row count of docs/interfaces.md §3.2: t = 0, every interval, the end.
     assert_eq!(runs[1].samples.len(), 200_001);
     assert_eq!(runs[1].samples[0].t, 0.0);
     assert_eq!(runs[1].samples.last().unwrap().t, 200.0);

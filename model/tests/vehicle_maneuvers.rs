@@ -1,5 +1,5 @@
-//! The vehicle of MODEL.md §5 in motion: energy, dissipation, tolerance convergence, both
-//! topologies, and the thesis' claims for Fig. 14 (MODEL.md §6) — checked, not forced.
+//! The vehicle of docs/model.md §7 in motion: energy, dissipation, tolerance convergence, both
+//! topologies, and the thesis' claims for Fig. 14 (docs/model.md §9) — checked, not forced.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a failed unwrap is a failed test
 
 use vbs_model::actuator::EventKind;
@@ -122,7 +122,7 @@ fn damping_only_ever_removes_energy() {
 #[test]
 fn maneuver_1_pitch_only() {
     // Thesis: the fore tank ends at its stall limit (0.8), the aft tank empty, the vehicle
-    // neutral with near-zero heave velocity. MODEL.md §6 (an independent implementation):
+    // neutral with near-zero heave velocity. docs/model.md §9 (an independent implementation):
     // the aft tank empties (≈ 16 s) before the fore pump stalls (cut ≈ 29 s), so the vehicle
     // is light for a while and rises about 3 m tail-first at about −74°.
     let r = maneuver("pitch", 1e-8, None);
@@ -204,13 +204,13 @@ fn maneuvers_2_and_3_reach_terminal_velocity_and_2_uses_less_energy() {
         let (a, b) = (at(50.0), at(60.0));
         assert!(((b - a) / b).abs() < 0.02, "heave {a} → {b}");
     }
-    // MODEL.md §6: in 2 the pump never stalls within 60 s (descending raises its limit).
+    // docs/model.md §9: in 2 the pump never stalls within 60 s (descending raises its limit).
     assert!(event_time(&r2, EventKind::Stall, Tank::Fore).is_none());
     assert!(
         r2.last.out.energy < r3.last.out.energy,
         "2 uses less energy"
     );
-    // The thesis says 2 heaves faster than 3. With MODEL.md's parameters it does not:
+    // The thesis says 2 heaves faster than 3. With docs/model.md §10's parameters it does not:
     // 0.227 against 0.236 m/s (the added-mass moment keeps 2 near −11°, not streamlined).
     let (h2, h3) = (r2.last.out.heave_velocity, r3.last.out.heave_velocity);
     assert!(

@@ -1,6 +1,6 @@
 //! # vbs-telemetry
 //!
-//! The MCAP log of INTERFACES.md §4 in one place: topic names, the JSON schemas and message
+//! The MCAP log of docs/interfaces.md §7 in one place: topic names, the JSON schemas and message
 //! types, a [`LogWriter`] and a reader ([`read_log`]). The bridge's recordings, `vbs simulate
 //! --out run.mcap` and the fit all go through it, so a simulated run and a pool run are read
 //! by the same tools. No physics here.

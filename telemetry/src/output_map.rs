@@ -1,4 +1,4 @@
-//! The servo output map of INTERFACES.md §3: which output drives what, and how pulse widths
+//! The servo output map of docs/interfaces.md §6: which output drives what, and how pulse widths
 //! map to fractions. 1100 µs is 0 (off, closed, aft), 1900 µs is 1 (full, open, fore).
 
 use serde::Serialize;

@@ -1,4 +1,4 @@
-//! Topics, their messages and JSON schemas (INTERFACES.md §4). SI units; more fields than the
+//! Topics, their messages and JSON schemas (docs/interfaces.md §7.2). SI units; more fields than the
 //! interface names are allowed and added where useful (`signed` with a signing key).
 
 use serde::{Deserialize, Serialize};
@@ -66,7 +66,7 @@ impl Topic {
         }
     }
 
-    /// The fields every message of the topic has (INTERFACES.md §4).
+    /// The fields every message of the topic has (docs/interfaces.md §7.2).
     pub fn required_fields(self) -> &'static [&'static str] {
         match self {
             Topic::Depth => &["time_boot_ms", "pressure_pa", "depth_m"],

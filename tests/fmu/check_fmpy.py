@@ -1,4 +1,4 @@
-"""fmpy drives the FMUs (INTERFACES.md §2 conformance, run by fmu/tests/python.rs).
+"""fmpy drives the FMUs (docs/interfaces.md §4 conformance, run by fmu/tests/python.rs).
 
 1. `fmpy validate` finds no problems in any of the three FMUs.
 2. VbsVehicle through fmpy's simulate_fmu, the three Fig. 14 maneuvers as input step changes,

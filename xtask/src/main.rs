@@ -84,7 +84,7 @@ fn pack(path: &Path, name: &str, md: &str, binary: &[u8], description: &str) -> 
     add("modelDescription.xml", md.as_bytes())?;
     add(&format!("binaries/linux64/{name}.so"), binary)?;
     let doc = format!(
-        "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>{name}</title></head><body><h1>{name}</h1><p>{}</p><p>See the project's README and MODEL.md for the equations; variables are described in modelDescription.xml.</p></body></html>\n",
+        "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>{name}</title></head><body><h1>{name}</h1><p>{}</p><p>See the project's README and docs/model.md for the equations; variables are described in modelDescription.xml.</p></body></html>\n",
         description.replace('<', "&lt;")
     );
     add("documentation/index.html", doc.as_bytes())?;

@@ -1,4 +1,4 @@
-//! `vbs fit LOG.mcap`: the model's unknown parameters from a log (INTERFACES.md §1), with
+//! `vbs fit LOG.mcap`: the model's unknown parameters from a log (docs/interfaces.md §3.6), with
 //! standard errors, 95 % intervals, correlations, warnings for what the log cannot determine,
 //! RMSE per signal and a plot of the fit and its residuals.
 

@@ -1,5 +1,5 @@
 //! `vbs simulate`: a scenario of the vehicle, as JSON, CSV and/or an MCAP log in the schema
-//! of the pool recordings (INTERFACES.md §1, §4).
+//! of the pool recordings (docs/interfaces.md §3.2, §7).
 
 use crate::cli::SimulateArgs;
 use crate::commands::load_params;
@@ -17,7 +17,7 @@ use vbs_model::scenario::Scenario;
 use vbs_telemetry::output_map::pwm;
 use vbs_telemetry::{Attitude, Command, Depth, Event, FileMetadata, Level, LogWriter, Pump, Topic};
 
-/// The JSON of INTERFACES.md §1.
+/// The JSON of docs/interfaces.md §3.2.
 #[derive(Debug, Serialize)]
 struct Report {
     scenario: String,

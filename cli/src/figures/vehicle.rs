@@ -1,4 +1,4 @@
-//! Figure 14: the vehicle's step responses (thesis §7, MODEL.md §6).
+//! Figure 14: the vehicle's step responses (thesis §7, docs/model.md §9).
 
 use super::Ctx;
 use crate::error::CliError;
@@ -28,7 +28,7 @@ pub fn available(ctx: &Ctx) -> bool {
 }
 
 /// Fig. 14: (a) pitch, (b) depth, (c) tank water volumes, (d) motor currents, for the three
-/// maneuvers of MODEL.md §6 from 5 m at the static pitch with both tanks at 0.4.
+/// maneuvers of docs/model.md §9 from 5 m at the static pitch with both tanks at 0.4.
 pub fn fig14(ctx: &Ctx) -> Result<Figure, CliError> {
     if !available(ctx) {
         return Err(CliError::BadInput(format!(

@@ -35,19 +35,19 @@ impl Kind {
         match self {
             Kind::Actuator => ModelInfo {
                 name: "VbsActuator",
-                description: "One VBS ballast tank: DC motor, pump, captive air and vent valve (MacLeod 2015; MODEL.md section 1). Input the tank's depth from a vehicle simulator; outputs include the water mass and the buoyancy change.",
+                description: "One VBS ballast tank: DC motor, pump, captive air and vent valve (MacLeod 2015; the VBS repository's docs/model.md, section 2). Input the tank's depth from a vehicle simulator; outputs include the water mass and the buoyancy change.",
                 stop_time: 60.0,
                 step_size: 0.01,
             },
             Kind::Hull => ModelInfo {
                 name: "VbsHull",
-                description: "The notional VBS vehicle's body alone: longitudinal 3-DOF dynamics (MODEL.md section 5) with the two tanks' water masses as inputs and each tank's depth as outputs.",
+                description: "The notional VBS vehicle's body alone: longitudinal 3-DOF dynamics (the VBS repository's docs/model.md, section 7) with the two tanks' water masses as inputs and each tank's depth as outputs.",
                 stop_time: 60.0,
                 step_size: 0.01,
             },
             Kind::Vehicle => ModelInfo {
                 name: "VbsVehicle",
-                description: "The notional VBS vehicle: fore and aft actuators and the 3-DOF longitudinal dynamics, integrated monolithically (MODEL.md sections 1 and 5).",
+                description: "The notional VBS vehicle: fore and aft actuators and the 3-DOF longitudinal dynamics, integrated monolithically (the VBS repository's docs/model.md, sections 2 and 7).",
                 stop_time: 60.0,
                 step_size: 0.01,
             },

@@ -1,4 +1,4 @@
-//! The VBS against a consumable compressed-air buoyancy system, CABS (thesis §4, MODEL.md §3).
+//! The VBS against a consumable compressed-air buoyancy system, CABS (thesis §4, docs/model.md §5).
 //!
 //! Both have the same water volume limit Vw,max. The CABS tank fills completely, so its volume
 //! is Vw,max; the VBS tank is `Vt = Vw,max / H` for a VBS fill-fraction limit H, precharged by
@@ -40,7 +40,7 @@ pub struct CabsInput {
     pub temperature: f64,
 }
 
-/// The comparison (INTERFACES.md §1, `vbs analyze cabs`).
+/// The comparison (docs/interfaces.md §3.1, `vbs analyze cabs`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Cabs {
     /// `Wgas(Vw,max) = Pg0 Vt ln(Vt/(Vt − Vw,max))` of the VBS tank [J].
@@ -69,7 +69,7 @@ pub struct Cabs {
     pub water_volume_m3: f64,
 }
 
-/// Compare, per INTERFACES.md §1.
+/// Compare, per docs/interfaces.md §3.1.
 pub fn compare(env: &Environment, c: &CabsInput) -> Result<Cabs, AnalysisError> {
     let depth = in_range("--depth", c.depth, |z| z >= 0.0, ">= 0 m")?;
     let h = in_range("--fill", c.fill, |h| h > 0.0 && h < 1.0, "0 < H < 1")?;
@@ -186,7 +186,7 @@ mod tests {
 
     #[test]
     fn thesis_claim_15_percent_is_checked_not_forced() {
-        // MODEL.md §3: "about 15 % suffices at 350 bar, N = 20, depth limits over 30 m"
+        // docs/model.md §5: the thesis' "about 15 % suffices at 350 bar, N = 20, depth limits over 30 m"
         // holds at H ≈ 0.9 for 30 m, and at H = 0.8 only near 60 m.
         let at = |z: f64, h: f64| compare(&env(), &input(z, h, 350e5, 0.5)).unwrap();
         let b30_09 = at(30.0, 0.9).break_even_efficiency.unwrap();

@@ -23,7 +23,7 @@ pub struct EfficiencyCurve {
     pub efficiency: Vec<f64>,
 }
 
-/// The efficiency analysis (INTERFACES.md §1, `vbs analyze efficiency`).
+/// The efficiency analysis (docs/interfaces.md §3.1, `vbs analyze efficiency`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Efficiency {
     /// `β̄ = (1/h_end) ∫₀^h_end β dh` (eq. 16); null where the pump cannot start.
@@ -39,7 +39,7 @@ pub struct Efficiency {
     /// β against h, on an even grid of fills from 0 to h_end.
     pub curve: Option<EfficiencyCurve>,
     /// Beyond the interface, only where the pump can start (so that, where it cannot, every
-    /// field but `fill_fraction_limit` is null as INTERFACES.md says).
+    /// field but `fill_fraction_limit` is null as docs/interfaces.md §3.1 says).
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub details: Option<EfficiencyDetails>,
 }

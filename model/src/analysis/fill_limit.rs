@@ -41,7 +41,7 @@ mod tests {
 
     #[test]
     fn notional_limit_at_18v_is_0_800() {
-        // MODEL.md §2/§7: 0.800 at 18 V, 4.35 bar, surface.
+        // docs/model.md §4.1, §10.1: 0.800 at 18 V, 4.35 bar, surface.
         let r = fill_limit(&act(), 18.0, 0.0).unwrap();
         assert!((r.fill_fraction_limit - 0.800).abs() < 5e-4, "{r:?}");
         assert!(r.can_pump);

@@ -1,6 +1,6 @@
-//! The design analyses of MODEL.md §2–4 (thesis §2.3–5): each a pure function of an
+//! The design analyses of docs/model.md §4–6 (thesis §2.3–5): each a pure function of an
 //! [`Actuator`](crate::actuator::Actuator) (or parameters) and its options, returning a typed
-//! result that serialises to the JSON of INTERFACES.md §1.
+//! result that serialises to the JSON of docs/interfaces.md §3.1.
 //!
 //! - [`fill_limit()`]: eq. 14, the stall fill-fraction limit (Fig. 3, 4).
 //! - [`force`]: eq. 13, the maximum bidirectional force and what limits it (Fig. 2).

@@ -1,4 +1,4 @@
-//! Sizing the tank (thesis §5, MODEL.md §4, eqs. 24–29, Fig. 11).
+//! Sizing the tank (thesis §5, docs/model.md §6, eqs. 24–29, Fig. 11).
 //!
 //! With equal force up and down (neutral at `Vw = Vw,max/2`) and negligible external VBS
 //! volume, any two of `Fmax`, `Vt` and `V0,NB` give the third by eq. 29,

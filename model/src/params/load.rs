@@ -383,7 +383,7 @@ mod tests {
         assert_eq!(p.actuator.motor_torque_constant, 0.01772);
         assert_eq!(p.actuator.topology, Topology::PumpPerTank);
         assert_eq!(p.components.len(), 6);
-        // Eq. 3: 1.1 × (101325 + 1000 × 9.81 × 30) = 435187.5 Pa (MODEL.md: "4.35 bar").
+        // Eq. 3: 1.1 × (101325 + 1000 × 9.81 × 30) = 435187.5 Pa (docs/model.md §10.1: 4.35 bar).
         assert!((p.precharge() - 435_187.5).abs() < 1e-6);
         assert_eq!(
             p.provenance["actuator.nozzle_efficiency"],
