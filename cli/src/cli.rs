@@ -30,6 +30,9 @@ pub enum Command {
     /// Without --params, the parameter set the log's metadata names (a file here or a built-in
     /// set), else the notional vehicle.
     Fit(FitArgs),
+    /// Sweep a design: a grid or a seeded random design over params keys and analysis flags,
+    /// each case a scenario or an analysis, one CSV row per case (in case order).
+    Sweep(SweepArgs),
 }
 
 /// Parameter selection, shared by every command.
@@ -289,4 +292,34 @@ pub struct FitArgs {
     /// here or a built-in set; else the notional vehicle).
     #[command(flatten)]
     pub p: ParamsSel,
+}
+
+/// `vbs sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// The sweep (TOML): `params`, `set`, `run`, `args`, and a `[grid]` or `[random]` design
+    /// (optionally `[trace]` for a scenario's outputs over time).
+    #[arg(value_name = "SPEC.toml")]
+    pub spec: PathBuf,
+    /// The rows: a CSV file (header, then one row per case).
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    /// Threads (default: all cores).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Run only the K-th of N contiguous slices of the cases (1 <= K <= N); cases keep their
+    /// indices.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Print a summary as JSON: cases, failures, wall time, rate; for a random design each
+    /// output's mean, standard deviation and 5/50/95 % quantiles.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw a random design's traced outputs over time (median and 5-95 % band) to this file
+    /// (.png or .svg); needs a `[trace]`.
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
+    /// No progress bar or warnings on stderr.
+    #[arg(long)]
+    pub quiet: bool,
 }

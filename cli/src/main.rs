@@ -9,6 +9,7 @@ mod design;
 mod error;
 mod figures;
 mod plot;
+mod sweep;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -21,6 +22,7 @@ fn main() -> ExitCode {
         cli::Command::Figures(f) => commands::figures::run(&f),
         cli::Command::Params(p) => commands::params::run(&p),
         cli::Command::Fit(f) => commands::fit::run(&f),
+        cli::Command::Sweep(s) => sweep::run(&s),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

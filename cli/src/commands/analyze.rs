@@ -1,6 +1,6 @@
 //! `vbs analyze …`: the design analyses, as JSON or a summary, each with an optional plot.
 
-use crate::cli::{Analyze, OutputSel};
+use crate::cli::{Analyze, OutputSel, ParamsSel};
 use crate::commands::{load_params, print_result};
 use crate::design::force_params;
 use crate::error::CliError;
@@ -12,22 +12,38 @@ use vbs_model::params::Params;
 
 /// Run one analysis.
 pub fn run(a: Analyze) -> Result<(), CliError> {
+    let out = output_of(&a);
     // A plot file the command cannot write is refused before any work.
-    if let Some(path) = &output_of(&a).plot {
+    if let Some(path) = &out.plot {
         plot::check_extension(path).map_err(|e| plot_error(path, e))?;
     }
-    match a {
-        Analyze::FillLimit {
-            voltage,
-            depth,
-            p,
-            out,
-        } => {
-            let params = load_params(&p)?;
-            let act = Actuator::from_params(&params);
+    let params = load_params(params_of(&a))?;
+    let done = evaluate(&a, &params)?;
+    if let Some(path) = &out.plot {
+        let fig = (done.figure)()?;
+        plot::render_to(&fig, path).map_err(|e| plot_error(path, e))?;
+    }
+    print_result(&done.json, out.json)
+}
+
+/// An analysis evaluated: the JSON `vbs analyze … --json` prints, and its plot (drawn on
+/// demand).
+pub struct Evaluation {
+    /// The result, field for field as printed.
+    pub json: serde_json::Value,
+    /// Builds the analysis' figure around the point asked for.
+    pub figure: Box<dyn FnOnce() -> Result<plot::Figure, CliError>>,
+}
+
+/// Evaluate analysis `a` (its own flags; its `--params`/`--set` are not read here) on the
+/// parameter set `params`: what `vbs analyze` prints and what `vbs sweep` writes in a row.
+pub fn evaluate(a: &Analyze, params: &Params) -> Result<Evaluation, CliError> {
+    match *a {
+        Analyze::FillLimit { voltage, depth, .. } => {
+            let act = Actuator::from_params(params);
             let v = voltage.unwrap_or(params.actuator.nominal_voltage);
             let r = analysis::fill_limit(&act, v, depth)?;
-            finish(&r, &out, || analysis_plots::fill_limit(&act, v, depth))
+            done(&r, move || analysis_plots::fill_limit(&act, v, depth))
         }
         Analyze::Force {
             depth_limit,
@@ -35,19 +51,13 @@ pub fn run(a: Analyze) -> Result<(), CliError> {
             safety_factor,
             voltage,
             depth,
-            p,
-            out,
+            ..
         } => {
-            let params = force_params(
-                &load_params(&p)?,
-                depth_limit,
-                pressure_limit,
-                safety_factor,
-            )?;
+            let params = force_params(params, depth_limit, pressure_limit, safety_factor)?;
             let act = Actuator::from_params(&params);
             let v = voltage.unwrap_or(params.actuator.nominal_voltage);
             let r = force::max_force(&act, v, depth)?;
-            finish(&r, &out, || {
+            done(&r, move || {
                 analysis_plots::force(&params, v, depth, depth_limit, pressure_limit)
             })
         }
@@ -57,14 +67,13 @@ pub fn run(a: Analyze) -> Result<(), CliError> {
             to_fill,
             depth,
             rtol,
-            p,
-            out,
+            ..
         } => {
-            let params = load_params(&p)?;
             check_rtol(rtol)?;
-            let act = Actuator::from_params(&params);
+            let act = Actuator::from_params(params);
             let r = vent::vent_time(&act, vent_ratio, from_fill, to_fill, depth, rtol)?;
-            finish(&r, &out, || {
+            let json = to_json(&r)?;
+            done_json(json, move || {
                 Ok(analysis_plots::vent(
                     &act, &r, vent_ratio, from_fill, to_fill, depth,
                 ))
@@ -75,11 +84,10 @@ pub fn run(a: Analyze) -> Result<(), CliError> {
             displacement,
             curve_points,
             rtol,
-            p,
-            out,
+            ..
         } => {
-            let mut params = load_params(&p)?;
             check_rtol(rtol)?;
+            let mut params = params.clone();
             if let Some(d) = displacement {
                 params.actuator.pump_displacement = d;
                 params
@@ -92,7 +100,8 @@ pub fn run(a: Analyze) -> Result<(), CliError> {
             let act = Actuator::from_params(&params);
             let v = voltage.unwrap_or(params.actuator.nominal_voltage);
             let r = efficiency::efficiency(&act, v, rtol, curve_points)?;
-            finish(&r, &out, || Ok(analysis_plots::efficiency(&act, v, &r)))
+            let json = to_json(&r)?;
+            done_json(json, move || Ok(analysis_plots::efficiency(&act, v, &r)))
         }
         Analyze::Cabs {
             depth,
@@ -102,14 +111,12 @@ pub fn run(a: Analyze) -> Result<(), CliError> {
             efficiency: beta,
             water_volume,
             safety_factor,
-            p,
-            out,
+            ..
         } => {
-            let params = load_params(&p)?;
             let sigma = safety_factor.unwrap_or_else(|| params.safety_factor());
             let beta = match beta {
                 Some(b) => b,
-                None => default_efficiency(&params, depth, sigma)?,
+                None => default_efficiency(params, depth, sigma)?,
             };
             let input = cabs::CabsInput {
                 depth,
@@ -123,21 +130,18 @@ pub fn run(a: Analyze) -> Result<(), CliError> {
                 r_air: cabs::R_AIR,
                 temperature: cabs::T_AIR,
             };
-            let r = cabs::compare(&params.environment, &input)?;
-            finish(&r, &out, || {
-                analysis_plots::cabs(&params.environment, &input)
-            })
+            let env = params.environment;
+            let r = cabs::compare(&env, &input)?;
+            done(&r, move || analysis_plots::cabs(&env, &input))
         }
         Analyze::Size {
             neutral_volume,
             max_force,
             tank_volume,
             voltage,
-            p,
-            out,
+            ..
         } => {
-            let params = load_params(&p)?;
-            let act = Actuator::from_params(&params);
+            let act = Actuator::from_params(params);
             let v = voltage.unwrap_or(params.actuator.nominal_voltage);
             let input = size::SizeInput {
                 neutral_volume,
@@ -145,9 +149,44 @@ pub fn run(a: Analyze) -> Result<(), CliError> {
                 tank_volume,
             };
             let r = size::size(&act, v, &input)?;
-            finish(&r, &out, || Ok(analysis_plots::size(&act, &r)))
+            let json = to_json(&r)?;
+            done_json(json, move || Ok(analysis_plots::size(&act, &r)))
         }
     }
+}
+
+/// The parameter selection of an analysis.
+pub fn params_of(a: &Analyze) -> &ParamsSel {
+    match a {
+        Analyze::FillLimit { p, .. }
+        | Analyze::Force { p, .. }
+        | Analyze::VentTime { p, .. }
+        | Analyze::Efficiency { p, .. }
+        | Analyze::Cabs { p, .. }
+        | Analyze::Size { p, .. } => p,
+    }
+}
+
+fn to_json<T: serde::Serialize>(result: &T) -> Result<serde_json::Value, CliError> {
+    serde_json::to_value(result)
+        .map_err(|e| CliError::Failed(format!("cannot encode the result: {e}")))
+}
+
+fn done<T: serde::Serialize>(
+    result: &T,
+    figure: impl FnOnce() -> Result<plot::Figure, CliError> + 'static,
+) -> Result<Evaluation, CliError> {
+    done_json(to_json(result)?, figure)
+}
+
+fn done_json(
+    json: serde_json::Value,
+    figure: impl FnOnce() -> Result<plot::Figure, CliError> + 'static,
+) -> Result<Evaluation, CliError> {
+    Ok(Evaluation {
+        json,
+        figure: Box::new(figure),
+    })
 }
 
 /// The output selection of an analysis.
@@ -170,19 +209,6 @@ fn plot_error(path: &std::path::Path, e: plot::PlotError) -> CliError {
         }
         other => CliError::Failed(format!("--plot {}: {other}", path.display())),
     }
-}
-
-/// Print the result, then draw the plot if asked.
-fn finish<T: serde::Serialize>(
-    result: &T,
-    out: &OutputSel,
-    figure: impl FnOnce() -> Result<plot::Figure, CliError>,
-) -> Result<(), CliError> {
-    if let Some(path) = &out.plot {
-        let fig = figure()?;
-        plot::render_to(&fig, path).map_err(|e| plot_error(path, e))?;
-    }
-    print_result(result, out.json)
 }
 
 fn check_rtol(rtol: f64) -> Result<(), CliError> {

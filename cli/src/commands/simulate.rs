@@ -17,26 +17,27 @@ use vbs_model::scenario::Scenario;
 use vbs_telemetry::output_map::pwm;
 use vbs_telemetry::{Attitude, Command, Depth, Event, FileMetadata, Level, LogWriter, Pump, Topic};
 
-/// The JSON of INTERFACES.md §1.
+/// The JSON of INTERFACES.md §1 (its final state, energy and events are also `vbs sweep`'s
+/// scenario outputs).
 #[derive(Debug, Serialize)]
-struct Report {
+pub(crate) struct Report {
     scenario: String,
     #[serde(rename = "final")]
-    final_: Final,
-    energy_j: f64,
-    events: Vec<EventJson>,
+    pub(crate) final_: Final,
+    pub(crate) energy_j: f64,
+    pub(crate) events: Vec<EventJson>,
     solver: Solver,
     output: Option<String>,
 }
 
 #[derive(Debug, Serialize)]
-struct Final {
+pub(crate) struct Final {
     t_s: f64,
-    depth_m: f64,
-    pitch_deg: f64,
-    fill_fore: f64,
-    fill_aft: f64,
-    heave_velocity_m_s: f64,
+    pub(crate) depth_m: f64,
+    pub(crate) pitch_deg: f64,
+    pub(crate) fill_fore: f64,
+    pub(crate) fill_aft: f64,
+    pub(crate) heave_velocity_m_s: f64,
     x_m: f64,
     u_m_s: f64,
     w_m_s: f64,
@@ -44,10 +45,10 @@ struct Final {
 }
 
 #[derive(Debug, Serialize)]
-struct EventJson {
-    t_s: f64,
-    kind: &'static str,
-    tank: Option<&'static str>,
+pub(crate) struct EventJson {
+    pub(crate) t_s: f64,
+    pub(crate) kind: &'static str,
+    pub(crate) tank: Option<&'static str>,
     level: &'static str,
 }
 
@@ -233,7 +234,7 @@ fn load_scenario(args: &SimulateArgs) -> Result<(Params, Scenario), CliError> {
     Ok((params, s))
 }
 
-fn report(s: &Scenario, r: &RunResult, rtol: f64, output: Option<String>) -> Report {
+pub(crate) fn report(s: &Scenario, r: &RunResult, rtol: f64, output: Option<String>) -> Report {
     let y = &r.last.y;
     Report {
         scenario: s.name.clone(),

@@ -1,0 +1,103 @@
+//! `vbs sweep --plot`: a random design's traced outputs over time, as the median and the
+//! 90 % band (5 % and 95 % quantiles at each sample time) of the cases that ran.
+
+use super::output::Spread;
+use super::spec::{Spec, Trace};
+use crate::error::CliError;
+use crate::plot::{self, Dash, Figure, Panel, Series};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Axis label of each traced output.
+fn label(output: &str) -> &'static str {
+    match output {
+        "depth_m" => "Depth Z [m]",
+        "pitch_deg" => "Pitch θ [deg]",
+        "fill_fore" => "Fore fill fraction [1]",
+        "fill_aft" => "Aft fill fraction [1]",
+        "heave_velocity_m_s" => "Heave velocity dZ/dt [m/s]",
+        _ => "Energy [J]",
+    }
+}
+
+/// Draw the band of each traced output to `path`.
+pub fn draw(
+    path: &Path,
+    spec_path: &Path,
+    spec: &Spec,
+    trace: &Trace,
+    summary: &BTreeMap<String, Spread>,
+    ok_cases: usize,
+) -> Result<(), CliError> {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "sweep".into());
+    let name = spec_path
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let times = trace.times();
+    let columns = trace.columns();
+    let mut fig = Figure::new(
+        stem,
+        format!("Monte Carlo of {name}: {ok_cases} cases, median and 90 % band"),
+    )
+    .columns(trace.outputs.len().min(2));
+    for (j, o) in trace.outputs.iter().enumerate() {
+        let cols = &columns[j * times.len()..(j + 1) * times.len()];
+        let pick = |f: fn(&Spread) -> Option<f64>| -> Vec<f64> {
+            cols.iter()
+                .map(|c| summary.get(c).and_then(f).unwrap_or(f64::NAN))
+                .collect()
+        };
+        let title = match o.split('_').next() {
+            Some("depth") => "Depth response",
+            Some("pitch") => "Pitch response",
+            Some("fill") => "Fill",
+            Some("heave") => "Heave velocity",
+            _ => "Energy",
+        };
+        let panel = Panel::new(title, "Time t [s]", label(o))
+            .series(
+                Series::new("95 % quantile", times.clone(), pick(|s| s.q95))
+                    .color(4)
+                    .dash(Dash::Dashed)
+                    .width(2),
+            )
+            .series(
+                Series::new("median", times.clone(), pick(|s| s.q50))
+                    .color(0)
+                    .width(3),
+            )
+            .series(
+                Series::new("5 % quantile", times.clone(), pick(|s| s.q05))
+                    .color(5)
+                    .dash(Dash::Dashed)
+                    .width(2),
+            );
+        // Depth grows downwards, as the vehicle sees it.
+        let panel = if *o == "depth_m" {
+            let lo = pick(|s| s.q05).into_iter().fold(f64::INFINITY, f64::min);
+            let hi = pick(|s| s.q95)
+                .into_iter()
+                .fold(f64::NEG_INFINITY, f64::max);
+            if lo.is_finite() && hi.is_finite() && hi > lo {
+                let pad = 0.05 * (hi - lo);
+                panel.y_range(hi + pad, lo - pad)
+            } else {
+                panel
+            }
+        } else {
+            panel
+        };
+        fig = fig.panel(panel);
+    }
+    let _ = spec;
+    plot::render_to(&fig, path).map_err(|e| match e {
+        plot::PlotError::Extension { .. } | plot::PlotError::Io { .. } => {
+            CliError::BadInput(format!("--plot {}: {e}", path.display()))
+        }
+        other => CliError::Failed(format!("--plot {}: {other}", path.display())),
+    })
+}
