@@ -340,4 +340,48 @@ mod tests {
         assert!(parse_shard("1/0").is_err());
         assert_eq!(parse_shard("2/3").unwrap(), (2, 3));
     }
+
+    /// The columns of each analysis are exactly the numeric (or null) fields of its JSON, in
+    /// the printed order: a field added to an analysis fails here until it has its column.
+    #[test]
+    fn analysis_columns_are_the_numeric_fields_of_each_analysis() {
+        use design::Value;
+        let p = vbs_model::params::Params::notional().unwrap();
+        let t = |s: &str| Value::Text(s.to_string());
+        let cases: [(&str, Vec<(&str, Value)>); 6] = [
+            ("fill-limit", vec![]),
+            (
+                "force",
+                vec![("depth-limit", t("30")), ("pressure-limit", t("9e5"))],
+            ),
+            ("vent-time", vec![("vent-ratio", t("1e-4"))]),
+            ("efficiency", vec![("curve-points", t("3"))]),
+            (
+                "cabs",
+                vec![
+                    ("depth", t("30")),
+                    ("fill", t("0.8")),
+                    ("cabs-pressure", t("3.5e7")),
+                ],
+            ),
+            (
+                "size",
+                vec![("neutral-volume", t("2e-4")), ("tank-volume", t("2.5e-4"))],
+            ),
+        ];
+        for (name, args) in cases {
+            let args: Vec<(String, Value)> =
+                args.into_iter().map(|(f, v)| (f.to_string(), v)).collect();
+            let a = case::parse_analysis(name, &args).unwrap();
+            let json = crate::commands::analyze::evaluate(&a, &p).unwrap().json;
+            let numeric: Vec<&str> = json
+                .as_object()
+                .unwrap()
+                .iter()
+                .filter(|(_, v)| v.is_number() || v.is_null())
+                .map(|(k, _)| k.as_str())
+                .collect();
+            assert_eq!(numeric, analysis_columns(name), "{name}: {json}");
+        }
+    }
 }
