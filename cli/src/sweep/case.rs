@@ -36,6 +36,9 @@ pub struct Row {
     pub outputs: Vec<Cell>,
     /// `ok`, or the message.
     pub status: String,
+    /// Wall time of the scenario's integration alone [s] (`solver.wall_time_s`; 0 for an
+    /// analysis).
+    pub integration_s: f64,
 }
 
 /// `vbs analyze` parsed alone (the subcommand and its flags), as the sweep hands it its args.
@@ -100,19 +103,20 @@ impl Spec {
     /// Run case `i`.
     pub fn row(&self, i: usize) -> Row {
         let values = self.design.values(i);
-        let (outputs, status) = match self.outputs_of(&values) {
-            Ok(out) => (out, "ok".to_string()),
-            Err(e) => (vec![Cell::Empty; self.outputs.len()], one_line(&e)),
+        let (outputs, status, integration_s) = match self.outputs_of(&values) {
+            Ok((out, t)) => (out, "ok".to_string(), t),
+            Err(e) => (vec![Cell::Empty; self.outputs.len()], one_line(&e), 0.0),
         };
         Row {
             case: i,
             values,
             outputs,
             status,
+            integration_s,
         }
     }
 
-    fn outputs_of(&self, values: &[Value]) -> Result<Vec<Cell>, String> {
+    fn outputs_of(&self, values: &[Value]) -> Result<(Vec<Cell>, f64), String> {
         let mut params = self.base.clone();
         let mut args = self.args.clone();
         for (key, v) in self.design.keys().iter().zip(values) {
@@ -131,7 +135,7 @@ impl Spec {
             Run::Analysis(name) => {
                 let a = parse_analysis(name, &args)?;
                 let done = analyze::evaluate(&a, &params).map_err(|e| e.to_string())?;
-                Ok(self
+                let cells = self
                     .outputs
                     .iter()
                     .map(|c| {
@@ -140,7 +144,8 @@ impl Spec {
                             .and_then(serde_json::Value::as_f64)
                             .map_or(Cell::Empty, Cell::Num)
                     })
-                    .collect())
+                    .collect();
+                Ok((cells, 0.0))
             }
             Run::Scenario(s) => self.simulate(s, &params, &args),
         }
@@ -153,7 +158,7 @@ impl Spec {
         s: &ScenarioRef,
         params: &Params,
         args: &[(String, Value)],
-    ) -> Result<Vec<Cell>, String> {
+    ) -> Result<(Vec<Cell>, f64), String> {
         let flag = |name: &str| -> Result<Option<f64>, String> {
             match args.iter().find(|(f, _)| f == name) {
                 None => Ok(None),
@@ -218,7 +223,7 @@ impl Spec {
                 }
             }
         }
-        Ok(out)
+        Ok((out, result.wall_time_s))
     }
 }
 

@@ -102,6 +102,9 @@ struct Summary {
     failed: usize,
     wall_time_s: f64,
     cases_per_s: f64,
+    /// The scenarios' integrations alone, added up over the cases [s] (each `vbs simulate`'s
+    /// `solver.wall_time_s`): the rest of `wall_time_s` × threads is the sweep's own cost.
+    integration_s: f64,
     /// Each numeric output's spread, for a random design (empty for a grid).
     summary: BTreeMap<String, output::Spread>,
     design: &'static str,
@@ -222,6 +225,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::Failed(format!("cannot start {jobs} threads: {e}")))?;
     let batch = (64 * jobs).max(64);
     let mut failed = 0;
+    let mut integration_s = 0.0;
     let mut start = lo;
     while start < hi {
         let end = (start + batch).min(hi);
@@ -240,6 +244,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             if r.status != "ok" {
                 failed += 1;
             }
+            integration_s += r.integration_s;
             if let Some(c) = collect.as_mut() {
                 c.add(r);
             }
@@ -260,6 +265,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             failed,
             wall_time_s: wall,
             cases_per_s: (hi - lo) as f64 / wall.max(1e-9),
+            integration_s,
             summary,
             design: if spec.design.is_random() {
                 "random"
@@ -299,6 +305,7 @@ fn guarded(spec: &spec::Spec, i: usize) -> case::Row {
             values: spec.design.values(i),
             outputs: vec![case::Cell::Empty; spec.outputs.len()],
             status: format!("internal error (please report): {msg}"),
+            integration_s: 0.0,
         }
     })
 }
