@@ -2,7 +2,7 @@
 //! 90 % band (5 % and 95 % quantiles at each sample time) of the cases that ran.
 
 use super::output::Spread;
-use super::spec::{Spec, Trace};
+use super::spec::Trace;
 use crate::error::CliError;
 use crate::plot::{self, Dash, Figure, Panel, Series};
 use std::collections::BTreeMap;
@@ -20,11 +20,21 @@ fn label(output: &str) -> &'static str {
     }
 }
 
+/// The deviations' unit: depth in millimetres, the rest as the output.
+fn deviation_unit(output: &str) -> (f64, &'static str) {
+    match output {
+        "depth_m" => (1e3, "mm"),
+        "pitch_deg" => (1.0, "deg"),
+        "heave_velocity_m_s" => (1e3, "mm/s"),
+        "energy_j" => (1.0, "J"),
+        _ => (1.0, "1"),
+    }
+}
+
 /// Draw the band of each traced output to `path`.
 pub fn draw(
     path: &Path,
     spec_path: &Path,
-    spec: &Spec,
     trace: &Trace,
     summary: &BTreeMap<String, Spread>,
     ok_cases: usize,
@@ -41,9 +51,9 @@ pub fn draw(
     let columns = trace.columns();
     let mut fig = Figure::new(
         stem,
-        format!("Monte Carlo of {name}: {ok_cases} cases, median and 90 % band"),
+        format!("Monte Carlo of {name}: {ok_cases} cases, the median and the 90 % band"),
     )
-    .columns(trace.outputs.len().min(2));
+    .columns(2);
     for (j, o) in trace.outputs.iter().enumerate() {
         let cols = &columns[j * times.len()..(j + 1) * times.len()];
         let pick = |f: fn(&Spread) -> Option<f64>| -> Vec<f64> {
@@ -51,37 +61,40 @@ pub fn draw(
                 .map(|c| summary.get(c).and_then(f).unwrap_or(f64::NAN))
                 .collect()
         };
+        let (q05, q50, q95) = (pick(|s| s.q05), pick(|s| s.q50), pick(|s| s.q95));
         let title = match o.split('_').next() {
-            Some("depth") => "Depth response",
-            Some("pitch") => "Pitch response",
+            Some("depth") => "Depth",
+            Some("pitch") => "Pitch",
             Some("fill") => "Fill",
             Some("heave") => "Heave velocity",
             _ => "Energy",
         };
-        let panel = Panel::new(title, "Time t [s]", label(o))
-            .series(
-                Series::new("95 % quantile", times.clone(), pick(|s| s.q95))
-                    .color(4)
-                    .dash(Dash::Dashed)
-                    .width(2),
-            )
-            .series(
-                Series::new("median", times.clone(), pick(|s| s.q50))
-                    .color(0)
-                    .width(3),
-            )
-            .series(
-                Series::new("5 % quantile", times.clone(), pick(|s| s.q05))
-                    .color(5)
-                    .dash(Dash::Dashed)
-                    .width(2),
-            );
+        let panel = Panel::new(
+            format!("{title}: median and 90 % band"),
+            "Time t [s]",
+            label(o),
+        )
+        .series(
+            Series::new("95 % quantile", times.clone(), q95.clone())
+                .color(4)
+                .dash(Dash::Dashed)
+                .width(2),
+        )
+        .series(
+            Series::new("median", times.clone(), q50.clone())
+                .color(0)
+                .width(3),
+        )
+        .series(
+            Series::new("5 % quantile", times.clone(), q05.clone())
+                .color(5)
+                .dash(Dash::Dashed)
+                .width(2),
+        );
         // Depth grows downwards, as the vehicle sees it.
         let panel = if *o == "depth_m" {
-            let lo = pick(|s| s.q05).into_iter().fold(f64::INFINITY, f64::min);
-            let hi = pick(|s| s.q95)
-                .into_iter()
-                .fold(f64::NEG_INFINITY, f64::max);
+            let lo = q05.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = q95.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             if lo.is_finite() && hi.is_finite() && hi > lo {
                 let pad = 0.05 * (hi - lo);
                 panel.y_range(hi + pad, lo - pad)
@@ -91,9 +104,28 @@ pub fn draw(
         } else {
             panel
         };
-        fig = fig.panel(panel);
+        // The band about the median, magnified: a narrow band is invisible at the scale of the
+        // response.
+        let (scale, unit) = deviation_unit(o);
+        let dev =
+            |q: &[f64]| -> Vec<f64> { q.iter().zip(&q50).map(|(a, m)| (a - m) * scale).collect() };
+        let spread = Panel::new(
+            format!("{title}: the band about the median"),
+            "Time t [s]",
+            format!("Quantile − median [{unit}]"),
+        )
+        .series(
+            Series::new("95 % quantile − median", times.clone(), dev(&q95))
+                .color(4)
+                .width(2),
+        )
+        .series(
+            Series::new("5 % quantile − median", times.clone(), dev(&q05))
+                .color(5)
+                .width(2),
+        );
+        fig = fig.panel(panel).panel(spread);
     }
-    let _ = spec;
     plot::render_to(&fig, path).map_err(|e| match e {
         plot::PlotError::Extension { .. } | plot::PlotError::Io { .. } => {
             CliError::BadInput(format!("--plot {}: {e}", path.display()))

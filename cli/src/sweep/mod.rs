@@ -257,7 +257,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let mut summary = collect.as_ref().map(|c| c.summary()).unwrap_or_default();
     summary.retain(|k, _| numeric.contains(k));
     if let (Some(p), Some(t)) = (&args.plot, &spec.trace) {
-        band::draw(p, &args.spec, &spec, t, &summary, hi - lo - failed)?;
+        band::draw(p, &args.spec, t, &summary, hi - lo - failed)?;
     }
     if args.json {
         let s = Summary {

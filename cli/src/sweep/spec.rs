@@ -156,7 +156,11 @@ impl Spec {
         };
         let params_path = match (params_path, scenario_params) {
             (Some(p), Some(sp)) => {
-                if warn {
+                let same = match (p.canonicalize(), sp.canonicalize()) {
+                    (Ok(a), Ok(b)) => a == b,
+                    _ => p == sp,
+                };
+                if warn && !same {
                     eprintln!(
                         "vbs sweep: warning: the spec's params ({}) overrides the scenario's params = \"{}\"",
                         p.display(),
