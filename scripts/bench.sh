@@ -43,33 +43,39 @@ EOF2
 
 # vbs sweep: the 1000-case scenario sweep of data/sweep_bench.toml (the depth maneuver, 60 s,
 # each case close to the file's) at --jobs 1 and on every core: cases per second, the speed-up
-# against the core count, and the cost of a case at --jobs 1 against one `vbs simulate`
-# integration of the same maneuver (its solver.wall_time_s, median of N runs) and against the
-# integrations inside the sweep (integration_s, the sum of the cases' solver.wall_time_s).
+# against the core count (and the cores the sweep kept busy: its CPU time over its wall time,
+# which other load on the machine does not lower as it lowers the speed-up), and the cost of a
+# case at --jobs 1 against one `vbs simulate` integration of the same maneuver (its
+# solver.wall_time_s, median of N runs) and against the integrations inside the sweep
+# (integration_s, the sum of the cases' solver.wall_time_s).
 cores=$(nproc)
 printf '\n%s\n' "vbs sweep data/sweep_bench.toml (1000 cases of the depth maneuver), $cores cores"
-$vbs sweep data/sweep_bench.toml --out "$tmp/sweep1.csv" --jobs 1 --json --quiet > "$tmp/sweep1.json"
-$vbs sweep data/sweep_bench.toml --out "$tmp/sweepn.csv" --jobs "$cores" --json --quiet > "$tmp/sweepn.json"
-for _ in $(seq "$N"); do $vbs simulate --scenario depth --json --quiet; done > "$tmp/simulate.jsonl"
-"$(./scripts/python-env.sh)" - "$tmp" "$cores" <<'PY'
-import json, statistics, sys
-tmp, cores = sys.argv[1], int(sys.argv[2])
-one = json.load(open(f"{tmp}/sweep1.json"))
-many = json.load(open(f"{tmp}/sweepn.json"))
-dec = json.JSONDecoder()
-text, sims, i = open(f"{tmp}/simulate.jsonl").read(), [], 0
-while i < len(text):
-    if text[i].isspace():
-        i += 1
-        continue
-    v, i = dec.raw_decode(text, i)
-    sims.append(v["solver"]["wall_time_s"])
+"$(./scripts/python-env.sh)" - "$vbs" "$tmp" "$cores" "$N" <<'PY'
+import json, resource, statistics, subprocess, sys, time
+vbs, tmp, cores, n = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+
+def sweep(jobs):
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    out = subprocess.run([vbs, "sweep", "data/sweep_bench.toml", "--out", f"{tmp}/sweep{jobs}.csv",
+                          "--jobs", str(jobs), "--json", "--quiet"], check=True, capture_output=True).stdout
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return json.loads(out), cpu / wall
+
+one, busy1 = sweep(1)
+many, busy = sweep(cores)
+sims = [json.loads(subprocess.run([vbs, "simulate", "--scenario", "depth", "--json", "--quiet"], check=True,
+                                  capture_output=True).stdout)["solver"]["wall_time_s"] for _ in range(n)]
 sim = statistics.median(sims)
 per_case = one["wall_time_s"] / one["cases"]
 inner = one["integration_s"] / one["cases"]
-print(f"  --jobs 1: {one['cases_per_s']:8.1f} cases/s ({one['failed']} failed)")
-print(f"  --jobs {cores}: {many['cases_per_s']:8.1f} cases/s; speed-up {many['cases_per_s'] / one['cases_per_s']:.2f} on {cores} cores "
-      f"({many['cases_per_s'] / one['cases_per_s'] / cores * 100:.0f} % of the core count)")
+speedup = many["cases_per_s"] / one["cases_per_s"]
+print(f"  --jobs 1: {one['cases_per_s']:8.1f} cases/s ({one['failed']} failed; {busy1:.2f} cores busy)")
+print(f"  --jobs {cores}: {many['cases_per_s']:8.1f} cases/s; speed-up {speedup:.2f} on {cores} cores "
+      f"({speedup / cores * 100:.0f} % of the core count; {busy:.2f} cores busy)")
 print(f"  per case at --jobs 1: {per_case * 1e3:.3f} ms; one vbs simulate integration {sim * 1e3:.3f} ms "
-      f"(median of {len(sims)}): {per_case / sim:.2f}x; the sweep's own integrations {inner * 1e3:.3f} ms a case: {per_case / inner:.2f}x")
+      f"(median of {len(sims)}): {per_case / sim:.2f}x; the sweep's own integrations {inner * 1e3:.3f} ms a case: "
+      f"{per_case / inner:.2f}x")
 PY

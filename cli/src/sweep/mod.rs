@@ -317,8 +317,16 @@ fn progress_bar(len: u64, quiet: bool) -> indicatif::ProgressBar {
     let b = indicatif::ProgressBar::new(len);
     b.set_style(
         indicatif::ProgressStyle::with_template(
-            "{spinner} sweep [{bar:40}] {pos}/{len} cases, {per_sec}, {eta} left",
+            "{spinner} sweep [{bar:40}] {pos}/{len} cases, {rate} cases/s, {eta} left",
         )
+        .map(|s| {
+            s.with_key(
+                "rate",
+                |st: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                    let _ = write!(w, "{:.0}", st.per_sec());
+                },
+            )
+        })
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     b
