@@ -84,10 +84,8 @@ pub(super) fn parse_vehicle(
         };
         for (i, item) in items.iter().enumerate() {
             let (c, p) = parse_component(i, item)?;
-            if let Some(p) = p {
-                for (field, _) in COMPONENT_FIELDS {
-                    provenance.insert(format!("vehicle.{}.{field}", c.name), p.clone());
-                }
+            for (field, text) in p {
+                provenance.insert(format!("vehicle.{}.{field}", c.name), text);
             }
             out.push(c);
         }
@@ -95,10 +93,48 @@ pub(super) fn parse_vehicle(
     Ok((out, provenance))
 }
 
+/// A line's `provenance`: one string for its four numbers, or a table giving it per field
+/// (`{ mass = "...", x = "..." }`, as a set written back after `--set` changed one of them).
+fn line_provenance(
+    key: &str,
+    v: &toml::Value,
+) -> Result<Vec<(&'static str, String)>, ParamError> {
+    let bad = |v: &toml::Value| ParamError::Form {
+        key: key.to_string(),
+        message: format!(
+            "must be a string saying where the line's values come from (thesis, datasheet or assumed, and why), or a table of such strings by field (mass, buoyancy, x, z), found {}",
+            describe_toml_type(v)
+        ),
+    };
+    match v {
+        toml::Value::String(s) => Ok(COMPONENT_FIELDS
+            .iter()
+            .map(|(f, _)| (*f, s.clone()))
+            .collect()),
+        toml::Value::Table(t) => {
+            let mut out = Vec::new();
+            for (field, text) in t {
+                let Some((f, _)) = COMPONENT_FIELDS.iter().find(|(f, _)| f == field) else {
+                    return Err(ParamError::UnknownKey {
+                        key: format!("{key}.{field}"),
+                        allowed: "mass, buoyancy, x, z".to_string(),
+                    });
+                };
+                match text {
+                    toml::Value::String(s) => out.push((*f, s.clone())),
+                    other => return Err(bad(other)),
+                }
+            }
+            Ok(out)
+        }
+        other => Err(bad(other)),
+    }
+}
+
 fn parse_component(
     index: usize,
     item: &toml::Value,
-) -> Result<(Component, Option<String>), ParamError> {
+) -> Result<(Component, Vec<(&'static str, String)>), ParamError> {
     let here = format!("vehicle.component[{index}]");
     let toml::Value::Table(t) = item else {
         return Err(ParamError::Form {
@@ -125,7 +161,7 @@ fn parse_component(
     };
     let mut numbers: BTreeMap<&str, f64> = BTreeMap::new();
     let mut tank = None;
-    let mut provenance = None;
+    let mut provenance = Vec::new();
     for (k, v) in t {
         let key = format!("vehicle.{name}.{k}");
         match k.as_str() {
@@ -143,18 +179,7 @@ fn parse_component(
                 }
             }
             "provenance" => {
-                provenance = match v {
-                    toml::Value::String(s) => Some(s.clone()),
-                    _ => {
-                        return Err(ParamError::Form {
-                            key,
-                            message: format!(
-                                "must be a string saying where the line's values come from (thesis, datasheet or assumed, and why), found {}",
-                                describe_toml_type(v)
-                            ),
-                        });
-                    }
-                }
+                provenance = line_provenance(&key, v)?;
             }
             field @ ("mass" | "buoyancy" | "x" | "z") => {
                 let x = as_number(v).ok_or_else(|| ParamError::Form {

@@ -26,6 +26,7 @@ mod rule;
 mod scenarios;
 mod schema;
 mod set;
+mod write;
 
 pub use access::{DEFAULT_SAFETY_FACTOR, precharge_rule};
 pub use components::{COMPONENT_FIELDS, Component, Tank};
