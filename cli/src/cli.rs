@@ -265,14 +265,14 @@ pub struct FitArgs {
     #[arg(long, value_delimiter = ',', value_name = "KEY,...")]
     pub free: Vec<String>,
     /// The fills of both tanks at the start of the log: `params` (the params'
-    /// `actuator.initial_fill`), `neutral` (where W = B, as the virtual prototype starts),
-    /// `H` or `HF,HA`.
-    #[arg(long, default_value = "params", value_name = "params|neutral|H|HF,HA")]
-    pub initial_fill: String,
+    /// `actuator.initial_fill`), `neutral` (where W = B), `H` or `HF,HA` (default: the fills
+    /// the log's metadata gives, as `vbs simulate` writes them, else `params`).
+    #[arg(long, value_name = "params|neutral|H|HF,HA")]
+    pub initial_fill: Option<String>,
     /// How the logged run starts: `rest` (at rest at the first logged depth and pitch, fitted
     /// alongside), `float` (at rest floating at the surface: the floating equilibrium of each
     /// parameter set and its fills), or `auto` (float when the first logged samples have the
-    /// vehicle at the surface).
+    /// vehicle at the surface; a log whose metadata says how it started is taken at its word).
     #[arg(long, default_value = "auto", value_parser = ["auto", "rest", "float"])]
     pub start: String,
     /// Depth noise [m] (default: estimated from the log).

@@ -14,6 +14,9 @@ pub enum CliError {
     /// The work failed.
     #[error("{0}")]
     Failed(String),
+    /// Stdout was closed by its reader (`| head`): nothing more to say, exit 0.
+    #[error("stdout closed")]
+    Closed,
 }
 
 impl CliError {
@@ -22,6 +25,7 @@ impl CliError {
         match self {
             CliError::BadInput(_) => 2,
             CliError::Failed(_) => 1,
+            CliError::Closed => 0,
         }
     }
 }

@@ -8,7 +8,9 @@ mod commands;
 mod design;
 mod error;
 mod figures;
+mod out;
 mod plot;
+mod progress;
 mod sweep;
 
 use clap::Parser;
@@ -25,7 +27,7 @@ fn main() -> ExitCode {
         cli::Command::Sweep(s) => sweep::run(&s),
     };
     match outcome {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) | Err(error::CliError::Closed) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("vbs: {e}");
             ExitCode::from(e.exit_code())

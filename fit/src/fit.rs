@@ -301,7 +301,14 @@ impl Problem<'_> {
         xp[k] += h;
         let mut xm = x.clone();
         xm[k] -= h;
-        Some((self.residuals_at(&xp)? - self.residuals_at(&xm)?) / (2.0 * h))
+        match (self.residuals_at(&xp), self.residuals_at(&xm)) {
+            (Some(p), Some(m)) => Some((p - m) / (2.0 * h)),
+            // One side cannot be simulated (a set a step off that is heavy at a floating
+            // start's fills): the one-sided difference of the side that can.
+            (Some(p), None) => Some((p - self.residuals_at(x)?) / h),
+            (None, Some(m)) => Some((self.residuals_at(x)? - m) / h),
+            (None, None) => None,
+        }
     }
 
     /// The Jacobian at the optimum for the covariance, by central differences with a step
@@ -427,6 +434,35 @@ pub struct FitResult {
     /// The run started floating at rest (the start is each parameter set's floating
     /// equilibrium; `start` then holds the best set's pose, derived, without errors).
     pub floating: bool,
+    /// Each signal's RMS residual over its noise level `[depth, pitch, current]`: about 1 where
+    /// the model explains the log.
+    pub noise_ratio: [f64; 3],
+}
+
+/// Residuals above this many times the noise on a signal: the model does not explain the log.
+pub const EXPLAINS_LIMIT: f64 = 10.0;
+
+impl FitResult {
+    /// Whether the fitted model explains the log: on every signal the residuals within
+    /// [`EXPLAINS_LIMIT`] times its noise level.
+    pub fn explains_log(&self) -> bool {
+        self.noise_ratio.iter().all(|r| *r <= EXPLAINS_LIMIT)
+    }
+
+    /// The signals the model does not explain, with their ratio of residuals to noise, for a
+    /// message.
+    pub fn unexplained(&self) -> Vec<String> {
+        let names = [("depth", "m"), ("pitch", "rad"), ("pump current", "A")];
+        self.noise_ratio
+            .iter()
+            .zip(names)
+            .zip(self.rmse.iter().zip(self.sigma))
+            .filter(|((r, _), _)| **r > EXPLAINS_LIMIT)
+            .map(|((r, (name, unit)), (rmse, sigma))| {
+                format!("{name}: residuals {r:.0} times the noise (RMSE {rmse:.3e} {unit} against a noise of {sigma:.1e} {unit})")
+            })
+            .collect()
+    }
 }
 
 /// Fit options.
@@ -844,6 +880,11 @@ pub fn fit(
     let correlation = (0..n_param)
         .map(|a| (0..n_param).map(|b| u.correlation[(a, b)]).collect())
         .collect();
+    let noise_ratio = [
+        rms(&prediction.depth, &data.depth.v) / sigma[0],
+        rms(&prediction.pitch, &data.pitch.v) / sigma[1],
+        rms(&prediction.current, &data.current.v) / sigma[2],
+    ];
     let rmse = [
         rms(&prediction.depth, &data.depth.v),
         rms(&prediction.pitch, &data.pitch.v),
@@ -863,6 +904,7 @@ pub fn fit(
         params: best_params,
         starts,
         floating,
+        noise_ratio,
     })
 }
 

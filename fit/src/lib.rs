@@ -16,6 +16,27 @@ pub use log::{LogData, LogError, extract};
 
 use vbs_model::params::Params;
 
+/// Check the keys to fit before any work: each a numeric parameter of `params`, named once.
+pub fn check_free(params: &Params, keys: &[String]) -> Result<(), String> {
+    if keys.is_empty() {
+        return Err("--free: no parameter to fit".into());
+    }
+    for key in keys {
+        if keys.iter().filter(|k| *k == key).count() > 1 {
+            return Err(format!("--free {key}: named twice"));
+        }
+        if key == "actuator.topology" {
+            return Err(format!(
+                "--free {key}: not a number, cannot be fitted (the topology is a choice: give it in the params file or with --params)"
+            ));
+        }
+        params.get(key).map_err(|e| {
+            format!("--free {key}: {e} (the numeric keys are listed by `vbs params`)")
+        })?;
+    }
+    Ok(())
+}
+
 /// The default free parameters: the vent nozzle efficiency, the neutral-buoyancy trim (the
 /// buoyancy of the largest non-tank component and its position along the hull), and the motor
 /// and pump constants the current shows (torque constant, resistance, displacement).

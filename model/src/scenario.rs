@@ -454,6 +454,66 @@ impl Scenario {
         })
     }
 
+    /// The scenario as a scenario file that runs the same plan (for a log that must say how it
+    /// was made): its start (the floating one written as `"float"`), duration, the inputs at
+    /// t = 0 and every change as a `[[step]]` naming every input.
+    pub fn to_toml(&self, params: &Params) -> String {
+        use std::fmt::Write as _;
+        let shared = params.actuator.topology == Topology::SharedPump;
+        let start = &self.plan.start;
+        let mut out = format!("# scenario {} (as run)\n", self.name);
+        if self.floating {
+            out.push_str("initial_depth = \"float\"\n");
+        } else {
+            let _ = writeln!(out, "initial_depth = {:?}", start.depth);
+            if let Some(p) = start.pitch {
+                let _ = writeln!(out, "initial_pitch = {p:?}");
+            }
+        }
+        let _ = writeln!(
+            out,
+            "initial_fill = {{ fore = {:?}, aft = {:?} }}",
+            start.fill[0], start.fill[1]
+        );
+        let _ = writeln!(out, "duration = {:?}", self.plan.duration);
+        let inputs = |u: &Inputs| -> String {
+            let side = |k: usize| if k == 0 { "fore" } else { "aft" };
+            let mut s = String::new();
+            if shared {
+                let fed = if u.selector == Tank::Fore {
+                    "fore"
+                } else {
+                    "aft"
+                };
+                let _ = writeln!(
+                    s,
+                    "pump = {{ voltage = {:?}, tank = \"{fed}\", cut_at_stall = {} }}",
+                    u.voltage[0], u.cut_at_stall[0]
+                );
+                for k in 0..2 {
+                    let _ = writeln!(s, "{} = {{ vent_ratio = {:?} }}", side(k), u.vent_ratio[k]);
+                }
+            } else {
+                for k in 0..2 {
+                    let _ = writeln!(
+                        s,
+                        "{} = {{ voltage = {:?}, vent_ratio = {:?}, cut_at_stall = {} }}",
+                        side(k),
+                        u.voltage[k],
+                        u.vent_ratio[k],
+                        u.cut_at_stall[k]
+                    );
+                }
+            }
+            s
+        };
+        out.push_str(&inputs(&self.plan.initial));
+        for c in &self.plan.changes {
+            let _ = write!(out, "\n[[step]]\nt_s = {:?}\n{}", c.t, inputs(&c.inputs));
+        }
+        out
+    }
+
     /// The same scenario started elsewhere: at depth `z` (with its pitch as before), or
     /// floating (the pitch of the equilibrium; an `initial_pitch` is overridden).
     pub fn with_initial_depth(
@@ -553,6 +613,25 @@ mod tests {
         .unwrap_err();
         assert_eq!(e.key, "initial_depth");
         assert!(e.message.contains("W - B = 0.9"), "{e}");
+    }
+
+    #[test]
+    fn a_scenario_written_as_a_file_reads_back_to_the_same_plan() {
+        for (p, text) in [
+            (
+                Params::demo_platform().unwrap(),
+                include_str!("../../data/identification_scenario.toml"),
+            ),
+            (
+                notional(),
+                "initial_depth = 5.0\ninitial_pitch = -0.1\nduration = 60\nfore = { voltage = 18.0, cut_at_stall = true }\naft = { vent_ratio = 7.8e-5 }\n[[step]]\nt_s = 30\nfore = { voltage = 0.0 }",
+            ),
+        ] {
+            let s = Scenario::parse(text, "s.toml", &p).unwrap();
+            let back = Scenario::parse(&s.to_toml(&p), "written", &p).unwrap();
+            assert_eq!(back.plan, s.plan);
+            assert_eq!(back.floating, s.floating);
+        }
     }
 
     #[test]

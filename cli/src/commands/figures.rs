@@ -4,6 +4,7 @@ use crate::cli::FiguresArgs;
 use crate::commands::load_params;
 use crate::error::CliError;
 use crate::figures::{ALL, Ctx, vehicle};
+use crate::out::outln;
 use crate::plot;
 use std::time::Instant;
 
@@ -55,7 +56,7 @@ pub fn run(args: &FiguresArgs) -> Result<(), CliError> {
             );
         }
         for f in files {
-            println!("{}", f.display());
+            outln!("{}", f.display())?;
         }
     }
     if !args.quiet {

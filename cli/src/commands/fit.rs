@@ -5,6 +5,7 @@
 use crate::cli::FitArgs;
 use crate::commands::load_params;
 use crate::error::CliError;
+use crate::out::outln;
 use crate::plot::{self, Figure, Legend, Panel, Series};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -12,6 +13,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use vbs_fit::{Estimate, FitOptions, FitResult, InitialFill, LogData, default_free, extract, fit};
 use vbs_model::params::{DEMO_PLATFORM_TOML, NOTIONAL_VEHICLE_TOML, Params};
+use vbs_telemetry::{InitialState, META_INITIAL_STATE, META_PARAMS_TOML};
 
 /// The JSON of a fit.
 #[derive(Debug, Serialize)]
@@ -19,6 +21,8 @@ struct Report {
     parameters: BTreeMap<String, Estimate>,
     rmse: Rmse,
     converged: bool,
+    /// The fitted model explains the log: on every signal residuals within 10 times the noise.
+    explains_log: bool,
     iterations: usize,
     residual_plot: Option<String>,
     warnings: Vec<String>,
@@ -28,6 +32,9 @@ struct Report {
     start: BTreeMap<String, Estimate>,
     /// Whether the run was taken to start floating at the surface.
     start_floating: bool,
+    /// What was taken from the log's metadata (how the run was made): `params`,
+    /// `initial_fill`, `start`.
+    from_log_metadata: Vec<&'static str>,
     /// The noise levels the residuals were weighted with.
     sigma: Rmse,
     simulations: usize,
@@ -71,18 +78,29 @@ struct Samples {
     input_changes: usize,
 }
 
-/// The parameter set: `--params` if given, else the set the log's metadata names (a file that
-/// exists here, or a built-in set), else the notional vehicle.
-fn params_for(args: &FitArgs, log: &vbs_telemetry::Log) -> Result<Params, CliError> {
+/// The parameter set: `--params` if given, else the set as used that the log's metadata
+/// carries (`vbs simulate` and the recorder write it), else the set it names (a file that
+/// exists here, or a built-in set), else the notional vehicle. The second: whether the log's
+/// own set was used.
+fn params_for(args: &FitArgs, log: &vbs_telemetry::Log) -> Result<(Params, bool), CliError> {
     if args.p.params.is_some() {
-        return load_params(&args.p);
+        return Ok((load_params(&args.p)?, false));
     }
-    let named = log
-        .metadata
-        .get("vbs")
+    let meta = log.metadata.get(vbs_telemetry::METADATA_NAME);
+    let named = meta
         .and_then(|m| m.get("params"))
         .cloned()
         .unwrap_or_default();
+    if let Some(text) = meta.and_then(|m| m.get(META_PARAMS_TOML)) {
+        let source = format!("the log's metadata (the set as used: {named})");
+        let p = Params::parse_with_overrides(text, &source, &args.p.set).map_err(|e| {
+            CliError::BadInput(format!(
+                "{}: its metadata's parameter set is not valid ({e}); give --params",
+                args.log.display()
+            ))
+        })?;
+        return Ok((p, true));
+    }
     // "data/x.toml with --set a=b": the file is the part before the overrides.
     let file = named
         .split(" with --set ")
@@ -96,7 +114,10 @@ fn params_for(args: &FitArgs, log: &vbs_telemetry::Log) -> Result<Params, CliErr
                 "{file} (named by the log's metadata): cannot read it: {e}"
             ))
         })?;
-        return Ok(Params::parse_with_overrides(&text, &file, &args.p.set)?);
+        return Ok((
+            Params::parse_with_overrides(&text, &file, &args.p.set)?,
+            false,
+        ));
     }
     let (text, source) = if named.contains("demo_platform") {
         (
@@ -109,7 +130,18 @@ fn params_for(args: &FitArgs, log: &vbs_telemetry::Log) -> Result<Params, CliErr
             "built-in notional vehicle (data/notional_vehicle.toml)",
         )
     };
-    Ok(Params::parse_with_overrides(text, source, &args.p.set)?)
+    Ok((
+        Params::parse_with_overrides(text, source, &args.p.set)?,
+        false,
+    ))
+}
+
+/// How the log's metadata says the run started, if it does.
+fn logged_initial_state(log: &vbs_telemetry::Log) -> Option<InitialState> {
+    log.metadata
+        .get(vbs_telemetry::METADATA_NAME)?
+        .get(META_INITIAL_STATE)
+        .and_then(|t| InitialState::from_json(t))
 }
 
 fn initial_fill(text: &str) -> Result<InitialFill, CliError> {
@@ -178,14 +210,37 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
             args.log.display()
         ))
     })?;
-    let params = params_for(args, &log)?;
-    let data = extract(&log, &params)
-        .map_err(|e| CliError::BadInput(format!("{}: {e}", args.log.display())))?;
+    let (params, params_from_log) = params_for(args, &log)?;
     let free = if args.free.is_empty() {
         default_free(&params)
     } else {
         args.free.clone()
     };
+    vbs_fit::check_free(&params, &free).map_err(CliError::BadInput)?;
+    let logged = logged_initial_state(&log);
+    let explicit_fill = args.initial_fill.as_deref().map(initial_fill).transpose()?;
+    let (fill, fill_from_log) = match (explicit_fill, logged) {
+        (Some(f), _) => (f, false),
+        (None, Some(s)) => (InitialFill::Fixed([s.fill_fore, s.fill_aft]), true),
+        (None, None) => (InitialFill::Params, false),
+    };
+    let floating = match args.start.as_str() {
+        "float" => Some(true),
+        "rest" => Some(false),
+        _ => logged.map(|s| s.floating),
+    };
+    let mut from_log: Vec<&'static str> = Vec::new();
+    if params_from_log {
+        from_log.push("params");
+    }
+    if fill_from_log {
+        from_log.push("initial_fill");
+    }
+    if logged.is_some() && args.start == "auto" {
+        from_log.push("start");
+    }
+    let data = extract(&log, &params)
+        .map_err(|e| CliError::BadInput(format!("{}: {e}", args.log.display())))?;
     if args.starts == 0 {
         return Err(CliError::BadInput(
             "--starts 0: at least one start is needed".into(),
@@ -199,13 +254,15 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
         ],
         max_starts: args.starts,
         start: None,
-        initial_fill: initial_fill(&args.initial_fill)?,
-        floating: match args.start.as_str() {
-            "float" => Some(true),
-            "rest" => Some(false),
-            _ => None,
-        },
+        initial_fill: fill,
+        floating,
     };
+    if !args.quiet && !from_log.is_empty() {
+        eprintln!(
+            "vbs fit: from the log's metadata (how the run was made): {}; override with --params, --initial-fill, --start",
+            from_log.join(", ")
+        );
+    }
     if !args.quiet {
         eprintln!(
             "vbs fit: {} ({} depth, {} pitch, {} current samples over {:.1} s; inputs from {}); params: {}; free: {}",
@@ -245,6 +302,7 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
         parameters: result.estimates.iter().cloned().collect(),
         rmse: Rmse::from(result.rmse),
         converged: result.converged,
+        explains_log: result.explains_log(),
         iterations: result.iterations,
         residual_plot: plot_path,
         warnings: result.warnings.clone(),
@@ -258,6 +316,7 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
         },
         start: result.start.iter().cloned().collect(),
         start_floating: result.floating,
+        from_log_metadata: from_log,
         sigma: Rmse::from(result.sigma),
         simulations: result.simulations,
         starts: result.starts,
@@ -274,14 +333,20 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
     if args.json {
         let text = serde_json::to_string_pretty(&report)
             .map_err(|e| CliError::Failed(format!("cannot encode the result: {e}")))?;
-        println!("{text}");
+        outln!("{text}")?;
     } else {
-        print_summary(&report);
+        print_summary(&report)?;
     }
     for w in &report.warnings {
         if !args.quiet {
             eprintln!("vbs fit: warning: {w}");
         }
+    }
+    if !report.explains_log {
+        return Err(CliError::Failed(format!(
+            "the model does not explain the log: {}; the values above are not the vehicle's. Try: the fills at the start (--initial-fill HF,HA), how it started (--start rest|float), more free parameters (--free, e.g. actuator.initial_fill or vehicle.NAME.x), or the parameter set of the vehicle logged (--params)",
+            result.unexplained().join("; ")
+        )));
     }
     if !report.converged {
         return Err(CliError::Failed(format!(
@@ -300,22 +365,22 @@ fn beside(log: &Path, suffix: &str) -> PathBuf {
     log.with_file_name(format!("{stem}{suffix}"))
 }
 
-fn print_summary(r: &Report) {
+fn print_summary(r: &Report) -> Result<(), CliError> {
     for (k, e) in &r.parameters {
         match (e.std_error, e.ci95) {
-            (Some(se), Some([lo, hi])) => {
-                println!(
-                    "{k} = {:.6e} ± {se:.2e} (95 %: {lo:.6e} … {hi:.6e}; from {:.6e})",
-                    e.value, e.initial
-                )
-            }
-            _ => println!(
+            (Some(se), Some([lo, hi])) => outln!(
+                "{k} = {:.6e} ± {se:.2e} (95 %: {lo:.6e} … {hi:.6e}; from {:.6e})",
+                e.value,
+                e.initial
+            )?,
+            _ => outln!(
                 "{k} = {:.6e} (undetermined by this log; from {:.6e})",
-                e.value, e.initial
-            ),
+                e.value,
+                e.initial
+            )?,
         }
     }
-    println!(
+    outln!(
         "rmse: depth {:.4} m, pitch {:.5} rad, current {:.4} A; converged {} after {} iterations, {} simulations",
         r.rmse.depth_m,
         r.rmse.pitch_rad,
@@ -323,10 +388,11 @@ fn print_summary(r: &Report) {
         r.converged,
         r.iterations,
         r.simulations
-    );
+    )?;
     if let Some(p) = &r.residual_plot {
-        println!("plot: {p}");
+        outln!("plot: {p}")?;
     }
+    Ok(())
 }
 
 /// `v` with three significant digits (scientific below 1e-3).

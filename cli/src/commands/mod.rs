@@ -8,6 +8,7 @@ pub mod simulate;
 
 use crate::cli::ParamsSel;
 use crate::error::CliError;
+use crate::out::outln;
 use vbs_model::params::{BuiltIn, Params};
 
 /// The parameter set a command runs on: the file given (or the built-in notional vehicle),
@@ -29,12 +30,12 @@ pub fn print_result<T: serde::Serialize>(value: &T, json: bool) -> Result<(), Cl
     if json {
         let text = serde_json::to_string_pretty(&v)
             .map_err(|e| CliError::Failed(format!("cannot encode the result: {e}")))?;
-        println!("{text}");
+        outln!("{text}")?;
     } else if let serde_json::Value::Object(map) = v {
         for (k, v) in map {
             match v {
                 serde_json::Value::Object(_) | serde_json::Value::Array(_) => {}
-                other => println!("{k} = {other}"),
+                other => outln!("{k} = {other}")?,
             }
         }
     }

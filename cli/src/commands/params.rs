@@ -3,6 +3,7 @@
 use crate::cli::ParamsArgs;
 use crate::commands::load_params;
 use crate::error::CliError;
+use crate::out::outln;
 use vbs_model::params::{COMPONENT_FIELDS, key_spec};
 
 /// What is printed for a value whose file says nothing of where it comes from (a component
@@ -43,11 +44,11 @@ pub fn run(args: &ParamsArgs) -> Result<(), CliError> {
             .collect();
         let text = serde_json::to_string_pretty(&map)
             .map_err(|e| CliError::Failed(format!("cannot encode: {e}")))?;
-        println!("{text}");
+        outln!("{text}")?;
     } else {
-        println!("# {} (topology {})", p.source, p.actuator.topology.name());
+        outln!("# {} (topology {})", p.source, p.actuator.topology.name())?;
         for (k, v, u, pr) in rows {
-            println!("{k} = {v} {u}    # {pr}");
+            outln!("{k} = {v} {u}    # {pr}")?;
         }
     }
     Ok(())

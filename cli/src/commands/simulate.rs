@@ -4,6 +4,8 @@
 use crate::cli::SimulateArgs;
 use crate::commands::load_params;
 use crate::error::CliError;
+use crate::out::outln;
+use crate::progress::Progress;
 use serde::Serialize;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -15,7 +17,10 @@ use vbs_model::ode::{Options, RTOL_RANGE};
 use vbs_model::params::{Params, Topology};
 use vbs_model::scenario::Scenario;
 use vbs_telemetry::output_map::pwm;
-use vbs_telemetry::{Attitude, Command, Depth, Event, FileMetadata, Level, LogWriter, Pump, Topic};
+use vbs_telemetry::{
+    Attitude, Command, Depth, Event, FileMetadata, InitialState, Level, LogWriter,
+    META_INITIAL_STATE, META_PARAMS_TOML, META_SCENARIO_TOML, Pump, Topic,
+};
 
 /// The JSON of docs/interfaces.md §3.2 (its final state, energy and events are also
 /// `vbs sweep`'s scenario outputs).
@@ -154,11 +159,11 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     let written = match &sink {
         None => None,
         Some(Sink::Csv(p)) => {
-            write_csv(p, &result, params.actuator.topology)?;
+            write_csv(p, &result, params.actuator.topology, args.quiet)?;
             Some(p.display().to_string())
         }
         Some(Sink::Mcap(p)) => {
-            write_mcap(p, &result, &params, &scenario, args.epoch_ns)?;
+            write_mcap(p, &result, &params, &scenario, args.epoch_ns, args.quiet)?;
             Some(p.display().to_string())
         }
     };
@@ -166,10 +171,10 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     if args.json {
         let text = serde_json::to_string_pretty(&report)
             .map_err(|e| CliError::Failed(format!("cannot encode: {e}")))?;
-        println!("{text}");
+        outln!("{text}")?;
     } else {
         let f = &report.final_;
-        println!(
+        outln!(
             "{}: t = {} s, depth {:.4} m, pitch {:.3} deg, fills {:.4} / {:.4}, heave {:.4} m/s, energy {:.2} J",
             report.scenario,
             f.t_s,
@@ -179,23 +184,23 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             f.fill_aft,
             f.heave_velocity_m_s,
             report.energy_j
-        );
+        )?;
         for e in &report.events {
-            println!(
+            outln!(
                 "  {:>10.4} s  {:<20} {}",
                 e.t_s,
                 e.kind,
                 e.tank.unwrap_or("")
-            );
+            )?;
         }
-        println!(
+        outln!(
             "  solver {} rtol {:e}: {} steps, {} rhs evaluations, {:.2} ms",
             report.solver.name,
             report.solver.rtol,
             report.solver.steps,
             report.solver.rhs_evaluations,
             report.solver.wall_time_s * 1e3
-        );
+        )?;
     }
     Ok(())
 }
@@ -357,12 +362,14 @@ fn io_err(path: &Path, e: impl std::fmt::Display) -> CliError {
     CliError::BadInput(format!("--out {}: cannot write it: {e}", path.display()))
 }
 
-fn write_csv(path: &Path, r: &RunResult, topology: Topology) -> Result<(), CliError> {
+fn write_csv(path: &Path, r: &RunResult, topology: Topology, quiet: bool) -> Result<(), CliError> {
     let file = std::fs::File::create(path).map_err(|e| io_err(path, e))?;
     let mut w = BufWriter::new(file);
-    let write = |w: &mut BufWriter<std::fs::File>| -> std::io::Result<()> {
+    let mut progress = Progress::new("writing the CSV", r.samples.len() as u64, quiet);
+    let mut write = |w: &mut BufWriter<std::fs::File>| -> std::io::Result<()> {
         writeln!(w, "{}", CSV_COLUMNS.join(","))?;
-        for s in &r.samples {
+        for (n, s) in r.samples.iter().enumerate() {
+            progress.set(n as u64);
             let row = csv_row(s, topology);
             let mut first = true;
             for v in row {
@@ -378,7 +385,9 @@ fn write_csv(path: &Path, r: &RunResult, topology: Topology) -> Result<(), CliEr
         }
         w.flush()
     };
-    write(&mut w).map_err(|e| io_err(path, e))
+    let written = write(&mut w).map_err(|e| io_err(path, e));
+    progress.finish();
+    written
 }
 
 /// The log a simulated run would have left at the pool: depth and attitude from the CB, the
@@ -390,6 +399,7 @@ fn write_mcap(
     params: &Params,
     s: &Scenario,
     epoch_ns: Option<u64>,
+    quiet: bool,
 ) -> Result<(), CliError> {
     let shared = params.actuator.topology == Topology::SharedPump;
     let link = Link::from_params(params);
@@ -406,11 +416,29 @@ fn write_mcap(
         baud: "0".into(),
         output_map: map.to_json(),
         params: params.source.clone(),
+        // The log says how it was made: the parameters as used, the plan and its start (a
+        // fit reads them back).
         extra: [
             ("scenario".to_string(), s.name.clone()),
             (
                 "topology".to_string(),
                 params.actuator.topology.name().to_string(),
+            ),
+            (META_PARAMS_TOML.to_string(), params.to_toml()),
+            (META_SCENARIO_TOML.to_string(), s.to_toml(params)),
+            (
+                META_INITIAL_STATE.to_string(),
+                InitialState {
+                    depth_m: r.samples.first().map_or(s.plan.start.depth, |x| x.y[Z]),
+                    pitch_rad: r
+                        .samples
+                        .first()
+                        .map_or(s.plan.start.pitch.unwrap_or(0.0), |x| x.y[THETA]),
+                    fill_fore: s.plan.start.fill[0],
+                    fill_aft: s.plan.start.fill[1],
+                    floating: s.floating,
+                }
+                .to_json(),
             ),
         ]
         .into_iter()
@@ -462,7 +490,9 @@ fn write_mcap(
         .filter(|e| e.kind == EventKind::VoltageCut)
         .peekable();
     let mut last_flush = 0.0;
-    for smp in &r.samples {
+    let mut progress = Progress::new("writing the log", r.samples.len() as u64, quiet);
+    for (n, smp) in r.samples.iter().enumerate() {
+        progress.set(n as u64);
         let (t, y, o, u) = (smp.t, &smp.y, &smp.out, &smp.inputs);
         let (lt, pt) = (epoch + ns(t), ms(t) * 1_000_000);
         while let Some(e) = events.next_if(|e| e.t <= t) {
@@ -559,6 +589,7 @@ fn write_mcap(
         w.write(Topic::Event, epoch + ns(e.t), epoch + ns(e.t), &ev)
             .map_err(|e| io_err(path, e))?;
     }
+    progress.finish();
     let mut inner = w.finish().map_err(|e| io_err(path, e))?;
     inner.flush().map_err(|e| io_err(path, e))
 }

@@ -16,6 +16,7 @@ mod spec;
 
 use crate::cli::SweepArgs;
 use crate::error::CliError;
+use crate::out::outln;
 use crate::plot;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -77,6 +78,7 @@ pub fn analysis_columns(name: &str) -> &'static [&'static str] {
             "efficiency_used",
             "precharge_pa",
             "tank_volume_m3",
+            "vbs_battery_energy_per_cycle_j",
             "vbs_energy_per_cycle_j",
             "vbs_gauge_energy_per_cycle_j",
             "vbs_storage_volume_m3",
@@ -281,7 +283,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         };
         let text = serde_json::to_string_pretty(&s)
             .map_err(|e| CliError::Failed(format!("cannot encode the summary: {e}")))?;
-        println!("{text}");
+        outln!("{text}")?;
     } else if !args.quiet {
         eprintln!(
             "vbs sweep: {} cases ({failed} failed) in {wall:.2} s -> {}",

@@ -43,8 +43,13 @@ pub struct CabsInput {
 /// The comparison (docs/interfaces.md §3.1, `vbs analyze cabs`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Cabs {
-    /// `Wgas(Vw,max) = Pg0 Vt ln(Vt/(Vt − Vw,max))` of the VBS tank [J].
+    /// `Wgas(Vw,max) = Pg0 Vt ln(Vt/(Vt − Vw,max))` of the VBS tank [J]: the ideal energy per
+    /// cycle, the isothermal work of compressing the captive air (the pump's output, not the
+    /// battery's: it does not depend on the efficiency; see `vbs_battery_energy_per_cycle_j`).
     pub vbs_energy_per_cycle_j: f64,
+    /// `Wgas / β̄` [J]: the electrical energy drawn from the battery per cycle at the average
+    /// efficiency used (what eq. 21 stores, per cycle).
+    pub vbs_battery_energy_per_cycle_j: f64,
     /// `Wgas − Patm Vw,max`, the gauge-based figure the thesis compares at H → 0 [J].
     pub vbs_gauge_energy_per_cycle_j: f64,
     /// `(Pg0 − Patm) Vw,max` [J].
@@ -108,6 +113,7 @@ pub fn compare(env: &Environment, c: &CabsInput) -> Result<Cabs, AnalysisError> 
     };
     Ok(Cabs {
         vbs_energy_per_cycle_j: wgas,
+        vbs_battery_energy_per_cycle_j: wgas / beta,
         vbs_gauge_energy_per_cycle_j: wgas - env.p_atm * vw,
         cabs_energy_per_cycle_j: (pg0 - env.p_atm) * vw,
         vbs_storage_volume_m3: vs_vbs,
@@ -156,6 +162,9 @@ mod tests {
         let vt: f64 = 1.0 / 0.8;
         let wgas = pg0 * vt * (vt / (vt - 1.0)).ln();
         assert!((c.vbs_energy_per_cycle_j - wgas).abs() < 1e-6);
+        // The battery's energy is the gas work over the efficiency; it scales with 1/β̄ and
+        // the gas work does not.
+        assert!((c.vbs_battery_energy_per_cycle_j - wgas / c.efficiency_used).abs() < 1e-6);
         assert!((c.cabs_energy_per_cycle_j - (pg0 - 101_325.0)).abs() < 1e-9);
         assert!((c.cabs_storage_volume_m3 - 20.0 * pg0 / (350e5 - pg0)).abs() < 1e-12);
         assert!((c.vbs_storage_volume_m3 - (20.0 * wgas / (0.5 * 1.2e9) + 0.25)).abs() < 1e-12);

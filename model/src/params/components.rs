@@ -93,12 +93,12 @@ pub(super) fn parse_vehicle(
     Ok((out, provenance))
 }
 
+/// Provenance by field name (`mass`, `buoyancy`, `x`, `z`).
+type FieldProvenance = Vec<(&'static str, String)>;
+
 /// A line's `provenance`: one string for its four numbers, or a table giving it per field
 /// (`{ mass = "...", x = "..." }`, as a set written back after `--set` changed one of them).
-fn line_provenance(
-    key: &str,
-    v: &toml::Value,
-) -> Result<Vec<(&'static str, String)>, ParamError> {
+fn line_provenance(key: &str, v: &toml::Value) -> Result<FieldProvenance, ParamError> {
     let bad = |v: &toml::Value| ParamError::Form {
         key: key.to_string(),
         message: format!(
@@ -134,7 +134,7 @@ fn line_provenance(
 fn parse_component(
     index: usize,
     item: &toml::Value,
-) -> Result<(Component, Vec<(&'static str, String)>), ParamError> {
+) -> Result<(Component, FieldProvenance), ParamError> {
     let here = format!("vehicle.component[{index}]");
     let toml::Value::Table(t) = item else {
         return Err(ParamError::Form {

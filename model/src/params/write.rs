@@ -103,7 +103,10 @@ mod tests {
 
     #[test]
     fn a_set_written_and_read_back_is_the_same_set() {
-        for p in [Params::notional().unwrap(), Params::demo_platform().unwrap()] {
+        for p in [
+            Params::notional().unwrap(),
+            Params::demo_platform().unwrap(),
+        ] {
             let mut q = p.clone();
             q.apply_override("actuator.nozzle_efficiency=0.1234567890123")
                 .unwrap();

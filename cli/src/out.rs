@@ -1,0 +1,25 @@
+//! Results to stdout, and a reader that stops reading (`vbs params | head -1`) is no error:
+//! [`outln!`] writes a line and turns a closed pipe into [`CliError::Closed`], which `main`
+//! ends quietly with exit 0 (Rust's `println!` would panic there).
+
+use crate::error::CliError;
+use std::io::Write;
+
+/// Write formatted text and a newline to stdout (`?` on the result).
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::out::line(format_args!($($arg)*))
+    };
+}
+pub(crate) use outln;
+
+/// Write one line to stdout.
+pub fn line(args: std::fmt::Arguments<'_>) -> Result<(), CliError> {
+    let mut out = std::io::stdout().lock();
+    out.write_fmt(args)
+        .and_then(|()| out.write_all(b"\n"))
+        .map_err(|e| match e.kind() {
+            std::io::ErrorKind::BrokenPipe => CliError::Closed,
+            _ => CliError::Failed(format!("cannot write the result to stdout: {e}")),
+        })
+}
