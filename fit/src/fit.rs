@@ -437,6 +437,8 @@ pub struct FitResult {
     /// Each signal's RMS residual over its noise level `[depth, pitch, current]`: about 1 where
     /// the model explains the log.
     pub noise_ratio: [f64; 3],
+    /// Half the sum of squared weighted residuals at the optimum.
+    pub cost: f64,
 }
 
 /// Residuals above this many times the noise on a signal: the model does not explain the log.
@@ -481,6 +483,9 @@ pub struct FitOptions {
     /// floating equilibrium of each parameter set tried and its fills); None: decided from
     /// the log (floating when the logged start has the vehicle at the surface).
     pub floating: Option<bool>,
+    /// Where the model does not explain the log with the params' fills at the start (the fills
+    /// not given), fit `actuator.initial_fill` alongside and keep that if it does better.
+    pub search_fills: bool,
 }
 
 /// The tanks' fills at the start of the logged run (a log does not carry them).
@@ -503,6 +508,7 @@ impl Default for FitOptions {
             start: None,
             initial_fill: InitialFill::Params,
             floating: None,
+            search_fills: true,
         }
     }
 }
@@ -658,6 +664,45 @@ fn coordinates(
 
 /// Fit the free parameters of `params` to `data`.
 pub fn fit(
+    params: &Params,
+    free_keys: &[String],
+    data: &LogData,
+    opts: &FitOptions,
+    progress: &dyn Fn(usize),
+) -> Result<FitResult, String> {
+    let first = fit_once(params, free_keys, data, opts, progress)?;
+    let fill_key = "actuator.initial_fill";
+    if first.explains_log()
+        || !opts.search_fills
+        || opts.initial_fill != InitialFill::Params
+        || free_keys.iter().any(|k| k == fill_key)
+    {
+        return Ok(first);
+    }
+    // The fills at the start are the one thing a pool log cannot say: where the model does not
+    // explain the log with the params' fill, fit it alongside.
+    let mut keys = free_keys.to_vec();
+    keys.push(fill_key.to_string());
+    match fit_once(params, &keys, data, opts, progress) {
+        Ok(mut second) if second.cost < first.cost => {
+            second.simulations += first.simulations;
+            let h = second
+                .estimates
+                .iter()
+                .find(|e| e.0 == fill_key)
+                .map_or(f64::NAN, |e| e.1.value);
+            second.warnings.push(format!(
+                "{fill_key}: the model did not explain the log with the params' fills at the start ({}); fitted alongside: {h:.4} (give the fills with --initial-fill if they are known)",
+                params.actuator.initial_fill
+            ));
+            Ok(second)
+        }
+        _ => Ok(first),
+    }
+}
+
+/// One fit of `free_keys` (see [`fit`]).
+fn fit_once(
     params: &Params,
     free_keys: &[String],
     data: &LogData,
@@ -905,6 +950,7 @@ pub fn fit(
         starts,
         floating,
         noise_ratio,
+        cost,
     })
 }
 

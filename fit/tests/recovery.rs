@@ -236,3 +236,44 @@ fn an_echo_without_a_vehicle_time_is_placed_by_the_host_clock() {
         );
     }
 }
+
+/// The fills at the start are what a pool log cannot say: a log of the vehicle started at
+/// 0.5 fitted from the params' 0.4 does not explain the log, and the fit then fits the fill
+/// alongside (said in a warning) and gets everything back; told not to search, it reports
+/// that the model does not explain the log rather than a confident wrong answer.
+#[test]
+fn unknown_initial_fills_are_searched_not_passed_off() {
+    let mut truth = truth();
+    truth.set("actuator.initial_fill", 0.5).unwrap();
+    let plan = plan(&truth);
+    let log = log_of(&truth, &plan, 20.0, [0.0; 3], 1);
+    let mut base = truth.clone();
+    base.set("actuator.initial_fill", 0.4).unwrap();
+    base.set("actuator.nozzle_efficiency", 0.10).unwrap();
+    let data = extract(&log, &base).unwrap();
+    let free = vec!["actuator.nozzle_efficiency".to_string()];
+    let no_search = FitOptions {
+        search_fills: false,
+        ..at_rest()
+    };
+    let r = fit(&base, &free, &data, &no_search, &|_| {}).unwrap();
+    assert!(!r.explains_log(), "{:?}", r.noise_ratio);
+    assert!(!r.unexplained().is_empty());
+    let r = fit(&base, &free, &data, &at_rest(), &|_| {}).unwrap();
+    assert!(r.explains_log(), "{:?} {:?}", r.noise_ratio, r.warnings);
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.starts_with("actuator.initial_fill")),
+        "{:?}",
+        r.warnings
+    );
+    for (key, e) in &r.estimates {
+        let t = truth.get(key).unwrap();
+        assert!(
+            ((e.value - t) / t).abs() < 1e-3,
+            "{key}: {} (true {t})",
+            e.value
+        );
+    }
+}

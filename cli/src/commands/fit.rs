@@ -256,6 +256,8 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
         start: None,
         initial_fill: fill,
         floating,
+        // The fills are searched only where nothing said what they were.
+        search_fills: explicit_fill.is_none() && !fill_from_log,
     };
     if !args.quiet && !from_log.is_empty() {
         eprintln!(
