@@ -90,30 +90,6 @@ impl<T: Words + Copy + Default, const K: usize> Words for [T; K] {
     }
 }
 
-impl Words for crate::params::Tank {
-    fn put(&self, out: &mut Vec<f64>) {
-        out.push(match self {
-            crate::params::Tank::Fore => 0.0,
-            crate::params::Tank::Aft => 1.0,
-        });
-    }
-    fn take(r: &mut Reader<'_>) -> Option<Self> {
-        Some(if r.bool()? {
-            crate::params::Tank::Aft
-        } else {
-            crate::params::Tank::Fore
-        })
-    }
-}
-
-/// Modes of a system without discrete state.
-impl Words for () {
-    fn put(&self, _out: &mut Vec<f64>) {}
-    fn take(_r: &mut Reader<'_>) -> Option<Self> {
-        Some(())
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

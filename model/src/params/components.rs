@@ -1,6 +1,7 @@
 //! The vehicle's components (`[[vehicle.component]]`): point masses and buoyancies, two of
 //! which are the tanks.
 
+use crate::words::{Reader, Words};
 use super::entry::{as_number, describe_toml_type};
 use super::error::ParamError;
 use super::rule::{Rule, Violation};
@@ -47,6 +48,15 @@ pub struct Component {
     pub z: f64,
     /// The tank this component is, if any (its water sits at its position).
     pub tank: Option<Tank>,
+}
+
+impl Words for Tank {
+    fn put(&self, out: &mut Vec<f64>) {
+        (*self == Tank::Aft).put(out);
+    }
+    fn take(r: &mut Reader<'_>) -> Option<Self> {
+        Some(if r.bool()? { Tank::Aft } else { Tank::Fore })
+    }
 }
 
 /// The fields of a vehicle component: (name, unit).
