@@ -191,7 +191,9 @@ fn a_simulated_log_gives_the_true_parameters_back_to_0_1_percent_in_the_interfac
 fn without_params_the_log_names_them_and_the_free_keys_can_be_chosen() {
     let dir = tmpdir("defaults");
     let log = simulated_log(&dir);
-    // The log's metadata names the demo platform's file: it is used (here, from its path).
+    // The log's metadata carries the set as used (the demo platform's file with the truth's
+    // --sets): it is used, and said so; with one parameter free the rest are already right,
+    // so the model explains the log and the one comes back exactly.
     let v = ok_json(&[
         "fit",
         log.to_str().unwrap(),
@@ -206,11 +208,37 @@ fn without_params_the_log_names_them_and_the_free_keys_can_be_chosen() {
         "{}",
         v["params"]
     );
+    assert_eq!(v["from_log_metadata"][0], "params", "{v}");
     assert_eq!(v["residual_plot"], Value::Null);
     let keys: Vec<&String> = v["parameters"].as_object().unwrap().keys().collect();
     assert_eq!(keys, ["actuator.nozzle_efficiency"]);
-    // One parameter free, the rest at the file's values: a misfit, said so (the model does
-    // not explain the log), not a confident number passed off as good.
+    assert_eq!(v["explains_log"], true, "{v}");
+    let eta = v["parameters"]["actuator.nozzle_efficiency"]["value"]
+        .as_f64()
+        .unwrap();
+    assert!((eta - 0.12).abs() < 1e-6, "{eta}");
+    // The file's set instead (--params), one parameter free, the rest at the file's values: a
+    // misfit, said so (the model does not explain the log: exit 1, the JSON all the same),
+    // not a confident number passed off as good.
+    let o = vbs(&[
+        "fit",
+        log.to_str().unwrap(),
+        "--params",
+        &repo("data/demo_platform.toml"),
+        "--free",
+        "actuator.nozzle_efficiency",
+        "--no-plot",
+        "--json",
+        "--quiet",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["explains_log"], false, "{v}");
     let warned = v["warnings"]
         .as_array()
         .unwrap()

@@ -684,7 +684,8 @@ pub fn fit(
     let mut keys = free_keys.to_vec();
     keys.push(fill_key.to_string());
     match fit_once(params, &keys, data, opts, progress) {
-        Ok(mut second) if second.cost < first.cost => {
+        // Kept only where it explains the log: a misfit that the fills do not cure is not theirs.
+        Ok(mut second) if second.explains_log() && second.cost < first.cost => {
             second.simulations += first.simulations;
             let h = second
                 .estimates

@@ -1,10 +1,10 @@
 //! The vehicle's components (`[[vehicle.component]]`): point masses and buoyancies, two of
 //! which are the tanks.
 
-use crate::words::{Reader, Words};
 use super::entry::{as_number, describe_toml_type};
 use super::error::ParamError;
 use super::rule::{Rule, Violation};
+use crate::words::{Reader, Words};
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 
