@@ -140,7 +140,7 @@ pub enum VehicleError {
 pub enum FloatError {
     /// It is heavy at these fills: it sinks.
     #[error(
-        "no floating equilibrium: the vehicle is heavy at these fills (W - B = {excess_n:.6} N; it floats only with W < B)"
+        "no floating equilibrium: the vehicle is heavy at these fills (W - B = {excess_n:.6} N, i.e. W − B ≥ 0: its weight is not less than its buoyancy; it floats only with W < B)"
     )]
     Heavy {
         /// W − B [N] (≥ 0).
