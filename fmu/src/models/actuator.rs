@@ -1,6 +1,6 @@
 //! VbsActuator: one tank with its motor, pump and vent, at the depth a vehicle simulator gives.
 
-use super::model::{FmuModel, LoggedEvent, Model, drain_events, options};
+use super::model::{FmuModel, LoggedEvent, Model, drain_events, options, stepper_methods};
 use super::table::{Table, bit, group};
 use crate::vars::{Causality, Var, actuator_outputs, actuator_parameters, environment_parameters};
 use vbs_model::actuator::{Actuator, Input, Outputs};
@@ -137,10 +137,7 @@ impl FmuModel for ActuatorFmu {
         Ok(())
     }
 
-    fn advance(&mut self, t: f64) -> Result<Vec<LoggedEvent>, String> {
-        self.stepper.cover(t).map_err(|e| e.to_string())?;
-        Ok(drain_events(&mut self.stepper.system.events, t))
-    }
+    stepper_methods!();
 
     fn outputs(&self, t: f64, values: &mut [f64]) {
         let (o, energy) = self
@@ -148,17 +145,5 @@ impl FmuModel for ActuatorFmu {
             .at(t, |sys, y| (sys.outputs(y), y[Q_ELECTRICAL]));
         let out = TankOut::new(&self.stepper.system.act, &o, energy, self.vw0);
         self.outputs.write(&out, values);
-    }
-
-    fn put_words(&self, out: &mut Vec<f64>) {
-        self.stepper.put_words(out);
-    }
-
-    fn take_words(&mut self, r: &mut Reader<'_>) -> Option<()> {
-        self.stepper.take_words(r)
-    }
-
-    fn boxed(&self) -> Model {
-        Box::new(self.clone())
     }
 }

@@ -1,7 +1,7 @@
 //! VbsHull: the vehicle body alone, water masses in, pose and each tank's depth out — the
 //! stand-in for an external vehicle simulator in co-simulation with two VbsActuators.
 
-use super::model::{FmuModel, LoggedEvent, Model, drain_events, options};
+use super::model::{FmuModel, LoggedEvent, Model, drain_events, options, stepper_methods};
 use super::table::{Table, group};
 use super::vehicle::{
     BodyOut, BodyOutRefs, TankDepth, TankDepthRefs, body_outputs, floating_pose, start_parameters,
@@ -144,10 +144,7 @@ impl FmuModel for HullFmu {
         Ok(())
     }
 
-    fn advance(&mut self, t: f64) -> Result<Vec<LoggedEvent>, String> {
-        self.stepper.cover(t).map_err(|e| e.to_string())?;
-        Ok(drain_events(&mut self.stepper.system.events, t))
-    }
+    stepper_methods!();
 
     fn outputs(&self, t: f64, values: &mut [f64]) {
         let (y, mp, tanks) = self.stepper.at(t, |h, y| {
@@ -172,17 +169,5 @@ impl FmuModel for HullFmu {
         for (refs, depth) in self.depths.iter().zip(tanks) {
             refs.write(&TankDepth { depth }, values);
         }
-    }
-
-    fn put_words(&self, out: &mut Vec<f64>) {
-        self.stepper.put_words(out);
-    }
-
-    fn take_words(&mut self, r: &mut Reader<'_>) -> Option<()> {
-        self.stepper.take_words(r)
-    }
-
-    fn boxed(&self) -> Model {
-        Box::new(self.clone())
     }
 }

@@ -54,6 +54,31 @@ pub trait FmuModel: std::fmt::Debug {
     fn boxed(&self) -> Model;
 }
 
+/// The [`FmuModel`] methods of a model whose dynamic state is its field `stepper` (a
+/// `vbs_model::sim::Stepper`): advance by the stepper's clock, its events, its words, a boxed
+/// copy. Expands inside an `impl FmuModel for T`.
+macro_rules! stepper_methods {
+    () => {
+        fn advance(&mut self, t: f64) -> Result<Vec<LoggedEvent>, String> {
+            self.stepper.cover(t).map_err(|e| e.to_string())?;
+            Ok(drain_events(&mut self.stepper.system.events, t))
+        }
+
+        fn put_words(&self, out: &mut Vec<f64>) {
+            self.stepper.put_words(out);
+        }
+
+        fn take_words(&mut self, r: &mut Reader<'_>) -> Option<()> {
+            self.stepper.take_words(r)
+        }
+
+        fn boxed(&self) -> Model {
+            Box::new(self.clone())
+        }
+    };
+}
+pub(crate) use stepper_methods;
+
 /// A built model of any kind.
 pub type Model = Box<dyn FmuModel>;
 

@@ -1,7 +1,7 @@
 //! VbsVehicle: the notional vehicle, both actuators and the 3-DOF body, monolithic.
 
 use super::actuator::{TankOut, TankOutRefs, buoyancy_change, vent_ratio};
-use super::model::{FmuModel, LoggedEvent, Model, drain_events, options};
+use super::model::{FmuModel, LoggedEvent, Model, drain_events, options, stepper_methods};
 use super::table::{Table, bit, group};
 use crate::vars::{Causality, Var, actuator_outputs, actuator_parameters, environment_parameters};
 use vbs_model::actuator::Actuator;
@@ -232,10 +232,7 @@ impl FmuModel for VehicleFmu {
         Ok(())
     }
 
-    fn advance(&mut self, t: f64) -> Result<Vec<LoggedEvent>, String> {
-        self.stepper.cover(t).map_err(|e| e.to_string())?;
-        Ok(drain_events(&mut self.stepper.system.events, t))
-    }
+    stepper_methods!();
 
     fn outputs(&self, t: f64, values: &mut [f64]) {
         let (o, y) = self.stepper.at(t, |v, y| (v.outputs(y), *y));
@@ -275,17 +272,5 @@ impl FmuModel for VehicleFmu {
                 values,
             );
         }
-    }
-
-    fn put_words(&self, out: &mut Vec<f64>) {
-        self.stepper.put_words(out);
-    }
-
-    fn take_words(&mut self, r: &mut Reader<'_>) -> Option<()> {
-        self.stepper.take_words(r)
-    }
-
-    fn boxed(&self) -> Model {
-        Box::new(self.clone())
     }
 }
