@@ -44,22 +44,6 @@ pub fn crc_extra(msgid: u32) -> Option<u8> {
     }
 }
 
-/// CRC-16/MCRF4XX (X.25) as MAVLink uses it, over `data` and then `extra`.
-#[inline]
-pub fn crc16(data: &[u8], extra: u8) -> u16 {
-    let mut crc: u16 = 0xFFFF;
-    let mut step = |b: u8| {
-        let mut tmp = b ^ (crc as u8);
-        tmp ^= tmp << 4;
-        crc = (crc >> 8) ^ (u16::from(tmp) << 8) ^ (u16::from(tmp) << 3) ^ (u16::from(tmp) >> 4);
-    };
-    for &b in data {
-        step(b);
-    }
-    step(extra);
-    crc
-}
-
 /// One valid (CRC-checked) frame.
 #[derive(Debug, Clone, Copy)]
 pub struct Frame<'a> {
@@ -270,7 +254,7 @@ fn candidate(rest: &[u8]) -> Candidate {
     }
     let crc_at = header + payload_len;
     let expected = u16::from_le_bytes([rest[crc_at], rest[crc_at + 1]]);
-    if crc16(&rest[1..crc_at], extra) == expected {
+    if mavlink::calculate_crc(&rest[1..crc_at], extra) == expected {
         Candidate::Valid(len)
     } else {
         Candidate::Reject { crc_error: true }
@@ -383,7 +367,7 @@ pub fn encode_v1(system_id: u8, component_id: u8, sequence: u8, msg: &MavMessage
         (id & 0xFF) as u8,
     ];
     v.extend_from_slice(&payload[..n]);
-    let crc = crc16(&v[1..], MavMessage::extra_crc(id));
+    let crc = mavlink::calculate_crc(&v[1..], MavMessage::extra_crc(id));
     v.extend_from_slice(&crc.to_le_bytes());
     v
 }
