@@ -11,7 +11,11 @@
 //! ```
 
 use crate::decode::LinkModel;
+use serde::Deserialize;
 use vbs_telemetry::output_map::pwm;
+
+mod runner;
+pub use runner::{CommandFailure, CommandState, FailureKind, PlanEvent, PlanRunner, result_name};
 
 /// Interval between copies of an unacknowledged command [s].
 pub const RESEND_INTERVAL_S: f64 = 0.5;
@@ -52,6 +56,61 @@ pub struct Plan {
     pub commands: Vec<PlannedCommand>,
 }
 
+/// A plan file as written: `[[command]]` tables and nothing else (serde refuses any other key).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlanFile {
+    #[serde(default)]
+    command: Vec<toml::Table>,
+}
+
+/// One `[[command]]` table as written (serde refuses unknown keys and wrong types).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCommand {
+    t_s: Option<f64>,
+    output: Option<OutputRef>,
+    value: Option<f64>,
+    pwm_us: Option<f64>,
+}
+
+/// The keys of a `[[command]]` table.
+const COMMAND_KEYS: &str = "t_s, output, value, pwm_us";
+
+/// `output = "name"` or `output = N`.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum OutputRef {
+    Name(String),
+    Servo(i64),
+}
+
+/// What serde said, in the words of a plan's other messages: the key, why, what is allowed.
+/// `allowed(key)` says what a key may hold; `keys` lists the keys allowed where it failed.
+fn serde_message(e: &toml::de::Error, keys: &str, allowed: impl Fn(&str) -> String) -> String {
+    let message = e.message();
+    if let Some(rest) = message.strip_prefix("unknown field `") {
+        let key = rest.split('`').next().unwrap_or(rest);
+        return format!("unknown key `{key}` (allowed: {keys})");
+    }
+    // toml names the key a value failed in as a last line "in `key`".
+    let key = e.to_string().lines().rev().find_map(|l| {
+        l.strip_prefix("in `")
+            .and_then(|k| k.strip_suffix('`'))
+            .map(str::to_string)
+    });
+    match key {
+        Some(key) => {
+            let why = message.replace(
+                "data did not match any variant of untagged enum OutputRef",
+                "neither a name nor a whole number",
+            );
+            format!("{key}: {why} (allowed: {})", allowed(&key))
+        }
+        None => message.to_string(),
+    }
+}
+
 impl Plan {
     /// Parse and validate a plan's text for the link model's output map.
     pub fn parse(text: &str, path: &str, model: &LinkModel) -> Result<Self, PlanError> {
@@ -59,41 +118,50 @@ impl Plan {
             path: path.to_string(),
             message,
         };
-        let doc: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+        let _: toml::Table = text.parse().map_err(|e: toml::de::Error| {
             err(format!("not valid TOML: {}", e.to_string().trim()))
         })?;
-        for key in doc.keys() {
-            if key != "command" {
-                return Err(err(format!(
-                    "unknown key `{key}` (allowed at the top level: [[command]] tables)"
-                )));
-            }
-        }
-        let Some(list) = doc.get("command") else {
-            return Ok(Self::default());
-        };
-        let Some(list) = list.as_array() else {
-            return Err(err(
-                "`command` must be an array of tables, [[command]]".into()
-            ));
-        };
         let names = model.output_names();
-        let mut commands = Vec::with_capacity(list.len());
-        let mut last_t = f64::NEG_INFINITY;
-        for (k, c) in list.iter().enumerate() {
-            let n = k + 1;
-            let Some(c) = c.as_table() else {
-                return Err(err(format!("command {n}: must be a table ([[command]])")));
-            };
-            for key in c.keys() {
-                if !["t_s", "output", "value", "pwm_us"].contains(&key.as_str()) {
-                    return Err(err(format!(
-                        "command {n}: unknown key `{key}` (allowed: t_s, output, value, pwm_us)"
-                    )));
+        let outputs = format!(
+            "{}, or a servo number {}-{}",
+            names.join(", "),
+            SERVO_RANGE.0,
+            SERVO_RANGE.1
+        );
+        let file: PlanFile = toml::from_str(text).map_err(|e| {
+            err(match e.message() {
+                m if m.starts_with("unknown field `") => {
+                    let key = m["unknown field `".len()..].split('`').next().unwrap_or("");
+                    format!("unknown key `{key}` (allowed at the top level: [[command]] tables)")
                 }
-            }
-            let t_s = number(c.get("t_s"))
-                .ok_or_else(|| err(format!("command {n}: t_s missing or not a number (seconds after the first frame from the vehicle, ≥ 0)")))?;
+                m if m.starts_with("invalid type") => {
+                    "`command` must be an array of tables, [[command]]".to_string()
+                }
+                m => m.to_string(),
+            })
+        })?;
+        let allowed = |key: &str| match key {
+            "t_s" => "seconds after the first frame from the vehicle, ≥ 0".to_string(),
+            "output" => outputs.clone(),
+            "value" => "0-1".to_string(),
+            "pwm_us" => format!("{}-{} us", PWM_RANGE_US.0, PWM_RANGE_US.1),
+            _ => COMMAND_KEYS.to_string(),
+        };
+        let mut commands = Vec::with_capacity(file.command.len());
+        let mut last_t = f64::NEG_INFINITY;
+        for (k, table) in file.command.into_iter().enumerate() {
+            let n = k + 1;
+            let c: RawCommand = toml::Value::Table(table).try_into().map_err(|e| {
+                err(format!(
+                    "command {n}: {}",
+                    serde_message(&e, COMMAND_KEYS, allowed)
+                ))
+            })?;
+            let t_s = c.t_s.ok_or_else(|| {
+                err(format!(
+                    "command {n}: t_s missing or not a number (seconds after the first frame from the vehicle, ≥ 0)"
+                ))
+            })?;
             if !(t_s.is_finite() && t_s >= 0.0) {
                 return Err(err(format!(
                     "command {n}: t_s = {t_s}: must be a finite number ≥ 0 [s]"
@@ -105,8 +173,8 @@ impl Plan {
                 )));
             }
             last_t = t_s;
-            let (servo, name) = match c.get("output") {
-                Some(toml::Value::String(s)) => {
+            let (servo, name) = match c.output {
+                Some(OutputRef::Name(s)) => {
                     let servo = model
                         .map
                         .outputs
@@ -115,17 +183,14 @@ impl Plan {
                         .map(|(n, _)| *n)
                         .ok_or_else(|| {
                             err(format!(
-                                "command {n}: output = \"{s}\": not an output of the {} topology (allowed: {}, or a servo number {}-{})",
+                                "command {n}: output = \"{s}\": not an output of the {} topology (allowed: {outputs})",
                                 model.topology.name(),
-                                names.join(", "),
-                                SERVO_RANGE.0,
-                                SERVO_RANGE.1
                             ))
                         })?;
-                    (servo, s.clone())
+                    (servo, s)
                 }
-                Some(toml::Value::Integer(i)) if (SERVO_RANGE.0..=SERVO_RANGE.1).contains(i) => {
-                    let servo = *i as u32;
+                Some(OutputRef::Servo(i)) if (SERVO_RANGE.0..=SERVO_RANGE.1).contains(&i) => {
+                    let servo = i as u32;
                     let name = model
                         .map
                         .output(servo)
@@ -133,30 +198,19 @@ impl Plan {
                         .unwrap_or_else(|| format!("servo{servo}"));
                     (servo, name)
                 }
-                Some(v) => {
+                Some(OutputRef::Servo(i)) => {
                     return Err(err(format!(
-                        "command {n}: output = {v}: not an output (allowed: {}, or a servo number {}-{})",
-                        names.join(", "),
-                        SERVO_RANGE.0,
-                        SERVO_RANGE.1
+                        "command {n}: output = {i}: not an output (allowed: {outputs})"
                     )));
                 }
                 None => {
                     return Err(err(format!(
-                        "command {n}: output missing (allowed: {}, or a servo number {}-{})",
-                        names.join(", "),
-                        SERVO_RANGE.0,
-                        SERVO_RANGE.1
+                        "command {n}: output missing (allowed: {outputs})"
                     )));
                 }
             };
-            let pwm_us = match (c.get("value"), c.get("pwm_us")) {
+            let pwm_us = match (c.value, c.pwm_us) {
                 (Some(v), None) => {
-                    let v = number(Some(v)).ok_or_else(|| {
-                        err(format!(
-                            "command {n}: value = {v}: not a number (allowed: 0-1)"
-                        ))
-                    })?;
                     if !(0.0..=1.0).contains(&v) {
                         return Err(err(format!(
                             "command {n}: value = {v}: outside the output's range (allowed: 0-1, i.e. 1100-1900 us; selector 1 = fore, 0 = aft)"
@@ -165,8 +219,6 @@ impl Plan {
                     pwm(v).round()
                 }
                 (None, Some(p)) => {
-                    let p = number(Some(p))
-                        .ok_or_else(|| err(format!("command {n}: pwm_us = {p}: not a number")))?;
                     if !(PWM_RANGE_US.0..=PWM_RANGE_US.1).contains(&p) {
                         return Err(err(format!(
                             "command {n}: pwm_us = {p}: outside {}-{} us",
@@ -203,206 +255,6 @@ impl Plan {
             message: format!("cannot read it: {e}"),
         })?;
         Self::parse(&text, &path.display().to_string(), model)
-    }
-}
-
-fn number(v: Option<&toml::Value>) -> Option<f64> {
-    match v? {
-        toml::Value::Float(f) => Some(*f),
-        toml::Value::Integer(i) => Some(*i as f64),
-        _ => None,
-    }
-}
-
-/// Where a command stands.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum CommandState {
-    /// Its time has not come.
-    Waiting,
-    /// Sent `copies` times, the last at `last_s`; no ack yet.
-    Sent {
-        /// Copies sent.
-        copies: u32,
-        /// When the last went out [s after the first frame].
-        last_s: f64,
-    },
-    /// Acknowledged as accepted.
-    Acked {
-        /// Copies sent.
-        copies: u32,
-    },
-    /// Acknowledged with a result other than accepted.
-    Refused {
-        /// The MAV_RESULT value.
-        result: u32,
-    },
-    /// No ack after the last copy.
-    NeverAcked,
-    /// The recording ended before its time (or before any frame from the vehicle).
-    NeverSent,
-}
-
-/// Something the recorder must do or record.
-#[derive(Debug, Clone, PartialEq)]
-pub enum PlanEvent {
-    /// Send a copy of command `index` (`copy` counts from 0: the COMMAND_LONG confirmation).
-    Send {
-        /// Index in the plan.
-        index: usize,
-        /// Copy number, 0 for the first.
-        copy: u32,
-    },
-    /// Command `index` was acknowledged.
-    Acked {
-        /// Index in the plan.
-        index: usize,
-    },
-    /// Command `index` was refused with MAV_RESULT `result`.
-    Refused {
-        /// Index in the plan.
-        index: usize,
-        /// The MAV_RESULT value.
-        result: u32,
-    },
-    /// Command `index` was given up: no ack after `MAX_COPIES` copies.
-    GaveUp {
-        /// Index in the plan.
-        index: usize,
-    },
-}
-
-/// A plan being carried out.
-#[derive(Debug, Clone)]
-pub struct PlanRunner {
-    /// The plan.
-    pub plan: Plan,
-    /// The state of each command.
-    pub states: Vec<CommandState>,
-    next: usize,
-}
-
-impl PlanRunner {
-    /// Start a plan.
-    pub fn new(plan: Plan) -> Self {
-        let states = vec![CommandState::Waiting; plan.commands.len()];
-        Self {
-            plan,
-            states,
-            next: 0,
-        }
-    }
-
-    /// When the next command not yet sent is due [s after the first frame], if any.
-    pub fn next_due(&self) -> Option<f64> {
-        self.plan.commands.get(self.next).map(|c| c.t_s)
-    }
-
-    /// What is due at `t` [s after the first frame from the vehicle].
-    pub fn poll(&mut self, t: f64, out: &mut Vec<PlanEvent>) {
-        while self.next < self.plan.commands.len() && self.plan.commands[self.next].t_s <= t {
-            self.states[self.next] = CommandState::Sent {
-                copies: 1,
-                last_s: t,
-            };
-            out.push(PlanEvent::Send {
-                index: self.next,
-                copy: 0,
-            });
-            self.next += 1;
-        }
-        for (index, s) in self.states.iter_mut().enumerate() {
-            if let CommandState::Sent { copies, last_s } = *s
-                && t - last_s >= RESEND_INTERVAL_S - 1e-9
-            {
-                if copies < MAX_COPIES {
-                    *s = CommandState::Sent {
-                        copies: copies + 1,
-                        last_s: t,
-                    };
-                    out.push(PlanEvent::Send {
-                        index,
-                        copy: copies,
-                    });
-                } else {
-                    *s = CommandState::NeverAcked;
-                    out.push(PlanEvent::GaveUp { index });
-                }
-            }
-        }
-    }
-
-    /// A DO_SET_SERVO ack arrived: it answers the command whose servo is `result_param2` if
-    /// one such is waiting (the virtual vehicle says so), else the oldest waiting command
-    /// (acks come in the order of the commands on a serial link).
-    pub fn on_ack(&mut self, result: u32, result_param2: i32) -> Option<PlanEvent> {
-        let waiting = |s: &CommandState| matches!(s, CommandState::Sent { .. });
-        let by_servo = self.states.iter().enumerate().position(|(i, s)| {
-            waiting(s) && i64::from(self.plan.commands[i].servo) == i64::from(result_param2)
-        });
-        let index = by_servo.or_else(|| self.states.iter().position(waiting))?;
-        let CommandState::Sent { copies, .. } = self.states[index] else {
-            return None;
-        };
-        if result == 0 {
-            self.states[index] = CommandState::Acked { copies };
-            Some(PlanEvent::Acked { index })
-        } else {
-            self.states[index] = CommandState::Refused { result };
-            Some(PlanEvent::Refused { index, result })
-        }
-    }
-
-    /// Every command is sent and answered or given up.
-    pub fn done(&self) -> bool {
-        self.next == self.plan.commands.len()
-            && !self
-                .states
-                .iter()
-                .any(|s| matches!(s, CommandState::Sent { .. }))
-    }
-
-    /// The recording ends: commands still waiting for an ack are never acked, those whose time
-    /// has not come never sent. Returns the events of those changes.
-    pub fn finish(&mut self) -> Vec<PlanEvent> {
-        let mut out = Vec::new();
-        for (index, s) in self.states.iter_mut().enumerate() {
-            match s {
-                CommandState::Sent { .. } => {
-                    *s = CommandState::NeverAcked;
-                    out.push(PlanEvent::GaveUp { index });
-                }
-                CommandState::Waiting => *s = CommandState::NeverSent,
-                _ => {}
-            }
-        }
-        out
-    }
-
-    /// The commands that did not succeed, each described.
-    pub fn failures(&self) -> Vec<String> {
-        self.states
-            .iter()
-            .enumerate()
-            .filter_map(|(i, s)| {
-                let c = &self.plan.commands[i];
-                let what = format!(
-                    "command {} (t_s = {}, {} = servo {} at {} us)",
-                    i + 1,
-                    c.t_s,
-                    c.name,
-                    c.servo,
-                    c.pwm_us
-                );
-                match s {
-                    CommandState::NeverAcked => Some(format!("{what}: never acked")),
-                    CommandState::NeverSent => Some(format!("{what}: never sent")),
-                    CommandState::Refused { result } => Some(format!(
-                        "{what}: refused by the vehicle (MAV_RESULT {result})"
-                    )),
-                    _ => None,
-                }
-            })
-            .collect()
     }
 }
 
@@ -487,6 +339,57 @@ pwm_us = 1234.4
             assert!(e.contains(want), "{text:?}: {e}");
             assert!(e.starts_with("--script p.toml: "), "{e}");
         }
+    }
+
+    #[test]
+    fn wrong_types_found_by_serde_still_name_the_command_the_key_and_what_is_allowed() {
+        let m = model();
+        let cases = [
+            (
+                "[[command]]\nt_s = \"soon\"\noutput = \"pump\"\nvalue = 1",
+                &[
+                    "command 1: t_s:",
+                    "string \"soon\"",
+                    "seconds after the first frame",
+                ][..],
+            ),
+            (
+                "[[command]]\nt_s = 1\noutput = \"pump\"\nvalue = 1\n[[command]]\nt_s = 2\noutput = \"pump\"\nvalue = \"half\"",
+                &["command 2: value:", "string \"half\"", "allowed: 0-1"],
+            ),
+            (
+                "[[command]]\nt_s = 1\noutput = 9.5\nvalue = 1",
+                &[
+                    "command 1: output:",
+                    "neither a name nor a whole number",
+                    "vent_aft, or a servo number 9-16",
+                ],
+            ),
+            (
+                "[[command]]\nt_s = 1\noutput = \"pump\"\npwm_us = true",
+                &["command 1: pwm_us:", "boolean", "800-2200 us"],
+            ),
+            (
+                "[[command]]\nt_s = 1\nvalu = 1",
+                &["command 1: unknown key `valu` (allowed: t_s, output, value, pwm_us)"],
+            ),
+            (
+                "command = 3",
+                &["`command` must be an array of tables, [[command]]"],
+            ),
+            (
+                "[plan]\nx = 1",
+                &["unknown key `plan` (allowed at the top level: [[command]] tables)"],
+            ),
+        ];
+        for (text, want) in cases {
+            let e = Plan::parse(text, "p.toml", &m).unwrap_err().to_string();
+            assert!(e.starts_with("--script p.toml: "), "{e}");
+            for w in want {
+                assert!(e.contains(w), "{text:?}: {e} lacks {w:?}");
+            }
+        }
+        assert_eq!(Plan::parse("", "p", &m).unwrap().commands, vec![]);
     }
 
     #[test]
