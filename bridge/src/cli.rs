@@ -128,17 +128,19 @@ pub struct SimArgs {
     /// Scale of the sensor noise (0: none, 1: the default).
     #[arg(long, default_value_t = 1.0, value_name = "K")]
     pub noise: f64,
-    /// Initial depth of the centre of buoyancy [m].
+    /// Where it starts, at rest: `float` (floating at the surface, as a pool session starts)
+    /// or the depth of the centre of buoyancy [m].
     #[arg(
         long,
-        default_value_t = 1.0,
-        value_name = "M",
+        default_value = "float",
+        value_name = "float|M",
         allow_negative_numbers = true
     )]
-    pub initial_depth: f64,
-    /// Initial fills: `neutral` (equal, W = B), `H` (both) or `HF,HA`.
-    #[arg(long, default_value = "neutral", value_name = "neutral|H|HF,HA")]
-    pub initial_fill: String,
+    pub initial_depth: String,
+    /// Initial fills: `neutral` (equal, W = B), `H` (both) or `HF,HA` (default: the params'
+    /// actuator.initial_fill floating, neutral at a depth).
+    #[arg(long, value_name = "neutral|H|HF,HA")]
+    pub initial_fill: Option<String>,
     /// MAVLink 2 signing key file: sign telemetry, obey only signed commands.
     #[arg(long, value_name = "FILE")]
     pub signing_key: Option<PathBuf>,

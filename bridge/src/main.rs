@@ -263,13 +263,29 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
         a.speed > 0.0 && a.speed <= 1000.0,
     )?;
     positive("--noise", a.noise, "a scale ≥ 0", a.noise >= 0.0)?;
-    positive(
-        "--initial-depth",
-        a.initial_depth,
-        "0-1000 m",
-        (0.0..=1000.0).contains(&a.initial_depth),
-    )?;
-    let initial_fill = InitialFill::parse(&a.initial_fill).map_err(usage)?;
+    let floating = a.initial_depth.trim() == "float";
+    let initial_depth = if floating {
+        0.0
+    } else {
+        let d: f64 = a.initial_depth.trim().parse().map_err(|_| {
+            usage(format!(
+                "--initial-depth {}: not a number (allowed: float, or a depth 0-1000 m)",
+                a.initial_depth
+            ))
+        })?;
+        positive(
+            "--initial-depth",
+            d,
+            "float, or a depth 0-1000 m",
+            (0.0..=1000.0).contains(&d),
+        )?;
+        d
+    };
+    let initial_fill = match &a.initial_fill {
+        Some(s) => InitialFill::parse(s).map_err(usage)?,
+        None if floating => InitialFill::FromParams,
+        None => InitialFill::Neutral,
+    };
     let (params, _, _) = load_params(a.params.as_deref(), &a.sets)?;
     let key = match &a.signing_key {
         Some(p) => Some(SigningKey::from_file(p).map_err(usage)?),
@@ -278,10 +294,20 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
     let mut cfg = SimConfig::new(params);
     cfg.seed = a.seed;
     cfg.noise = Noise::scaled(a.noise);
-    cfg.initial_depth = a.initial_depth;
+    cfg.initial_depth = initial_depth;
+    cfg.floating = floating;
     cfg.initial_fill = initial_fill;
     cfg.signing = key;
     let mut v = VirtualVehicle::new(&cfg).map_err(usage)?;
+    let y0 = v.state();
+    let start = format!(
+        "{} at CB depth {:.4} m, pitch {:.2}°, fills {:.3} fore {:.3} aft",
+        if floating { "floating" } else { "at rest" },
+        y0[vbs_model::maneuver::Z],
+        y0[vbs_model::maneuver::THETA].to_degrees(),
+        v.fills()[0],
+        v.fills()[1]
+    );
     let stop = stop_flag()?;
     let set_timeout = |p: &mut serialport::TTYPort, d| {
         let _ = p.set_timeout(d);
@@ -296,7 +322,7 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
         let _ = out.flush();
         if !quiet {
             eprintln!(
-                "vbs-bridge sim-vehicle: virtual prototype on {path} (speed {}×, seed {}); Ctrl-C stops",
+                "vbs-bridge sim-vehicle: virtual prototype on {path} (speed {}×, seed {}), {start}; Ctrl-C stops",
                 a.speed, a.seed
             );
         }
@@ -311,7 +337,7 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
         let port = open_serial(&path, a.baud).map_err(usage)?;
         if !quiet {
             eprintln!(
-                "vbs-bridge sim-vehicle: virtual prototype on {path} (speed {}×, seed {}); Ctrl-C stops",
+                "vbs-bridge sim-vehicle: virtual prototype on {path} (speed {}×, seed {}), {start}; Ctrl-C stops",
                 a.speed, a.seed
             );
         }

@@ -96,6 +96,8 @@ pub enum Stream {
 pub enum InitialFill {
     /// Equal fills at which the vehicle is neutral (W = B).
     Neutral,
+    /// Both tanks at the parameters' `actuator.initial_fill`.
+    FromParams,
     /// Both tanks at this fill.
     Both(f64),
     /// Fore and aft fills.
@@ -135,8 +137,11 @@ pub struct SimConfig {
     pub seed: u64,
     /// Noise.
     pub noise: Noise,
-    /// Initial depth of the CB [m].
+    /// Initial depth of the CB [m] (unless `floating`).
     pub initial_depth: f64,
+    /// Start at rest floating at the surface (the floating equilibrium of the initial fills):
+    /// overrides `initial_depth`, as a pool session starts.
+    pub floating: bool,
     /// Initial fills.
     pub initial_fill: InitialFill,
     /// Signing key: sign telemetry, obey only signed and verified frames.
@@ -146,13 +151,15 @@ pub struct SimConfig {
 }
 
 impl SimConfig {
-    /// The defaults for `params`: 1 m deep, neutral fills, seed 0, the default noise.
+    /// The defaults for `params`: 1 m deep, neutral fills, seed 0, the default noise (the
+    /// command's default is a floating start: `floating`, fills from the params).
     pub fn new(params: Params) -> Self {
         Self {
             params,
             seed: 0,
             noise: Noise::scaled(1.0),
             initial_depth: 1.0,
+            floating: false,
             initial_fill: InitialFill::Neutral,
             signing: None,
             failsafe_timeout_s: FAILSAFE_TIMEOUT_S,
@@ -169,6 +176,18 @@ pub enum SimVehicleError {
     /// An initial fill out of range.
     #[error("{0}")]
     Fill(String),
+    /// A floating start asked for where the vehicle does not float.
+    #[error(
+        "--initial-depth float at fills {fore:.4} fore, {aft:.4} aft: {error} (allowed: fills at which it is light, e.g. --initial-fill 0.4, or a depth, --initial-depth 1.0)"
+    )]
+    NoFloat {
+        /// Fore fill.
+        fore: f64,
+        /// Aft fill.
+        aft: f64,
+        /// The model's reason (it names W − B).
+        error: vbs_model::vehicle::FloatError,
+    },
     /// The model failed.
     #[error("the model failed at t = {t:.3} s: {message}")]
     Model {
@@ -236,13 +255,24 @@ impl VirtualVehicle {
                 }
                 [h, h]
             }
+            InitialFill::FromParams => [cfg.params.actuator.initial_fill; 2],
             InitialFill::Both(h) => [h, h],
             InitialFill::Each(f, a) => [f, a],
         };
-        let start = Start {
-            depth: cfg.initial_depth,
-            pitch: None,
-            fill,
+        let start = if cfg.floating {
+            vehicle
+                .floating_start(fill)
+                .map_err(|error| SimVehicleError::NoFloat {
+                    fore: fill[0],
+                    aft: fill[1],
+                    error,
+                })?
+        } else {
+            Start {
+                depth: cfg.initial_depth,
+                pitch: None,
+                fill,
+            }
         };
         let stepper = Stepper::new(vehicle, start, Inputs::default(), Options::with_rtol(1e-8))
             .map_err(|e| SimVehicleError::Model {
@@ -297,6 +327,11 @@ impl VirtualVehicle {
     /// Vehicle time so far [s].
     pub fn time(&self) -> f64 {
         self.t
+    }
+
+    /// The tanks' fill fractions `[fore, aft]` now.
+    pub fn fills(&self) -> [f64; 2] {
+        self.stepper.outputs_at(self.t).fill
     }
 
     /// The failsafe is in force.
@@ -535,15 +570,18 @@ impl VirtualVehicle {
         Ok(())
     }
 
-    /// Bytes received at vehicle time `t` (telemetry up to `t` is sent first).
+    /// Bytes received at vehicle time `t` (telemetry up to `t` is sent first). A GCS
+    /// heartbeat among them counts before time advances to `t`: bytes that waited in the
+    /// port while this process was held up (a loaded host) arrived by `t`, and the failsafe
+    /// must not trip on a heartbeat that was there in time.
     pub fn receive(&mut self, t: f64, bytes: &[u8]) -> Result<(), SimVehicleError> {
-        self.advance(t)?;
         let mut frames: Vec<(Vec<u8>, bool, u8, u8)> = Vec::new();
         self.parser.push(bytes, |it| {
             if let Item::Frame(f) = it {
                 frames.push((f.bytes.to_vec(), f.signed, f.system_id, f.component_id));
             }
         });
+        let mut msgs = Vec::with_capacity(frames.len());
         for (bytes, signed, sys, comp) in frames {
             if sys == SYSTEM_ID && comp == COMPONENT_ID {
                 continue; // our own, echoed
@@ -554,9 +592,18 @@ impl VirtualVehicle {
                 self.stats.ignored_unsigned += 1;
                 continue;
             }
-            let Some(msg) = crate::frame::decode_frame(&bytes) else {
-                continue;
-            };
+            if let Some(msg) = crate::frame::decode_frame(&bytes) {
+                msgs.push((msg, sys, comp));
+            }
+        }
+        let gcs_alive = msgs.iter().any(
+            |(m, _, _)| matches!(m, MavMessage::HEARTBEAT(h) if h.mavtype == MavType::MAV_TYPE_GCS),
+        );
+        if gcs_alive && !self.failsafe && self.last_gcs_s.is_some() {
+            self.last_gcs_s = Some(t);
+        }
+        self.advance(t)?;
+        for (msg, sys, comp) in msgs {
             match msg {
                 MavMessage::HEARTBEAT(h) if h.mavtype == MavType::MAV_TYPE_GCS => {
                     self.stats.gcs_heartbeats += 1;
@@ -806,6 +853,23 @@ mod tests {
     }
 
     #[test]
+    fn a_heartbeat_that_waited_in_the_port_while_the_vehicle_was_held_up_keeps_the_failsafe_off() {
+        let cfg = SimConfig::new(Params::demo_platform().unwrap());
+        let mut v = VirtualVehicle::new(&cfg).unwrap();
+        let mut gcs = Encoder::new(GCS_SYSTEM_ID, GCS_COMPONENT_ID, None);
+        v.receive(0.5, &gcs.encode(&gcs_hb())).unwrap();
+        // The process was held up 4.5 s (vehicle time); a heartbeat waited for it.
+        v.receive(5.0, &gcs.encode(&gcs_hb())).unwrap();
+        assert!(!v.in_failsafe());
+        assert_eq!(v.stats.failsafes, 0);
+        // Without one, the failsafe trips 3 s after the last.
+        v.receive(8.5, &gcs.encode(&set_servo(9.0, 1500.0)))
+            .unwrap();
+        assert!(v.in_failsafe());
+        assert_eq!(v.stats.failsafes, 1);
+    }
+
+    #[test]
     fn with_a_key_unsigned_commands_are_ignored() {
         let key = SigningKey::from_text("pool").unwrap();
         let mut cfg = SimConfig::new(Params::demo_platform().unwrap());
@@ -845,6 +909,73 @@ mod tests {
         let mut v = VirtualVehicle::new(&other).unwrap();
         v.advance(2.0).unwrap();
         assert_ne!(v.take_output(), run());
+    }
+
+    fn pressures(msgs: &[MavMessage]) -> Vec<f64> {
+        msgs.iter()
+            .filter_map(|m| match m {
+                MavMessage::SCALED_PRESSURE2(p) => Some(f64::from(p.press_abs) * 100.0),
+                _ => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_floating_start_rests_at_the_model_s_floating_equilibrium_and_reads_its_depth() {
+        let params = Params::demo_platform().unwrap();
+        let mut cfg = SimConfig::new(params.clone());
+        cfg.floating = true;
+        cfg.initial_fill = InitialFill::FromParams;
+        let mut v = VirtualVehicle::new(&cfg).unwrap();
+        // The model's own floating equilibrium at the params' fills (0.4 both).
+        let want = Vehicle::from_params(&params)
+            .unwrap()
+            .floating_start([params.actuator.initial_fill; 2])
+            .unwrap();
+        let y0 = v.state();
+        assert_eq!((y0[Z], y0[THETA]), (want.depth, want.pitch.unwrap()));
+        assert!(want.depth > 0.0 && want.depth < 0.1, "{want:?}");
+        v.advance(10.0).unwrap();
+        let y = v.state();
+        assert!((y[Z] - want.depth).abs() < 1e-4, "drifted to {}", y[Z]);
+        assert!((y[THETA] - y0[THETA]).abs() < 1e-4, "pitch {}", y[THETA]);
+        // press_abs = p_atm + rho g Z (noise sigma 20 Pa over ~100 samples: 2 Pa).
+        let p = pressures(&decode_all(&v.take_output()));
+        let mean = p.iter().sum::<f64>() / p.len() as f64;
+        let expect =
+            params.environment.p_atm + params.environment.rho * params.environment.g * want.depth;
+        assert!((mean - expect).abs() < 10.0, "{mean} vs {expect}");
+    }
+
+    #[test]
+    fn the_depth_sensor_above_the_surface_reads_the_atmosphere() {
+        let params = Params::demo_platform().unwrap();
+        let mut cfg = SimConfig::new(params.clone());
+        cfg.noise = Noise::scaled(0.0);
+        cfg.initial_depth = -0.5; // the CB half a metre above the water, falling
+        let mut v = VirtualVehicle::new(&cfg).unwrap();
+        v.advance(0.1).unwrap();
+        assert!(v.state()[Z] < -0.4);
+        let p = pressures(&decode_all(&v.take_output()));
+        assert!(!p.is_empty());
+        for x in p {
+            // f32 hPa: 101325 Pa to 1e-2 Pa.
+            assert!((x - params.environment.p_atm).abs() < 0.01, "{x}");
+        }
+    }
+
+    #[test]
+    fn heavy_at_the_fills_there_is_no_floating_start_and_the_error_names_w_minus_b() {
+        let mut cfg = SimConfig::new(Params::demo_platform().unwrap());
+        cfg.floating = true;
+        cfg.initial_fill = InitialFill::Both(0.9);
+        let e = VirtualVehicle::new(&cfg).err().unwrap().to_string();
+        assert!(
+            e.contains("--initial-depth float at fills 0.9000 fore, 0.9000 aft"),
+            "{e}"
+        );
+        assert!(e.contains("W - B = 0.4675"), "{e}");
+        assert!(e.contains("allowed: fills at which it is light"), "{e}");
     }
 
     #[test]

@@ -66,8 +66,9 @@ fn record(seed: u64) -> (Vec<u8>, String) {
                 "--seed",
                 &seed.to_string(),
             ])
-            // The plan's start (data/identification_plan.toml): the vehicle stays between about
-            // 1 and 2.5 m from there, never at the surface (the model has no free surface).
+            // The plan's start (data/identification_plan.toml): at rest at 2 m, neutral fills;
+            // the vehicle stays between about 1 and 2.5 m from there (sim-vehicle's own
+            // default is a floating start).
             .args(["--initial-depth", "2.0"])
             .args(&sets)
             .stdout(Stdio::piped())

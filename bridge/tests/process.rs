@@ -642,3 +642,58 @@ fn bad_plans_ports_keys_and_values_are_exit_2_with_a_clear_message() {
         "no file is made when the inputs are bad"
     );
 }
+
+/// The mean depth of a short recording of `sim-vehicle` started with `extra`.
+fn recorded_depth(dir: &Path, name: &str, extra: &[&str]) -> f64 {
+    let (_sim, pty) = sim_vehicle(extra);
+    let out = dir.join(format!("{name}.mcap"));
+    let o = record(&[
+        "--port",
+        &pty,
+        "--out",
+        out.to_str().unwrap(),
+        "--duration",
+        "1.5",
+        "--quiet",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let log = read_log(&std::fs::read(&out).unwrap()).unwrap();
+    let d: Vec<f64> = log
+        .topic("/vbs/depth")
+        .map(|r| r.json.as_ref().unwrap()["depth_m"].as_f64().unwrap())
+        .collect();
+    assert!(d.len() >= 5, "{} depth samples", d.len());
+    d.iter().sum::<f64>() / d.len() as f64
+}
+
+#[test]
+fn the_virtual_prototype_starts_floating_unless_given_a_depth_and_refuses_to_float_heavy() {
+    let dir = tempdir("float");
+    // The demo platform at its params' fills (0.4 both) floats with its CB 33.7 mm deep
+    // (vbs_model's floating equilibrium); the sensor at the CB reads that depth (noise
+    // sigma 2 mm per sample).
+    let d = recorded_depth(&dir, "float", &["--speed", "2"]);
+    assert!((d - 0.0337).abs() < 0.003, "floating depth {d}");
+    let d = recorded_depth(&dir, "deep", &["--speed", "2", "--initial-depth", "1.0"]);
+    assert!((d - 1.0).abs() < 0.01, "depth {d}");
+    fails_with_2(
+        &["sim-vehicle", "--pty", "--initial-fill", "0.9"],
+        &[
+            "--initial-depth float at fills 0.9000 fore",
+            "W - B = 0.4675",
+            "no floating equilibrium",
+        ],
+    );
+    fails_with_2(
+        &["sim-vehicle", "--pty", "--initial-depth", "deep"],
+        &[
+            "--initial-depth deep",
+            "allowed: float, or a depth 0-1000 m",
+        ],
+    );
+}
