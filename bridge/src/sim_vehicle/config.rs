@@ -1,0 +1,160 @@
+//! What the virtual vehicle is: its parameters, start, noise and signing; its errors and
+//! counters.
+
+use crate::signing::SigningKey;
+use vbs_model::params::Params;
+
+/// GCS failsafe timeout [s of vehicle time].
+pub const FAILSAFE_TIMEOUT_S: f64 = 3.0;
+
+/// Sensor noise (standard deviations), at `--noise 1`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Noise {
+    /// External pressure sensor [Pa] (a Bar30-class sensor: 0.2 mbar, 2 mm of water).
+    pub pressure_pa: f64,
+    /// Roll, pitch, yaw [rad] (0.1°).
+    pub angle_rad: f64,
+    /// Angular rates [rad/s].
+    pub rate_rad_s: f64,
+    /// Pump current [A].
+    pub current_a: f64,
+}
+
+impl Noise {
+    /// The default noise scaled by `k` (0: none).
+    pub fn scaled(k: f64) -> Self {
+        Self {
+            pressure_pa: 20.0 * k,
+            angle_rad: 0.1f64.to_radians() * k,
+            rate_rad_s: 0.005 * k,
+            current_a: 0.01 * k,
+        }
+    }
+}
+
+/// The initial fills.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum InitialFill {
+    /// Equal fills at which the vehicle is neutral (W = B).
+    Neutral,
+    /// Both tanks at the parameters' `actuator.initial_fill`.
+    FromParams,
+    /// Both tanks at this fill.
+    Both(f64),
+    /// Fore and aft fills.
+    Each(f64, f64),
+}
+
+impl InitialFill {
+    /// Parse `neutral`, `H` or `HF,HA` (fills in [0, 1]).
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let bad = |why: &str| {
+            format!("--initial-fill {s}: {why} (allowed: neutral, a fill H in 0-1, or HF,HA)")
+        };
+        let fill = |x: &str| -> Result<f64, String> {
+            let v: f64 = x.trim().parse().map_err(|_| bad("not a number"))?;
+            if (0.0..=1.0).contains(&v) {
+                Ok(v)
+            } else {
+                Err(bad("a fill outside 0-1"))
+            }
+        };
+        if s.trim() == "neutral" {
+            return Ok(Self::Neutral);
+        }
+        match s.split_once(',') {
+            Some((a, b)) => Ok(Self::Each(fill(a)?, fill(b)?)),
+            None => Ok(Self::Both(fill(s)?)),
+        }
+    }
+}
+
+/// What the virtual vehicle is.
+#[derive(Debug, Clone)]
+pub struct SimConfig {
+    /// Its parameters.
+    pub params: Params,
+    /// Noise seed.
+    pub seed: u64,
+    /// Noise.
+    pub noise: Noise,
+    /// Initial depth of the CB [m] (unless `floating`).
+    pub initial_depth: f64,
+    /// Start at rest floating at the surface (the floating equilibrium of the initial fills):
+    /// overrides `initial_depth`, as a pool session starts.
+    pub floating: bool,
+    /// Initial fills.
+    pub initial_fill: InitialFill,
+    /// Signing key: sign telemetry, obey only signed and verified frames.
+    pub signing: Option<SigningKey>,
+    /// GCS failsafe timeout [s of vehicle time].
+    pub failsafe_timeout_s: f64,
+}
+
+impl SimConfig {
+    /// The defaults for `params`: 1 m deep, neutral fills, seed 0, the default noise (the
+    /// command's default is a floating start: `floating`, fills from the params).
+    pub fn new(params: Params) -> Self {
+        Self {
+            params,
+            seed: 0,
+            noise: Noise::scaled(1.0),
+            initial_depth: 1.0,
+            floating: false,
+            initial_fill: InitialFill::Neutral,
+            signing: None,
+            failsafe_timeout_s: FAILSAFE_TIMEOUT_S,
+        }
+    }
+}
+
+/// Why the virtual vehicle stops.
+#[derive(Debug, thiserror::Error)]
+pub enum SimVehicleError {
+    /// The parameter set does not make a vehicle.
+    #[error("the parameters do not make a vehicle: {0}")]
+    Vehicle(String),
+    /// An initial fill out of range.
+    #[error("{0}")]
+    Fill(String),
+    /// A floating start asked for where the vehicle does not float.
+    #[error(
+        "--initial-depth float at fills {fore:.4} fore, {aft:.4} aft: {error} (allowed: fills at which it is light, e.g. --initial-fill 0.4, or a depth, --initial-depth 1.0)"
+    )]
+    NoFloat {
+        /// Fore fill.
+        fore: f64,
+        /// Aft fill.
+        aft: f64,
+        /// The model's reason (it names W − B).
+        error: vbs_model::vehicle::FloatError,
+    },
+    /// The model failed.
+    #[error("the model failed at t = {t:.3} s: {message}")]
+    Model {
+        /// Vehicle time.
+        t: f64,
+        /// The model's error.
+        message: String,
+    },
+    /// The port failed.
+    #[error("{0}")]
+    Port(String),
+}
+
+/// Counters of the virtual vehicle.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SimStats {
+    /// Frames sent.
+    pub sent: u64,
+    /// DO_SET_SERVO commands accepted.
+    pub accepted: u64,
+    /// Commands refused (bad servo or pulse width, failsafe, unsupported).
+    pub refused: u64,
+    /// Frames ignored for want of a good signature.
+    pub ignored_unsigned: u64,
+    /// GCS heartbeats received.
+    pub gcs_heartbeats: u64,
+    /// Times the failsafe triggered.
+    pub failsafes: u64,
+}
