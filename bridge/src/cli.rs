@@ -141,6 +141,19 @@ pub struct SimArgs {
     /// actuator.initial_fill floating, neutral at a depth).
     #[arg(long, value_name = "neutral|H|HF,HA")]
     pub initial_fill: Option<String>,
+    /// ArduSub's SERVOn_FUNCTION of an output, `N=F` (repeatable), e.g. `10=7` for stock
+    /// ArduSub's camera mount on output 10 (default: 1-8 thrusters, 9-12 free, 13-14
+    /// lights, 16 the mount).
+    #[arg(long = "servo-function", value_name = "N=F")]
+    pub servo_functions: Vec<String>,
+    /// The battery's capacity [mAh] (0: unknown), full at boot.
+    #[arg(
+        long,
+        default_value_t = 2100.0,
+        value_name = "MAH",
+        allow_negative_numbers = true
+    )]
+    pub battery_capacity: f64,
     /// MAVLink 2 signing key file: sign telemetry, obey only signed commands.
     #[arg(long, value_name = "FILE")]
     pub signing_key: Option<PathBuf>,

@@ -4,7 +4,7 @@
 
 use mavlink::dialects::ardupilotmega::{
     BATTERY_STATUS_DATA, MavCmd, MavMessage, MavResult, MavSeverity, MavState, MavType,
-    SERVO_OUTPUT_RAW_DATA,
+    SERVO_OUTPUT_RAW_DATA, STATUSTEXT_DATA,
 };
 use vbs_link::Link;
 use vbs_model::params::{Params, Topology};
@@ -89,6 +89,44 @@ pub fn servo_raw(s: &SERVO_OUTPUT_RAW_DATA, n: u32) -> Option<f64> {
         _ => 0,
     };
     (v != 0).then_some(f64::from(v))
+}
+
+/// Puts STATUSTEXTs sent in chunks (MAVLink 2: one `id`, `chunk_seq` 0, 1, …, the last one
+/// shorter than 50 bytes) back together; a text of one message (`id` 0) passes at once.
+#[derive(Debug, Clone, Default)]
+pub struct TextAssembler {
+    open: Option<(u16, MavSeverity, Vec<u8>)>,
+}
+
+impl TextAssembler {
+    /// The text of a STATUSTEXT, once whole (None while more chunks are to come). A chunk of
+    /// another id ends the text before it, as it stands.
+    pub fn push(&mut self, t: &STATUSTEXT_DATA) -> Vec<(MavSeverity, String)> {
+        let raw: &[u8] = t.text.as_ref();
+        let end = raw.iter().position(|&b| b == 0).unwrap_or(raw.len());
+        let chunk = &raw[..end];
+        let text = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
+        let mut out = Vec::new();
+        if let Some((id, sev, buf)) = self.open.take() {
+            if id == t.id && t.id != 0 {
+                let mut buf = buf;
+                buf.extend_from_slice(chunk);
+                if end < raw.len() {
+                    out.push((sev, text(&buf)));
+                } else {
+                    self.open = Some((id, sev, buf));
+                }
+                return out;
+            }
+            out.push((sev, text(&buf)));
+        }
+        if t.id == 0 || end < raw.len() {
+            out.push((t.severity, text(chunk)));
+        } else {
+            self.open = Some((t.id, t.severity, chunk.to_vec()));
+        }
+        out
+    }
 }
 
 /// A decoded message, ready for its topic (the recorder adds `signed` and the times).

@@ -298,6 +298,36 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
     cfg.floating = floating;
     cfg.initial_fill = initial_fill;
     cfg.signing = key;
+    positive(
+        "--battery-capacity",
+        a.battery_capacity,
+        "a capacity ≥ 0 mAh (0: unknown)",
+        a.battery_capacity >= 0.0,
+    )?;
+    cfg.battery_capacity_mah = a.battery_capacity as f32;
+    for sf in &a.servo_functions {
+        let bad = |why: &str| {
+            usage(format!(
+                "--servo-function {sf}: {why} (allowed: N=F, an output N of 1-16 and an ArduPilot servo function F of 0-200, e.g. 10=7)"
+            ))
+        };
+        let (n, f) = sf.split_once('=').ok_or_else(|| bad("not N=F"))?;
+        let n: u32 = n
+            .trim()
+            .parse()
+            .map_err(|_| bad("N is not a whole number"))?;
+        let f: u16 = f
+            .trim()
+            .parse()
+            .map_err(|_| bad("F is not a whole number"))?;
+        if !(1..=16).contains(&n) || f > 200 {
+            return Err(bad("out of range"));
+        }
+        match cfg.servo_functions.iter_mut().find(|(m, _)| *m == n) {
+            Some(e) => e.1 = f,
+            None => cfg.servo_functions.push((n, f)),
+        }
+    }
     let mut v = VirtualVehicle::new(&cfg).map_err(usage)?;
     let y0 = v.state();
     let start = format!(
@@ -356,14 +386,17 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
     if !quiet {
         let s = v.stats;
         eprintln!(
-            "vbs-bridge sim-vehicle: stopped at t = {:.1} s: {} frames sent, {} commands accepted, {} refused, {} ignored (unsigned), {} GCS heartbeats, {} failsafes",
+            "vbs-bridge sim-vehicle: stopped at t = {:.1} s: {} frames sent, {} commands accepted, {} refused, {} ignored (unsigned), {} GCS heartbeats, {} failsafes, {} parameters set, {} refused, {} MAVFTP requests refused",
             v.time(),
             s.sent,
             s.accepted,
             s.refused,
             s.ignored_unsigned,
             s.gcs_heartbeats,
-            s.failsafes
+            s.failsafes,
+            s.params_set,
+            s.params_refused,
+            s.ftp_naks
         );
     }
     Ok(())

@@ -89,6 +89,10 @@ pub struct SimConfig {
     pub signing: Option<SigningKey>,
     /// GCS failsafe timeout [s of vehicle time].
     pub failsafe_timeout_s: f64,
+    /// ArduSub's `SERVOn_FUNCTION` of each output (servo, function).
+    pub servo_functions: Vec<(u32, u16)>,
+    /// The battery's capacity [mAh] (0: unknown), full at boot.
+    pub battery_capacity_mah: f32,
 }
 
 impl SimConfig {
@@ -104,6 +108,8 @@ impl SimConfig {
             initial_fill: InitialFill::Neutral,
             signing: None,
             failsafe_timeout_s: FAILSAFE_TIMEOUT_S,
+            servo_functions: super::params::SERVO_FUNCTIONS.to_vec(),
+            battery_capacity_mah: super::params::BATTERY_CAPACITY_MAH,
         }
     }
 }
@@ -157,4 +163,10 @@ pub struct SimStats {
     pub gcs_heartbeats: u64,
     /// Times the failsafe triggered.
     pub failsafes: u64,
+    /// PARAM_SETs that changed a parameter.
+    pub params_set: u64,
+    /// PARAM_SETs refused (a read-only parameter, a value out of range).
+    pub params_refused: u64,
+    /// MAVFTP requests answered with a NAK.
+    pub ftp_naks: u64,
 }

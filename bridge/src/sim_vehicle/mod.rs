@@ -12,27 +12,27 @@
 //! model's: this module maps servo pulse widths to the model's inputs (through
 //! [`crate::decode::LinkModel`]) and the model's state to sensor readings.
 
+mod commands;
 mod config;
+mod gcs;
+pub mod params;
 mod run;
+mod telemetry;
 
+pub use commands::{function_name, servo_free};
 pub use config::{FAILSAFE_TIMEOUT_S, InitialFill, Noise, SimConfig, SimStats, SimVehicleError};
+pub use params::ParamTable;
 pub use run::run;
 
-use crate::decode::{LinkModel, PUMP_BATTERY_ID, PUMP_CURRENT_AFT_NAME, PUMP_CURRENT_FORE_NAME};
+use crate::decode::LinkModel;
 use crate::frame::{Encoder, FrameParser, Item};
 use crate::signing::{Check, Signer};
-use mavlink::dialects::ardupilotmega::{
-    ATTITUDE_DATA, BATTERY_STATUS_DATA, COMMAND_ACK_DATA, COMMAND_LONG_DATA, HEARTBEAT_DATA,
-    MavAutopilot, MavBatteryFunction, MavBatteryType, MavCmd, MavMessage, MavModeFlag, MavResult,
-    MavSeverity, MavState, MavType, NAMED_VALUE_FLOAT_DATA, SCALED_PRESSURE2_DATA,
-    SERVO_OUTPUT_RAW_DATA, STATUSTEXT_DATA,
-};
+use mavlink::dialects::ardupilotmega::{MavMessage, MavSeverity, MavType, STATUSTEXT_DATA};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
-use vbs_model::maneuver::{Inputs, Q, Start, Stepper, THETA, Vehicle, Z};
+use vbs_model::maneuver::{Inputs, Start, Stepper, Vehicle};
 use vbs_model::ode::Options;
-use vbs_model::params::Topology;
 use vbs_telemetry::output_map::PWM_MIN;
 
 /// The vehicle's system id.
@@ -41,16 +41,19 @@ pub const SYSTEM_ID: u8 = 1;
 pub const COMPONENT_ID: u8 = 1;
 /// ArduSub's MANUAL mode number.
 pub const MODE_MANUAL: u32 = 19;
+/// The text a STATUSTEXT holds [bytes].
+pub const TEXT_LEN: usize = 50;
 /// Pulse widths the vehicle accepts in DO_SET_SERVO [µs].
 pub const ACCEPTED_PWM_US: (f32, f32) = (800.0, 2200.0);
 
 /// Telemetry streams and their periods [s of vehicle time].
-pub const STREAMS: [(Stream, f64); 5] = [
+pub const STREAMS: [(Stream, f64); 6] = [
     (Stream::Heartbeat, 1.0),
     (Stream::Attitude, 0.05),
     (Stream::Pressure, 0.1),
     (Stream::Battery, 0.1),
     (Stream::Servo, 0.2),
+    (Stream::SysStatus, 0.5),
 ];
 
 /// A telemetry stream.
@@ -66,6 +69,8 @@ pub enum Stream {
     Battery,
     /// SERVO_OUTPUT_RAW.
     Servo,
+    /// SYS_STATUS.
+    SysStatus,
 }
 
 /// The virtual vehicle's core.
@@ -78,7 +83,9 @@ pub struct VirtualVehicle {
     verifier: Option<Signer>,
     parser: FrameParser,
     rng: ChaCha8Rng,
-    next: [f64; 5],
+    next: [f64; 6],
+    params: ParamTable,
+    text_id: u16,
     t: f64,
     last_gcs_s: Option<f64>,
     failsafe: bool,
@@ -140,7 +147,7 @@ impl VirtualVehicle {
         // SCALED_PRESSURE2 of the same instant: it has no timestamp, and a reader places it at
         // the time of the stamped message it follows (to the millisecond, which a pump's start
         // transient needs).
-        let offsets = [0.0, 0.0, 0.02, 0.02, 0.03];
+        let offsets = [0.0, 0.0, 0.02, 0.02, 0.03, 0.04];
         let mut v = Self {
             stepper,
             model,
@@ -155,6 +162,8 @@ impl VirtualVehicle {
             parser: FrameParser::new(),
             rng: ChaCha8Rng::seed_from_u64(cfg.seed),
             next: offsets,
+            params: ParamTable::new(&cfg.params, &cfg.servo_functions, cfg.battery_capacity_mah),
+            text_id: 0,
             t: 0.0,
             last_gcs_s: None,
             failsafe: false,
@@ -209,12 +218,33 @@ impl VirtualVehicle {
         self.stats.sent += 1;
     }
 
+    /// A STATUSTEXT; one longer than a message's 50 bytes goes in chunks of one `id`
+    /// (MAVLink 2's `chunk_seq`), the last shorter than 50 (empty if need be) to end it.
     fn text(&mut self, severity: MavSeverity, text: &str) {
-        self.send(&MavMessage::STATUSTEXT(STATUSTEXT_DATA {
-            severity,
-            text: text.into(),
-            ..STATUSTEXT_DATA::default()
-        }));
+        let bytes = text.as_bytes();
+        if bytes.len() <= TEXT_LEN {
+            self.send(&MavMessage::STATUSTEXT(STATUSTEXT_DATA {
+                severity,
+                text: text.into(),
+                ..STATUSTEXT_DATA::default()
+            }));
+            return;
+        }
+        self.text_id = self.text_id.wrapping_add(1).max(1);
+        let mut chunks: Vec<&[u8]> = bytes.chunks(TEXT_LEN).collect();
+        if bytes.len().is_multiple_of(TEXT_LEN) {
+            chunks.push(&[]);
+        }
+        for (k, c) in chunks.into_iter().enumerate() {
+            let mut t = [0u8; TEXT_LEN];
+            t[..c.len()].copy_from_slice(c);
+            self.send(&MavMessage::STATUSTEXT(STATUSTEXT_DATA {
+                severity,
+                text: t.into(),
+                id: self.text_id,
+                chunk_seq: k as u8,
+            }));
+        }
     }
 
     fn gauss(&mut self, sigma: f64) -> f64 {
@@ -310,116 +340,6 @@ impl VirtualVehicle {
         Ok(())
     }
 
-    fn emit(&mut self, s: Stream, t: f64) -> Result<(), SimVehicleError> {
-        self.cover(t)?;
-        let ms = (t * 1000.0).round() as u32;
-        match s {
-            Stream::Heartbeat => {
-                let msg = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
-                    custom_mode: MODE_MANUAL,
-                    mavtype: MavType::MAV_TYPE_SUBMARINE,
-                    autopilot: MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA,
-                    base_mode: MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
-                    system_status: if self.failsafe {
-                        MavState::MAV_STATE_CRITICAL
-                    } else {
-                        MavState::MAV_STATE_ACTIVE
-                    },
-                    mavlink_version: 3,
-                });
-                self.send(&msg);
-            }
-            Stream::Attitude => {
-                let y = self.stepper.state_at(t);
-                let (na, nr) = (self.noise.angle_rad, self.noise.rate_rad_s);
-                let msg = MavMessage::ATTITUDE(ATTITUDE_DATA {
-                    time_boot_ms: ms,
-                    roll: self.gauss(na) as f32,
-                    pitch: (y[THETA] + self.gauss(na)) as f32,
-                    yaw: self.gauss(na) as f32,
-                    rollspeed: self.gauss(nr) as f32,
-                    pitchspeed: (y[Q] + self.gauss(nr)) as f32,
-                    yawspeed: self.gauss(nr) as f32,
-                });
-                self.send(&msg);
-            }
-            Stream::Pressure => {
-                let y = self.stepper.state_at(t);
-                let p = self.stepper.system.act.ambient_pressure(y[Z]);
-                let p = p + self.gauss(self.noise.pressure_pa);
-                let msg = MavMessage::SCALED_PRESSURE2(SCALED_PRESSURE2_DATA {
-                    time_boot_ms: ms,
-                    press_abs: (p / 100.0) as f32,
-                    press_diff: 0.0,
-                    temperature: 1500,
-                    temperature_press_diff: 0,
-                });
-                self.send(&msg);
-            }
-            Stream::Battery => {
-                let o = self.stepper.outputs_at(t);
-                let total = o.current[0] + o.current[1] + self.gauss(self.noise.current_a);
-                let mut voltages = [u16::MAX; 10];
-                voltages[0] = (self.model.supply_v * 1000.0).round().clamp(0.0, 65534.0) as u16;
-                let msg = MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
-                    id: PUMP_BATTERY_ID,
-                    // In cA; −1 would mean "not measured": −0.01 A is sent as 0.
-                    current_battery: match (total * 100.0).round().clamp(-32768.0, 32767.0) as i16 {
-                        -1 => 0,
-                        c => c,
-                    },
-                    voltages,
-                    current_consumed: -1,
-                    energy_consumed: (o.energy / 100.0).round() as i32,
-                    temperature: i16::MAX,
-                    battery_function: MavBatteryFunction::MAV_BATTERY_FUNCTION_PROPULSION,
-                    mavtype: MavBatteryType::MAV_BATTERY_TYPE_LIPO,
-                    battery_remaining: -1,
-                    ..BATTERY_STATUS_DATA::default()
-                });
-                self.send(&msg);
-                if self.model.topology == Topology::PumpPerTank {
-                    for (name, i) in [
-                        (PUMP_CURRENT_FORE_NAME, o.current[0]),
-                        (PUMP_CURRENT_AFT_NAME, o.current[1]),
-                    ] {
-                        let value = (i + self.gauss(self.noise.current_a)) as f32;
-                        self.send(&MavMessage::NAMED_VALUE_FLOAT(NAMED_VALUE_FLOAT_DATA {
-                            time_boot_ms: ms,
-                            value,
-                            name: name.into(),
-                        }));
-                    }
-                }
-            }
-            Stream::Servo => {
-                let p = &self.pwm;
-                let msg = MavMessage::SERVO_OUTPUT_RAW(SERVO_OUTPUT_RAW_DATA {
-                    time_usec: (t * 1e6).round() as u64 as u32,
-                    port: 0,
-                    servo1_raw: p[1],
-                    servo2_raw: p[2],
-                    servo3_raw: p[3],
-                    servo4_raw: p[4],
-                    servo5_raw: p[5],
-                    servo6_raw: p[6],
-                    servo7_raw: p[7],
-                    servo8_raw: p[8],
-                    servo9_raw: p[9],
-                    servo10_raw: p[10],
-                    servo11_raw: p[11],
-                    servo12_raw: p[12],
-                    servo13_raw: p[13],
-                    servo14_raw: p[14],
-                    servo15_raw: p[15],
-                    servo16_raw: p[16],
-                });
-                self.send(&msg);
-            }
-        }
-        Ok(())
-    }
-
     /// Bytes received at vehicle time `t` (telemetry up to `t` is sent first). A GCS
     /// heartbeat among them counts before time advances to `t`: bytes that waited in the
     /// port while this process was held up (a loaded host) arrived by `t`, and the failsafe
@@ -466,59 +386,36 @@ impl VirtualVehicle {
                         );
                     }
                 }
-                MavMessage::COMMAND_LONG(c)
-                    if c.target_system == 0 || c.target_system == SYSTEM_ID =>
-                {
+                MavMessage::COMMAND_LONG(c) if for_us(c.target_system) => {
                     self.command(t, &c, sys, comp)?;
+                }
+                MavMessage::PARAM_REQUEST_LIST(r) if for_us(r.target_system) => {
+                    self.on_param_request_list();
+                }
+                MavMessage::PARAM_REQUEST_READ(r) if for_us(r.target_system) => {
+                    self.on_param_request_read(&r);
+                }
+                MavMessage::PARAM_SET(r) if for_us(r.target_system) => self.on_param_set(t, &r)?,
+                MavMessage::FILE_TRANSFER_PROTOCOL(f) if for_us(f.target_system) => {
+                    self.on_ftp(&f, sys, comp);
                 }
                 _ => {}
             }
         }
         Ok(())
     }
+}
 
-    fn command(
-        &mut self,
-        t: f64,
-        c: &COMMAND_LONG_DATA,
-        sys: u8,
-        comp: u8,
-    ) -> Result<(), SimVehicleError> {
-        let servo = c.param1;
-        let pwm = c.param2;
-        let (result, param2) = if c.command != MavCmd::MAV_CMD_DO_SET_SERVO {
-            (MavResult::MAV_RESULT_UNSUPPORTED, 0)
-        } else if !(servo.is_finite()
-            && servo.fract() == 0.0
-            && (1.0..=16.0).contains(&servo)
-            && pwm.is_finite()
-            && (ACCEPTED_PWM_US.0..=ACCEPTED_PWM_US.1).contains(&pwm))
-        {
-            (MavResult::MAV_RESULT_DENIED, 0)
-        } else if self.failsafe {
-            (MavResult::MAV_RESULT_TEMPORARILY_REJECTED, servo as i32)
-        } else {
-            self.pwm[servo as usize] = pwm.round() as u16;
-            self.apply(t)?;
-            // Report the outputs at the instant they changed, besides the 5 Hz stream: the
-            // log then carries each input change at its exact vehicle time.
-            self.emit(Stream::Servo, t)?;
-            (MavResult::MAV_RESULT_ACCEPTED, servo as i32)
-        };
-        if result == MavResult::MAV_RESULT_ACCEPTED {
-            self.stats.accepted += 1;
-        } else {
-            self.stats.refused += 1;
-        }
-        self.send(&MavMessage::COMMAND_ACK(COMMAND_ACK_DATA {
-            command: c.command,
-            result,
-            progress: 0,
-            result_param2: param2,
-            target_system: sys,
-            target_component: comp,
-        }));
-        Ok(())
+/// A message for `target_system` is for this vehicle (0: for every system).
+fn for_us(target_system: u8) -> bool {
+    target_system == 0 || target_system == SYSTEM_ID
+}
+
+/// The parameters a ground station sees (see [`params`]).
+impl VirtualVehicle {
+    /// The parameter table.
+    pub fn params(&self) -> &ParamTable {
+        &self.params
     }
 }
 

@@ -4,6 +4,8 @@ use super::*;
 use crate::frame::Encoder;
 use crate::record::{GCS_COMPONENT_ID, GCS_SYSTEM_ID};
 use crate::signing::SigningKey;
+use mavlink::dialects::ardupilotmega::*;
+use vbs_model::maneuver::{THETA, Z};
 use vbs_model::params::Params;
 
 fn decode_all(bytes: &[u8]) -> Vec<MavMessage> {
@@ -257,4 +259,337 @@ fn initial_fill_forms() {
             .contains("outside 0-1")
     );
     assert!(InitialFill::parse("x").unwrap_err().contains("allowed"));
+}
+
+fn gcs() -> Encoder {
+    Encoder::new(GCS_SYSTEM_ID, GCS_COMPONENT_ID, None)
+}
+
+fn param_id(name: &str) -> mavlink::types::CharArray<16> {
+    name.into()
+}
+
+#[test]
+fn battery_status_and_sys_status_say_only_what_the_model_knows_and_show_no_fault() {
+    let params = Params::demo_platform().unwrap();
+    let mut v = VirtualVehicle::new(&SimConfig::new(params.clone())).unwrap();
+    let mut g = gcs();
+    v.receive(0.1, &g.encode(&gcs_hb())).unwrap();
+    v.receive(0.2, &g.encode(&set_servo(9.0, 1900.0))).unwrap();
+    v.take_output();
+    v.receive(2.0, &g.encode(&gcs_hb())).unwrap();
+    v.advance(2.9).unwrap();
+    let energy = v.stepper.outputs_at(2.9).energy;
+    let msgs = decode_all(&v.take_output());
+    let batt: Vec<&BATTERY_STATUS_DATA> = msgs
+        .iter()
+        .filter_map(|m| match m {
+            MavMessage::BATTERY_STATUS(b) => Some(b),
+            _ => None,
+        })
+        .collect();
+    assert!(!batt.is_empty());
+    for b in &batt {
+        assert_eq!(b.fault_bitmask, MavBatteryFault::empty(), "no fault bits");
+        // 2100 mAh, full at boot: a few mAh drawn leave 100 %.
+        assert_eq!(
+            b.charge_state,
+            MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_OK
+        );
+        assert_eq!(
+            (b.battery_remaining, b.time_remaining),
+            (100, 0),
+            "time unknown"
+        );
+        assert_eq!(b.temperature, i16::MAX, "unknown");
+        assert_eq!(b.voltages[0], 11_100, "the supply, 11.1 V");
+        assert!(b.voltages[1..].iter().all(|&c| c == u16::MAX));
+        assert!(
+            b.current_battery > 50,
+            "the pump runs: {} cA",
+            b.current_battery
+        );
+    }
+    // Consumed: the pumps' energy over the supply voltage, in mAh (an ideal ESC).
+    let last = batt.last().unwrap();
+    let want = energy / 11.1 / 3.6;
+    assert!(want > 0.1, "{want}");
+    assert!(
+        (f64::from(last.current_consumed) - want).abs() <= 1.0,
+        "{} vs {want}",
+        last.current_consumed
+    );
+    assert!((f64::from(last.energy_consumed) - energy / 100.0).abs() <= 1.0);
+    let sys: Vec<&SYS_STATUS_DATA> = msgs
+        .iter()
+        .filter_map(|m| match m {
+            MavMessage::SYS_STATUS(s) => Some(s),
+            _ => None,
+        })
+        .collect();
+    assert!(!sys.is_empty());
+    for s in sys {
+        assert_eq!(
+            s.onboard_control_sensors_health,
+            s.onboard_control_sensors_present | MavSysStatusSensor::MAV_SYS_STATUS_GEOFENCE,
+            "all healthy, the fence not breached (as ArduPilot says it)"
+        );
+        assert!(
+            s.onboard_control_sensors_present
+                .contains(MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_BATTERY)
+        );
+        assert_eq!((s.voltage_battery, s.battery_remaining), (11_100, 100));
+        assert!(s.current_battery > 50);
+    }
+    // A capacity not known: the charge left is unknown, as MAVLink marks it.
+    let mut cfg = SimConfig::new(params);
+    cfg.battery_capacity_mah = 0.0;
+    let v = VirtualVehicle::new(&cfg).unwrap();
+    let MavMessage::BATTERY_STATUS(b) = v.battery_status(1, 1, 1.0, 1000.0) else {
+        panic!()
+    };
+    assert_eq!(b.battery_remaining, -1);
+    assert_eq!(
+        b.charge_state,
+        MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_UNDEFINED
+    );
+    // 1000 J at 11.1 V is 25.0 mAh (1000 / 11.1 / 3.6).
+    assert_eq!(b.current_consumed, 25);
+    assert_eq!(v.remaining(1, 1000.0), None);
+    let mut cfg = SimConfig::new(Params::demo_platform().unwrap());
+    cfg.battery_capacity_mah = 50.0;
+    let v = VirtualVehicle::new(&cfg).unwrap();
+    assert_eq!(v.remaining(1, 1000.0), Some(50), "25 of 50 mAh drawn");
+}
+
+fn values(msgs: &[MavMessage]) -> Vec<PARAM_VALUE_DATA> {
+    msgs.iter()
+        .filter_map(|m| match m {
+            MavMessage::PARAM_VALUE(p) => Some(p.clone()),
+            _ => None,
+        })
+        .collect()
+}
+
+fn texts(msgs: &[MavMessage]) -> Vec<String> {
+    let mut a = crate::decode::TextAssembler::default();
+    msgs.iter()
+        .filter_map(|m| match m {
+            MavMessage::STATUSTEXT(t) => Some(a.push(t)),
+            _ => None,
+        })
+        .flatten()
+        .map(|(_, t)| t)
+        .collect()
+}
+
+#[test]
+fn the_parameter_protocol_lists_reads_and_sets_as_ardusub_does() {
+    let params = Params::demo_platform().unwrap();
+    let mut v = VirtualVehicle::new(&SimConfig::new(params.clone())).unwrap();
+    v.take_output();
+    let mut g = gcs();
+    let n = v.params().params.len();
+    v.receive(
+        0.1,
+        &g.encode(&MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
+            target_system: 1,
+            target_component: 1,
+        })),
+    )
+    .unwrap();
+    let list = values(&decode_all(&v.take_output()));
+    assert_eq!(list.len(), n);
+    for (i, p) in list.iter().enumerate() {
+        assert_eq!((p.param_index as usize, p.param_count as usize), (i, n));
+    }
+    let by_name = |list: &[PARAM_VALUE_DATA], name: &str| {
+        list.iter()
+            .find(|p| gcs::param_name(p.param_id.as_ref()) == name)
+            .cloned()
+    };
+    let nozzle = by_name(&list, "ACT_NOZZLE_EFF").unwrap();
+    assert_eq!(nozzle.param_value, 0.1);
+    assert_eq!(nozzle.param_type, MavParamType::MAV_PARAM_TYPE_REAL32);
+    assert_eq!(by_name(&list, "C_ENCLOSURE_B").unwrap().param_value, 10.5);
+    assert_eq!(by_name(&list, "SERVO16_FUNCTION").unwrap().param_value, 7.0);
+    // Read by name and by index; a name it does not have is not answered.
+    let read = |v: &mut VirtualVehicle, g: &mut Encoder, name: &str, index: i16| {
+        v.receive(
+            0.2,
+            &g.encode(&MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+                param_index: index,
+                target_system: 1,
+                target_component: 1,
+                param_id: param_id(name),
+            })),
+        )
+        .unwrap();
+        values(&decode_all(&v.take_output()))
+    };
+    let r = read(&mut v, &mut g, "ACT_MOTOR_R", -1);
+    assert_eq!(r.len(), 1);
+    assert_eq!((r[0].param_value, r[0].param_count as usize), (0.35, n));
+    assert_eq!(list[r[0].param_index as usize].param_value, 0.35);
+    let r = read(&mut v, &mut g, "", 3);
+    assert_eq!(r[0].param_id, list[3].param_id);
+    assert!(read(&mut v, &mut g, "NO_SUCH_PARAM", -1).is_empty());
+    assert!(read(&mut v, &mut g, "", n as i16).is_empty());
+    // A read-only one is refused: its unchanged value comes back, with the reason.
+    let set = |v: &mut VirtualVehicle, g: &mut Encoder, t: f64, name: &str, value: f32| {
+        v.receive(
+            t,
+            &g.encode(&MavMessage::PARAM_SET(PARAM_SET_DATA {
+                param_value: value,
+                target_system: 1,
+                target_component: 1,
+                param_id: param_id(name),
+                param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+            })),
+        )
+        .unwrap();
+        decode_all(&v.take_output())
+    };
+    let m = set(&mut v, &mut g, 0.3, "ACT_TANK_VOL", 3e-4);
+    assert_eq!(values(&m)[0].param_value, 2.5e-4, "unchanged");
+    assert!(
+        texts(&m)[0].starts_with("Param write denied (ACT_TANK_VOL): read-only"),
+        "{:?}",
+        texts(&m)
+    );
+    let m = set(&mut v, &mut g, 0.3, "ACT_SUPPLY_V", -3.0);
+    assert_eq!(values(&m)[0].param_value, 11.1, "out of range: unchanged");
+    assert!(texts(&m)[0].contains("allowed"), "{:?}", texts(&m));
+    // The supply voltage may change live: the pump at full throttle now sees 7.4 V.
+    let m = set(&mut v, &mut g, 0.4, "ACT_SUPPLY_V", 7.4);
+    assert_eq!(values(&m)[0].param_value, 7.4);
+    v.receive(0.5, &g.encode(&gcs_hb())).unwrap();
+    v.receive(0.5, &g.encode(&set_servo(9.0, 1900.0))).unwrap();
+    v.advance(0.6).unwrap();
+    let o = v.stepper.outputs_at(0.6);
+    // (7.4 as the f32 a PARAM_SET carries)
+    assert!(
+        (o.voltage[0] + o.voltage[1] - 7.4).abs() < 1e-6,
+        "{:?}",
+        o.voltage
+    );
+    assert_eq!(v.stats.params_set, 1);
+    assert_eq!(v.stats.params_refused, 2);
+}
+
+#[test]
+fn a_taken_output_is_refused_with_ardusub_s_text_until_its_function_is_cleared() {
+    let mut v = VirtualVehicle::new(&SimConfig::new(Params::demo_platform().unwrap())).unwrap();
+    let mut g = gcs();
+    v.receive(0.1, &g.encode(&gcs_hb())).unwrap();
+    v.take_output();
+    v.receive(0.2, &g.encode(&set_servo(16.0, 1500.0))).unwrap();
+    let m = decode_all(&v.take_output());
+    assert_eq!(
+        texts(&m),
+        vec!["ServoRelayEvent: Channel 16 is already in use"]
+    );
+    let ack = m.iter().find_map(|m| match m {
+        MavMessage::COMMAND_ACK(a) => Some(a.result),
+        _ => None,
+    });
+    assert_eq!(ack, Some(MavResult::MAV_RESULT_FAILED));
+    assert_eq!(v.servo(16), 0);
+    v.receive(
+        0.3,
+        &g.encode(&MavMessage::PARAM_SET(PARAM_SET_DATA {
+            param_value: 0.0,
+            target_system: 1,
+            target_component: 1,
+            param_id: param_id("SERVO16_FUNCTION"),
+            param_type: MavParamType::MAV_PARAM_TYPE_INT16,
+        })),
+    )
+    .unwrap();
+    v.receive(0.4, &g.encode(&set_servo(16.0, 1500.0))).unwrap();
+    assert_eq!(v.servo(16), 1500);
+    assert!(servo_free(59), "RCIN9 passes DO_SET_SERVO, as ArduSub");
+    assert!(!servo_free(7) && !servo_free(181) && servo_free(0));
+    assert_eq!(function_name(7), "MountTilt");
+}
+
+#[test]
+fn mavftp_is_answered_with_a_nak_and_autopilot_version_on_request() {
+    let mut v = VirtualVehicle::new(&SimConfig::new(Params::demo_platform().unwrap())).unwrap();
+    v.take_output();
+    let mut g = gcs();
+    let mut payload = [0u8; 251];
+    payload[0..2].copy_from_slice(&41u16.to_le_bytes());
+    payload[3] = 4; // OpenFileRO
+    payload[4] = 16;
+    payload[12..28].copy_from_slice(b"@PARAM/param.pck");
+    v.receive(
+        0.1,
+        &g.encode(&MavMessage::FILE_TRANSFER_PROTOCOL(
+            FILE_TRANSFER_PROTOCOL_DATA {
+                target_network: 0,
+                target_system: 1,
+                target_component: 1,
+                payload,
+            },
+        )),
+    )
+    .unwrap();
+    let m = decode_all(&v.take_output());
+    let nak = m
+        .iter()
+        .find_map(|m| match m {
+            MavMessage::FILE_TRANSFER_PROTOCOL(f) => Some(f.payload),
+            _ => None,
+        })
+        .unwrap();
+    assert_eq!(
+        u16::from_le_bytes([nak[0], nak[1]]),
+        42,
+        "the next sequence number"
+    );
+    assert_eq!(
+        (nak[3], nak[4], nak[5], nak[12]),
+        (129, 1, 4, 7),
+        "NAK of OpenFileRO: unknown command"
+    );
+    for cmd in [
+        COMMAND_LONG_DATA {
+            command: MavCmd::MAV_CMD_REQUEST_MESSAGE,
+            param1: 148.0,
+            target_system: 1,
+            target_component: 1,
+            ..COMMAND_LONG_DATA::default()
+        },
+        #[allow(deprecated)]
+        COMMAND_LONG_DATA {
+            command: MavCmd::MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES,
+            param1: 1.0,
+            target_system: 1,
+            target_component: 1,
+            ..COMMAND_LONG_DATA::default()
+        },
+    ] {
+        v.receive(0.2, &g.encode(&MavMessage::COMMAND_LONG(cmd)))
+            .unwrap();
+        let m = decode_all(&v.take_output());
+        let av = m
+            .iter()
+            .find_map(|m| match m {
+                MavMessage::AUTOPILOT_VERSION(a) => Some(a.clone()),
+                _ => None,
+            })
+            .unwrap();
+        assert!(
+            av.capabilities
+                .contains(MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_MAVLINK2)
+        );
+        assert!(
+            !av.capabilities
+                .contains(MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_FTP),
+            "no MAVFTP"
+        );
+        assert!(m.iter().any(|m| matches!(m, MavMessage::COMMAND_ACK(a) if a.result == MavResult::MAV_RESULT_ACCEPTED)));
+    }
+    let _ = (THETA, Z);
 }
