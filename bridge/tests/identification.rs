@@ -127,24 +127,37 @@ fn twenty_seeded_pool_recordings_give_the_parameters_to_3_percent_with_honest_in
     };
     let seeds = 20u64;
     let t0 = std::time::Instant::now();
-    // Two workers (the CI machine's cores): record and fit every other seed each.
-    let results: Vec<(u64, vbs_fit::FitResult, String)> = std::thread::scope(|scope| {
+    // Two workers (the CI machine's cores), first recording every other seed each, then
+    // fitting: the fits' CPU does not compete with the recordings, whose vehicle runs 10x
+    // real time (its 3 s GCS failsafe is 0.3 s of a held-up recorder; a command it applies
+    // 10 ms late is 0.1 s of pumping too many).
+    let in_two = |job: &(dyn Fn(u64) -> (u64, vbs_fit::FitResult, String) + Sync)| {
+        std::thread::scope(|scope| {
+            let workers: Vec<_> = (0..2u64)
+                .map(|w| {
+                    scope.spawn(move || {
+                        (0..seeds)
+                            .filter(|s| s % 2 == w)
+                            .map(job)
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            workers
+                .into_iter()
+                .flat_map(|w| w.join().unwrap())
+                .collect::<Vec<_>>()
+        })
+    };
+    let recordings: Vec<(u64, Vec<u8>, String)> = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..2u64)
             .map(|w| {
-                let (base, free, opts) = (&base, &free, &opts);
                 scope.spawn(move || {
                     (0..seeds)
                         .filter(|s| s % 2 == w)
                         .map(|seed| {
                             let (bytes, summary) = record(seed);
-                            let log = vbs_telemetry::read_log(&bytes).unwrap();
-                            let data = extract(&log, base).unwrap();
-                            assert_eq!(data.input_source, "/vbs/actuators");
-                            (
-                                seed,
-                                fit(base, free, &data, opts, &|_| {}).unwrap(),
-                                summary,
-                            )
+                            (seed, bytes, summary)
                         })
                         .collect::<Vec<_>>()
                 })
@@ -154,6 +167,24 @@ fn twenty_seeded_pool_recordings_give_the_parameters_to_3_percent_with_honest_in
             .into_iter()
             .flat_map(|w| w.join().unwrap())
             .collect()
+    });
+    let by_seed = |seed: u64| {
+        recordings
+            .iter()
+            .find(|(s, _, _)| *s == seed)
+            .map(|(_, b, m)| (b, m))
+            .unwrap()
+    };
+    let results: Vec<(u64, vbs_fit::FitResult, String)> = in_two(&|seed| {
+        let (bytes, summary) = by_seed(seed);
+        let log = vbs_telemetry::read_log(bytes).unwrap();
+        let data = extract(&log, &base).unwrap();
+        assert_eq!(data.input_source, "/vbs/actuators");
+        (
+            seed,
+            fit(&base, &free, &data, &opts, &|_| {}).unwrap(),
+            summary.clone(),
+        )
     });
     let mut inside = vec![0usize; free.len()];
     let mut worst = vec![0.0f64; free.len()];
