@@ -55,6 +55,20 @@ pub struct RecordArgs {
     /// Absolute pressure at the surface, for depth [Pa] (default: the params' p_atm).
     #[arg(long, value_name = "PA", allow_negative_numbers = true)]
     pub surface_pressure: Option<f64>,
+    /// A telemetry rate to ask the vehicle for, `MESSAGE=HZ` (repeatable; HZ of vehicle time,
+    /// 0: leave the vehicle's): ATTITUDE (default 20), SCALED_PRESSURE2 (10), SERVO_OUTPUT_RAW
+    /// (10), BATTERY_STATUS (20: ArduSub sends its monitors in turn, so the pump's comes at
+    /// 10), SYS_STATUS (2).
+    #[arg(long = "rate", value_name = "MESSAGE=HZ")]
+    pub rates: Vec<String>,
+    /// The BATTERY_STATUS id of the pump's current (ArduSub numbers its monitors from 0:
+    /// BATT_MONITOR is id 0, BATT2_MONITOR id 1).
+    #[arg(long, default_value_t = 1, value_name = "ID")]
+    pub pump_battery_id: u8,
+    /// Decode everything received at once, even a stale backlog (by default what arrives
+    /// after the port opens is decoded once a fresh heartbeat shows it current).
+    #[arg(long)]
+    pub keep_backlog: bool,
     /// GCS heartbeat rate [Hz] (of the vehicle's clock, see --speed).
     #[arg(long, default_value_t = 1.0, value_name = "HZ")]
     pub heartbeat_hz: f64,
@@ -141,19 +155,11 @@ pub struct SimArgs {
     /// actuator.initial_fill floating, neutral at a depth).
     #[arg(long, value_name = "neutral|H|HF,HA")]
     pub initial_fill: Option<String>,
-    /// ArduSub's SERVOn_FUNCTION of an output, `N=F` (repeatable), e.g. `10=7` for stock
-    /// ArduSub's camera mount on output 10 (default: 1-8 thrusters, 9-12 free, 13-14
-    /// lights, 16 the mount).
-    #[arg(long = "servo-function", value_name = "N=F")]
-    pub servo_functions: Vec<String>,
-    /// The battery's capacity [mAh] (0: unknown), full at boot.
-    #[arg(
-        long,
-        default_value_t = 2100.0,
-        value_name = "MAH",
-        allow_negative_numbers = true
-    )]
-    pub battery_capacity: f64,
+    /// Set one of the vehicle's ArduSub parameters at boot, `NAME=VALUE` (repeatable), e.g.
+    /// `SERVO10_FUNCTION=7` (stock ArduSub's camera mount on output 10), `BATT2_MONITOR=0`
+    /// (no pump monitor), `BATT_CAPACITY=0` (capacity unknown).
+    #[arg(long = "param", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub ardupilot_params: Vec<String>,
     /// MAVLink 2 signing key file: sign telemetry, obey only signed commands.
     #[arg(long, value_name = "FILE")]
     pub signing_key: Option<PathBuf>,

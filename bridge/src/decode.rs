@@ -16,7 +16,9 @@ pub const PUMP_CURRENT_NAME: &str = "PUMP_I";
 pub const PUMP_CURRENT_FORE_NAME: &str = "PUMP_IF";
 /// NAMED_VALUE_FLOAT of the aft pump's current with a pump per tank [A] (our extension).
 pub const PUMP_CURRENT_AFT_NAME: &str = "PUMP_IA";
-/// The BATTERY_STATUS id of the pump supply.
+/// The BATTERY_STATUS id of the pump supply by default: ArduSub numbers its battery monitors
+/// from 0 (`BATT_MONITOR` is id 0, the main battery), so the pump's own monitor,
+/// `BATT2_MONITOR`, is id 1.
 pub const PUMP_BATTERY_ID: u8 = 1;
 /// What decoding needs to know about the vehicle: the link codec (which servo drives what
 /// and what it means for the tanks, readable through `Deref`) and the depth sensor's
@@ -140,14 +142,34 @@ pub enum Decoded {
     Pump(Pump, Option<u64>),
     /// `/vbs/actuators`, with the vehicle time [µs].
     Actuators(Actuators, u64),
-    /// A STATUSTEXT: a `/vbs/event` from the vehicle.
+    /// A BATTERY_STATUS that is not the pump's (its id), or the pump's without a current.
+    Battery(u8),
+    /// A STATUSTEXT, whole: a `/vbs/event` from the vehicle (the text without the
+    /// `vehicle: ` the event gets).
     Text(Level, String),
-    /// A COMMAND_ACK of DO_SET_SERVO.
-    ServoAck {
+    /// A COMMAND_ACK.
+    CommandAck {
+        /// The command answered.
+        command: MavCmd,
         /// The result.
         result: MavResult,
         /// `result_param2` (the virtual vehicle puts the servo number there).
         result_param2: i32,
+    },
+    /// A PARAM_VALUE.
+    ParamValue {
+        /// The parameter's name.
+        name: String,
+        /// Its value.
+        value: f32,
+    },
+    /// A MESSAGE_INTERVAL: the interval [µs] at which the vehicle sends message `id` (−1:
+    /// not at all, 0: not available).
+    MessageInterval {
+        /// The message id.
+        id: u32,
+        /// The interval [µs].
+        interval_us: i32,
     },
     /// A HEARTBEAT.
     Heartbeat {
@@ -161,29 +183,37 @@ pub enum Decoded {
 }
 
 /// Decodes messages with the link model, keeping what later messages need (the last pump
-/// supply voltage, the per-pump currents).
+/// supply voltage, the per-pump currents, STATUSTEXT chunks).
 #[derive(Debug, Clone)]
 pub struct Decoder {
     /// The link model.
     pub model: LinkModel,
+    /// The BATTERY_STATUS id of the pump's supply.
+    pub pump_battery_id: u8,
     supply_v: Option<f64>,
     current_fore: Option<f64>,
     current_aft: Option<f64>,
+    texts: TextAssembler,
 }
 
 impl Decoder {
-    /// A decoder for `model`.
+    /// A decoder for `model`, the pump's current in BATTERY_STATUS [`PUMP_BATTERY_ID`].
     pub fn new(model: LinkModel) -> Self {
         Self {
             model,
+            pump_battery_id: PUMP_BATTERY_ID,
             supply_v: None,
             current_fore: None,
             current_aft: None,
+            texts: TextAssembler::default(),
         }
     }
 
     /// Decode one message.
     pub fn decode(&mut self, msg: &MavMessage) -> Decoded {
+        if let Some(d) = reply(msg) {
+            return d;
+        }
         match msg {
             MavMessage::SCALED_PRESSURE2(p) => {
                 let pressure_pa = f64::from(p.press_abs) * 100.0;
@@ -202,7 +232,8 @@ impl Decoder {
                 pitch_rate_rad_s: f64::from(a.pitchspeed),
                 signed: None,
             }),
-            MavMessage::BATTERY_STATUS(b) if b.id == PUMP_BATTERY_ID => self.battery(b),
+            MavMessage::BATTERY_STATUS(b) if b.id == self.pump_battery_id => self.battery(b),
+            MavMessage::BATTERY_STATUS(b) => Decoded::Battery(b.id),
             MavMessage::NAMED_VALUE_FLOAT(n) => {
                 let name = n.name.to_str().unwrap_or("").trim_end_matches('\0');
                 let v = f64::from(n.value);
@@ -229,23 +260,11 @@ impl Decoder {
                 u64::from(s.time_usec),
             ),
             MavMessage::STATUSTEXT(t) => {
-                let level = match t.severity {
-                    MavSeverity::MAV_SEVERITY_EMERGENCY
-                    | MavSeverity::MAV_SEVERITY_ALERT
-                    | MavSeverity::MAV_SEVERITY_CRITICAL
-                    | MavSeverity::MAV_SEVERITY_ERROR => Level::Error,
-                    MavSeverity::MAV_SEVERITY_WARNING => Level::Warning,
-                    _ => Level::Info,
-                };
-                let text = String::from_utf8_lossy(t.text.as_ref())
-                    .trim_end_matches('\0')
-                    .to_string();
-                Decoded::Text(level, format!("vehicle: {text}"))
-            }
-            MavMessage::COMMAND_ACK(a) if a.command == MavCmd::MAV_CMD_DO_SET_SERVO => {
-                Decoded::ServoAck {
-                    result: a.result,
-                    result_param2: a.result_param2,
+                // A chunk of a longer text waits for the rest; a whole one (or one that ended
+                // an unfinished text) is told. Of two told at once, the last is kept.
+                match self.texts.push(t).pop() {
+                    Some((severity, text)) => Decoded::Text(level_of(severity), text),
+                    None => Decoded::Nothing,
                 }
             }
             MavMessage::HEARTBEAT(h) => Decoded::Heartbeat {
@@ -274,9 +293,48 @@ impl Decoder {
         if b.current_battery == -1 {
             // −1: the current is not measured (other negative values: current flowing back,
             // as a motor stopped under load drives it).
-            return Decoded::Nothing;
+            return Decoded::Battery(b.id);
         }
         Decoded::Pump(self.pump(f64::from(b.current_battery) / 100.0), None)
+    }
+}
+
+/// An answer to something asked (COMMAND_ACK, PARAM_VALUE, MESSAGE_INTERVAL): decoded
+/// without any state.
+pub fn reply(msg: &MavMessage) -> Option<Decoded> {
+    Some(match msg {
+        MavMessage::COMMAND_ACK(a) => Decoded::CommandAck {
+            command: a.command,
+            result: a.result,
+            result_param2: a.result_param2,
+        },
+        MavMessage::PARAM_VALUE(p) => Decoded::ParamValue {
+            name: param_name(p.param_id.as_ref()),
+            value: p.param_value,
+        },
+        MavMessage::MESSAGE_INTERVAL(m) => Decoded::MessageInterval {
+            id: u32::from(m.message_id),
+            interval_us: m.interval_us,
+        },
+        _ => return None,
+    })
+}
+
+/// The text of a NUL-padded MAVLink string (a PARAM_* `param_id`, a STATUSTEXT's text).
+pub fn param_name(id: &[u8]) -> String {
+    let end = id.iter().position(|&b| b == 0).unwrap_or(id.len());
+    String::from_utf8_lossy(&id[..end]).into_owned()
+}
+
+/// The event level of a STATUSTEXT severity.
+pub fn level_of(severity: MavSeverity) -> Level {
+    match severity {
+        MavSeverity::MAV_SEVERITY_EMERGENCY
+        | MavSeverity::MAV_SEVERITY_ALERT
+        | MavSeverity::MAV_SEVERITY_CRITICAL
+        | MavSeverity::MAV_SEVERITY_ERROR => Level::Error,
+        MavSeverity::MAV_SEVERITY_WARNING => Level::Warning,
+        _ => Level::Info,
     }
 }
 
@@ -360,7 +418,7 @@ mod tests {
         }));
         assert_eq!(
             other,
-            Decoded::Nothing,
+            Decoded::Battery(0),
             "only battery id 1 is the pump supply"
         );
         let n = d.decode(&MavMessage::NAMED_VALUE_FLOAT(

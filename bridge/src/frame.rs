@@ -290,6 +290,20 @@ fn parse_header(bytes: &[u8]) -> Frame<'_> {
     }
 }
 
+/// The frame that `bytes` hold whole, as the parser handed it back (None if they are not one:
+/// too short for the length their header gives).
+pub fn frame_of(bytes: &[u8]) -> Option<Frame<'_>> {
+    let v2 = *bytes.first()? == STX_V2;
+    if !v2 && bytes[0] != STX_V1 {
+        return None;
+    }
+    let header = if v2 { V2_HEADER } else { V1_HEADER };
+    if bytes.len() < header + usize::from(*bytes.get(1)?) + 2 {
+        return None;
+    }
+    Some(parse_header(bytes))
+}
+
 /// Decode a whole frame known to be valid (its header and payload); None if it is not one or
 /// its payload does not decode.
 pub fn decode_frame(bytes: &[u8]) -> Option<MavMessage> {

@@ -6,6 +6,9 @@
 //! - [`frame`]: finding MAVLink 1/2 frames in a byte stream (resync on garbage, CRC errors
 //!   counted, every byte kept), encoding outgoing frames.
 //! - [`signing`]: MAVLink 2 signing keys, signing and verification.
+//! - [`ardupilot`]: ArduPilot's servo functions (which DO_SET_SERVO may drive, their names).
+//! - [`background`]: a file written by a thread of its own (the log, so a slow disk does not
+//!   stop the recorder's loop).
 //! - [`decode`]: messages → telemetry topics; the output map's physical meaning.
 //! - [`plan`]: timed command plans and their execution (resend until acked).
 //! - [`record`]: the recorder's core (no I/O) and the session loop over any `Read + Write`
@@ -17,6 +20,8 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod ardupilot;
+pub mod background;
 pub mod decode;
 pub mod frame;
 pub mod plan;

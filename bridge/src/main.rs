@@ -11,11 +11,12 @@ use std::path::Path;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
+use vbs_bridge::background::BackgroundFile;
 use vbs_bridge::decode::LinkModel;
 use vbs_bridge::plan::Plan;
-use vbs_bridge::port::{SerialConnector, open_serial, pty_pair, slave_path};
+use vbs_bridge::port::{SerialConnector, discard_input, open_serial, pty_pair, slave_path};
 use vbs_bridge::record::{
-    HostClock, Recorder, RecorderConfig, SessionOptions, Status, run_session,
+    HostClock, Recorder, RecorderConfig, SessionOptions, Status, Telemetry, run_session,
 };
 use vbs_bridge::signing::SigningKey;
 use vbs_bridge::sim_vehicle::{InitialFill, Noise, SimConfig, VirtualVehicle};
@@ -129,7 +130,29 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
         Some(p) => Some(SigningKey::from_file(p).map_err(usage)?),
         None => None,
     };
+    let mut rates = vbs_bridge::record::DEFAULT_RATES.to_vec();
+    for r in &a.rates {
+        let bad = |why: &str| {
+            usage(format!(
+                "--rate {r}: {why} (allowed: MESSAGE=HZ, MESSAGE one of {}, HZ ≥ 0)",
+                Telemetry::ALL.map(Telemetry::name).join(", ")
+            ))
+        };
+        let (name, hz) = r.split_once('=').ok_or_else(|| bad("not MESSAGE=HZ"))?;
+        let msg = Telemetry::parse(name).ok_or_else(|| bad("not a message asked for"))?;
+        let hz: f64 = hz.trim().parse().map_err(|_| bad("HZ is not a number"))?;
+        if !(0.0..=400.0).contains(&hz) {
+            return Err(bad("HZ out of range (0-400)"));
+        }
+        match rates.iter_mut().find(|(m, _)| *m == msg) {
+            Some(e) => e.1 = hz,
+            None => rates.push((msg, hz)),
+        }
+    }
     let port = open_serial(&a.port, a.baud).map_err(usage)?;
+    if !a.keep_backlog {
+        discard_input(&port);
+    }
     let file = std::fs::File::create(&a.out)
         .map_err(|e| usage(format!("--out {}: cannot create it: {e}", a.out.display())))?;
     let mut extra = std::collections::BTreeMap::new();
@@ -159,6 +182,9 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
         extra,
     };
     let mut cfg = RecorderConfig::new(model);
+    cfg.rates = rates;
+    cfg.pump_battery_id = a.pump_battery_id;
+    cfg.discard_backlog = !a.keep_backlog;
     cfg.signing = key;
     cfg.plan = plan;
     cfg.heartbeat_interval_s = 1.0 / (a.heartbeat_hz * a.speed);
@@ -171,7 +197,7 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
     let out_name = a.out.display().to_string();
     let work = |e: vbs_bridge::record::RecordError| Failure::Work(format!("--out {out_name}: {e}"));
     let mut rec = Recorder::new(
-        BufWriter::with_capacity(64 * 1024, file),
+        BufWriter::with_capacity(64 * 1024, BackgroundFile::new(file)),
         &meta,
         cfg,
         epoch_ns,
@@ -191,6 +217,12 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
     let quiet = a.quiet;
     let mut n = 0u64;
     let show = |s: &Status| {
+        for notice in &s.notices {
+            if tty && !quiet {
+                eprint!("\r\x1b[K");
+            }
+            eprintln!("vbs-bridge: {notice}");
+        }
         if quiet {
             return;
         }
@@ -218,13 +250,43 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
     let (w, summary) = rec.finish(t).map_err(work)?;
     let file = w
         .into_inner()
-        .map_err(|e| Failure::Work(format!("--out {out_name}: {}", e.error())))?;
+        .map_err(|e| Failure::Work(format!("--out {out_name}: {}", e.error())))?
+        .finish()
+        .map_err(|e| Failure::Work(format!("--out {out_name}: {e}")))?;
     file.sync_all()
         .map_err(|e| Failure::Work(format!("--out {out_name}: {e}")))?;
     let s = &summary.status;
+    for notice in &s.notices {
+        eprintln!("vbs-bridge: {notice}");
+    }
+    let rates: Vec<serde_json::Value> = summary
+        .rates
+        .iter()
+        .map(|r| {
+            let achieved = summary.achieved.as_ref().and_then(|a| {
+                a.rates
+                    .iter()
+                    .find(|(m, _)| *m == r.msg)
+                    .map(|(_, hz)| (hz * 100.0).round() / 100.0)
+            });
+            serde_json::json!({
+                "message": r.msg.name(),
+                "requested_hz": r.hz,
+                "method": r.method(),
+                "answer": r.describe(),
+                "achieved_hz": achieved,
+            })
+        })
+        .collect();
     let json = serde_json::json!({
         "out": out_name,
-        "duration_s": t,
+        "duration_host_s": t,
+        "duration_vehicle_s": summary.vehicle_span_s.map(|(a, b)| b - a),
+        "rates": rates,
+        "rates_measured_over_vehicle_s": summary.achieved.as_ref().map(|a| a.span_s),
+        "pump_battery_id": a.pump_battery_id,
+        "pump_current_hz": summary.achieved.as_ref().map(|a| (a.pump_hz * 100.0).round() / 100.0),
+        "stale_frames": summary.stale_frames,
         "frames": s.parse.frames,
         "frames_mavlink1": s.parse.frames_v1,
         "crc_errors": s.parse.crc_errors,
@@ -298,35 +360,17 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
     cfg.floating = floating;
     cfg.initial_fill = initial_fill;
     cfg.signing = key;
-    positive(
-        "--battery-capacity",
-        a.battery_capacity,
-        "a capacity ≥ 0 mAh (0: unknown)",
-        a.battery_capacity >= 0.0,
-    )?;
-    cfg.battery_capacity_mah = a.battery_capacity as f32;
-    for sf in &a.servo_functions {
-        let bad = |why: &str| {
+    for p in &a.ardupilot_params {
+        let (name, value) = p.split_once('=').ok_or_else(|| {
             usage(format!(
-                "--servo-function {sf}: {why} (allowed: N=F, an output N of 1-16 and an ArduPilot servo function F of 0-200, e.g. 10=7)"
+                "--param {p}: not NAME=VALUE (e.g. SERVO10_FUNCTION=7, BATT2_MONITOR=0)"
             ))
-        };
-        let (n, f) = sf.split_once('=').ok_or_else(|| bad("not N=F"))?;
-        let n: u32 = n
+        })?;
+        let value: f32 = value
             .trim()
             .parse()
-            .map_err(|_| bad("N is not a whole number"))?;
-        let f: u16 = f
-            .trim()
-            .parse()
-            .map_err(|_| bad("F is not a whole number"))?;
-        if !(1..=16).contains(&n) || f > 200 {
-            return Err(bad("out of range"));
-        }
-        match cfg.servo_functions.iter_mut().find(|(m, _)| *m == n) {
-            Some(e) => e.1 = f,
-            None => cfg.servo_functions.push((n, f)),
-        }
+            .map_err(|_| usage(format!("--param {p}: {value} is not a number")))?;
+        cfg.ardupilot_params.push((name.trim().to_string(), value));
     }
     let mut v = VirtualVehicle::new(&cfg).map_err(usage)?;
     let y0 = v.state();
@@ -356,9 +400,9 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
                 a.speed, a.seed
             );
         }
-        let on_full = |_: &mut serialport::TTYPort| {
-            let _ = slave.clear(serialport::ClearBuffer::Input);
-        };
+        // Nobody reads: what does not fit is dropped, what waits in the pty stays (a reader
+        // opening late finds a backlog there, as with an autopilot).
+        let on_full = |_: &mut serialport::TTYPort| {};
         vbs_bridge::sim_vehicle::run(&mut v, master, a.speed, &stop, set_timeout, on_full, || {
             None
         })

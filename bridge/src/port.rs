@@ -92,6 +92,13 @@ pub fn holders(path: &str) -> String {
     }
 }
 
+/// Discard what the port's input buffer holds (the recorder does it when it first opens the
+/// port: a vehicle that sent while nobody read left its oldest telemetry there, not current;
+/// after a reopen the bytes of the gap are kept).
+pub fn discard_input(port: &TTYPort) {
+    let _ = port.clear(serialport::ClearBuffer::Input);
+}
+
 /// Open a serial port for MAVLink: raw, 8N1, no flow control, exclusive, reads time out after
 /// [`READ_TIMEOUT`].
 pub fn open_serial(path: &str, baud: u32) -> Result<TTYPort, PortError> {

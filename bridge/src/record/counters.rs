@@ -131,6 +131,8 @@ pub struct Status {
     pub reopens: u64,
     /// Plan commands acked, failed, in all.
     pub commands: (usize, usize, usize),
+    /// Warnings and errors recorded since the previous status (for stderr).
+    pub notices: Vec<String>,
 }
 
 impl Status {

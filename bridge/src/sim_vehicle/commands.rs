@@ -1,42 +1,20 @@
 //! COMMAND_LONG as ArduSub answers it: DO_SET_SERVO (refused with ArduSub's STATUSTEXT on an
-//! output its SERVOn_FUNCTION gives to something else), AUTOPILOT_VERSION on request, and
-//! COMMAND_ACK for everything.
+//! output its SERVOn_FUNCTION gives to something else), SET_MESSAGE_INTERVAL, REQUEST_MESSAGE
+//! (AUTOPILOT_VERSION, MESSAGE_INTERVAL, or one of the messages it streams), and COMMAND_ACK
+//! for everything.
 
+use super::streams::Refusal;
 use super::{ACCEPTED_PWM_US, SimVehicleError, Stream, VirtualVehicle};
+use crate::ardupilot::servo_free;
 use mavlink::dialects::ardupilotmega::{
-    COMMAND_ACK_DATA, COMMAND_LONG_DATA, MavCmd, MavMessage, MavResult, MavSeverity,
+    COMMAND_ACK_DATA, COMMAND_LONG_DATA, MESSAGE_INTERVAL_DATA, MavCmd, MavMessage, MavResult,
+    MavSeverity,
 };
 
 /// The MAVLink id of AUTOPILOT_VERSION.
 pub const AUTOPILOT_VERSION_ID: f32 = 148.0;
-
-/// Whether ArduSub lets DO_SET_SERVO drive an output of function `f` (its ServoRelayEvents:
-/// disabled, RC pass-through, sprayer, gripper, the RCINn channels).
-pub fn servo_free(f: u16) -> bool {
-    matches!(f, 0 | 1 | 22 | 23 | 28 | 51..=66 | 140..=155)
-}
-
-/// The name ArduPilot gives a servo function (for messages).
-pub fn function_name(f: u16) -> String {
-    match f {
-        0 => "Disabled".into(),
-        1 => "RCPassThru".into(),
-        6 => "MountPan".into(),
-        7 => "MountTilt".into(),
-        8 => "MountRoll".into(),
-        22 => "SprayerPump".into(),
-        23 => "SprayerSpinner".into(),
-        28 => "Gripper".into(),
-        33..=40 => format!("Motor{}", f - 32),
-        51..=66 => format!("RCIN{}", f - 50),
-        82..=85 => format!("Motor{}", f - 73),
-        140..=155 => format!("RCIN{}Scaled", f - 139),
-        181 => "Lights1".into(),
-        182 => "Lights2".into(),
-        183 => "VideoSwitch".into(),
-        _ => format!("function {f}"),
-    }
-}
+/// The MAVLink id of MESSAGE_INTERVAL.
+pub const MESSAGE_INTERVAL_ID: f32 = 244.0;
 
 impl VirtualVehicle {
     pub(super) fn command(
@@ -46,11 +24,39 @@ impl VirtualVehicle {
         sys: u8,
         comp: u8,
     ) -> Result<(), SimVehicleError> {
+        // ArduSub queues its STATUSTEXT about a command and sends it after the COMMAND_ACK.
+        let mut texts = Vec::new();
         let (result, param2) = match c.command {
-            MavCmd::MAV_CMD_DO_SET_SERVO => self.set_servo(t, c.param1, c.param2)?,
+            MavCmd::MAV_CMD_DO_SET_SERVO => self.set_servo(t, c.param1, c.param2, &mut texts)?,
             MavCmd::MAV_CMD_REQUEST_MESSAGE if c.param1 == AUTOPILOT_VERSION_ID => {
                 self.send_autopilot_version();
                 (MavResult::MAV_RESULT_ACCEPTED, 0)
+            }
+            MavCmd::MAV_CMD_REQUEST_MESSAGE if c.param1 == MESSAGE_INTERVAL_ID => {
+                let id = c.param2 as u32;
+                let interval_us = self.schedule.message_interval_us(id);
+                self.send(&MavMessage::MESSAGE_INTERVAL(MESSAGE_INTERVAL_DATA {
+                    interval_us,
+                    message_id: id as u16,
+                }));
+                if interval_us == 0 {
+                    (MavResult::MAV_RESULT_FAILED, 0)
+                } else {
+                    (MavResult::MAV_RESULT_ACCEPTED, 0)
+                }
+            }
+            MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL => {
+                match self
+                    .schedule
+                    .set_message_interval(t, c.param1 as u32, c.param2, c.param3)
+                {
+                    Ok(()) => (MavResult::MAV_RESULT_ACCEPTED, 0),
+                    Err(Refusal::TooFast(text)) => {
+                        texts.push(text);
+                        (MavResult::MAV_RESULT_DENIED, 0)
+                    }
+                    Err(_) => (MavResult::MAV_RESULT_DENIED, 0),
+                }
             }
             // Superseded by REQUEST_MESSAGE, yet ground stations still send it (MAVProxy does).
             #[allow(deprecated)]
@@ -58,7 +64,13 @@ impl VirtualVehicle {
                 self.send_autopilot_version();
                 (MavResult::MAV_RESULT_ACCEPTED, 0)
             }
-            MavCmd::MAV_CMD_REQUEST_MESSAGE => (MavResult::MAV_RESULT_FAILED, 0),
+            MavCmd::MAV_CMD_REQUEST_MESSAGE => match Stream::of_id(c.param1 as u32) {
+                Some(s) => {
+                    self.emit(s, t)?;
+                    (MavResult::MAV_RESULT_ACCEPTED, 0)
+                }
+                None => (MavResult::MAV_RESULT_FAILED, 0),
+            },
             _ => (MavResult::MAV_RESULT_UNSUPPORTED, 0),
         };
         if c.command == MavCmd::MAV_CMD_DO_SET_SERVO {
@@ -76,6 +88,9 @@ impl VirtualVehicle {
             target_system: sys,
             target_component: comp,
         }));
+        for text in texts {
+            self.text(MavSeverity::MAV_SEVERITY_INFO, &text);
+        }
         Ok(())
     }
 
@@ -84,6 +99,7 @@ impl VirtualVehicle {
         t: f64,
         servo: f32,
         pwm: f32,
+        texts: &mut Vec<String>,
     ) -> Result<(MavResult, i32), SimVehicleError> {
         if !(servo.is_finite()
             && servo.fract() == 0.0
@@ -95,10 +111,7 @@ impl VirtualVehicle {
         }
         let n = servo as u32;
         if !servo_free(self.params.servo_function(n)) {
-            self.text(
-                MavSeverity::MAV_SEVERITY_INFO,
-                &format!("ServoRelayEvent: Channel {n} is already in use"),
-            );
+            texts.push(format!("ServoRelayEvent: Channel {n} is already in use"));
             return Ok((MavResult::MAV_RESULT_FAILED, n as i32));
         }
         if self.failsafe {

@@ -93,6 +93,8 @@ pub struct SimConfig {
     pub servo_functions: Vec<(u32, u16)>,
     /// The battery's capacity [mAh] (0: unknown), full at boot.
     pub battery_capacity_mah: f32,
+    /// ArduSub parameters set at boot (`--param NAME=VALUE`), after the above.
+    pub ardupilot_params: Vec<(String, f32)>,
 }
 
 impl SimConfig {
@@ -110,6 +112,7 @@ impl SimConfig {
             failsafe_timeout_s: FAILSAFE_TIMEOUT_S,
             servo_functions: super::params::SERVO_FUNCTIONS.to_vec(),
             battery_capacity_mah: super::params::BATTERY_CAPACITY_MAH,
+            ardupilot_params: Vec::new(),
         }
     }
 }
@@ -146,6 +149,9 @@ pub enum SimVehicleError {
     /// The port failed.
     #[error("{0}")]
     Port(String),
+    /// A parameter set at boot is not one, or not settable, or out of range.
+    #[error("{0}")]
+    Param(String),
 }
 
 /// Counters of the virtual vehicle.

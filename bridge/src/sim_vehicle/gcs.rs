@@ -7,6 +7,7 @@
 
 use super::VirtualVehicle;
 use super::params::Kind;
+use crate::decode::param_name;
 use mavlink::dialects::ardupilotmega::{
     AUTOPILOT_VERSION_DATA, FILE_TRANSFER_PROTOCOL_DATA, MavMessage, MavParamType,
     MavProtocolCapability, MavSeverity, PARAM_REQUEST_READ_DATA, PARAM_SET_DATA, PARAM_VALUE_DATA,
@@ -16,12 +17,6 @@ use mavlink::dialects::ardupilotmega::{
 pub const FTP_NAK: u8 = 129;
 /// MAVFTP error: the command is not known (this vehicle has no MAVFTP server).
 pub const FTP_ERR_UNKNOWN_COMMAND: u8 = 7;
-
-/// The name in a PARAM_* message's 16-byte `param_id` (NUL-padded, or all 16 used).
-pub fn param_name(id: &[u8]) -> String {
-    let end = id.iter().position(|&b| b == 0).unwrap_or(id.len());
-    String::from_utf8_lossy(&id[..end]).into_owned()
-}
 
 impl VirtualVehicle {
     fn param_value(&self, i: usize) -> MavMessage {

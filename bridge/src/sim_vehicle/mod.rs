@@ -17,12 +17,14 @@ mod config;
 mod gcs;
 pub mod params;
 mod run;
+pub mod streams;
 mod telemetry;
 
-pub use commands::{function_name, servo_free};
+pub use crate::ardupilot::{function_name, servo_free};
 pub use config::{FAILSAFE_TIMEOUT_S, InitialFill, Noise, SimConfig, SimStats, SimVehicleError};
 pub use params::ParamTable;
-pub use run::run;
+pub use run::{PausingClock, run};
+pub use streams::{Schedule, Stream};
 
 use crate::decode::LinkModel;
 use crate::frame::{Encoder, FrameParser, Item};
@@ -41,37 +43,12 @@ pub const SYSTEM_ID: u8 = 1;
 pub const COMPONENT_ID: u8 = 1;
 /// ArduSub's MANUAL mode number.
 pub const MODE_MANUAL: u32 = 19;
+/// What the vehicle writes at boot before its first frame (plain text, as ArduSub's).
+pub const BOOT_BANNER: &str = "\r\n\r\nInit ArduSub V4.7.0-dev (vbs-bridge virtual prototype)\r\n\r\nFree RAM: 262144\r\nFW Ver: 4.7.0\r\nSerial 0: MAVLink 2\r\n";
 /// The text a STATUSTEXT holds [bytes].
 pub const TEXT_LEN: usize = 50;
 /// Pulse widths the vehicle accepts in DO_SET_SERVO [µs].
 pub const ACCEPTED_PWM_US: (f32, f32) = (800.0, 2200.0);
-
-/// Telemetry streams and their periods [s of vehicle time].
-pub const STREAMS: [(Stream, f64); 6] = [
-    (Stream::Heartbeat, 1.0),
-    (Stream::Attitude, 0.05),
-    (Stream::Pressure, 0.1),
-    (Stream::Battery, 0.1),
-    (Stream::Servo, 0.2),
-    (Stream::SysStatus, 0.5),
-];
-
-/// A telemetry stream.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Stream {
-    /// HEARTBEAT.
-    Heartbeat,
-    /// ATTITUDE.
-    Attitude,
-    /// SCALED_PRESSURE2.
-    Pressure,
-    /// BATTERY_STATUS (and the per-pump NAMED_VALUE_FLOATs with a pump per tank).
-    Battery,
-    /// SERVO_OUTPUT_RAW.
-    Servo,
-    /// SYS_STATUS.
-    SysStatus,
-}
 
 /// The virtual vehicle's core.
 pub struct VirtualVehicle {
@@ -83,7 +60,8 @@ pub struct VirtualVehicle {
     verifier: Option<Signer>,
     parser: FrameParser,
     rng: ChaCha8Rng,
-    next: [f64; 6],
+    schedule: Schedule,
+    battery_turn: u8,
     params: ParamTable,
     text_id: u16,
     t: f64,
@@ -143,11 +121,6 @@ impl VirtualVehicle {
                 *p = PWM_MIN as u16;
             }
         }
-        // Streams staggered as an autopilot's scheduler would, but BATTERY_STATUS right after
-        // SCALED_PRESSURE2 of the same instant: it has no timestamp, and a reader places it at
-        // the time of the stamped message it follows (to the millisecond, which a pump's start
-        // transient needs).
-        let offsets = [0.0, 0.0, 0.02, 0.02, 0.03, 0.04];
         let mut v = Self {
             stepper,
             model,
@@ -161,7 +134,9 @@ impl VirtualVehicle {
             verifier: cfg.signing.as_ref().map(Signer::new),
             parser: FrameParser::new(),
             rng: ChaCha8Rng::seed_from_u64(cfg.seed),
-            next: offsets,
+            schedule: Schedule::default(),
+            // The first BATTERY_STATUS is the main battery's (id 0).
+            battery_turn: 1,
             params: ParamTable::new(&cfg.params, &cfg.servo_functions, cfg.battery_capacity_mah),
             text_id: 0,
             t: 0.0,
@@ -171,6 +146,33 @@ impl VirtualVehicle {
             out: Vec::new(),
             stats: SimStats::default(),
         };
+        for (name, value) in &cfg.ardupilot_params {
+            let i = v.params.find(name).ok_or_else(|| {
+                SimVehicleError::Param(format!(
+                    "--param {name}: not a parameter of this vehicle (allowed: SERVO1..16_FUNCTION, BATT_MONITOR, BATT2_MONITOR, BATT_CAPACITY, BATT2_CAPACITY, ACT_SUPPLY_V, ACT_VENT_MAX; the model's others with --set)"
+                ))
+            })?;
+            if let Some(why) = v.params.refusal(i, *value) {
+                return Err(SimVehicleError::Param(format!(
+                    "--param {name}={value}: {why}{}",
+                    if v.params.params[i].writable() {
+                        ""
+                    } else {
+                        " (give the model's parameters with --set)"
+                    }
+                )));
+            }
+            v.params.params[i].value = *value;
+            if let params::Kind::Model { key, .. } = &v.params.params[i].kind {
+                match key.as_str() {
+                    "actuator.supply_voltage" => v.model.link.supply_v = f64::from(*value),
+                    "actuator.vent_ratio_max" => v.model.link.vent_ratio_max = f64::from(*value),
+                    _ => {}
+                }
+            }
+        }
+        // Plain text before the first frame, as ArduSub writes at boot (its SITL: 149 bytes).
+        v.out.extend_from_slice(BOOT_BANNER.as_bytes());
         v.text(
             MavSeverity::MAV_SEVERITY_INFO,
             "VBS virtual prototype booted",
@@ -180,7 +182,12 @@ impl VirtualVehicle {
 
     /// Vehicle time of the next telemetry message [s].
     pub fn next_due(&self) -> f64 {
-        self.next.iter().copied().fold(f64::INFINITY, f64::min)
+        self.schedule.next().map_or(f64::INFINITY, |(_, t)| t)
+    }
+
+    /// The telemetry schedule (ArduSub's default rates until a ground station asks).
+    pub fn schedule(&self) -> &Schedule {
+        &self.schedule
     }
 
     /// Vehicle time so far [s].
@@ -273,15 +280,10 @@ impl VirtualVehicle {
                 (false, Some(last)) => last + self.failsafe_timeout_s,
                 _ => f64::INFINITY,
             };
-            let (k, due) =
-                self.next
-                    .iter()
-                    .copied()
-                    .enumerate()
-                    .fold(
-                        (0, f64::INFINITY),
-                        |a, (k, d)| if d < a.1 { (k, d) } else { a },
-                    );
+            let (stream, due) = self
+                .schedule
+                .next()
+                .unwrap_or((Stream::Heartbeat, f64::INFINITY));
             if fs <= due && fs <= t {
                 self.trigger_failsafe(fs)?;
                 continue;
@@ -289,8 +291,8 @@ impl VirtualVehicle {
             if due > t {
                 break;
             }
-            self.emit(STREAMS[k].0, due)?;
-            self.next[k] = due + STREAMS[k].1;
+            self.emit(stream, due)?;
+            self.schedule.sent(stream);
         }
         self.t = self.t.max(t);
         Ok(())
@@ -299,11 +301,7 @@ impl VirtualVehicle {
     /// Skip telemetry due more than `max_lag` before `t` (the host stalled: better a gap than
     /// a burst).
     pub fn skip_lagging(&mut self, t: f64, max_lag: f64) {
-        for n in &mut self.next {
-            if t - *n > max_lag {
-                *n = t;
-            }
-        }
+        self.schedule.skip_lagging(t, max_lag);
     }
 
     fn trigger_failsafe(&mut self, t: f64) -> Result<(), SimVehicleError> {
@@ -398,6 +396,15 @@ impl VirtualVehicle {
                 MavMessage::PARAM_SET(r) if for_us(r.target_system) => self.on_param_set(t, &r)?,
                 MavMessage::FILE_TRANSFER_PROTOCOL(f) if for_us(f.target_system) => {
                     self.on_ftp(&f, sys, comp);
+                }
+                #[allow(deprecated)]
+                MavMessage::REQUEST_DATA_STREAM(r) if for_us(r.target_system) => {
+                    self.schedule.request_data_stream(
+                        t,
+                        r.req_stream_id,
+                        r.req_message_rate,
+                        r.start_stop != 0,
+                    );
                 }
                 _ => {}
             }

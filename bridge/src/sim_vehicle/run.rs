@@ -4,6 +4,56 @@ use super::{SimVehicleError, VirtualVehicle};
 use std::io::{ErrorKind, Read, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
 
+/// The vehicle's clock: the host's, `speed` times faster, paused while the host held this
+/// process up. A loaded machine can stop every process for a few hundred milliseconds (a
+/// CPU quota used up); at --speed 10 that is seconds of vehicle time in which nothing could
+/// happen: the GCS failsafe would trip on the recorder's heartbeats that were held up too,
+/// and the plan's commands would be applied seconds late. The vehicle's time stands still
+/// for such a stall instead (a loop that has not run for [`STALL_S`] is held up).
+pub struct PausingClock {
+    start: std::time::Instant,
+    speed: f64,
+    paused_s: f64,
+    last_tick_s: f64,
+}
+
+/// A loop iteration this long [s of host time] is a stall of the host (one normally takes at
+/// most its 20 ms wait and a blocked write's 20 ms).
+pub const STALL_S: f64 = 0.1;
+
+impl PausingClock {
+    /// Running from now.
+    pub fn start(speed: f64) -> Self {
+        Self {
+            start: std::time::Instant::now(),
+            speed,
+            paused_s: 0.0,
+            last_tick_s: 0.0,
+        }
+    }
+
+    /// Once per loop: a stall since the last tick pauses the clock for all of it but a
+    /// normal iteration.
+    pub fn tick(&mut self) {
+        let host = self.start.elapsed().as_secs_f64();
+        let gap = host - self.last_tick_s;
+        if gap > STALL_S {
+            self.paused_s += gap - 0.02;
+        }
+        self.last_tick_s = host;
+    }
+
+    /// A wait of our own ends: it is no stall.
+    pub fn resume(&mut self) {
+        self.last_tick_s = self.start.elapsed().as_secs_f64();
+    }
+
+    /// Vehicle time [s].
+    pub fn now(&self) -> f64 {
+        (self.start.elapsed().as_secs_f64() - self.paused_s) * self.speed
+    }
+}
+
 /// Drive `v` in real time (× `speed`) over `port` until `stop` is set; `reopen` gives a new
 /// port when the old one fails (None: stop).
 pub fn run<P: Read + Write>(
@@ -15,38 +65,66 @@ pub fn run<P: Read + Write>(
     mut on_full: impl FnMut(&mut P),
     mut reopen: impl FnMut() -> Option<P>,
 ) -> Result<(), SimVehicleError> {
-    let start = std::time::Instant::now();
+    let mut clock = PausingClock::start(speed);
     let mut buf = vec![0u8; 4096];
-    let vt = |s: &std::time::Instant| s.elapsed().as_secs_f64() * speed;
+    // When the port was last seen empty [s of vehicle time]: what is found waiting in it came
+    // after that. A loaded host can hold this process up for tens of milliseconds (at
+    // --speed 10, tenths of a second of vehicle time); a command that waited meanwhile is
+    // applied at the earliest time it can have come, before time runs on, not after.
+    let mut empty_at = 0.0f64;
     while !stop.load(Ordering::Relaxed) {
-        let t = vt(&start);
+        clock.tick();
+        let mut failed = false;
+        set_timeout(&mut port, std::time::Duration::ZERO);
+        match port.read(&mut buf) {
+            Ok(0) => failed = true,
+            Ok(n) => {
+                let at = empty_at.max(v.time());
+                v.receive(at, &buf[..n])?;
+            }
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
+                ) =>
+            {
+                empty_at = clock.now();
+            }
+            Err(_) => failed = true,
+        }
+        let t = clock.now();
         v.skip_lagging(t, 1.0);
         v.advance(t)?;
         let out = v.take_output();
-        let mut failed = false;
         if !out.is_empty() {
             match port.write_all(&out) {
                 Ok(()) => {}
                 Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock) => {
-                    // Nobody reads: drop what waits in the pty so a later reader gets fresh data.
+                    // Nobody reads: what did not fit is lost, as a UART or a full TCP buffer
+                    // loses it; what waits in the port stays there for a reader that opens
+                    // late (a stale backlog, as an autopilot's link holds one).
                     on_full(&mut port);
                 }
                 Err(_) => failed = true,
             }
         }
-        let wait = ((v.next_due() - vt(&start)) / speed).clamp(0.001, 0.02);
+        let wait = ((v.next_due() - clock.now()) / speed).clamp(0.001, 0.02);
         set_timeout(&mut port, std::time::Duration::from_secs_f64(wait));
         match port.read(&mut buf) {
             Ok(0) => failed = true,
             Ok(n) => {
-                let t = vt(&start);
+                // Woken by their arrival.
+                let t = clock.now();
                 v.receive(t, &buf[..n])?;
             }
             Err(e)
                 if matches!(
                     e.kind(),
                     ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
-                ) => {}
+                ) =>
+            {
+                empty_at = clock.now();
+            }
             Err(_) => failed = true,
         }
         if failed {
@@ -55,7 +133,9 @@ pub fn run<P: Read + Write>(
                     return Ok(());
                 }
                 std::thread::sleep(std::time::Duration::from_millis(200));
-                v.advance(vt(&start))?;
+                // Waiting for the port is no stall: time runs on.
+                clock.resume();
+                v.advance(clock.now())?;
                 v.take_output();
                 if let Some(p) = reopen() {
                     port = p;

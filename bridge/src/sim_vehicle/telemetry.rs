@@ -60,13 +60,21 @@ impl VirtualVehicle {
                 self.send(&msg);
             }
             Stream::Battery => {
+                // ArduSub sends its battery monitors in turn, one per message of the stream:
+                // id 0 the main battery (BATT_MONITOR), id 1 the pump's (BATT2_MONITOR). The
+                // pumps are the only load the model has: both read their current.
+                let Some(k) = (1..=2)
+                    .map(|d| (self.battery_turn + d) % 2)
+                    .find(|&k| self.params.monitor(k) != 0)
+                else {
+                    return Ok(());
+                };
+                self.battery_turn = k;
                 let o = self.stepper.outputs_at(t);
                 let total = o.current[0] + o.current[1] + self.gauss(self.noise.current_a);
-                if self.params.monitor(1) != 0 {
-                    let msg = self.battery_status(PUMP_BATTERY_ID, 1, total, o.energy);
-                    self.send(&msg);
-                }
-                if self.model.topology == Topology::PumpPerTank {
+                let msg = self.battery_status(k, k, total, o.energy);
+                self.send(&msg);
+                if k == PUMP_BATTERY_ID && self.model.topology == Topology::PumpPerTank {
                     for (name, i) in [
                         (PUMP_CURRENT_FORE_NAME, o.current[0]),
                         (PUMP_CURRENT_AFT_NAME, o.current[1]),

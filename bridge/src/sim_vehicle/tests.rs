@@ -41,6 +41,25 @@ fn set_servo(servo: f32, pwm: f32) -> MavMessage {
 fn telemetry_rates_and_a_neutral_start_at_rest() {
     let cfg = SimConfig::new(Params::demo_platform().unwrap());
     let mut v = VirtualVehicle::new(&cfg).unwrap();
+    // The rates this test has always counted, asked for as a ground station asks (the
+    // vehicle starts at ArduSub's defaults, see the streams' own test).
+    let mut g = Encoder::new(GCS_SYSTEM_ID, GCS_COMPONENT_ID, None);
+    for (id, us) in [
+        (30.0, 50_000.0),
+        (137.0, 100_000.0),
+        (147.0, 100_000.0),
+        (36.0, 200_000.0),
+    ] {
+        let c = MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+            command: MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+            param1: id,
+            param2: us,
+            target_system: 1,
+            target_component: 1,
+            ..COMMAND_LONG_DATA::default()
+        });
+        v.receive(0.0, &g.encode(&c)).unwrap();
+    }
     v.advance(10.0 - 1e-9).unwrap();
     let msgs = decode_all(&v.take_output());
     let count = |f: fn(&MavMessage) -> bool| msgs.iter().filter(|m| f(m)).count();
@@ -405,7 +424,7 @@ fn the_parameter_protocol_lists_reads_and_sets_as_ardusub_does() {
     }
     let by_name = |list: &[PARAM_VALUE_DATA], name: &str| {
         list.iter()
-            .find(|p| gcs::param_name(p.param_id.as_ref()) == name)
+            .find(|p| crate::decode::param_name(p.param_id.as_ref()) == name)
             .cloned()
     };
     let nozzle = by_name(&list, "ACT_NOZZLE_EFF").unwrap();
