@@ -110,11 +110,12 @@ impl From<LogCompression> for vbs_telemetry::Compression {
     }
 }
 
-/// `vbs-bridge sim-vehicle`.
+/// `vbs-bridge sim-vehicle`: one of --pty or --port.
 #[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("link").required(true).args(["pty", "port"])))]
 pub struct SimArgs {
     /// Make a pseudo-terminal and print its path as the first line of stdout.
-    #[arg(long, conflicts_with = "port", required_unless_present = "port")]
+    #[arg(long)]
     pub pty: bool,
     /// Serve on this serial port instead.
     #[arg(long, value_name = "PATH")]

@@ -10,6 +10,8 @@
 //! - [`background`]: a file written by a thread of its own (the log, so a slow disk does not
 //!   stop the recorder's loop).
 //! - [`decode`]: messages → telemetry topics; the output map's physical meaning.
+//! - [`params_text`]: the parameter set as used (the file and its `--set`s), as TOML for the
+//!   log's metadata.
 //! - [`plan`]: timed command plans and their execution (resend until acked).
 //! - [`record`]: the recorder's core (no I/O) and the session loop over any `Read + Write`
 //!   link, with reopening.
@@ -24,6 +26,7 @@ pub mod ardupilot;
 pub mod background;
 pub mod decode;
 pub mod frame;
+pub mod params_text;
 pub mod plan;
 pub mod port;
 pub mod record;

@@ -122,9 +122,12 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
     }
     let (params, params_desc, params_text) = load_params(a.params.as_deref(), &a.sets)?;
     let model = LinkModel::from_params(&params, a.surface_pressure);
-    let plan = match &a.script {
-        Some(p) => Some(Plan::from_file(p, &model).map_err(usage)?),
-        None => None,
+    let (plan, plan_text) = match &a.script {
+        Some(p) => {
+            let (plan, text) = Plan::read(p, &model).map_err(usage)?;
+            (Some(plan), Some(text))
+        }
+        None => (None, None),
     };
     let key = match &a.signing_key {
         Some(p) => Some(SigningKey::from_file(p).map_err(usage)?),
@@ -160,7 +163,12 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
         "topology".to_string(),
         params.actuator.topology.name().to_string(),
     );
-    extra.insert("params_toml".to_string(), params_text);
+    // The log says how it was made, as far as the recorder knows it: the parameters it ran
+    // with (the file and the --sets, as a parameter file) and the plan (its text). Of a
+    // vehicle it records it knows nothing more (not its fills, nor a virtual one's truth).
+    let params_used = vbs_bridge::params_text::as_used(&params_text, &a.sets)
+        .map_err(|e| Failure::Work(e.to_string()))?;
+    extra.insert("params_toml".to_string(), params_used);
     extra.insert(
         "signing".to_string(),
         if key.is_some() { "on" } else { "off" }.to_string(),
@@ -171,6 +179,9 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
     );
     if let Some(p) = &a.script {
         extra.insert("plan".to_string(), p.display().to_string());
+    }
+    if let Some(text) = plan_text {
+        extra.insert("plan_toml".to_string(), text);
     }
     extra.insert("speed".to_string(), a.speed.to_string());
     let meta = FileMetadata {
@@ -297,7 +308,9 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
         "commands": {"acked": s.commands.0, "failed": s.commands.1, "total": s.commands.2},
         "failures": summary.failures,
     });
-    println!("{json}");
+    // A closed stdout (`| head -c0`) is no failure of the recording: the file is written.
+    let mut out = std::io::stdout();
+    let _ = writeln!(out, "{json}").and_then(|()| out.flush());
     if !quiet {
         eprintln!("{}", s.line());
     }

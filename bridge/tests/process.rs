@@ -697,3 +697,92 @@ fn the_virtual_prototype_starts_floating_unless_given_a_depth_and_refuses_to_flo
         ],
     );
 }
+
+#[test]
+fn a_recording_says_how_it_was_made_in_both_clocks_and_a_closed_stdout_is_a_quiet_exit() {
+    let dir = tempdir("selfdescribing");
+    let plan = dir.join("plan.toml");
+    let plan_text = "# a pump pulse\n[[command]]\nt_s = 0.5\noutput = \"pump\"\nvalue = 0.5\n";
+    std::fs::write(&plan, plan_text).unwrap();
+    let (_sim, pty) = sim_vehicle(&["--speed", "2", "--set", "actuator.supply_voltage=12.6"]);
+    let out = dir.join("run.mcap");
+    // stdout closed before the recorder writes its summary to it (as `| head -c0`).
+    let mut child = Command::new(bridge())
+        .args([
+            "record",
+            "--port",
+            &pty,
+            "--speed",
+            "2",
+            "--duration",
+            "3",
+            "--quiet",
+        ])
+        .args(["--set", "actuator.supply_voltage=12.6"])
+        .arg("--out")
+        .arg(&out)
+        .arg("--script")
+        .arg(&plan)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let log = read_log(&std::fs::read(&out).unwrap()).unwrap();
+    assert!(!log.truncated, "the file is whole");
+    let meta = &log.metadata["vbs"];
+    // The parameters as used: the file with the --set, read back to the same set.
+    let used = vbs_model::params::Params::parse(&meta["params_toml"], "metadata").unwrap();
+    assert_eq!(used.get("actuator.supply_voltage").unwrap(), 12.6);
+    let demo = vbs_model::params::Params::demo_platform().unwrap();
+    assert_eq!(
+        used.get("actuator.tank_volume").unwrap(),
+        demo.get("actuator.tank_volume").unwrap()
+    );
+    assert_eq!(meta["plan_toml"], plan_text, "the plan's text");
+    assert!(
+        !meta.contains_key("initial_state"),
+        "a recorder cannot know the vehicle's start"
+    );
+    // Both clocks, each labelled: 3 s of vehicle time at 2x is 1.5 s of host time.
+    let o = Command::new(bridge())
+        .args([
+            "record",
+            "--port",
+            &pty,
+            "--speed",
+            "2",
+            "--duration",
+            "3",
+            "--quiet",
+        ])
+        .arg("--out")
+        .arg(dir.join("run2.mcap"))
+        .output()
+        .unwrap();
+    let j = stdout_json(&o);
+    let host = j["duration_host_s"].as_f64().unwrap();
+    let vehicle = j["duration_vehicle_s"].as_f64().unwrap();
+    assert!((host - 1.5).abs() < 0.1, "{j}");
+    assert!((2.5..=3.05).contains(&vehicle), "{j}");
+    assert!(
+        j.get("duration_s").is_none(),
+        "no duration without its clock"
+    );
+    // The help, into a closed pipe: no panic.
+    let mut child = Command::new(bridge())
+        .arg("--help")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"));
+    // sim-vehicle without a link names both.
+    fails_with_2(&["sim-vehicle"], &["--pty", "--port"]);
+}

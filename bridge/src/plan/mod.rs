@@ -250,11 +250,17 @@ impl Plan {
 
     /// Read and validate a plan file.
     pub fn from_file(path: &std::path::Path, model: &LinkModel) -> Result<Self, PlanError> {
+        Self::read(path, model).map(|(p, _)| p)
+    }
+
+    /// Read and validate a plan file: the plan and the file's text (for a log's metadata).
+    pub fn read(path: &std::path::Path, model: &LinkModel) -> Result<(Self, String), PlanError> {
         let text = std::fs::read_to_string(path).map_err(|e| PlanError {
             path: path.display().to_string(),
             message: format!("cannot read it: {e}"),
         })?;
-        Self::parse(&text, &path.display().to_string(), model)
+        let plan = Self::parse(&text, &path.display().to_string(), model)?;
+        Ok((plan, text))
     }
 }
 
