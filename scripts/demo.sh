@@ -29,7 +29,7 @@ while IFS= read -r line; do
   case "$line" in ''|'#'*) ;; *) truth+=(--set "$line") ;; esac
 done < data/virtual_pool_vehicle.sets
 echo "== 1. virtual prototype on a pty (10x real time, seed 1)" >&2
-"$bridge" sim-vehicle --pty --quiet --speed 10 --seed 1 --initial-depth 2.0 "${truth[@]}" > "$out/sim-vehicle.out" &
+"$bridge" sim-vehicle --pty --quiet --speed 10 --seed 1 "${truth[@]}" > "$out/sim-vehicle.out" &
 sim=$!
 trap 'kill $sim 2>/dev/null || true' EXIT
 for _ in $(seq 50); do [ -s "$out/sim-vehicle.out" ] && break; sleep 0.1; done
@@ -43,7 +43,7 @@ kill $sim 2>/dev/null || true
 "$python" -c "import json,sys; r=json.load(open(sys.argv[1])); print('   %d frames, %d/%d commands acked, %d CRC errors -> %s' % (r['frames'], r['commands']['acked'], r['commands']['total'], r['crc_errors'], r['out']))" "$out/record.json" >&2
 
 echo "== 3. identify the parameters from the log" >&2
-"$vbs" fit "$out/pool.mcap" --initial-fill neutral --plot "$out/pool_fit.png" --json --quiet > "$out/fit.json"
+"$vbs" fit "$out/pool.mcap" --plot "$out/pool_fit.png" --json --quiet > "$out/fit.json"
 "$python" - "$out/fit.json" "${truth[@]}" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))

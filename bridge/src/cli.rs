@@ -55,6 +55,20 @@ pub struct RecordArgs {
     /// Absolute pressure at the surface, for depth [Pa] (default: the params' p_atm).
     #[arg(long, value_name = "PA", allow_negative_numbers = true)]
     pub surface_pressure: Option<f64>,
+    /// A telemetry rate to ask the vehicle for, `MESSAGE=HZ` (repeatable; HZ of vehicle time,
+    /// 0: leave the vehicle's): ATTITUDE (default 20), SCALED_PRESSURE2 (10), SERVO_OUTPUT_RAW
+    /// (10), BATTERY_STATUS (20: ArduSub sends its monitors in turn, so the pump's comes at
+    /// 10), SYS_STATUS (2).
+    #[arg(long = "rate", value_name = "MESSAGE=HZ")]
+    pub rates: Vec<String>,
+    /// The BATTERY_STATUS id of the pump's current (ArduSub numbers its monitors from 0:
+    /// BATT_MONITOR is id 0, BATT2_MONITOR id 1).
+    #[arg(long, default_value_t = 1, value_name = "ID")]
+    pub pump_battery_id: u8,
+    /// Decode everything received at once, even a stale backlog (by default what arrives
+    /// after the port opens is decoded once a fresh heartbeat shows it current).
+    #[arg(long)]
+    pub keep_backlog: bool,
     /// GCS heartbeat rate [Hz] (of the vehicle's clock, see --speed).
     #[arg(long, default_value_t = 1.0, value_name = "HZ")]
     pub heartbeat_hz: f64,
@@ -96,11 +110,12 @@ impl From<LogCompression> for vbs_telemetry::Compression {
     }
 }
 
-/// `vbs-bridge sim-vehicle`.
+/// `vbs-bridge sim-vehicle`: one of --pty or --port.
 #[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("link").required(true).args(["pty", "port"])))]
 pub struct SimArgs {
     /// Make a pseudo-terminal and print its path as the first line of stdout.
-    #[arg(long, conflicts_with = "port", required_unless_present = "port")]
+    #[arg(long)]
     pub pty: bool,
     /// Serve on this serial port instead.
     #[arg(long, value_name = "PATH")]
@@ -128,17 +143,24 @@ pub struct SimArgs {
     /// Scale of the sensor noise (0: none, 1: the default).
     #[arg(long, default_value_t = 1.0, value_name = "K")]
     pub noise: f64,
-    /// Initial depth of the centre of buoyancy [m].
+    /// Where it starts, at rest: `float` (floating at the surface, as a pool session starts)
+    /// or the depth of the centre of buoyancy [m].
     #[arg(
         long,
-        default_value_t = 1.0,
-        value_name = "M",
+        default_value = "float",
+        value_name = "float|M",
         allow_negative_numbers = true
     )]
-    pub initial_depth: f64,
-    /// Initial fills: `neutral` (equal, W = B), `H` (both) or `HF,HA`.
-    #[arg(long, default_value = "neutral", value_name = "neutral|H|HF,HA")]
-    pub initial_fill: String,
+    pub initial_depth: String,
+    /// Initial fills: `neutral` (equal, W = B), `H` (both) or `HF,HA` (default: the params'
+    /// actuator.initial_fill floating, neutral at a depth).
+    #[arg(long, value_name = "neutral|H|HF,HA")]
+    pub initial_fill: Option<String>,
+    /// Set one of the vehicle's ArduSub parameters at boot, `NAME=VALUE` (repeatable), e.g.
+    /// `SERVO10_FUNCTION=7` (stock ArduSub's camera mount on output 10), `BATT2_MONITOR=0`
+    /// (no pump monitor), `BATT_CAPACITY=0` (capacity unknown).
+    #[arg(long = "param", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub ardupilot_params: Vec<String>,
     /// MAVLink 2 signing key file: sign telemetry, obey only signed commands.
     #[arg(long, value_name = "FILE")]
     pub signing_key: Option<PathBuf>,

@@ -44,22 +44,6 @@ pub fn crc_extra(msgid: u32) -> Option<u8> {
     }
 }
 
-/// CRC-16/MCRF4XX (X.25) as MAVLink uses it, over `data` and then `extra`.
-#[inline]
-pub fn crc16(data: &[u8], extra: u8) -> u16 {
-    let mut crc: u16 = 0xFFFF;
-    let mut step = |b: u8| {
-        let mut tmp = b ^ (crc as u8);
-        tmp ^= tmp << 4;
-        crc = (crc >> 8) ^ (u16::from(tmp) << 8) ^ (u16::from(tmp) << 3) ^ (u16::from(tmp) >> 4);
-    };
-    for &b in data {
-        step(b);
-    }
-    step(extra);
-    crc
-}
-
 /// One valid (CRC-checked) frame.
 #[derive(Debug, Clone, Copy)]
 pub struct Frame<'a> {
@@ -270,7 +254,7 @@ fn candidate(rest: &[u8]) -> Candidate {
     }
     let crc_at = header + payload_len;
     let expected = u16::from_le_bytes([rest[crc_at], rest[crc_at + 1]]);
-    if crc16(&rest[1..crc_at], extra) == expected {
+    if mavlink::calculate_crc(&rest[1..crc_at], extra) == expected {
         Candidate::Valid(len)
     } else {
         Candidate::Reject { crc_error: true }
@@ -304,6 +288,20 @@ fn parse_header(bytes: &[u8]) -> Frame<'_> {
             signed: false,
         }
     }
+}
+
+/// The frame that `bytes` hold whole, as the parser handed it back (None if they are not one:
+/// too short for the length their header gives).
+pub fn frame_of(bytes: &[u8]) -> Option<Frame<'_>> {
+    let v2 = *bytes.first()? == STX_V2;
+    if !v2 && bytes[0] != STX_V1 {
+        return None;
+    }
+    let header = if v2 { V2_HEADER } else { V1_HEADER };
+    if bytes.len() < header + usize::from(*bytes.get(1)?) + 2 {
+        return None;
+    }
+    Some(parse_header(bytes))
 }
 
 /// Decode a whole frame known to be valid (its header and payload); None if it is not one or
@@ -383,7 +381,7 @@ pub fn encode_v1(system_id: u8, component_id: u8, sequence: u8, msg: &MavMessage
         (id & 0xFF) as u8,
     ];
     v.extend_from_slice(&payload[..n]);
-    let crc = crc16(&v[1..], MavMessage::extra_crc(id));
+    let crc = mavlink::calculate_crc(&v[1..], MavMessage::extra_crc(id));
     v.extend_from_slice(&crc.to_le_bytes());
     v
 }

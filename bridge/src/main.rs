@@ -11,11 +11,12 @@ use std::path::Path;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
+use vbs_bridge::background::BackgroundFile;
 use vbs_bridge::decode::LinkModel;
 use vbs_bridge::plan::Plan;
-use vbs_bridge::port::{SerialConnector, open_serial, pty_pair, slave_path};
+use vbs_bridge::port::{SerialConnector, discard_input, open_serial, pty_pair, slave_path};
 use vbs_bridge::record::{
-    HostClock, Recorder, RecorderConfig, SessionOptions, Status, run_session,
+    HostClock, Recorder, RecorderConfig, SessionOptions, Status, Telemetry, run_session,
 };
 use vbs_bridge::signing::SigningKey;
 use vbs_bridge::sim_vehicle::{InitialFill, Noise, SimConfig, VirtualVehicle};
@@ -121,15 +122,40 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
     }
     let (params, params_desc, params_text) = load_params(a.params.as_deref(), &a.sets)?;
     let model = LinkModel::from_params(&params, a.surface_pressure);
-    let plan = match &a.script {
-        Some(p) => Some(Plan::from_file(p, &model).map_err(usage)?),
-        None => None,
+    let (plan, plan_text) = match &a.script {
+        Some(p) => {
+            let (plan, text) = Plan::read(p, &model).map_err(usage)?;
+            (Some(plan), Some(text))
+        }
+        None => (None, None),
     };
     let key = match &a.signing_key {
         Some(p) => Some(SigningKey::from_file(p).map_err(usage)?),
         None => None,
     };
+    let mut rates = vbs_bridge::record::DEFAULT_RATES.to_vec();
+    for r in &a.rates {
+        let bad = |why: &str| {
+            usage(format!(
+                "--rate {r}: {why} (allowed: MESSAGE=HZ, MESSAGE one of {}, HZ ≥ 0)",
+                Telemetry::ALL.map(Telemetry::name).join(", ")
+            ))
+        };
+        let (name, hz) = r.split_once('=').ok_or_else(|| bad("not MESSAGE=HZ"))?;
+        let msg = Telemetry::parse(name).ok_or_else(|| bad("not a message asked for"))?;
+        let hz: f64 = hz.trim().parse().map_err(|_| bad("HZ is not a number"))?;
+        if !(0.0..=400.0).contains(&hz) {
+            return Err(bad("HZ out of range (0-400)"));
+        }
+        match rates.iter_mut().find(|(m, _)| *m == msg) {
+            Some(e) => e.1 = hz,
+            None => rates.push((msg, hz)),
+        }
+    }
     let port = open_serial(&a.port, a.baud).map_err(usage)?;
+    if !a.keep_backlog {
+        discard_input(&port);
+    }
     let file = std::fs::File::create(&a.out)
         .map_err(|e| usage(format!("--out {}: cannot create it: {e}", a.out.display())))?;
     let mut extra = std::collections::BTreeMap::new();
@@ -137,7 +163,12 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
         "topology".to_string(),
         params.actuator.topology.name().to_string(),
     );
-    extra.insert("params_toml".to_string(), params_text);
+    // The log says how it was made, as far as the recorder knows it: the parameters it ran
+    // with (the file and the --sets, as a parameter file) and the plan (its text). Of a
+    // vehicle it records it knows nothing more (not its fills, nor a virtual one's truth).
+    let params_used = vbs_bridge::params_text::as_used(&params_text, &a.sets)
+        .map_err(|e| Failure::Work(e.to_string()))?;
+    extra.insert("params_toml".to_string(), params_used);
     extra.insert(
         "signing".to_string(),
         if key.is_some() { "on" } else { "off" }.to_string(),
@@ -149,6 +180,9 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
     if let Some(p) = &a.script {
         extra.insert("plan".to_string(), p.display().to_string());
     }
+    if let Some(text) = plan_text {
+        extra.insert("plan_toml".to_string(), text);
+    }
     extra.insert("speed".to_string(), a.speed.to_string());
     let meta = FileMetadata {
         version: vbs_bridge::VERSION.to_string(),
@@ -159,6 +193,9 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
         extra,
     };
     let mut cfg = RecorderConfig::new(model);
+    cfg.rates = rates;
+    cfg.pump_battery_id = a.pump_battery_id;
+    cfg.discard_backlog = !a.keep_backlog;
     cfg.signing = key;
     cfg.plan = plan;
     cfg.heartbeat_interval_s = 1.0 / (a.heartbeat_hz * a.speed);
@@ -171,7 +208,7 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
     let out_name = a.out.display().to_string();
     let work = |e: vbs_bridge::record::RecordError| Failure::Work(format!("--out {out_name}: {e}"));
     let mut rec = Recorder::new(
-        BufWriter::with_capacity(64 * 1024, file),
+        BufWriter::with_capacity(64 * 1024, BackgroundFile::new(file)),
         &meta,
         cfg,
         epoch_ns,
@@ -191,6 +228,12 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
     let quiet = a.quiet;
     let mut n = 0u64;
     let show = |s: &Status| {
+        for notice in &s.notices {
+            if tty && !quiet {
+                eprint!("\r\x1b[K");
+            }
+            eprintln!("vbs-bridge: {notice}");
+        }
         if quiet {
             return;
         }
@@ -218,13 +261,43 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
     let (w, summary) = rec.finish(t).map_err(work)?;
     let file = w
         .into_inner()
-        .map_err(|e| Failure::Work(format!("--out {out_name}: {}", e.error())))?;
+        .map_err(|e| Failure::Work(format!("--out {out_name}: {}", e.error())))?
+        .finish()
+        .map_err(|e| Failure::Work(format!("--out {out_name}: {e}")))?;
     file.sync_all()
         .map_err(|e| Failure::Work(format!("--out {out_name}: {e}")))?;
     let s = &summary.status;
+    for notice in &s.notices {
+        eprintln!("vbs-bridge: {notice}");
+    }
+    let rates: Vec<serde_json::Value> = summary
+        .rates
+        .iter()
+        .map(|r| {
+            let achieved = summary.achieved.as_ref().and_then(|a| {
+                a.rates
+                    .iter()
+                    .find(|(m, _)| *m == r.msg)
+                    .map(|(_, hz)| (hz * 100.0).round() / 100.0)
+            });
+            serde_json::json!({
+                "message": r.msg.name(),
+                "requested_hz": r.hz,
+                "method": r.method(),
+                "answer": r.describe(),
+                "achieved_hz": achieved,
+            })
+        })
+        .collect();
     let json = serde_json::json!({
         "out": out_name,
-        "duration_s": t,
+        "duration_host_s": t,
+        "duration_vehicle_s": summary.vehicle_span_s.map(|(a, b)| b - a),
+        "rates": rates,
+        "rates_measured_over_vehicle_s": summary.achieved.as_ref().map(|a| a.span_s),
+        "pump_battery_id": a.pump_battery_id,
+        "pump_current_hz": summary.achieved.as_ref().map(|a| (a.pump_hz * 100.0).round() / 100.0),
+        "stale_frames": summary.stale_frames,
         "frames": s.parse.frames,
         "frames_mavlink1": s.parse.frames_v1,
         "crc_errors": s.parse.crc_errors,
@@ -235,7 +308,9 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
         "commands": {"acked": s.commands.0, "failed": s.commands.1, "total": s.commands.2},
         "failures": summary.failures,
     });
-    println!("{json}");
+    // A closed stdout (`| head -c0`) is no failure of the recording: the file is written.
+    let mut out = std::io::stdout();
+    let _ = writeln!(out, "{json}").and_then(|()| out.flush());
     if !quiet {
         eprintln!("{}", s.line());
     }
@@ -263,13 +338,29 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
         a.speed > 0.0 && a.speed <= 1000.0,
     )?;
     positive("--noise", a.noise, "a scale ≥ 0", a.noise >= 0.0)?;
-    positive(
-        "--initial-depth",
-        a.initial_depth,
-        "0-1000 m",
-        (0.0..=1000.0).contains(&a.initial_depth),
-    )?;
-    let initial_fill = InitialFill::parse(&a.initial_fill).map_err(usage)?;
+    let floating = a.initial_depth.trim() == "float";
+    let initial_depth = if floating {
+        0.0
+    } else {
+        let d: f64 = a.initial_depth.trim().parse().map_err(|_| {
+            usage(format!(
+                "--initial-depth {}: not a number (allowed: float, or a depth 0-1000 m)",
+                a.initial_depth
+            ))
+        })?;
+        positive(
+            "--initial-depth",
+            d,
+            "float, or a depth 0-1000 m",
+            (0.0..=1000.0).contains(&d),
+        )?;
+        d
+    };
+    let initial_fill = match &a.initial_fill {
+        Some(s) => InitialFill::parse(s).map_err(usage)?,
+        None if floating => InitialFill::FromParams,
+        None => InitialFill::Neutral,
+    };
     let (params, _, _) = load_params(a.params.as_deref(), &a.sets)?;
     let key = match &a.signing_key {
         Some(p) => Some(SigningKey::from_file(p).map_err(usage)?),
@@ -278,10 +369,32 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
     let mut cfg = SimConfig::new(params);
     cfg.seed = a.seed;
     cfg.noise = Noise::scaled(a.noise);
-    cfg.initial_depth = a.initial_depth;
+    cfg.initial_depth = initial_depth;
+    cfg.floating = floating;
     cfg.initial_fill = initial_fill;
     cfg.signing = key;
+    for p in &a.ardupilot_params {
+        let (name, value) = p.split_once('=').ok_or_else(|| {
+            usage(format!(
+                "--param {p}: not NAME=VALUE (e.g. SERVO10_FUNCTION=7, BATT2_MONITOR=0)"
+            ))
+        })?;
+        let value: f32 = value
+            .trim()
+            .parse()
+            .map_err(|_| usage(format!("--param {p}: {value} is not a number")))?;
+        cfg.ardupilot_params.push((name.trim().to_string(), value));
+    }
     let mut v = VirtualVehicle::new(&cfg).map_err(usage)?;
+    let y0 = v.state();
+    let start = format!(
+        "{} at CB depth {:.4} m, pitch {:.2}°, fills {:.3} fore {:.3} aft",
+        if floating { "floating" } else { "at rest" },
+        y0[vbs_model::maneuver::Z],
+        y0[vbs_model::maneuver::THETA].to_degrees(),
+        v.fills()[0],
+        v.fills()[1]
+    );
     let stop = stop_flag()?;
     let set_timeout = |p: &mut serialport::TTYPort, d| {
         let _ = p.set_timeout(d);
@@ -296,13 +409,13 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
         let _ = out.flush();
         if !quiet {
             eprintln!(
-                "vbs-bridge sim-vehicle: virtual prototype on {path} (speed {}×, seed {}); Ctrl-C stops",
+                "vbs-bridge sim-vehicle: virtual prototype on {path} (speed {}×, seed {}), {start}; Ctrl-C stops",
                 a.speed, a.seed
             );
         }
-        let on_full = |_: &mut serialport::TTYPort| {
-            let _ = slave.clear(serialport::ClearBuffer::Input);
-        };
+        // Nobody reads: what does not fit is dropped, what waits in the pty stays (a reader
+        // opening late finds a backlog there, as with an autopilot).
+        let on_full = |_: &mut serialport::TTYPort| {};
         vbs_bridge::sim_vehicle::run(&mut v, master, a.speed, &stop, set_timeout, on_full, || {
             None
         })
@@ -311,7 +424,7 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
         let port = open_serial(&path, a.baud).map_err(usage)?;
         if !quiet {
             eprintln!(
-                "vbs-bridge sim-vehicle: virtual prototype on {path} (speed {}×, seed {}); Ctrl-C stops",
+                "vbs-bridge sim-vehicle: virtual prototype on {path} (speed {}×, seed {}), {start}; Ctrl-C stops",
                 a.speed, a.seed
             );
         }
@@ -330,14 +443,17 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
     if !quiet {
         let s = v.stats;
         eprintln!(
-            "vbs-bridge sim-vehicle: stopped at t = {:.1} s: {} frames sent, {} commands accepted, {} refused, {} ignored (unsigned), {} GCS heartbeats, {} failsafes",
+            "vbs-bridge sim-vehicle: stopped at t = {:.1} s: {} frames sent, {} commands accepted, {} refused, {} ignored (unsigned), {} GCS heartbeats, {} failsafes, {} parameters set, {} refused, {} MAVFTP requests refused",
             v.time(),
             s.sent,
             s.accepted,
             s.refused,
             s.ignored_unsigned,
             s.gcs_heartbeats,
-            s.failsafes
+            s.failsafes,
+            s.params_set,
+            s.params_refused,
+            s.ftp_naks
         );
     }
     Ok(())

@@ -2,7 +2,8 @@
 //! sim-vehicle`, a "true" vehicle off the params file by a few to 20 %, seeded sensor noise
 //! at the default levels, the telemetry rates of the pool prototype) recorded by `vbs-bridge
 //! record` running the shipped identification plan over a pty, then fitted (`vbs-fit`, as
-//! `vbs fit` does). Issue 5: every estimate within 3 % of the truth on each of 20 seeds, and
+//! `vbs fit` does). The recordings start floating at the surface, dive and surface again
+//! (issue 9). Issue 5: every estimate within 3 % of the truth on each of 20 seeds, and
 //! the reported 95 % intervals honest — the truth inside at least 17 times of 20 for each
 //! parameter (for a correct interval the count is binomial(20, 0.95): below 17 with
 //! probability 1.6 %).
@@ -13,7 +14,7 @@ mod common;
 use common::{bridge, repo};
 use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Stdio};
-use vbs_fit::{FitOptions, InitialFill, default_free, extract, fit};
+use vbs_fit::{FitOptions, default_free, extract, fit};
 use vbs_model::params::Params;
 
 /// The "pool vehicle" the virtual prototype runs: data/virtual_pool_vehicle.sets, the demo
@@ -66,9 +67,9 @@ fn record(seed: u64) -> (Vec<u8>, String) {
                 "--seed",
                 &seed.to_string(),
             ])
-            // The plan's start (data/identification_plan.toml): the vehicle stays between about
-            // 1 and 2.5 m from there, never at the surface (the model has no free surface).
-            .args(["--initial-depth", "2.0"])
+            // The plan's start (data/identification_plan.toml) is sim-vehicle's default, as a
+            // pool session starts: floating at rest at the surface, both tanks at the params'
+            // initial fill; the plan dives it and it surfaces again at the end.
             .args(&sets)
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())
@@ -116,34 +117,44 @@ fn twenty_seeded_pool_recordings_give_the_parameters_to_3_percent_with_honest_in
     for (k, v) in truth_sets() {
         truth.set(&k, v).unwrap();
     }
-    // The fit starts from the file, as the pool team's would, and knows only that the vehicle
-    // was at rest (neutral fills) when the recording began.
+    // The fit starts from the file, as the pool team's would, with `vbs fit`'s defaults: the
+    // fills at the start the params' own, the floating start told from the log.
     let base = Params::demo_platform().unwrap();
     let free = default_free(&base);
-    let opts = FitOptions {
-        initial_fill: InitialFill::Neutral,
-        ..FitOptions::default()
-    };
+    let opts = FitOptions::default();
     let seeds = 20u64;
     let t0 = std::time::Instant::now();
-    // Two workers (the CI machine's cores): record and fit every other seed each.
-    let results: Vec<(u64, vbs_fit::FitResult, String)> = std::thread::scope(|scope| {
+    // Two workers (the CI machine's cores), first recording every other seed each, then
+    // fitting: the fits' CPU does not compete with the recordings, whose vehicle runs 10x
+    // real time (its 3 s GCS failsafe is 0.3 s of a held-up recorder; a command it applies
+    // 10 ms late is 0.1 s of pumping too many).
+    let in_two = |job: &(dyn Fn(u64) -> (u64, vbs_fit::FitResult, String) + Sync)| {
+        std::thread::scope(|scope| {
+            let workers: Vec<_> = (0..2u64)
+                .map(|w| {
+                    scope.spawn(move || {
+                        (0..seeds)
+                            .filter(|s| s % 2 == w)
+                            .map(job)
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            workers
+                .into_iter()
+                .flat_map(|w| w.join().unwrap())
+                .collect::<Vec<_>>()
+        })
+    };
+    let recordings: Vec<(u64, Vec<u8>, String)> = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..2u64)
             .map(|w| {
-                let (base, free, opts) = (&base, &free, &opts);
                 scope.spawn(move || {
                     (0..seeds)
                         .filter(|s| s % 2 == w)
                         .map(|seed| {
                             let (bytes, summary) = record(seed);
-                            let log = vbs_telemetry::read_log(&bytes).unwrap();
-                            let data = extract(&log, base).unwrap();
-                            assert_eq!(data.input_source, "/vbs/actuators");
-                            (
-                                seed,
-                                fit(base, free, &data, opts, &|_| {}).unwrap(),
-                                summary,
-                            )
+                            (seed, bytes, summary)
                         })
                         .collect::<Vec<_>>()
                 })
@@ -154,10 +165,29 @@ fn twenty_seeded_pool_recordings_give_the_parameters_to_3_percent_with_honest_in
             .flat_map(|w| w.join().unwrap())
             .collect()
     });
+    let by_seed = |seed: u64| {
+        recordings
+            .iter()
+            .find(|(s, _, _)| *s == seed)
+            .map(|(_, b, m)| (b, m))
+            .unwrap()
+    };
+    let results: Vec<(u64, vbs_fit::FitResult, String)> = in_two(&|seed| {
+        let (bytes, summary) = by_seed(seed);
+        let log = vbs_telemetry::read_log(bytes).unwrap();
+        let data = extract(&log, &base).unwrap();
+        assert_eq!(data.input_source, "/vbs/actuators");
+        (
+            seed,
+            fit(&base, &free, &data, &opts, &|_| {}).unwrap(),
+            summary.clone(),
+        )
+    });
     let mut inside = vec![0usize; free.len()];
     let mut worst = vec![0.0f64; free.len()];
     for (seed, r, summary) in &results {
         assert!(r.converged, "seed {seed}: {:?}", r.warnings);
+        assert!(r.floating, "seed {seed}: the log's start not taken as floating");
         assert!(
             r.warnings.is_empty(),
             "seed {seed}: {:?}; recording: {summary}",
