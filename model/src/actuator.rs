@@ -20,6 +20,9 @@ use crate::params::{Environment, Params};
 use crate::words::{Reader, Words};
 use std::f64::consts::PI;
 
+mod slopes;
+pub use slopes::MotorSlopes;
+
 /// Index of the pump speed ω in the state.
 pub const OMEGA: usize = 0;
 /// Index of the motor current i in the state.

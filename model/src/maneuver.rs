@@ -10,12 +10,14 @@ use crate::actuator::{
     Actuator, EventKind, Feed, MotorEval, PUMP_SLOTS, PumpModes, Rotor, TANK_SLOTS, TankModes,
 };
 use crate::events::EventRecord;
-use crate::ode::{Dynamics, Options, Stats, Vector};
+use crate::ode::{Dynamics, Matrix, Options, Stats, Vector};
 use crate::params::{Params, Tank, Topology};
 use crate::sim::{Flow, Grid, Hybrid, SimError, cut_voltage};
 use crate::surface::{self, MAX_SPHERES};
 use crate::vehicle::{Body, FloatError, VehicleError};
 use crate::words::{Reader, Words};
+
+mod jacobian;
 
 /// Number of states.
 pub const STATES: usize = 14;
@@ -350,6 +352,12 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
 
     fn feedback_states(&self) -> usize {
         FEEDBACK
+    }
+
+    /// Analytic (`maneuver::jacobian`): no right-hand-side evaluations.
+    fn jacobian(&self, y: &Vector<STATES>, f0: &Vector<STATES>, jac: &mut Matrix<STATES>) -> u64 {
+        self.analytic_jacobian(y, f0, jac);
+        0
     }
 
     fn event_functions(&self, y: &Vector<STATES>, g: &mut [f64; SLOTS]) {

@@ -118,6 +118,51 @@ pub fn immersion(spheres: &[Sphere], total: f64, depth: f64, sin: f64, cos: f64)
     }
 }
 
+/// The derivatives of an [`Immersion`]'s buoyancy `B′` and moment with respect to the CB's
+/// depth and the pitch (all zero when every sphere is under water: the submerged model's `B′`
+/// and moment are constants there).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ImmersionSlopes {
+    /// `∂B′/∂Z` [N/m].
+    pub buoyancy_depth: f64,
+    /// `∂B′/∂θ` [N/rad].
+    pub buoyancy_pitch: f64,
+    /// `∂(moment)/∂Z` [N].
+    pub moment_depth: f64,
+    /// `∂(moment)/∂θ` [N m/rad].
+    pub moment_pitch: f64,
+}
+
+/// The immersion of [`immersion`] and its [`ImmersionSlopes`]: with `Z_n = Z − x_n sin θ +
+/// z_n cos θ`, `∂f_n/∂Z = f′(Z_n/r_n)/r_n` and `∂Z_n/∂θ = −x_n cos θ − z_n sin θ`; the moment's
+/// lever `z_n sin θ + x_n cos θ` turns with θ as well.
+#[inline]
+pub fn immersion_with_slopes(
+    spheres: &[Sphere],
+    total: f64,
+    depth: f64,
+    sin: f64,
+    cos: f64,
+) -> (Immersion, ImmersionSlopes) {
+    let im = immersion(spheres, total, depth, sin, cos);
+    let mut sl = ImmersionSlopes::default();
+    if im.submerged {
+        return (im, sl);
+    }
+    for s in spheres {
+        let d = s.depth(depth, sin, cos) / s.r;
+        let fb = immersed_fraction(d) * s.buoyancy;
+        let dfb = immersed_fraction_slope(d) * s.buoyancy / s.r;
+        let lever = s.z * sin + s.x * cos;
+        let dz_dtheta = -s.x * cos - s.z * sin;
+        sl.buoyancy_depth += dfb;
+        sl.buoyancy_pitch += dfb * dz_dtheta;
+        sl.moment_depth += dfb * lever;
+        sl.moment_pitch += dfb * dz_dtheta * lever + fb * (s.z * cos - s.x * sin);
+    }
+    (im, sl)
+}
+
 /// The kink event functions of `spheres` into `g` (two a sphere: its top, `s = 1`, and its
 /// bottom, `s = −1`), each positive on the side `wet` says the sphere is on and crossing zero
 /// where it changes: `wet[n] = [top under water, bottom under water]`. Unused slots get 1.

@@ -12,6 +12,9 @@ use crate::surface::{self, Immersion, MAX_SPHERES, Sphere};
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 
+mod slopes;
+pub use slopes::{AccelerationSlopes, strip_integrals_with_slopes};
+
 /// Added mass of a prolate ellipsoid of length `l` and width `d` in water of density `rho`
 /// (Fossen, after Lamb; docs/model.md §7.2, with `e = sqrt(1 − (b/a)²)`).
 #[derive(Debug, Clone, Copy, PartialEq)]
