@@ -44,6 +44,24 @@ pub const VOLUME0: usize = 8;
 /// Index of pump p's electrical energy: `ENERGY0 + p`.
 pub const ENERGY0: usize = 12;
 
+/// See [`Dynamics::elimination_order`] for [`Vehicle`].
+const ELIMINATION_ORDER: [usize; STATES] = [
+    CURRENT0,
+    OMEGA0,
+    CURRENT0 + 3,
+    OMEGA0 + 3,
+    X,
+    Z,
+    THETA,
+    U,
+    W,
+    Q,
+    VOLUME0,
+    VOLUME0 + 3,
+    ENERGY0,
+    ENERGY0 + 1,
+];
+
 /// Event slots: pumps (2 × 2), tanks (2 × 3), surface crossings of the fore tank, the aft
 /// tank and the CB, and the spheres' wet/dry kinks (2 × [`MAX_SPHERES`]).
 pub const SLOTS: usize = 2 * PUMP_SLOTS + 2 * TANK_SLOTS + 3 + 2 * MAX_SPHERES;
@@ -224,7 +242,14 @@ impl Vehicle {
 
     #[inline]
     fn feeds(&self, y: &Vector<STATES>) -> ([f64; 2], [Feed; 2]) {
-        let zt = self.body.tank_depths(y[Z], y[THETA]);
+        let (s, c) = y[THETA].sin_cos();
+        self.feeds_at(y, s, c)
+    }
+
+    /// [`Vehicle::feeds`] with the pitch given as `(sin θ, cos θ)`.
+    #[inline]
+    fn feeds_at(&self, y: &Vector<STATES>, s: f64, c: f64) -> ([f64; 2], [Feed; 2]) {
+        let zt = self.body.tank_depths_at(y[Z], s, c);
         let vw = Self::water(y);
         (
             zt,
@@ -309,7 +334,8 @@ impl Vehicle {
 
 impl Dynamics<STATES, SLOTS> for Vehicle {
     fn rhs(&self, y: &Vector<STATES>, dy: &mut Vector<STATES>) {
-        let (_, feeds) = self.feeds(y);
+        let (s, c) = y[THETA].sin_cos();
+        let (_, feeds) = self.feeds_at(y, s, c);
         let motors = self.motors(y, &feeds);
         let inflow = self.inflows(&motors);
         for p in 0..2 {
@@ -330,8 +356,9 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
                 .0;
         }
         let nu = [y[U], y[W], y[Q]];
-        let acc = self.body.accelerations(Self::water(y), y[Z], y[THETA], nu);
-        let kin = Body::kinematics(y[THETA], nu);
+        let mp = self.body.mass_properties(Self::water(y));
+        let acc = self.body.accelerations_at(&mp, y[Z], s, c, nu);
+        let kin = Body::kinematics_at(s, c, nu);
         dy[X] = kin[0];
         dy[Z] = kin[1];
         dy[THETA] = kin[2];
@@ -354,6 +381,16 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
         FEEDBACK
     }
 
+    /// Each pump's current and speed first, then the body, then the tanks' water: a motor
+    /// touches the rest only through its tank's pressures (the depth, the pitch, the water),
+    /// so eliminating it first fills nothing in and the factors stay sparse. The water goes
+    /// last so that a tank whose bladder is empty (its row is the diagonal alone) is never
+    /// swapped into another row by the pivoting: its stages stay exactly 0, and so does its
+    /// water, as with the states' own order.
+    fn elimination_order(&self) -> Option<[usize; STATES]> {
+        Some(ELIMINATION_ORDER)
+    }
+
     /// Analytic (`maneuver::jacobian`): no right-hand-side evaluations.
     fn jacobian(&self, y: &Vector<STATES>, f0: &Vector<STATES>, jac: &mut Matrix<STATES>) -> u64 {
         self.analytic_jacobian(y, f0, jac);
@@ -361,7 +398,8 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
     }
 
     fn event_functions(&self, y: &Vector<STATES>, g: &mut [f64; SLOTS]) {
-        let (zt, feeds) = self.feeds(y);
+        let (s, c) = y[THETA].sin_cos();
+        let (zt, feeds) = self.feeds_at(y, s, c);
         for p in 0..2 {
             let gs = &mut g[PUMP_SLOTS * p..PUMP_SLOTS * (p + 1)];
             match self.destination(p) {
@@ -391,7 +429,6 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
         for (j, d) in [zt[0], zt[1], y[Z]].into_iter().enumerate() {
             g[SURFACE_SLOT0 + j] = if self.modes.above[j] { -d } else { d };
         }
-        let (s, c) = y[THETA].sin_cos();
         surface::kink_functions(
             &self.body.spheres,
             &self.modes.wet,

@@ -112,6 +112,10 @@ const H4: [f64; 8] = [
 /// Order of the embedded error estimate plus one (the exponent of the controller).
 const ERROR_ORDER: f64 = 5.0;
 
+/// Redone steps that refine an event's time beyond the interpolant's root
+/// ([`Rodas::step`]'s event location).
+const EVENT_REFINEMENTS: usize = 3;
+
 // Step size controller (Hairer & Wanner's choices for RODAS, with Gustafsson's predictor).
 const SAFETY: f64 = 0.9;
 const MAX_GROWTH: f64 = 6.0;
@@ -137,6 +141,15 @@ pub trait Dynamics<const N: usize, const M: usize> {
     /// columns are zero and cost no evaluations.
     fn feedback_states(&self) -> usize {
         N
+    }
+
+    /// The order in which the integrator's linear solves eliminate the feedback states (a
+    /// permutation of `0..feedback_states()`, then the quadratures in place); `None`: the
+    /// states' own order. An order that eliminates weakly coupled states first keeps the
+    /// factors sparse ([`Lu`]); it changes the work, not the solution (partial pivoting
+    /// still applies).
+    fn elimination_order(&self) -> Option<[usize; N]> {
+        None
     }
 
     /// The Jacobian `∂f/∂y` at `y`, where `f0 = f(y)`. Returns the number of right-hand side
@@ -172,47 +185,147 @@ pub fn finite_difference_jacobian<const N: usize, const M: usize, D: Dynamics<N,
     nf as u64
 }
 
-/// An LU decomposition with partial pivoting of a small dense matrix (Doolittle, in place),
-/// aware of trailing quadrature components: with `nf` feedback components the matrix
-/// `W = I/(γh) − J` has zero entries in its trailing columns off the diagonal, so only the
-/// leading `nf × nf` block is factored and the trailing rows are solved by substitution.
-/// Hand-written because nalgebra's generic `lu()` on `Const<N>` needs type-level bounds that
-/// would leak into every signature here, and it cannot use that structure.
+/// A matrix with its rows and columns in an elimination order ([`Dynamics::elimination_order`]),
+/// by columns: the Jacobian of a step, permuted once and factored at every step size tried.
+#[derive(Clone, Copy, Debug)]
+pub struct Permuted<const N: usize> {
+    /// `cols[j][i]` = entry `(order[i], order[j])` of the matrix.
+    cols: [[f64; N]; N],
+    /// The order: a permutation of `0..nf`, then the identity.
+    order: [usize; N],
+}
+
+impl<const N: usize> Permuted<N> {
+    /// `a` in the order `order` (the identity where it is `None` or not a permutation of
+    /// `0..nf` followed by `nf..N`).
+    pub fn new(a: &Matrix<N>, nf: usize, order: Option<[usize; N]>) -> Self {
+        let nf = nf.min(N);
+        let mut ord = [0usize; N];
+        for (i, o) in ord.iter_mut().enumerate() {
+            *o = i;
+        }
+        let a = &a.data.0;
+        let Some(order) = order else {
+            return Self {
+                cols: *a,
+                order: ord,
+            };
+        };
+        let mut seen = [false; N];
+        let valid = order.iter().enumerate().all(|(i, &o)| {
+            let ok = o < N && !seen[o] && (i < nf) == (o < nf);
+            if o < N {
+                seen[o] = true;
+            }
+            ok
+        });
+        if !valid {
+            return Self {
+                cols: *a,
+                order: ord,
+            };
+        }
+        let mut cols = [[0.0; N]; N];
+        for (col, &oj) in cols.iter_mut().zip(&order) {
+            for (v, &oi) in col.iter_mut().zip(&order) {
+                *v = a[oj][oi];
+            }
+        }
+        Self { cols, order }
+    }
+}
+
+/// An LU decomposition with partial pivoting of a small matrix (Doolittle, right-looking, in
+/// place), that uses the matrix's zeros. With `nf` feedback components the matrix
+/// `W = I/(γh) − J` has zero entries in its trailing columns off the diagonal (quadratures), so
+/// only the leading `nf × nf` block is factored and the trailing rows are solved by
+/// substitution. The leading block is factored in an elimination order the system chooses
+/// ([`Dynamics::elimination_order`]: a symmetric permutation, pivoting still partial on top of
+/// it); where the order keeps the factors sparse (the vehicle's fast actuator states first:
+/// each couples to the body through a few entries only), elimination steps skip the zero
+/// multipliers and zero pivot-row entries, and the substitutions run over each column's
+/// nonzero entries alone. Skipping zeros is exact: the same products are formed, only those
+/// that would subtract zero are not. Hand-written because nalgebra's generic `lu()` on
+/// `Const<N>` needs type-level bounds that would leak into every signature here, and it uses
+/// none of that structure.
 #[derive(Clone, Copy, Debug)]
 pub struct Lu<const N: usize> {
-    /// Row-major factors; the diagonal holds reciprocals of the pivots.
-    lu: [[f64; N]; N],
-    perm: [usize; N],
+    /// `cols[j][i]` = entry (i, j) of the factors of the permuted matrix: L below the diagonal
+    /// (unit diagonal implied), U on and above it with the diagonal holding reciprocals of the
+    /// pivots; trailing rows hold the matrix's own entries (and the reciprocal of their
+    /// diagonal).
+    cols: [[f64; N]; N],
+    /// Row `i` of the factored matrix is component `source[i]` of the right-hand side.
+    source: [usize; N],
+    /// Row and column `i` of the factored matrix is component `order[i]` of the solution.
+    order: [usize; N],
+    /// Per column `j`: the rows below the diagonal where L is nonzero.
+    lower: [[u8; N]; N],
+    lower_len: [u8; N],
+    /// Per column `j`: the rows above the diagonal where U is nonzero, then the trailing rows
+    /// whose entry in column `j` is nonzero.
+    upper: [[u8; N]; N],
+    upper_len: [u8; N],
     nf: usize,
 }
 
 impl<const N: usize> Lu<N> {
-    /// Factor `a`; `None` if it is singular (a zero or non-finite pivot).
+    /// Factor `a`; `None` if it is singular (a zero or non-finite pivot) or not finite.
     pub fn factor(a: Matrix<N>) -> Option<Self> {
         Self::factor_block(a, N)
     }
 
     /// Factor `a` whose columns `nf..N` are zero off the diagonal.
-    #[inline]
     pub fn factor_block(a: Matrix<N>, nf: usize) -> Option<Self> {
-        let nf = nf.min(N);
-        let mut lu = [[0.0; N]; N];
-        for (i, row) in lu.iter_mut().enumerate() {
-            for (j, v) in row.iter_mut().enumerate() {
-                *v = a[(i, j)];
+        let mut order = [0usize; N];
+        for (i, o) in order.iter_mut().enumerate() {
+            *o = i;
+        }
+        Self::factor_ordered(a, nf, &order)
+    }
+
+    /// Factor `a` whose columns `nf..N` are zero off the diagonal, eliminating the leading
+    /// components in the order `order` (a permutation of `0..nf` in its first `nf` entries and
+    /// the identity after; anything else is taken as the identity).
+    pub fn factor_ordered(a: Matrix<N>, nf: usize, order: &[usize; N]) -> Option<Self> {
+        let p = Permuted::new(&a, nf, Some(*order));
+        Self::factor_cols(p.cols, nf, p.order)
+    }
+
+    /// Factor `shift · I − J` (the integrator's `W`, with `shift = 1/(γh)`) for `J` permuted
+    /// once per step ([`Permuted`]), its columns `nf..N` zero off the diagonal.
+    #[inline]
+    pub fn factor_shifted(jac: &Permuted<N>, shift: f64, nf: usize) -> Option<Self> {
+        let mut cols = jac.cols;
+        for (j, col) in cols.iter_mut().enumerate() {
+            for v in col.iter_mut() {
+                *v = -*v;
             }
+            col[j] += shift;
+        }
+        Self::factor_cols(cols, nf, jac.order)
+    }
+
+    /// Factor the matrix whose columns are `cols`, rows and columns in the order `ord`.
+    #[inline]
+    fn factor_cols(mut cols: [[f64; N]; N], nf: usize, ord: [usize; N]) -> Option<Self> {
+        const { assert!(N <= 256, "row indices are stored as u8") };
+        let nf = nf.min(N);
+        if !cols.iter().flatten().all(|v| v.is_finite()) {
+            return None;
         }
         let mut perm = [0usize; N];
         for (i, p) in perm.iter_mut().enumerate() {
             *p = i;
         }
+        let mut rows = [0usize; N];
+        let mut mult = [0.0; N];
         for k in 0..nf {
             let mut p = k;
-            let mut max = lu[k][k].abs();
-            for (i, row) in lu.iter().enumerate().take(nf).skip(k + 1) {
-                let v = row[k].abs();
-                if v > max {
-                    max = v;
+            let mut max = cols[k][k].abs();
+            for (i, v) in cols[k].iter().enumerate().take(nf).skip(k + 1) {
+                if v.abs() > max {
+                    max = v.abs();
                     p = i;
                 }
             }
@@ -220,60 +333,112 @@ impl<const N: usize> Lu<N> {
                 return None;
             }
             if p != k {
-                lu.swap(p, k);
+                for col in cols.iter_mut() {
+                    col.swap(p, k);
+                }
                 perm.swap(p, k);
             }
-            let inv_pivot = 1.0 / lu[k][k];
-            lu[k][k] = inv_pivot;
-            let pivot_row = lu[k];
-            for row in lu.iter_mut().take(nf).skip(k + 1) {
-                let m = row[k] * inv_pivot;
-                row[k] = m;
-                if m != 0.0 {
-                    for (v, pv) in row[k + 1..nf].iter_mut().zip(&pivot_row[k + 1..nf]) {
-                        *v -= m * pv;
+            let inv_pivot = 1.0 / cols[k][k];
+            cols[k][k] = inv_pivot;
+            let mut nr = 0;
+            for i in k + 1..nf {
+                let v = cols[k][i];
+                if v != 0.0 {
+                    let m = v * inv_pivot;
+                    cols[k][i] = m;
+                    rows[nr] = i;
+                    mult[nr] = m;
+                    nr += 1;
+                }
+            }
+            if nr == 0 {
+                continue;
+            }
+            for col in cols[k + 1..nf].iter_mut() {
+                let u = col[k];
+                if u != 0.0 {
+                    for (&i, m) in rows[..nr].iter().zip(&mult[..nr]) {
+                        col[i] -= m * u;
                     }
                 }
             }
         }
-        for (i, row) in lu.iter_mut().enumerate().skip(nf) {
-            let d = row[i];
+        for i in nf..N {
+            let d = cols[i][i];
             if d == 0.0 || !d.is_finite() {
                 return None;
             }
-            row[i] = 1.0 / d;
+            cols[i][i] = 1.0 / d;
         }
-        Some(Self { lu, perm, nf })
+        let mut lower = [[0u8; N]; N];
+        let mut lower_len = [0u8; N];
+        let mut upper = [[0u8; N]; N];
+        let mut upper_len = [0u8; N];
+        for j in 0..nf {
+            let col = &cols[j];
+            let mut n = 0;
+            for (i, v) in col.iter().enumerate().take(nf).skip(j + 1) {
+                if *v != 0.0 {
+                    lower[j][n] = i as u8;
+                    n += 1;
+                }
+            }
+            lower_len[j] = n as u8;
+            let mut n = 0;
+            for (i, v) in col.iter().enumerate() {
+                if (i < j || i >= nf) && *v != 0.0 {
+                    upper[j][n] = i as u8;
+                    n += 1;
+                }
+            }
+            upper_len[j] = n as u8;
+        }
+        let mut source = [0usize; N];
+        for (i, s) in source.iter_mut().enumerate() {
+            *s = ord[perm[i]];
+        }
+        Some(Self {
+            cols,
+            source,
+            order: ord,
+            lower,
+            lower_len,
+            upper,
+            upper_len,
+            nf,
+        })
     }
 
     /// Solve `A x = b`.
     #[inline]
     pub fn solve(&self, b: Vector<N>) -> Vector<N> {
         let nf = self.nf;
+        let b = arr(&b);
+        let mut z = [0.0; N];
+        for (zi, &s) in z.iter_mut().zip(&self.source) {
+            *zi = b[s];
+        }
+        for j in 0..nf {
+            let zj = z[j];
+            let col = &self.cols[j];
+            for &i in &self.lower[j][..self.lower_len[j] as usize] {
+                z[i as usize] -= col[i as usize] * zj;
+            }
+        }
+        for j in (0..nf).rev() {
+            let col = &self.cols[j];
+            let zj = z[j] * col[j];
+            z[j] = zj;
+            for &i in &self.upper[j][..self.upper_len[j] as usize] {
+                z[i as usize] -= col[i as usize] * zj;
+            }
+        }
+        for (i, zi) in z.iter_mut().enumerate().skip(nf) {
+            *zi *= self.cols[i][i];
+        }
         let mut x = [0.0; N];
-        for i in 0..nf {
-            let row = &self.lu[i];
-            let mut s = b[self.perm[i]];
-            for (l, xj) in row[..i].iter().zip(&x[..i]) {
-                s -= l * xj;
-            }
-            x[i] = s;
-        }
-        for i in (0..nf).rev() {
-            let row = &self.lu[i];
-            let mut s = x[i];
-            for (u, xj) in row[i + 1..nf].iter().zip(&x[i + 1..nf]) {
-                s -= u * xj;
-            }
-            x[i] = s * row[i];
-        }
-        for i in nf..N {
-            let row = &self.lu[i];
-            let mut s = b[i];
-            for (l, xj) in row[..nf].iter().zip(&x[..nf]) {
-                s -= l * xj;
-            }
-            x[i] = s * row[i];
+        for (zi, &o) in z.iter().zip(&self.order) {
+            x[o] = *zi;
         }
         Vector::<N>::from(x)
     }
@@ -486,7 +651,54 @@ impl<const N: usize> Words for Rodas<N> {
 struct Attempt<const N: usize> {
     y_new: Vector<N>,
     err: f64,
-    k: [Vector<N>; 8],
+    k: [[f64; N]; 8],
+}
+
+/// The components of a vector, as an array (nalgebra stores a column vector as one).
+#[inline(always)]
+fn arr<const N: usize>(v: &Vector<N>) -> &[f64; N] {
+    &v.data.0[0]
+}
+
+/// `base + k_1 a_1 + k_2 a_2 + …`, summed left to right in each component (the loop over
+/// the components innermost, where it vectorises).
+#[inline(always)]
+fn stage_state<const N: usize, const S: usize>(
+    base: &[f64; N],
+    k: &[[f64; N]; 8],
+    a: [f64; S],
+) -> Vector<N> {
+    let mut out = *base;
+    for (kj, aj) in k.iter().zip(&a) {
+        for (o, kv) in out.iter_mut().zip(kj) {
+            *o += kv * aj;
+        }
+    }
+    Vector::<N>::from(out)
+}
+
+/// `f + (k_1 c_1 + k_2 c_2 + …) / h`, the sum left to right in each component.
+#[inline(always)]
+fn stage_load<const N: usize, const S: usize>(
+    f: &Vector<N>,
+    k: &[[f64; N]; 8],
+    c: [f64; S],
+    hi: f64,
+) -> Vector<N> {
+    let mut sum = [0.0; N];
+    for (o, kv) in sum.iter_mut().zip(&k[0]) {
+        *o = kv * c[0];
+    }
+    for (kj, cj) in k.iter().zip(&c).skip(1) {
+        for (o, kv) in sum.iter_mut().zip(kj) {
+            *o += kv * cj;
+        }
+    }
+    let f = arr(f);
+    for (o, fi) in sum.iter_mut().zip(f) {
+        *o = fi + *o * hi;
+    }
+    Vector::<N>::from(sum)
 }
 
 impl<const N: usize> Rodas<N> {
@@ -570,8 +782,9 @@ impl<const N: usize> Rodas<N> {
         self.y_prev * s1 + (self.y + (c2 + (c3 + c4 * s) * s) * s1) * s
     }
 
-    fn error_norm(&self, scales: &Vector<N>, y0: &Vector<N>, y1: &Vector<N>, e: &Vector<N>) -> f64 {
+    fn error_norm(&self, scales: &Vector<N>, y0: &[f64; N], y1: &[f64; N], e: &[f64; N]) -> f64 {
         let rtol = self.opts.rtol;
+        let scales = arr(scales);
         let mut sum = 0.0;
         for i in 0..N {
             let sk = rtol * scales[i] + rtol * y0[i].abs().max(y1[i].abs());
@@ -622,68 +835,86 @@ impl<const N: usize> Rodas<N> {
         sys: &D,
         h: f64,
         f0: &Vector<N>,
-        jac: &Matrix<N>,
+        jac: &Permuted<N>,
         scales: &Vector<N>,
     ) -> Option<Attempt<N>> {
         let fac = 1.0 / (GAMMA * h);
-        let mut w = -*jac;
-        for i in 0..N {
-            w[(i, i)] += fac;
-        }
-        let lu = Lu::factor_block(w, sys.feedback_states())?;
-        let y = self.y;
+        let lu = Lu::factor_shifted(jac, fac, sys.feedback_states())?;
+        let y = *arr(&self.y);
         let mut f = Vector::<N>::zeros();
-        let solve = |b: Vector<N>| -> Option<Vector<N>> { Some(lu.solve(b)) };
-        let finite = |v: &Vector<N>| v.iter().all(|x| x.is_finite());
-
+        let mut k = [[0.0; N]; 8];
         let hi = 1.0 / h;
-        let k1 = solve(*f0)?;
-        let y2 = y + k1 * A21;
-        sys.rhs(&y2, &mut f);
-        let k2 = solve(f + k1 * (C21 * hi))?;
-        let y3 = y + k1 * A31 + k2 * A32;
-        sys.rhs(&y3, &mut f);
-        let k3 = solve(f + (k1 * C31 + k2 * C32) * hi)?;
-        let y4 = y + k1 * A41 + k2 * A42 + k3 * A43;
-        sys.rhs(&y4, &mut f);
-        let k4 = solve(f + (k1 * C41 + k2 * C42 + k3 * C43) * hi)?;
-        let y5 = y + k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54;
-        sys.rhs(&y5, &mut f);
-        let k5 = solve(f + (k1 * C51 + k2 * C52 + k3 * C53 + k4 * C54) * hi)?;
-        let y6 = y + k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65;
+        // Each stage: k_i = W⁻¹ (f(Y_i) + Σ_j C_ij k_j / h), Y_i = y + Σ_j A_ij k_j.
+        k[0] = lu.solve(*f0).data.0[0];
+        sys.rhs(&stage_state(&y, &k, [A21]), &mut f);
+        let f_k1 = arr(&f);
+        let mut b = [0.0; N];
+        for i in 0..N {
+            b[i] = f_k1[i] + k[0][i] * (C21 * hi);
+        }
+        k[1] = lu.solve(Vector::<N>::from(b)).data.0[0];
+        sys.rhs(&stage_state(&y, &k, [A31, A32]), &mut f);
+        k[2] = lu.solve(stage_load(&f, &k, [C31, C32], hi)).data.0[0];
+        sys.rhs(&stage_state(&y, &k, [A41, A42, A43]), &mut f);
+        k[3] = lu.solve(stage_load(&f, &k, [C41, C42, C43], hi)).data.0[0];
+        sys.rhs(&stage_state(&y, &k, [A51, A52, A53, A54]), &mut f);
+        k[4] = lu
+            .solve(stage_load(&f, &k, [C51, C52, C53, C54], hi))
+            .data
+            .0[0];
+        let y6 = stage_state(&y, &k, [A61, A62, A63, A64, A65]);
         sys.rhs(&y6, &mut f);
-        let k6 = solve(f + (k1 * C61 + k2 * C62 + k3 * C63 + k4 * C64 + k5 * C65) * hi)?;
-        let y7 = y6 + k6;
-        sys.rhs(&y7, &mut f);
-        let k7 = solve(f + (k1 * C71 + k2 * C72 + k3 * C73 + k4 * C74 + k5 * C75 + k6 * C76) * hi)?;
-        let y8 = y7 + k7;
-        sys.rhs(&y8, &mut f);
-        let k8 = solve(
-            f + (k1 * C81 + k2 * C82 + k3 * C83 + k4 * C84 + k5 * C85 + k6 * C86 + k7 * C87) * hi,
-        )?;
+        k[5] = lu
+            .solve(stage_load(&f, &k, [C61, C62, C63, C64, C65], hi))
+            .data
+            .0[0];
+        let mut y7 = *arr(&y6);
+        for (v, kv) in y7.iter_mut().zip(&k[5]) {
+            *v += kv;
+        }
+        sys.rhs(&Vector::<N>::from(y7), &mut f);
+        k[6] = lu
+            .solve(stage_load(&f, &k, [C71, C72, C73, C74, C75, C76], hi))
+            .data
+            .0[0];
+        let mut y8 = y7;
+        for (v, kv) in y8.iter_mut().zip(&k[6]) {
+            *v += kv;
+        }
+        sys.rhs(&Vector::<N>::from(y8), &mut f);
+        k[7] = lu
+            .solve(stage_load(&f, &k, [C81, C82, C83, C84, C85, C86, C87], hi))
+            .data
+            .0[0];
         self.stats.rhs_evaluations += 7;
-        let y_new = y8 + k8;
-        if !finite(&y_new) {
+        let mut y_new = y8;
+        for (v, kv) in y_new.iter_mut().zip(&k[7]) {
+            *v += kv;
+        }
+        if !y_new.iter().all(|x| x.is_finite()) {
             return None;
         }
-        let err = self.error_norm(scales, &y, &y_new, &k8);
+        let err = self.error_norm(scales, &y, &y_new, &k[7]);
         if !err.is_finite() {
             return None;
         }
         Some(Attempt {
-            y_new,
+            y_new: Vector::<N>::from(y_new),
             err,
-            k: [k1, k2, k3, k4, k5, k6, k7, k8],
+            k,
         })
     }
     fn accept(&mut self, h: f64, a: &Attempt<N>) {
         self.t_prev = self.t;
         self.y_prev = self.y;
         for (c, coef) in self.cont.iter_mut().zip([&H2, &H3, &H4]) {
-            *c =
-                a.k.iter()
-                    .zip(coef)
-                    .fold(Vector::zeros(), |acc, (k, w)| acc + k * *w);
+            let mut out = [0.0; N];
+            for (kj, w) in a.k.iter().zip(coef) {
+                for (o, kv) in out.iter_mut().zip(kj) {
+                    *o += kv * w;
+                }
+            }
+            *c = Vector::<N>::from(out);
         }
         self.y = a.y_new;
         self.t += h;
@@ -712,6 +943,7 @@ impl<const N: usize> Rodas<N> {
         let mut jac = Matrix::<N>::zeros();
         self.stats.rhs_evaluations += sys.jacobian(&self.y, &f0, &mut jac);
         self.stats.jacobians += 1;
+        let jac = Permuted::new(&jac, sys.feedback_states(), sys.elimination_order());
 
         let mut g_start = [0.0; M];
         sys.event_functions(&self.y, &mut g_start);
@@ -792,7 +1024,7 @@ impl<const N: usize> Rodas<N> {
         g_start: &[f64; M],
         y_start: &Vector<N>,
         f0: &Vector<N>,
-        jac: &Matrix<N>,
+        jac: &Permuted<N>,
         scales: &Vector<N>,
     ) -> StepResult {
         if M == 0 {
@@ -801,11 +1033,18 @@ impl<const N: usize> Rodas<N> {
         let mut g_end = [0.0; M];
         sys.event_functions(&self.y, &mut g_end);
         let mut first: Option<(usize, f64)> = None;
+        // The next root of another slot in this step: the event's step must not pass it.
+        let mut second = 1.0_f64;
         for k in 0..M {
             if g_start[k] >= 0.0 && g_end[k] < 0.0 {
-                let s = self.find_root(sys, k, g_start[k], g_end[k]);
-                if first.is_none_or(|(_, s0)| s < s0) {
-                    first = Some((k, s));
+                let s = self.find_root(sys, k, g_start[k], g_end[k], 0.0);
+                match first {
+                    Some((_, s0)) if s >= s0 => second = second.min(s),
+                    Some((_, s0)) => {
+                        second = second.min(s0);
+                        first = Some((k, s));
+                    }
+                    None => first = Some((k, s)),
                 }
             }
         }
@@ -813,10 +1052,12 @@ impl<const N: usize> Rodas<N> {
             return StepResult::Step;
         };
         self.stats.events += 1;
-        let h_event = s * (self.t - self.t_prev);
-        let y_interpolated = self.interpolate_s(s);
+        // The accepted step, whose dense output covers it.
+        let full = *self;
         let t0 = self.t_prev;
-        // Undo the step, then redo it with the event's step size.
+        let h_full = self.t - t0;
+        let mut h_event = s * h_full;
+        // Undo the step, then redo it to end at the event.
         self.t = t0;
         self.y = *y_start;
         self.stats.steps -= 1;
@@ -824,33 +1065,69 @@ impl<const N: usize> Rodas<N> {
             self.restart(*y_start);
             return StepResult::Event(slot);
         }
-        match self.attempt(sys, h_event, f0, jac, scales) {
-            Some(a) if a.err <= 1.0 => self.accept(h_event, &a),
-            _ => {
+        // The root on the dense output is as good as the interpolant, whose error no error
+        // estimate bounds: where the event function moves slowly (a pump's speed easing down to
+        // its stall threshold) the event time is off by that error over the function's rate,
+        // and everything after the event inherits it. So the root is refined on redone steps,
+        // whose ends have the step's accuracy: with e = g(step end) − g(interpolant) there,
+        // taken as constant nearby, the next guess is the interpolant's root of g + e. Two or
+        // three steps pin the time to the solution's accuracy.
+        let mut g = [0.0; M];
+        let mut done: Option<(f64, Attempt<N>)> = None;
+        for iteration in 0..=EVENT_REFINEMENTS {
+            let Some(a) = self
+                .attempt(sys, h_event, f0, jac, scales)
+                .filter(|a| a.err <= 1.0)
+            else {
+                break;
+            };
+            sys.event_functions(&a.y_new, &mut g);
+            let g_step = g[slot];
+            done = Some((h_event, a));
+            if iteration == EVENT_REFINEMENTS {
+                break;
+            }
+            sys.event_functions(&full.interpolate_s(h_event / h_full), &mut g);
+            let e = g_step - g[slot];
+            let (lo, hi) = (g_start[slot] + e, g_end[slot] + e);
+            if !(lo >= 0.0 && hi < 0.0 && e.is_finite()) {
+                break;
+            }
+            let next = (full.find_root(sys, slot, lo, hi, e) * h_full).min(second * h_full);
+            if next <= 0.0 || (next - h_event).abs() <= 4.0 * f64::EPSILON * t0.abs().max(h_full) {
+                break;
+            }
+            h_event = next;
+        }
+        match done {
+            Some((h, a)) => self.accept(h, &a),
+            None => {
                 // Not expected for a step shorter than an accepted one, barring round-off:
                 // fall back to the interpolant of the accepted step.
                 self.t = t0 + h_event;
-                self.restart(y_interpolated);
+                self.restart(full.interpolate_s(h_event / h_full));
                 self.stats.steps += 1;
             }
         }
         StepResult::Event(slot)
     }
 
-    /// Root of slot `k` on the dense output of the last step, as a fraction `s` of the step,
-    /// returned on the side where the slot has fired (`g < 0`), to within a few ulps of `t`.
+    /// Root of slot `k` (its function plus `offset`, `g_lo` and `g_hi` at the step's ends) on
+    /// the dense output of the last step, as a fraction `s` of the step, returned on the side
+    /// where the slot has fired (`g < 0`), to within a few ulps of `t`.
     fn find_root<D: Dynamics<N, M>, const M: usize>(
         &self,
         sys: &D,
         k: usize,
         g_lo: f64,
         g_hi: f64,
+        offset: f64,
     ) -> f64 {
         let h = self.t - self.t_prev;
         let mut g = [0.0; M];
         let mut eval = |s: f64| -> f64 {
             sys.event_functions(&self.interpolate_s(s), &mut g);
-            g[k]
+            g[k] + offset
         };
         let (mut a, mut fa) = (0.0_f64, g_lo);
         let (mut b, mut fb) = (1.0_f64, g_hi);
@@ -1123,6 +1400,51 @@ mod tests {
         assert_relative_eq!(integ.y()[1], -(2.0f64 * 9.81).sqrt(), max_relative = 1e-10);
     }
 
+    /// Decay y' = −y from 1 with an event where y falls through 1 %: at t = ln 100.
+    struct Threshold;
+    impl Dynamics<1, 1> for Threshold {
+        fn rhs(&self, y: &Vector<1>, dy: &mut Vector<1>) {
+            dy[0] = -y[0];
+        }
+        fn scales(&self) -> Vector<1> {
+            Vector::<1>::new(1.0)
+        }
+        fn event_functions(&self, y: &Vector<1>, g: &mut [f64; 1]) {
+            g[0] = (y[0] - 0.01) / 0.01;
+        }
+    }
+
+    /// With loose tolerances the steps are long and the dense output between them is off by
+    /// more than the step's own error (the interpolant's error is not controlled): an event
+    /// placed at the interpolant's root lands where the solution itself is elsewhere (here
+    /// g = −3.2e-3 at rtol 1e-3 when the step is redone once to the interpolant's root). The
+    /// refining steps put the event where the step's end crosses (|g| ≤ 2.3e-9 measured).
+    #[test]
+    fn an_event_ends_its_step_on_the_root_of_the_solution() {
+        for rtol in [1e-3, 1e-4, 1e-6] {
+            let mut integ =
+                Rodas::new(0.0, Vector::<1>::new(1.0), Options::with_rtol(rtol)).unwrap();
+            let t = loop {
+                if let StepResult::Event(0) = integ.step(&Threshold, 10.0).unwrap() {
+                    break integ.t();
+                }
+            };
+            let mut g = [0.0];
+            Threshold.event_functions(integ.y(), &mut g);
+            assert!(
+                g[0].abs() < 1e-8,
+                "rtol {rtol}: g = {:e} at the event",
+                g[0]
+            );
+            // The event's time is as good as the solution: its error over the rate |y'| = 0.01.
+            assert!(
+                (t - 100f64.ln()).abs() < 50.0 * rtol,
+                "rtol {rtol}: event at {t} (exact {})",
+                100f64.ln()
+            );
+        }
+    }
+
     #[test]
     fn integrator_state_round_trips_through_words_bit_for_bit() {
         use crate::words::{Reader, Words};
@@ -1168,6 +1490,56 @@ mod tests {
         let got = Lu::factor_block(b, 2).unwrap().solve(b * x4);
         assert_relative_eq!(got, x4, epsilon = 1e-13);
         assert_relative_eq!(Lu::factor(b).unwrap().solve(b * x4), x4, epsilon = 1e-13);
+        // Any elimination order of the leading block gives the same solution (pivoting still
+        // partial); an order that is not a permutation of the leading block is ignored.
+        for order in [[1, 0, 2, 3], [0, 1, 2, 3], [3, 0, 2, 1]] {
+            let got = Lu::factor_ordered(b, 2, &order).unwrap().solve(b * x4);
+            assert_relative_eq!(got, x4, epsilon = 1e-13);
+        }
+    }
+
+    /// A sparse 7 × 7 with two trailing quadratures, the pattern of a motor coupled to a body
+    /// (and entries of very different sizes, so pivoting swaps rows), solved in every
+    /// elimination order of a few: the same solution as the dense natural order, to rounding.
+    #[test]
+    fn lu_in_an_elimination_order_solves_sparse_systems() {
+        let mut a = Matrix::<7>::zeros();
+        for (i, j, v) in [
+            (0, 0, 2.0),
+            (0, 1, 1e-3),
+            (1, 1, 3.0),
+            (1, 2, 5e3),
+            (2, 0, -4.0),
+            (2, 2, 1e-2),
+            (2, 4, 7.0),
+            (3, 3, 1.5),
+            (3, 4, -2.0),
+            (4, 3, 8e4),
+            (4, 4, 1.0),
+            (4, 0, 0.5),
+            (5, 1, 2.0),
+            (5, 5, 4.0),
+            (6, 3, -1.0),
+            (6, 6, 0.25),
+        ] {
+            a[(i, j)] = v;
+        }
+        let x = Vector::<7>::from([1.0, -2.0, 0.5, 3.0, -1.5, 2.5, -0.75]);
+        let b = a * x;
+        let dense = Lu::factor_block(a, 5).unwrap().solve(b);
+        assert_relative_eq!(dense, x, max_relative = 1e-12);
+        for order in [
+            [3, 4, 0, 1, 2, 5, 6],
+            [4, 3, 2, 1, 0, 5, 6],
+            [1, 3, 0, 4, 2, 5, 6],
+        ] {
+            let got = Lu::factor_ordered(a, 5, &order).unwrap().solve(b);
+            assert_relative_eq!(got, x, max_relative = 1e-12);
+        }
+        // Not finite: refused, as a singular matrix is.
+        let mut bad = a;
+        bad[(3, 0)] = f64::INFINITY;
+        assert!(Lu::factor_block(bad, 5).is_none());
     }
 
     #[test]

@@ -292,6 +292,12 @@ impl Body {
     #[inline]
     pub fn tank_depths(&self, depth: f64, theta: f64) -> [f64; 2] {
         let (s, c) = theta.sin_cos();
+        self.tank_depths_at(depth, s, c)
+    }
+
+    /// [`Body::tank_depths`] with the pitch given as `(sin θ, cos θ)`.
+    #[inline]
+    pub fn tank_depths_at(&self, depth: f64, s: f64, c: f64) -> [f64; 2] {
         let [(xf, zf), (xa, za)] = self.tanks;
         [depth - xf * s + zf * c, depth - xa * s + za * c]
     }
@@ -366,9 +372,23 @@ impl Body {
         theta: f64,
         nu: [f64; 3],
     ) -> [f64; 3] {
+        let (s, co) = theta.sin_cos();
+        self.accelerations_at(mp, depth, s, co, nu)
+    }
+
+    /// [`Body::accelerations_with`] with the pitch given as `(sin θ, cos θ)` (the right-hand
+    /// side evaluates them once for the tanks, the body and the kinematics).
+    #[inline]
+    pub fn accelerations_at(
+        &self,
+        mp: &MassProperties,
+        depth: f64,
+        s: f64,
+        co: f64,
+        nu: [f64; 3],
+    ) -> [f64; 3] {
         let [u, w, q] = nu;
         let (m, xg, zg) = (mp.mass, mp.xg, mp.zg);
-        let (s, co) = theta.sin_cos();
         let im = surface::immersion(&self.spheres, self.buoyancy, depth, s, co);
         let [a11, a33, a55] = self.added(im.phi);
         let mass = Matrix3::new(
@@ -406,6 +426,12 @@ impl Body {
     #[inline]
     pub fn kinematics(theta: f64, nu: [f64; 3]) -> [f64; 3] {
         let (s, c) = theta.sin_cos();
+        Self::kinematics_at(s, c, nu)
+    }
+
+    /// [`Body::kinematics`] with the pitch given as `(sin θ, cos θ)`.
+    #[inline]
+    pub fn kinematics_at(s: f64, c: f64, nu: [f64; 3]) -> [f64; 3] {
         let [u, w, q] = nu;
         [u * c + w * s, -u * s + w * c, q]
     }
@@ -471,6 +497,15 @@ fn solve3(m: &Matrix3<f64>, b: &Vector3<f64>) -> [f64; 3] {
     out
 }
 
+/// [`antiderivatives`] at `s = 1`, as its general formula evaluates there: `u = 0`, so
+/// `(½ (0 + asin 1), −0/3, (asin 1 − 0)/8, −0/3 + 0)`.
+const END_ANTIDERIVATIVES: (f64, f64, f64, f64) = (
+    0.5 * std::f64::consts::FRAC_PI_2,
+    -0.0,
+    std::f64::consts::FRAC_PI_2 / 8.0,
+    0.0,
+);
+
 /// `J0 = ∫ √(1−s²) f|f| ds` and `J1 = ∫ s √(1−s²) f|f| ds` over `[−1, 1]` with
 /// `f(s) = α − β s`, in closed form: split where f changes sign (s* = α/β), and on each piece
 /// `f² = α² − 2αβ s + β² s²` against the antiderivatives of `s^k √(1−s²)`, k = 0…3.
@@ -499,9 +534,19 @@ pub fn strip_integrals(alpha: f64, beta: f64) -> (f64, f64) {
     (j0, j1)
 }
 
-/// `∫ s^k √(1−s²) ds`, k = 0…3, at `s` in `[−1, 1]`.
+/// `∫ s^k √(1−s²) ds`, k = 0…3, at `s` in `[−1, 1]`. At the ends, where the root vanishes,
+/// they are `(±π/4, 0, ±π/16, 0)`: returned as such (the same numbers the general formula
+/// gives there, without its arcsine and square root), since most strips are cut at the ends
+/// only.
 #[inline]
 fn antiderivatives(s: f64) -> (f64, f64, f64, f64) {
+    if s == 1.0 {
+        return END_ANTIDERIVATIVES;
+    }
+    if s == -1.0 {
+        let (a, b, c, d) = END_ANTIDERIVATIVES;
+        return (-a, b, -c, d);
+    }
     let u = (1.0 - s * s).max(0.0);
     let r = u.sqrt();
     let asin = s.clamp(-1.0, 1.0).asin();

@@ -20,7 +20,7 @@ impl Vehicle {
         f0: &Vector<STATES>,
         jac: &mut Matrix<STATES>,
     ) {
-        jac.fill(0.0);
+        *jac = Matrix::zeros();
         let (s, c) = y[THETA].sin_cos();
         let zt = self.body.tank_depths(y[Z], y[THETA]);
         let vw = Self::water(y);
@@ -46,9 +46,7 @@ impl Vehicle {
                 continue;
             };
             let ro = OMEGA0 + 3 * p;
-            let m = self
-                .actuator(p)
-                .motor_slopes(&self.modes.pumps[p], y[ro]);
+            let m = self.actuator(p).motor_slopes(&self.modes.pumps[p], y[ro]);
             jac[(ro, ro)] = m.domega_domega;
             jac[(ro, ri)] = m.domega_di;
             jac[(ro, VOLUME0 + 3 * k)] = m.domega_dpg * dpg_dv[k];
@@ -339,9 +337,13 @@ mod tests {
         ] {
             let v = Vehicle::from_params(&params).unwrap();
             let plan = Scenario::named(&params, scenario).unwrap().plan;
-            let mut st =
-                crate::maneuver::Stepper::new(v, plan.start, plan.initial, Options::with_rtol(1e-8))
-                    .unwrap();
+            let mut st = crate::maneuver::Stepper::new(
+                v,
+                plan.start,
+                plan.initial,
+                Options::with_rtol(1e-8),
+            )
+            .unwrap();
             let changes = plan.changes.iter().map(|c| (c.t, c.inputs));
             let mut states = Vec::new();
             st.run_plan(changes, plan.duration, |integ, sys| {
@@ -397,24 +399,36 @@ mod tests {
             let analytic = run(v.clone(), &plan, opts, None, |_| {}).unwrap();
             let mut d = Differenced(v.clone());
             d.0.inputs = plan.initial;
-            let mut st = crate::sim::Stepper::start(d, 0.0, v.start_state(&plan.start), opts)
-                .unwrap();
+            let mut st =
+                crate::sim::Stepper::start(d, 0.0, v.start_state(&plan.start), opts).unwrap();
             let changes = plan.changes.iter().map(|c| (c.t, c.inputs));
             st.run_plan(changes, plan.duration, |_, _| {}).unwrap();
             let y = st.state_at(plan.duration);
             let s = v.scales();
             for i in 0..FEEDBACK {
                 let err = (analytic.last.y[i] - y[i]).abs() / (s[i] + y[i].abs());
-                assert!(err < 20.0 * 1e-8, "{name}: state {i}: {} vs {}", analytic.last.y[i], y[i]);
+                assert!(
+                    err < 20.0 * 1e-8,
+                    "{name}: state {i}: {} vs {}",
+                    analytic.last.y[i],
+                    y[i]
+                );
             }
             let kinds = |e: &[EventRecord]| e.iter().map(|e| (e.kind, e.tank)).collect::<Vec<_>>();
-            assert_eq!(kinds(&analytic.events), kinds(&st.system.0.events), "{name}");
+            assert_eq!(
+                kinds(&analytic.events),
+                kinds(&st.system.0.events),
+                "{name}"
+            );
             let (a, f) = (analytic.stats, st.stats());
             assert!(
                 (a.steps as f64 - f.steps as f64).abs() <= 0.1 * f.steps as f64,
                 "{name}: {a:?} vs {f:?}"
             );
-            assert!(a.rhs_evaluations * 2 < f.rhs_evaluations, "{name}: {a:?} vs {f:?}");
+            assert!(
+                a.rhs_evaluations * 2 < f.rhs_evaluations,
+                "{name}: {a:?} vs {f:?}"
+            );
             eprintln!("{name}: analytic {a:?}, differences {f:?}");
         }
     }

@@ -98,17 +98,7 @@ impl Body {
         // The added mass per unit φ, and in force.
         let [b11, b33, b55] = self.added(1.0);
         let [a11, a33, a55] = self.added(im.phi);
-        let mass = Matrix3::new(
-            m + a11,
-            0.0,
-            mz,
-            0.0,
-            m + a33,
-            -mx,
-            mz,
-            -mx,
-            mp.iy + a55,
-        );
+        let mass = Matrix3::new(m + a11, 0.0, mz, 0.0, m + a33, -mx, mz, -mx, mp.iy + a55);
         let inv = mass.try_inverse().unwrap_or_else(Matrix3::zeros);
         let acc = Vector3::from(acc);
         // A column: M⁻¹ (∂r − ∂M ν̇), given ∂(C + φ D + G) (r is its negative) and ∂M.
@@ -139,10 +129,7 @@ impl Body {
             g * (mz * c - mx * s) - sl.moment_pitch,
         );
         let depth_col = column(dg_dz + (dc_dphi + damping) * dphi_dz, dm_dphi * dphi_dz);
-        let pitch_col = column(
-            dg_dth + (dc_dphi + damping) * dphi_dth,
-            dm_dphi * dphi_dth,
-        );
+        let pitch_col = column(dg_dth + (dc_dphi + damping) * dphi_dth, dm_dphi * dphi_dth);
         // The velocities: C and φ D.
         let [dd_du, dd_dw, dd_dq] = self.damping_slopes(nu);
         let phi = im.phi;
