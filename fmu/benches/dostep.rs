@@ -4,6 +4,17 @@
 //! step), against the same polling of the model in-process (the baseline) in the same run.
 //!
 //! `cargo bench -p vbs-fmu --bench dostep` (needs `cargo xtask fmu` first).
+//!
+//! Wall times on a shared machine are noisy; the stable measure of a doStep's cost is its
+//! instruction count. `VBS_DOSTEP_ONCE=1` runs the FMU once at each step (no repetitions, no
+//! in-process baseline) for callgrind, and `VBS_FMU=PATH` loads another build of the FMU
+//! (an older one, to compare):
+//!
+//! ```sh
+//! VBS_DOSTEP_ONCE=1 valgrind --tool=callgrind --callgrind-out-file=cg.out \
+//!     target/release/deps/dostep-*[^.d]
+//! callgrind_annotate --inclusive=yes cg.out | grep fmi2DoStep
+//! ```
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use fmi::fmi2::import::Fmi2Import;
@@ -93,9 +104,22 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() {
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/VbsVehicle.fmu");
+    let path = std::env::var_os("VBS_FMU").map_or_else(
+        || std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/VbsVehicle.fmu"),
+        std::path::PathBuf::from,
+    );
     let imp: Fmi2Import = fmi::import::from_path(&path).expect("run `cargo xtask fmu` first");
+    if std::env::var_os("VBS_DOSTEP_ONCE").is_some() {
+        for dt in [0.001_f64, 0.01] {
+            let (t, z) = fmu_run(&imp, dt);
+            println!(
+                "  {:>4} ms steps, once: {:.3} s, final depth {z:.6} m",
+                dt * 1e3,
+                t
+            );
+        }
+        return;
+    }
     println!("VbsVehicle, maneuver 1 (60 s), median of 7 runs after one warm-up, this machine:");
     for dt in [0.001_f64, 0.01] {
         let n = (60.0 / dt).round();
