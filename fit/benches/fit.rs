@@ -76,6 +76,10 @@ fn main() {
         sim * 1e3,
         fit_s / sim
     );
+    eprintln!(
+        "converged {} rmse {:?} starts {} warnings {:?}",
+        r.converged, r.rmse, r.starts, r.warnings
+    );
     for (k, e) in &r.estimates {
         let t = truth.get(k).unwrap();
         println!(

@@ -6,17 +6,23 @@
 use crate::log::{LogData, Series, noise_sigma};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
+use rayon::prelude::*;
 use std::cell::{Cell, RefCell};
-use vbs_model::maneuver::{CURRENT0, Start, Stepper, THETA, Vehicle, Z};
+use vbs_model::maneuver::{CURRENT0, STATES, Start, Stepper, THETA, Vehicle, Z};
 use vbs_model::ode::Options;
 use vbs_model::params::{Params, Rule, key_spec};
+use vbs_model::sim::Ended;
 
 /// Noise floors (a noise-free log still gets finite weights) [m, rad, A].
 pub const SIGMA_FLOOR: [f64; 3] = [1e-4, 1e-4, 1e-3];
 /// Relative tolerance of the simulations inside the fit.
 pub const FIT_RTOL: f64 = 1e-8;
-/// Relative step of the forward-difference Jacobian (≈ √[`FIT_RTOL`]).
-pub const FORWARD_STEP: f64 = 1e-4;
+/// Relative step of the optimiser's central-difference Jacobian: √[`FIT_RTOL`], where a
+/// forward difference would balance truncation and the simulations' tolerance; central, its
+/// truncation is second order and far below (a forward difference's, first order, stalled the
+/// final joint stage on noise-free logs for hundreds of iterations; a central difference at
+/// [`CENTRAL_STEP`] stops short of the minimum in the narrow valley of a nearly neutral trim).
+pub const ITERATION_STEP: f64 = 1e-4;
 /// Relative step of the central-difference Jacobian to start from (≈ ∛[`FIT_RTOL`]).
 pub const CENTRAL_STEP: f64 = 2e-3;
 /// Relative tolerance of the optimiser's stop on the cost and on the step (its default,
@@ -124,46 +130,76 @@ pub struct Prediction {
     pub current: Vec<f64>,
 }
 
-/// Simulate `params` through the log's inputs, sampled where the log was.
+/// Simulate `params` through the log's inputs, sampled where the log was: the integrator
+/// stops exactly at each input change (never steps past one and goes back) and reads every
+/// sample off the dense output of the step that covers it, so the samples cost no steps and
+/// do not shorten any.
 pub fn predict(params: &Params, data: &LogData, start: Start) -> Result<Prediction, String> {
     let vehicle = Vehicle::from_params(params).map_err(|e| e.to_string())?;
     let first = data.inputs.first().map(|c| c.1).unwrap_or_default();
     let mut s = Stepper::new(vehicle, start, first, Options::with_rtol(FIT_RTOL))
         .map_err(|e| e.to_string())?;
-    // Every sample and input change, in time order (a change before a sample at its instant).
-    let mut marks: Vec<(f64, u8, usize)> = Vec::with_capacity(
-        data.depth.len() + data.pitch.len() + data.current.len() + data.inputs.len(),
-    );
-    marks.extend(
-        data.inputs
-            .iter()
-            .enumerate()
-            .skip(1)
-            .map(|(i, c)| (c.0, 0u8, i)),
-    );
+    // Every sample, in time order (signal by signal at one instant).
+    let mut samples: Vec<(f64, u8, usize)> =
+        Vec::with_capacity(data.depth.len() + data.pitch.len() + data.current.len());
     for (kind, series) in [(1u8, &data.depth), (2, &data.pitch), (3, &data.current)] {
-        marks.extend(series.t.iter().enumerate().map(|(i, t)| (*t, kind, i)));
+        samples.extend(series.t.iter().enumerate().map(|(i, t)| (*t, kind, i)));
     }
-    marks.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    samples.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let mut p = Prediction {
         depth: vec![0.0; data.depth.len()],
         pitch: vec![0.0; data.pitch.len()],
         current: vec![0.0; data.current.len()],
     };
-    for (t, kind, i) in marks {
-        if kind == 0 {
-            s.cover(t).map_err(|e| e.to_string())?;
-            s.set_inputs(t, data.inputs[i].1);
-            continue;
-        }
-        s.cover(t).map_err(|e| e.to_string())?;
-        let y = s.state_at(t);
+    let record = |p: &mut Prediction, kind: u8, i: usize, y: &vbs_model::ode::Vector<STATES>| {
         match kind {
             // The depth sensor at the CB reads the atmosphere above the surface.
             1 => p.depth[i] = y[Z].max(0.0),
             2 => p.pitch[i] = y[THETA],
             _ => p.current[i] = y[CURRENT0] + y[CURRENT0 + 3],
         }
+    };
+    let Some(&(t_last, _, _)) = samples.last() else {
+        return Ok(p);
+    };
+    let mut next = 0;
+    // Segments between input changes; a change comes before a sample at its instant.
+    let changes = data.inputs.iter().skip(1).map(|c| (c.0, Some(c.1)));
+    for (t_change, inputs) in changes.chain(std::iter::once((f64::INFINITY, None))) {
+        // Samples at or before where the integrator stands (the start, a change's instant).
+        while next < samples.len() && samples[next].0 <= s.horizon() && samples[next].0 < t_change {
+            let (t, kind, i) = samples[next];
+            record(&mut p, kind, i, &s.state_at(t));
+            next += 1;
+        }
+        if next == samples.len() {
+            break;
+        }
+        let until = t_change.min(t_last);
+        if until > s.horizon() {
+            let ended = s
+                .advance(until, |integ, _| {
+                    while next < samples.len()
+                        && samples[next].0 <= integ.t()
+                        && samples[next].0 < t_change
+                    {
+                        let (t, kind, i) = samples[next];
+                        record(&mut p, kind, i, &integ.interpolate(t));
+                        next += 1;
+                    }
+                })
+                .map_err(|e| e.to_string())?;
+            if ended == Ended::Stopped {
+                break;
+            }
+        }
+        if let Some(inputs) = inputs {
+            s.set_inputs(s.horizon().max(t_change), inputs);
+        }
+    }
+    // Anything left (a run stopped early) reads the last state.
+    for &(t, kind, i) in &samples[next..] {
+        record(&mut p, kind, i, &s.state_at(t));
     }
     Ok(p)
 }
@@ -279,29 +315,70 @@ impl<'a> Problem<'a> {
         Some(weighted(&pred, self.data, self.sigma))
     }
 
-    /// Jacobian of the residuals in x by forward differences (for the optimiser's
-    /// iterations), steps [`FORWARD_STEP`] relative to x (at least absolute): about √ε for
-    /// the simulations' tolerance ε.
+    /// Jacobian of the residuals in x by central differences (for the optimiser's
+    /// iterations), steps [`ITERATION_STEP`] relative to x (at least absolute), the columns'
+    /// simulations in parallel ([`Problem::residuals_many`]). Twice the simulations of forward
+    /// differences a Jacobian, in 1.5 times their time on two cores for three parameters; and
+    /// far fewer iterations: 24 → 5 for the 3-parameter fit of the bench, 261 → 4 for the
+    /// noise-free 6-parameter one (`r0` is not needed).
     pub fn jacobian_at(&self, x: &DVector<f64>, r0: &DVector<f64>) -> Option<DMatrix<f64>> {
+        let columns: Vec<(usize, f64)> = (0..x.len())
+            .map(|k| (k, ITERATION_STEP * x[k].abs().max(1.0)))
+            .collect();
         let mut j = DMatrix::zeros(r0.len(), x.len());
-        for k in 0..x.len() {
-            let h = FORWARD_STEP * x[k].abs().max(1.0);
-            let mut xp = x.clone();
-            xp[k] += h;
-            let rp = self.residuals_at(&xp)?;
-            j.set_column(k, &((rp - r0) / h));
+        for (k, col) in self.central(x, &columns).into_iter().enumerate() {
+            j.set_column(k, &col?);
         }
         Some(j)
+    }
+
+    /// Weighted residuals at each of `points`, the simulations in parallel (rayon): the
+    /// parameter sets and starts are built here (a floating start solves for its pose), the
+    /// simulations counted and reported in order, then simulated on every core.
+    pub fn residuals_many(&self, points: &[DVector<f64>]) -> Vec<Option<DVector<f64>>> {
+        let runs: Vec<Option<(Params, Start)>> = points
+            .iter()
+            .map(|x| {
+                let p = self.params_at(x)?;
+                let n = self.simulations.get() + 1;
+                self.simulations.set(n);
+                (self.progress)(n);
+                let start = self.start_at(x, &p)?;
+                Some((p, start))
+            })
+            .collect();
+        let (data, sigma) = (self.data, self.sigma);
+        runs.par_iter()
+            .map(|run| {
+                let (p, start) = run.as_ref()?;
+                let pred = predict(p, data, *start).ok()?;
+                Some(weighted(&pred, data, sigma))
+            })
+            .collect()
     }
 }
 
 impl Problem<'_> {
-    fn central(&self, x: &DVector<f64>, k: usize, h: f64) -> Option<DVector<f64>> {
-        let mut xp = x.clone();
-        xp[k] += h;
-        let mut xm = x.clone();
-        xm[k] -= h;
-        Some((self.residuals_at(&xp)? - self.residuals_at(&xm)?) / (2.0 * h))
+    /// Central-difference columns: for each `(k, h)`, `(r(x + h e_k) − r(x − h e_k)) / 2h`,
+    /// all the simulations in parallel.
+    fn central(&self, x: &DVector<f64>, columns: &[(usize, f64)]) -> Vec<Option<DVector<f64>>> {
+        let mut points = Vec::with_capacity(2 * columns.len());
+        for &(k, h) in columns {
+            for sign in [1.0, -1.0] {
+                let mut xp = x.clone();
+                xp[k] += sign * h;
+                points.push(xp);
+            }
+        }
+        let rs = self.residuals_many(&points);
+        columns
+            .iter()
+            .zip(rs.chunks(2))
+            .map(|(&(_, h), pair)| match pair {
+                [Some(rp), Some(rm)] => Some((rp - rm) / (2.0 * h)),
+                _ => None,
+            })
+            .collect()
     }
 
     /// The Jacobian at the optimum for the covariance, by central differences with a step
@@ -309,30 +386,55 @@ impl Problem<'_> {
     /// [`CENTRAL_STEP`] is compared with one twice as long; while the two disagree by more
     /// than 1e-4 (truncation, as where the buoyancy moves a nearly neutral vehicle) the step
     /// is quartered, as long as that brings successive columns closer (below that the
-    /// simulations' tolerance takes over).
+    /// simulations' tolerance takes over). The columns are refined together, their
+    /// simulations in parallel.
     pub fn covariance_jacobian(&self, x: &DVector<f64>) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
         let m = self.data.depth.len() + self.data.pitch.len() + self.data.current.len();
-        let mut j = DMatrix::zeros(m, x.len());
-        let mut e = DMatrix::zeros(m, x.len());
-        for k in 0..x.len() {
-            let mut h = CENTRAL_STEP * x[k].abs().max(1.0);
-            let mut col = self.central(x, k, h)?;
-            let mut err = (&col - self.central(x, k, 2.0 * h)?) / 3.0;
-            for _ in 0..5 {
-                if err.norm() <= 1e-4 * col.norm() {
-                    break;
-                }
-                let finer = self.central(x, k, h / 4.0)?;
-                let d = (&finer - &col) / 3.0;
-                if d.norm() >= err.norm() {
-                    break;
-                }
-                h /= 4.0;
-                col = finer;
-                err = d;
+        let n = x.len();
+        let mut h: Vec<f64> = x
+            .iter()
+            .map(|xk| CENTRAL_STEP * xk.abs().max(1.0))
+            .collect();
+        let first: Vec<(usize, f64)> = (0..n).flat_map(|k| [(k, h[k]), (k, 2.0 * h[k])]).collect();
+        let mut cols = Vec::with_capacity(n);
+        let mut errs = Vec::with_capacity(n);
+        let mut r = self.central(x, &first).into_iter();
+        for _ in 0..n {
+            let (col, wide) = (r.next()??, r.next()??);
+            errs.push((&col - wide) / 3.0);
+            cols.push(col);
+        }
+        // Columns still being refined.
+        let mut open: Vec<usize> = (0..n)
+            .filter(|&k| errs[k].norm() > 1e-4 * cols[k].norm())
+            .collect();
+        for _ in 0..5 {
+            if open.is_empty() {
+                break;
             }
-            j.set_column(k, &col);
-            e.set_column(k, &err);
+            let finer: Vec<(usize, f64)> = open.iter().map(|&k| (k, h[k] / 4.0)).collect();
+            let results = self.central(x, &finer);
+            let mut still = Vec::new();
+            for (&k, finer) in open.iter().zip(results) {
+                let finer = finer?;
+                let d = (&finer - &cols[k]) / 3.0;
+                if d.norm() >= errs[k].norm() {
+                    continue;
+                }
+                h[k] /= 4.0;
+                cols[k] = finer;
+                errs[k] = d;
+                if errs[k].norm() > 1e-4 * cols[k].norm() {
+                    still.push(k);
+                }
+            }
+            open = still;
+        }
+        let mut j = DMatrix::zeros(m, n);
+        let mut e = DMatrix::zeros(m, n);
+        for k in 0..n {
+            j.set_column(k, &cols[k]);
+            e.set_column(k, &errs[k]);
         }
         Some((j, e))
     }

@@ -662,10 +662,17 @@ pub struct RunResult {
     pub stats: Stats,
     /// Wall time of the integration alone (not start-up, not output) [s].
     pub wall_time_s: f64,
+    /// Wall time of the output: the derived outputs of every sample, computed after the
+    /// integration from the states and modes it read off the dense output [s].
+    pub output_time_s: f64,
 }
 
 /// Simulate `vehicle` through `plan`, sampling every `output_interval` if given;
 /// `progress(t)` is called now and then (every 0.1 s of wall time) with the simulated time.
+///
+/// The integration only reads each sample's state off the dense output (and keeps the modes
+/// and inputs of its step); the derived outputs are computed afterwards, so that
+/// `wall_time_s` is the integration's and `output_time_s` the output's.
 pub fn run(
     vehicle: Vehicle,
     plan: &Plan,
@@ -674,41 +681,55 @@ pub fn run(
     mut progress: impl FnMut(f64),
 ) -> Result<RunResult, SimError> {
     let mut st = Stepper::new(vehicle, plan.start, plan.initial, opts)?;
-    let mut samples = Vec::new();
+    let mut read: Vec<(f64, Vector<STATES>, Modes, Inputs)> = Vec::new();
     let mut grid = output_interval.map(Grid::new);
-    let sample = |v: &Vehicle, t: f64, y: Vector<STATES>| Sample {
-        t,
-        y,
-        inputs: v.inputs,
-        out: v.outputs(&y),
-    };
     if grid.is_some() {
-        samples.push(sample(&st.system, 0.0, st.state_at(0.0)));
+        let v = &st.system;
+        read.push((0.0, st.state_at(0.0), v.modes, v.inputs));
     }
-    let mut output_time = std::time::Duration::ZERO;
     let clock = std::time::Instant::now();
     let mut last_progress = clock;
+    let mut steps = 0u32;
     let changes = plan.changes.iter().map(|c| (c.t, c.inputs));
     st.run_plan(changes, plan.duration, |integ, v| {
-        let t0 = std::time::Instant::now();
         if let Some(g) = grid.as_mut() {
             g.take_until(integ.t(), |t| {
-                samples.push(sample(v, t, integ.interpolate(t)))
+                read.push((t, integ.interpolate(t), v.modes, v.inputs))
             });
         }
-        if t0.duration_since(last_progress).as_secs_f64() > 0.1 {
-            last_progress = t0;
-            progress(integ.t());
+        // The clock now and then only: a step takes microseconds.
+        steps = steps.wrapping_add(1);
+        if steps % 64 == 0 {
+            let now = std::time::Instant::now();
+            if now.duration_since(last_progress).as_secs_f64() > 0.1 {
+                last_progress = now;
+                progress(integ.t());
+            }
         }
-        output_time += t0.elapsed();
     })?;
-    let wall_time_s = (clock.elapsed() - output_time).as_secs_f64();
+    let wall_time_s = clock.elapsed().as_secs_f64();
     let t = st.horizon();
     progress(t);
-    let last = sample(&st.system, t, st.state_at(t));
+    let clock = std::time::Instant::now();
+    let mut sys = st.system.clone();
+    let mut sample = |t: f64, y: Vector<STATES>, modes: Modes, inputs: Inputs| {
+        sys.restore(modes, inputs);
+        Sample {
+            t,
+            y,
+            inputs,
+            out: sys.outputs(&y),
+        }
+    };
+    let mut samples: Vec<Sample> = read
+        .into_iter()
+        .map(|(t, y, modes, inputs)| sample(t, y, modes, inputs))
+        .collect();
+    let last = sample(t, st.state_at(t), st.system.modes, st.system.inputs);
     if grid.is_some() && samples.last().is_none_or(|s| s.t < last.t) {
         samples.push(last);
     }
+    let output_time_s = clock.elapsed().as_secs_f64();
     let stats = st.stats();
     Ok(RunResult {
         samples,
@@ -716,6 +737,7 @@ pub fn run(
         events: st.system.events,
         stats,
         wall_time_s,
+        output_time_s,
     })
 }
 

@@ -61,6 +61,8 @@ struct Solver {
     rhs_evaluations: u64,
     jacobians: u64,
     wall_time_s: f64,
+    /// The outputs derived at the samples, after the integration (0 without `--out`).
+    output_time_s: f64,
 }
 
 /// Where the output goes, by extension.
@@ -274,6 +276,7 @@ pub(crate) fn report(s: &Scenario, r: &RunResult, rtol: f64, output: Option<Stri
             rhs_evaluations: r.stats.rhs_evaluations,
             jacobians: r.stats.jacobians,
             wall_time_s: r.wall_time_s,
+            output_time_s: r.output_time_s,
         },
         output,
     }
