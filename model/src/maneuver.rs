@@ -10,12 +10,14 @@ use crate::actuator::{
     Actuator, EventKind, Feed, MotorEval, PUMP_SLOTS, PumpModes, Rotor, TANK_SLOTS, TankModes,
 };
 use crate::events::EventRecord;
-use crate::ode::{Dynamics, Options, Stats, Vector};
+use crate::ode::{Dynamics, Matrix, Options, Stats, Vector};
 use crate::params::{Params, Tank, Topology};
 use crate::sim::{Flow, Grid, Hybrid, SimError, cut_voltage};
 use crate::surface::{self, MAX_SPHERES};
 use crate::vehicle::{Body, FloatError, VehicleError};
 use crate::words::{Reader, Words};
+
+mod jacobian;
 
 /// Number of states.
 pub const STATES: usize = 14;
@@ -41,6 +43,24 @@ pub const CURRENT0: usize = 7;
 pub const VOLUME0: usize = 8;
 /// Index of pump p's electrical energy: `ENERGY0 + p`.
 pub const ENERGY0: usize = 12;
+
+/// See [`Dynamics::elimination_order`] for [`Vehicle`].
+const ELIMINATION_ORDER: [usize; STATES] = [
+    CURRENT0,
+    OMEGA0,
+    CURRENT0 + 3,
+    OMEGA0 + 3,
+    X,
+    Z,
+    THETA,
+    U,
+    W,
+    Q,
+    VOLUME0,
+    VOLUME0 + 3,
+    ENERGY0,
+    ENERGY0 + 1,
+];
 
 /// Event slots: pumps (2 × 2), tanks (2 × 3), surface crossings of the fore tank, the aft
 /// tank and the CB, and the spheres' wet/dry kinks (2 × [`MAX_SPHERES`]).
@@ -222,7 +242,14 @@ impl Vehicle {
 
     #[inline]
     fn feeds(&self, y: &Vector<STATES>) -> ([f64; 2], [Feed; 2]) {
-        let zt = self.body.tank_depths(y[Z], y[THETA]);
+        let (s, c) = y[THETA].sin_cos();
+        self.feeds_at(y, s, c)
+    }
+
+    /// [`Vehicle::feeds`] with the pitch given as `(sin θ, cos θ)`.
+    #[inline]
+    fn feeds_at(&self, y: &Vector<STATES>, s: f64, c: f64) -> ([f64; 2], [Feed; 2]) {
+        let zt = self.body.tank_depths_at(y[Z], s, c);
         let vw = Self::water(y);
         (
             zt,
@@ -307,7 +334,8 @@ impl Vehicle {
 
 impl Dynamics<STATES, SLOTS> for Vehicle {
     fn rhs(&self, y: &Vector<STATES>, dy: &mut Vector<STATES>) {
-        let (_, feeds) = self.feeds(y);
+        let (s, c) = y[THETA].sin_cos();
+        let (_, feeds) = self.feeds_at(y, s, c);
         let motors = self.motors(y, &feeds);
         let inflow = self.inflows(&motors);
         for p in 0..2 {
@@ -328,8 +356,9 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
                 .0;
         }
         let nu = [y[U], y[W], y[Q]];
-        let acc = self.body.accelerations(Self::water(y), y[Z], y[THETA], nu);
-        let kin = Body::kinematics(y[THETA], nu);
+        let mp = self.body.mass_properties(Self::water(y));
+        let acc = self.body.accelerations_at(&mp, y[Z], s, c, nu);
+        let kin = Body::kinematics_at(s, c, nu);
         dy[X] = kin[0];
         dy[Z] = kin[1];
         dy[THETA] = kin[2];
@@ -352,8 +381,25 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
         FEEDBACK
     }
 
+    /// Each pump's current and speed first, then the body, then the tanks' water: a motor
+    /// touches the rest only through its tank's pressures (the depth, the pitch, the water),
+    /// so eliminating it first fills nothing in and the factors stay sparse. The water goes
+    /// last so that a tank whose bladder is empty (its row is the diagonal alone) is never
+    /// swapped into another row by the pivoting: its stages stay exactly 0, and so does its
+    /// water, as with the states' own order.
+    fn elimination_order(&self) -> Option<[usize; STATES]> {
+        Some(ELIMINATION_ORDER)
+    }
+
+    /// Analytic (`maneuver::jacobian`): no right-hand-side evaluations.
+    fn jacobian(&self, y: &Vector<STATES>, f0: &Vector<STATES>, jac: &mut Matrix<STATES>) -> u64 {
+        self.analytic_jacobian(y, f0, jac);
+        0
+    }
+
     fn event_functions(&self, y: &Vector<STATES>, g: &mut [f64; SLOTS]) {
-        let (zt, feeds) = self.feeds(y);
+        let (s, c) = y[THETA].sin_cos();
+        let (zt, feeds) = self.feeds_at(y, s, c);
         for p in 0..2 {
             let gs = &mut g[PUMP_SLOTS * p..PUMP_SLOTS * (p + 1)];
             match self.destination(p) {
@@ -383,7 +429,6 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
         for (j, d) in [zt[0], zt[1], y[Z]].into_iter().enumerate() {
             g[SURFACE_SLOT0 + j] = if self.modes.above[j] { -d } else { d };
         }
-        let (s, c) = y[THETA].sin_cos();
         surface::kink_functions(
             &self.body.spheres,
             &self.modes.wet,
@@ -617,10 +662,17 @@ pub struct RunResult {
     pub stats: Stats,
     /// Wall time of the integration alone (not start-up, not output) [s].
     pub wall_time_s: f64,
+    /// Wall time of the output: the derived outputs of every sample, computed after the
+    /// integration from the states and modes it read off the dense output [s].
+    pub output_time_s: f64,
 }
 
 /// Simulate `vehicle` through `plan`, sampling every `output_interval` if given;
 /// `progress(t)` is called now and then (every 0.1 s of wall time) with the simulated time.
+///
+/// The integration only reads each sample's state off the dense output (and keeps the modes
+/// and inputs of its step); the derived outputs are computed afterwards, so that
+/// `wall_time_s` is the integration's and `output_time_s` the output's.
 pub fn run(
     vehicle: Vehicle,
     plan: &Plan,
@@ -629,41 +681,55 @@ pub fn run(
     mut progress: impl FnMut(f64),
 ) -> Result<RunResult, SimError> {
     let mut st = Stepper::new(vehicle, plan.start, plan.initial, opts)?;
-    let mut samples = Vec::new();
+    let mut read: Vec<(f64, Vector<STATES>, Modes, Inputs)> = Vec::new();
     let mut grid = output_interval.map(Grid::new);
-    let sample = |v: &Vehicle, t: f64, y: Vector<STATES>| Sample {
-        t,
-        y,
-        inputs: v.inputs,
-        out: v.outputs(&y),
-    };
     if grid.is_some() {
-        samples.push(sample(&st.system, 0.0, st.state_at(0.0)));
+        let v = &st.system;
+        read.push((0.0, st.state_at(0.0), v.modes, v.inputs));
     }
-    let mut output_time = std::time::Duration::ZERO;
     let clock = std::time::Instant::now();
     let mut last_progress = clock;
+    let mut steps = 0u32;
     let changes = plan.changes.iter().map(|c| (c.t, c.inputs));
     st.run_plan(changes, plan.duration, |integ, v| {
-        let t0 = std::time::Instant::now();
         if let Some(g) = grid.as_mut() {
             g.take_until(integ.t(), |t| {
-                samples.push(sample(v, t, integ.interpolate(t)))
+                read.push((t, integ.interpolate(t), v.modes, v.inputs))
             });
         }
-        if t0.duration_since(last_progress).as_secs_f64() > 0.1 {
-            last_progress = t0;
-            progress(integ.t());
+        // The clock now and then only: a step takes microseconds.
+        steps = steps.wrapping_add(1);
+        if steps.is_multiple_of(64) {
+            let now = std::time::Instant::now();
+            if now.duration_since(last_progress).as_secs_f64() > 0.1 {
+                last_progress = now;
+                progress(integ.t());
+            }
         }
-        output_time += t0.elapsed();
     })?;
-    let wall_time_s = (clock.elapsed() - output_time).as_secs_f64();
+    let wall_time_s = clock.elapsed().as_secs_f64();
     let t = st.horizon();
     progress(t);
-    let last = sample(&st.system, t, st.state_at(t));
+    let clock = std::time::Instant::now();
+    let mut sys = st.system.clone();
+    let mut sample = |t: f64, y: Vector<STATES>, modes: Modes, inputs: Inputs| {
+        sys.restore(modes, inputs);
+        Sample {
+            t,
+            y,
+            inputs,
+            out: sys.outputs(&y),
+        }
+    };
+    let mut samples: Vec<Sample> = read
+        .into_iter()
+        .map(|(t, y, modes, inputs)| sample(t, y, modes, inputs))
+        .collect();
+    let last = sample(t, st.state_at(t), st.system.modes, st.system.inputs);
     if grid.is_some() && samples.last().is_none_or(|s| s.t < last.t) {
         samples.push(last);
     }
+    let output_time_s = clock.elapsed().as_secs_f64();
     let stats = st.stats();
     Ok(RunResult {
         samples,
@@ -671,6 +737,7 @@ pub fn run(
         events: st.system.events,
         stats,
         wall_time_s,
+        output_time_s,
     })
 }
 
