@@ -23,19 +23,23 @@ DURATION = 60.0
 
 # (t_s, {output: value}): pump throttle 0-1, selector 1 fore / 0 aft, vent openings 0-1.
 # The dive from the surface: full throttle, the selector switched every 0.5 s, until a little
-# heavy (12.2 s for the pool vehicle of data/virtual_pool_vehicle.sets; a vehicle that pumps
-# less needs longer: it must leave the surface decisively, a vehicle lingering near neutral at
-# the surface makes the dive's timing, and so the fit, hang on the last drop of water).
+# heavy (12.5 s for the pool vehicle of data/virtual_pool_vehicle.sets; a vehicle that pumps
+# less needs longer). It must leave the surface decisively: stopped at 12.2 s, as this plan
+# first did, the correlation of buoyancy and pump displacement in the fit went from 0.95 to
+# 0.99 for a stop 20 ms earlier (a recorder's command latency), the vehicle lingering near
+# neutral at the surface and the dive's timing, and so the fit, hanging on the last drop of
+# water; stopped at 12.5 s it is 0.93-0.94 for any stop within 0.1 s of that.
+PUMP_STOP = 12.5
 ACTIONS = [(1.0, {"selector": 1.0, "pump": 1.0})]
 t, fore = 1.5, False
-while t < 12.15:
+while t < PUMP_STOP - 0.05:
     ACTIONS.append((round(t, 2), {"selector": 1.0 if fore else 0.0}))
     fore = not fore
     t += 0.5
 # Then pump pulses (throttles 0.4-1.0) alternating with vent pulses (openings 0.5-1.0) that
 # take the water out again, on either tank; last, both vents open and it rises.
 ACTIONS += [
-    (12.2, {"pump": 0.0}),
+    (PUMP_STOP, {"pump": 0.0}),
     (18.0, {"vent_fore": 1.0}),
     (19.4, {"vent_fore": 0.0}),
     (20.0, {"selector": 1.0, "pump": 0.6}),

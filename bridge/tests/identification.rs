@@ -187,7 +187,10 @@ fn twenty_seeded_pool_recordings_give_the_parameters_to_3_percent_with_honest_in
     let mut worst = vec![0.0f64; free.len()];
     for (seed, r, summary) in &results {
         assert!(r.converged, "seed {seed}: {:?}", r.warnings);
-        assert!(r.floating, "seed {seed}: the log's start not taken as floating");
+        assert!(
+            r.floating,
+            "seed {seed}: the log's start not taken as floating"
+        );
         assert!(
             r.warnings.is_empty(),
             "seed {seed}: {:?}; recording: {summary}",
