@@ -10,6 +10,8 @@
 
 pub mod fit;
 pub mod log;
+pub mod problem;
+pub mod uncertainty;
 
 pub use fit::{Estimate, FitOptions, FitResult, InitialFill, fit};
 pub use log::{LogData, LogError, extract};

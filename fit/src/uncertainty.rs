@@ -1,0 +1,310 @@
+//! What the log determines: standard errors and correlations from the Jacobian at the
+//! optimum, after setting aside the coordinates it does not determine (an unexcited channel, a
+//! near-null direction, an interval wider than the value), and the warnings that name them.
+
+use crate::log::LogData;
+use crate::problem::{Free, Transform};
+use nalgebra::{DMatrix, DVector};
+
+/// Correlation above which two parameters are reported as barely separated, where the
+/// correlation costs precision ([`CORRELATED_SPREAD`]).
+pub const CORRELATION_LIMIT: f64 = 0.99;
+/// Relative standard error above which a correlated pair is reported. At 0.99 a parameter's
+/// interval is 7 times as wide as it would be with its partner known; that matters when the
+/// interval is: two parameters each determined to 1e-4 of their value (the floating
+/// identification maneuver's buoyancy and pump displacement, correlated 0.96-0.997 with the
+/// recorder's command timing) are separated for any use, and the correlation is in the
+/// result's matrix for whoever wants it.
+pub const CORRELATED_SPREAD: f64 = 0.01;
+
+/// Relative singular value (of the column-scaled Jacobian) below which a direction of the
+/// parameters is a candidate for "undetermined" (a pair correlated at 0.99 gives ~0.07, at
+/// 0.999999 ~7e-4): it is
+/// undetermined when the Jacobian's sensitivity along it is within [`ERROR_MARGIN`] times the
+/// Jacobian's own numerical error along it (a product of parameters the equations only see
+/// together leaves nothing but that error).
+pub const RANK_TOLERANCE: f64 = 1e-3;
+/// See [`RANK_TOLERANCE`].
+pub const ERROR_MARGIN: f64 = 3.0;
+/// Relative singular value below which a direction is undetermined in any case.
+pub const RANK_FLOOR: f64 = 1e-8;
+
+/// Parameters of the pump and motor: seen only while the pump runs.
+pub(crate) const PUMP_KEYS: [&str; 9] = [
+    "actuator.motor_torque_constant",
+    "actuator.motor_speed_constant",
+    "actuator.motor_resistance",
+    "actuator.motor_inductance",
+    "actuator.inertia",
+    "actuator.viscous_damping",
+    "actuator.pump_displacement",
+    "actuator.volumetric_efficiency",
+    "actuator.tubing_area",
+];
+/// Parameters of the vent: seen only while a vent is open.
+pub(crate) const VENT_KEYS: [&str; 3] = [
+    "actuator.nozzle_efficiency",
+    "actuator.vent_ratio_max",
+    "actuator.tank_area",
+];
+
+/// Why `key`'s channel is not excited by the log's inputs, if it is not.
+pub(crate) fn unexcited_channel(key: &str, data: &LogData) -> Option<String> {
+    let pump_runs = data
+        .inputs
+        .iter()
+        .any(|(_, u)| u.voltage.iter().any(|v| *v > 0.0));
+    let vent_opens = data
+        .inputs
+        .iter()
+        .any(|(_, u)| u.vent_ratio.iter().any(|k| *k > 0.0));
+    if PUMP_KEYS.contains(&key) && !pump_runs {
+        return Some(format!(
+            "the pump never runs in this log (every voltage in {} is 0), and the pump and motor show only while it runs",
+            data.input_source
+        ));
+    }
+    if VENT_KEYS.contains(&key) && !vent_opens {
+        return Some(format!(
+            "no vent opens in this log (every vent ratio in {} is 0), and the vent shows only while one is open",
+            data.input_source
+        ));
+    }
+    None
+}
+
+/// Standard errors, correlations and identifiability warnings from the Jacobian.
+pub(crate) struct Uncertainty {
+    pub(crate) std_error: Vec<Option<f64>>,
+    pub(crate) correlation: DMatrix<f64>,
+    pub(crate) warnings: Vec<String>,
+}
+
+/// From the residuals' Jacobian in the optimiser's coordinates `jx` at `x` and the residual
+/// variance `s2`: covariance `s2 (JᵀJ)⁻¹` in physical units, after setting aside the
+/// coordinates the log does not determine (no excitation: a zero column; not separable: a
+/// near-null direction of the column-scaled Jacobian; or a standard error larger than the
+/// value itself).
+pub(crate) fn uncertainty(
+    free: &[Free],
+    x: &DVector<f64>,
+    jx: &DMatrix<f64>,
+    jerr: &DMatrix<f64>,
+    s2: f64,
+    unexcited: &[Option<String>],
+) -> Uncertainty {
+    let (m, n) = jx.shape();
+    let names: Vec<&str> = free.iter().map(|f| f.key.as_str()).collect();
+    // Columns in physical units: J_p = J_x / (dp/dx).
+    let slopes: Vec<f64> = free
+        .iter()
+        .zip(x.iter())
+        .map(|(f, xi)| f.transform.slope(*xi))
+        .collect();
+    let mut warnings = Vec::new();
+    let norms: Vec<f64> = (0..n).map(|k| jx.column(k).norm()).collect();
+    let scale = norms.iter().cloned().fold(0.0, f64::max);
+    let mut undetermined = vec![false; n];
+    for k in 0..n {
+        if let Some(why) = &unexcited[k] {
+            undetermined[k] = true;
+            warnings.push(format!("{}: no excitation — {why}", names[k]));
+            continue;
+        }
+        if norms[k] <= 1e-9 * scale.max(1e-300) || norms[k] == 0.0 {
+            undetermined[k] = true;
+            warnings.push(format!(
+                "{}: no excitation — the log's depth, pitch and current do not change with it (is its part of the system exercised?)",
+                names[k]
+            ));
+        }
+    }
+    // Column-scaled Jacobian of the excited coordinates; its near-null directions are the
+    // combinations the log does not determine.
+    loop {
+        let live: Vec<usize> = (0..n).filter(|k| !undetermined[*k]).collect();
+        if live.is_empty() {
+            break;
+        }
+        let js = DMatrix::from_fn(m, live.len(), |i, j| jx[(i, live[j])] / norms[live[j]]);
+        let es = DMatrix::from_fn(m, live.len(), |i, j| jerr[(i, live[j])] / norms[live[j]]);
+        let svd = js.svd(false, true);
+        let smax = svd.singular_values.max();
+        let Some(vt) = &svd.v_t else { break };
+        let mut found = false;
+        for (i, sv) in svd.singular_values.iter().enumerate() {
+            // The log's sensitivity along this direction, against the Jacobian's error along it.
+            let v = vt.row(i).transpose();
+            let error = (&es * &v).norm();
+            if *sv < RANK_FLOOR * smax
+                || (*sv < RANK_TOLERANCE * smax && *sv < ERROR_MARGIN * error)
+            {
+                let involved: Vec<usize> = (0..live.len())
+                    .filter(|&j| vt[(i, j)].abs() > 0.1)
+                    .map(|j| live[j])
+                    .collect();
+                if involved.is_empty() {
+                    continue;
+                }
+                warnings.push(format!(
+                    "{}: not separable from this log — only a combination of them is determined (the Jacobian is rank-deficient)",
+                    involved.iter().map(|&k| names[k]).collect::<Vec<_>>().join(", ")
+                ));
+                for k in involved {
+                    undetermined[k] = true;
+                }
+                found = true;
+            }
+        }
+        if !found {
+            break;
+        }
+    }
+    let mut cov = DMatrix::from_element(n, n, f64::NAN);
+    // Invert the normal matrix of the determined coordinates; a coordinate whose standard
+    // error exceeds its value (or its whole range) is undetermined too, and the rest is
+    // inverted again without it.
+    loop {
+        let det: Vec<usize> = (0..n).filter(|k| !undetermined[*k]).collect();
+        cov.fill(f64::NAN);
+        if det.is_empty() {
+            break;
+        }
+        let jd = DMatrix::from_fn(m, det.len(), |i, j| jx[(i, det[j])] / norms[det[j]]);
+        let Some(inv) = (jd.transpose() * &jd).try_inverse() else {
+            warnings.push(format!(
+                "{}: the normal matrix is singular — none of them is determined",
+                det.iter().map(|&k| names[k]).collect::<Vec<_>>().join(", ")
+            ));
+            for k in det {
+                undetermined[k] = true;
+            }
+            break;
+        };
+        for (a, &ka) in det.iter().enumerate() {
+            for (b, &kb) in det.iter().enumerate() {
+                cov[(ka, kb)] =
+                    s2 * inv[(a, b)] / (norms[ka] * norms[kb]) * slopes[ka] * slopes[kb];
+            }
+        }
+        let mut dropped = false;
+        for &k in &det {
+            let se = cov[(k, k)].sqrt();
+            let value = free[k].transform.to_p(x[k]);
+            let vague = match free[k].transform {
+                Transform::Log | Transform::Logit => se > value.abs(),
+                Transform::Linear(_) => false,
+            };
+            if !se.is_finite() || vague {
+                warnings.push(format!(
+                    "{}: the log does not determine it (standard error {se:.3e} against a value of {value:.4e})",
+                    names[k]
+                ));
+                undetermined[k] = true;
+                dropped = true;
+            }
+        }
+        if !dropped {
+            break;
+        }
+    }
+    let mut correlation = DMatrix::from_element(n, n, f64::NAN);
+    for a in 0..n {
+        for b in 0..n {
+            if !undetermined[a] && !undetermined[b] {
+                correlation[(a, b)] = cov[(a, b)] / (cov[(a, a)] * cov[(b, b)]).sqrt();
+            }
+        }
+    }
+    for a in 0..n {
+        for b in a + 1..n {
+            let spread = |k: usize| cov[(k, k)].sqrt() / free[k].transform.to_p(x[k]).abs();
+            let worst = spread(a).max(spread(b));
+            if correlation[(a, b)].abs() > CORRELATION_LIMIT
+                && (worst.is_nan() || worst > CORRELATED_SPREAD)
+            {
+                warnings.push(format!(
+                    "{} and {}: correlation {:.4} — the log barely separates them (relative standard error up to {:.2} %)",
+                    names[a],
+                    names[b],
+                    correlation[(a, b)],
+                    100.0 * worst
+                ));
+            }
+        }
+    }
+    let std_error = (0..n)
+        .map(|k| {
+            if undetermined[k] {
+                None
+            } else {
+                Some(cov[(k, k)].sqrt())
+            }
+        })
+        .collect();
+    Uncertainty {
+        std_error,
+        correlation,
+        warnings,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::problem::Target;
+
+    /// Two parameters of value 1 (log transform: x = 0) whose Jacobian columns are nearly
+    /// parallel (correlation of the estimates about −0.9987), their residual variance `s2`.
+    fn correlated_pair(s2: f64) -> Uncertainty {
+        let free: Vec<Free> = ["a.one", "a.two"]
+            .iter()
+            .map(|k| Free {
+                key: k.to_string(),
+                target: Target::Param(k.to_string()),
+                transform: Transform::Log,
+                initial: 1.0,
+            })
+            .collect();
+        let m = 200;
+        let jx = DMatrix::from_fn(m, 2, |i, j| {
+            let u = (i as f64 * 0.1).sin();
+            u + if j == 1 {
+                0.05 * (i as f64 * 0.37).cos()
+            } else {
+                0.0
+            }
+        });
+        let jerr = DMatrix::zeros(m, 2);
+        uncertainty(&free, &DVector::zeros(2), &jx, &jerr, s2, &[None, None])
+    }
+
+    #[test]
+    fn a_correlated_pair_is_warned_about_where_the_correlation_costs_precision() {
+        // Each estimate's standard error scales with √s2: at 1e-8 they are ~1e-3 of the
+        // values (below CORRELATED_SPREAD), at 1e-4 ~0.1 (above it, below the value itself).
+        let precise = correlated_pair(1e-8);
+        let vague = correlated_pair(1e-4);
+        for u in [&precise, &vague] {
+            let rho = u.correlation[(0, 1)];
+            assert!(rho.abs() > CORRELATION_LIMIT, "{rho}");
+            // The same correlation whatever the noise: it is the Jacobian's.
+            assert!((rho - precise.correlation[(0, 1)]).abs() < 1e-12);
+        }
+        let spread = |u: &Uncertainty| u.std_error[0].unwrap().max(u.std_error[1].unwrap());
+        assert!(spread(&precise) < CORRELATED_SPREAD, "{}", spread(&precise));
+        assert!(
+            spread(&vague) > CORRELATED_SPREAD && spread(&vague) < 1.0,
+            "{}",
+            spread(&vague)
+        );
+        assert!(precise.warnings.is_empty(), "{:?}", precise.warnings);
+        assert_eq!(vague.warnings.len(), 1, "{:?}", vague.warnings);
+        assert!(
+            vague.warnings[0].contains("a.one and a.two: correlation")
+                && vague.warnings[0].contains("barely separates them"),
+            "{:?}",
+            vague.warnings
+        );
+    }
+}
