@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
 # Long benchmarks, kept out of the test command. Prints:
 #  - criterion: a fill from empty to stall at rtol 1e-8 (model/benches/actuator.rs), the
-#    vehicle maneuvers, an FMU doStep; a 3-parameter fit of a 60 s log (fit/benches/fit.rs);
-#    the bridge's decode+MCAP throughput;
+#    vehicle maneuvers and the pool maneuvers that cross the surface against the same inputs
+#    deep under water (model/benches/maneuvers.rs), an FMU doStep; the 3-parameter and the
+#    default 6-parameter fit of a 60 s log (fit/benches/fit.rs); the bridge's decode+MCAP
+#    throughput;
+#  - vbs simulate against SciPy's Radau on the same equations (tests/bench/compare.py: each
+#    maneuver at equal accuracy, and both at rtol 1e-8), timed side by side in this run;
 #  - the wall time of every `vbs analyze` call and of `vbs figures`, median of N runs of the
 #    whole process (start-up included), measured with `date +%s%N` around each run.
 # Numbers on shared machines are noisy: compare medians within one run of this script.
@@ -11,13 +15,15 @@ cd "$(dirname "$0")/.."
 N=${N:-21}
 cargo build --release -p vbs-cli >/dev/null 2>&1
 cargo bench -p vbs-model --bench actuator -- --noplot 2>/dev/null | grep -E "^fill|time:"
-cargo bench -p vbs-model --bench maneuvers -- --noplot 2>&1 | grep -E "steps,|^maneuver|time:"
+cargo bench -p vbs-model --bench maneuvers -- --noplot 2>&1 | grep -E "steps,|^maneuver|^surface|time:"
 cargo xtask fmu >/dev/null
 cargo bench -p vbs-fmu --bench dostep 2>/dev/null | tail -3
-cargo bench -p vbs-fit --bench fit 2>/dev/null | grep -A3 "^3-parameter"
+cargo bench -p vbs-fit --bench fit 2>/dev/null | grep -E "fit, 60 s|^  "
 cargo bench -p vbs-bridge --bench record 2>/dev/null | grep -E "msg/s|messages" | tail -2 || true
 "$(./scripts/python-env.sh)" tests/fmu/bench_fmpy.py target/fmu
 vbs=./target/release/vbs
+printf '\n%s\n' "vbs simulate against SciPy's Radau (solve_ivp) on the same equations, this machine, this run"
+"$(./scripts/python-env.sh)" tests/bench/compare.py "$vbs" "$(./scripts/python-env.sh)" --n "${N_SCIPY:-5}"
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 median_ms() {
   local times=()
