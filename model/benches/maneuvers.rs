@@ -72,7 +72,10 @@ fn benches(c: &mut Criterion) {
                     .iter()
                     .filter(|e| e.kind == EventKind::Surface)
                     .count(),
-                r.samples.iter().map(|s| s.y[Z]).fold(f64::INFINITY, f64::min),
+                r.samples
+                    .iter()
+                    .map(|s| s.y[Z])
+                    .fold(f64::INFINITY, f64::min),
             );
             g.bench_function(format!("{name}_{label}"), |b| {
                 b.iter(|| {
