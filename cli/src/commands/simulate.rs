@@ -477,7 +477,7 @@ fn write_mcap(
                 name: out.name().to_string(),
                 acked: true,
             };
-            w.write(Topic::Command, lt, lt, &c)
+            w.write(Topic::Command, lt, ns(t), &c)
                 .map_err(|e| io_err(path, e))?;
         }
         // publish_time: the vehicle's clock, as SERVO_OUTPUT_RAW's time_usec gives it.
@@ -512,7 +512,7 @@ fn write_mcap(
                     e.t
                 ),
             };
-            w.write(Topic::Event, epoch + ns(e.t), epoch + ns(e.t), &ev)
+            w.write(Topic::Event, epoch + ns(e.t), ns(e.t), &ev)
                 .map_err(|e| io_err(path, e))?;
         }
         // Input changes between samples go out at their own time; one at a sample's instant
@@ -568,7 +568,8 @@ fn write_mcap(
             current_aft_a: (!shared).then_some(o.current[1]),
             signed: None,
         };
-        w.write(Topic::Pump, lt, lt, &pump)
+        // publish_time on the simulated clock, as every topic's (one clock, as the recorder's).
+        w.write(Topic::Pump, lt, ns(t), &pump)
             .map_err(|e| io_err(path, e))?;
         let mut act = actuators(u);
         // What each tank's model sees (a stall cut shows here).
@@ -589,7 +590,7 @@ fn write_mcap(
             level: Level::Info,
             text: format!("{} at t = {:.6} s", e.kind.name(), e.t),
         };
-        w.write(Topic::Event, epoch + ns(e.t), epoch + ns(e.t), &ev)
+        w.write(Topic::Event, epoch + ns(e.t), ns(e.t), &ev)
             .map_err(|e| io_err(path, e))?;
     }
     progress.finish();
