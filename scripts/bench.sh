@@ -19,7 +19,7 @@ cargo bench -p vbs-model --bench maneuvers -- --noplot 2>&1 | grep -E "steps,|^m
 cargo xtask fmu >/dev/null
 cargo bench -p vbs-fmu --bench dostep 2>/dev/null | tail -3
 cargo bench -p vbs-fit --bench fit 2>/dev/null | grep -E "fit, 60 s|^  "
-cargo bench -p vbs-bridge --bench record 2>/dev/null | grep -E "msg/s|messages" | tail -2 || true
+cargo bench -p vbs-bridge --bench record 2>/dev/null | grep -E "^record|thrpt:" | head -2 || true
 "$(./scripts/python-env.sh)" tests/fmu/bench_fmpy.py target/fmu
 vbs=./target/release/vbs
 printf '\n%s\n' "vbs simulate against SciPy's Radau (solve_ivp) on the same equations, this machine, this run"
