@@ -341,8 +341,12 @@ impl VirtualVehicle {
     /// Bytes received at vehicle time `t` (telemetry up to `t` is sent first). A GCS
     /// heartbeat among them counts before time advances to `t`: bytes that waited in the
     /// port while this process was held up (a loaded host) arrived by `t`, and the failsafe
-    /// must not trip on a heartbeat that was there in time.
+    /// must not trip on a heartbeat that was there in time. Nothing arrives before the
+    /// vehicle time already simulated: a `t` behind it is taken as that time (a command
+    /// applied earlier would rewind the model past telemetry already sent, whose samples and
+    /// the command's echo would then tell two stories).
     pub fn receive(&mut self, t: f64, bytes: &[u8]) -> Result<(), SimVehicleError> {
+        let t = t.max(self.t);
         let mut frames: Vec<(Vec<u8>, bool, u8, u8)> = Vec::new();
         self.parser.push(bytes, |it| {
             if let Item::Frame(f) = it {

@@ -15,6 +15,9 @@ pub struct PausingClock {
     speed: f64,
     paused_s: f64,
     last_tick_s: f64,
+    /// The latest time handed out: the clock never runs back (a stall found at a tick is
+    /// paused after times during it were read; the clock then stands until it catches up).
+    latest: std::cell::Cell<f64>,
 }
 
 /// A loop iteration this long [s of host time] is a stall of the host (one normally takes at
@@ -29,6 +32,7 @@ impl PausingClock {
             speed,
             paused_s: 0.0,
             last_tick_s: 0.0,
+            latest: std::cell::Cell::new(0.0),
         }
     }
 
@@ -48,9 +52,17 @@ impl PausingClock {
         self.last_tick_s = self.start.elapsed().as_secs_f64();
     }
 
-    /// Vehicle time [s].
+    /// Vehicle time [s], never less than a time it gave before.
     pub fn now(&self) -> f64 {
-        (self.start.elapsed().as_secs_f64() - self.paused_s) * self.speed
+        let t = self.at_host(self.start.elapsed().as_secs_f64());
+        self.latest.set(t);
+        t
+    }
+
+    /// Vehicle time at host time `host_s` [s since the start]: the paused stretches taken
+    /// out, and never before the latest time handed out.
+    fn at_host(&self, host_s: f64) -> f64 {
+        ((host_s - self.paused_s) * self.speed).max(self.latest.get())
     }
 }
 
@@ -113,7 +125,9 @@ pub fn run<P: Read + Write>(
         match port.read(&mut buf) {
             Ok(0) => failed = true,
             Ok(n) => {
-                // Woken by their arrival.
+                // Woken by their arrival; a stall while waiting is found before the clock is
+                // read (else the stall would run the clock on, then be paused after the fact).
+                clock.tick();
                 let t = clock.now();
                 v.receive(t, &buf[..n])?;
             }

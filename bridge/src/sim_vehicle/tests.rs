@@ -612,3 +612,61 @@ fn mavftp_is_answered_with_a_nak_and_autopilot_version_on_request() {
     }
     let _ = (THETA, Z);
 }
+
+/// A command handed over with a time behind the vehicle's (a host stall between reading the
+/// clock and reading the port) is applied at the vehicle's time: the model is not rewound past
+/// telemetry already sent, and the echo of the change carries the time it took effect.
+#[test]
+fn a_command_received_behind_the_vehicle_s_time_takes_effect_at_that_time() {
+    let cfg = SimConfig::new(Params::demo_platform().unwrap());
+    let mut v = VirtualVehicle::new(&cfg).unwrap();
+    let mut gcs = Encoder::new(GCS_SYSTEM_ID, GCS_COMPONENT_ID, None);
+    v.receive(0.5, &gcs.encode(&gcs_hb())).unwrap();
+    v.receive(0.6, &gcs.encode(&set_servo(9.0, 1900.0)))
+        .unwrap();
+    v.advance(2.0).unwrap();
+    let sent = decode_all(&v.take_output());
+    let last_attitude_ms = sent
+        .iter()
+        .filter_map(|m| match m {
+            MavMessage::ATTITUDE(a) => Some(a.time_boot_ms),
+            _ => None,
+        })
+        .max()
+        .unwrap();
+    assert!(last_attitude_ms >= 1_900, "{last_attitude_ms}");
+    // The selector to fore, "received" at 1.5 s, after the vehicle sent its 2.0 s telemetry.
+    v.receive(1.5, &gcs.encode(&set_servo(10.0, 1900.0)))
+        .unwrap();
+    assert_eq!(v.time(), 2.0);
+    let echo_us: Vec<u32> = decode_all(&v.take_output())
+        .iter()
+        .filter_map(|m| match m {
+            MavMessage::SERVO_OUTPUT_RAW(s) if s.servo10_raw == 1900 => Some(s.time_usec),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(
+        echo_us,
+        vec![2_000_000],
+        "the echo at the time the change took effect"
+    );
+    // The model went on from 2.0 s: what it sent before stays true (no rewind).
+    assert!(v.stepper.horizon() >= 2.0);
+}
+
+#[test]
+fn the_vehicle_s_clock_never_runs_back_over_a_stall() {
+    let mut c = PausingClock::start(10.0);
+    let t0 = c.now();
+    std::thread::sleep(std::time::Duration::from_millis(150));
+    // Read during the stall, before the loop's tick finds it: 1.5 s of vehicle time.
+    let during = c.now();
+    assert!(during - t0 > 1.0, "{t0} {during}");
+    c.tick(); // the stall is found and paused
+    let after = c.now();
+    assert!(after >= during, "the clock ran back: {during} then {after}");
+    std::thread::sleep(std::time::Duration::from_millis(30));
+    c.tick();
+    assert!(c.now() >= after);
+}
