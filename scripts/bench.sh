@@ -10,9 +10,33 @@
 #  - the wall time of every `vbs analyze` call and of `vbs figures`, median of N runs of the
 #    whole process (start-up included), measured with `date +%s%N` around each run.
 # Numbers on shared machines are noisy: compare medians within one run of this script.
+#
+# BASELINE=REV (a git revision, e.g. 97cd600, the code before the speed work) also builds REV in
+# a worktree of its own (target/bench-baseline, its own target directory) and runs the same
+# model and FMU benchmarks there right after this build's, so that the README's "against"
+# column is a ratio of one run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 N=${N:-21}
+if [ -n "${BASELINE:-}" ]; then
+  base=target/bench-baseline
+  [ -d "$base" ] || git worktree add --detach "$base" "$BASELINE" >/dev/null
+  git -C "$base" checkout -q --detach "$BASELINE"
+  printf '%s
+' "== this build ($(git rev-parse --short HEAD)) then the baseline ($BASELINE), one after the other"
+  for dir in . "$base"; do
+    printf '
+-- %s
+' "$(git -C "$dir" rev-parse --short HEAD)"
+    (cd "$dir" && cargo bench -p vbs-model --bench actuator -- --noplot 2>/dev/null | grep -E "^fill|time:")
+    (cd "$dir" && cargo bench -p vbs-model --bench maneuvers -- --noplot maneuver 2>&1 | grep -E "steps,|time:")
+    (cd "$dir" && cargo xtask fmu >/dev/null)
+    VBS_FMU="$(cd "$dir" && pwd)/target/fmu/VbsVehicle.fmu" cargo bench -p vbs-fmu --bench dostep 2>/dev/null | tail -2
+  done
+  printf '
+%s
+' "== the rest, this build"
+fi
 cargo build --release -p vbs-cli >/dev/null 2>&1
 cargo bench -p vbs-model --bench actuator -- --noplot 2>/dev/null | grep -E "^fill|time:"
 cargo bench -p vbs-model --bench maneuvers -- --noplot 2>&1 | grep -E "steps,|^maneuver|^surface|time:"
