@@ -506,19 +506,23 @@ const END_ANTIDERIVATIVES: (f64, f64, f64, f64) = (
     0.0,
 );
 
+/// The pieces of `[−1, 1]` on which `f(s) = α − β s` keeps its sign: the cut points and how
+/// many of them there are (2: one piece; 3: split at s* = α/β).
+pub(crate) fn strip_pieces(alpha: f64, beta: f64) -> ([f64; 3], usize) {
+    if beta != 0.0 {
+        let s_star = alpha / beta;
+        if s_star > -1.0 && s_star < 1.0 {
+            return ([-1.0, s_star, 1.0], 3);
+        }
+    }
+    ([-1.0, 1.0, 1.0], 2)
+}
+
 /// `J0 = ∫ √(1−s²) f|f| ds` and `J1 = ∫ s √(1−s²) f|f| ds` over `[−1, 1]` with
 /// `f(s) = α − β s`, in closed form: split where f changes sign (s* = α/β), and on each piece
 /// `f² = α² − 2αβ s + β² s²` against the antiderivatives of `s^k √(1−s²)`, k = 0…3.
 pub fn strip_integrals(alpha: f64, beta: f64) -> (f64, f64) {
-    let mut cuts = [-1.0, 1.0, 1.0];
-    let mut n = 2;
-    if beta != 0.0 {
-        let s_star = alpha / beta;
-        if s_star > -1.0 && s_star < 1.0 {
-            cuts = [-1.0, s_star, 1.0];
-            n = 3;
-        }
-    }
+    let (cuts, n) = strip_pieces(alpha, beta);
     let (a2, ab2, b2) = (alpha * alpha, 2.0 * alpha * beta, beta * beta);
     let (mut j0, mut j1) = (0.0, 0.0);
     for k in 0..n - 1 {

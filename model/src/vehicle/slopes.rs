@@ -30,15 +30,7 @@ pub struct AccelerationSlopes {
 /// `2 ∫ s^k √(1−s²) |f| ds` with the signs of `∂f/∂α = 1`, `∂f/∂β = −s`, in closed form from the
 /// same antiderivatives on the same pieces.
 pub fn strip_integrals_with_slopes(alpha: f64, beta: f64) -> ((f64, f64), [[f64; 2]; 2]) {
-    let mut cuts = [-1.0, 1.0, 1.0];
-    let mut n = 2;
-    if beta != 0.0 {
-        let s_star = alpha / beta;
-        if s_star > -1.0 && s_star < 1.0 {
-            cuts = [-1.0, s_star, 1.0];
-            n = 3;
-        }
-    }
+    let (cuts, n) = super::strip_pieces(alpha, beta);
     let (a2, ab2, b2) = (alpha * alpha, 2.0 * alpha * beta, beta * beta);
     let (mut j0, mut j1) = (0.0, 0.0);
     // K_k = ∫ s^k √(1−s²) |f| ds.
