@@ -18,7 +18,6 @@ use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Stdio};
 use std::rc::Rc;
 use std::sync::atomic::AtomicBool;
-use vbs_bridge::decode::LinkModel;
 use vbs_bridge::frame::{Encoder, FrameParser, Item};
 use vbs_bridge::plan::{FailureKind, Plan};
 use vbs_bridge::record::{
@@ -26,24 +25,7 @@ use vbs_bridge::record::{
 };
 use vbs_bridge::sim_vehicle::{SimConfig, VirtualVehicle};
 use vbs_model::params::Params;
-use vbs_telemetry::{FileMetadata, Log, Topic, read_log};
-
-const EPOCH: u64 = 1_765_000_000_000_000_000;
-
-fn model() -> LinkModel {
-    LinkModel::from_params(&Params::demo_platform().unwrap(), None)
-}
-
-fn meta() -> FileMetadata {
-    FileMetadata {
-        version: "test".into(),
-        port: "memory".into(),
-        baud: "0".into(),
-        output_map: model().map.to_json(),
-        params: "demo".into(),
-        ..FileMetadata::default()
-    }
-}
+use vbs_telemetry::{Log, Topic, read_log};
 
 fn session<C: vbs_bridge::record::Connector>(
     cfg: RecorderConfig,

@@ -18,24 +18,7 @@ use vbs_bridge::record::{Recorder, RecorderConfig, SessionOptions, Summary, run_
 use vbs_bridge::signing::SigningKey;
 use vbs_bridge::sim_vehicle::{SimConfig, VirtualVehicle};
 use vbs_model::params::Params;
-use vbs_telemetry::{FileMetadata, Log, Topic, read_log};
-
-const EPOCH: u64 = 1_765_000_000_000_000_000;
-
-fn model() -> LinkModel {
-    LinkModel::from_params(&Params::demo_platform().unwrap(), None)
-}
-
-fn meta() -> FileMetadata {
-    FileMetadata {
-        version: "test".into(),
-        port: "memory".into(),
-        baud: "0".into(),
-        output_map: model().map.to_json(),
-        params: "demo".into(),
-        ..FileMetadata::default()
-    }
-}
+use vbs_telemetry::{Log, Topic, read_log};
 
 fn attitude(k: u32) -> MavMessage {
     MavMessage::ATTITUDE(ATTITUDE_DATA {

@@ -94,14 +94,7 @@ pub fn run<P: Read + Write>(
                 let at = empty_at.max(v.time());
                 v.receive(at, &buf[..n])?;
             }
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
-                ) =>
-            {
-                empty_at = clock.now();
-            }
+            Err(e) if nothing_waiting(&e) => empty_at = clock.now(),
             Err(_) => failed = true,
         }
         let t = clock.now();
@@ -131,14 +124,7 @@ pub fn run<P: Read + Write>(
                 let t = clock.now();
                 v.receive(t, &buf[..n])?;
             }
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
-                ) =>
-            {
-                empty_at = clock.now();
-            }
+            Err(e) if nothing_waiting(&e) => empty_at = clock.now(),
             Err(_) => failed = true,
         }
         if failed {
@@ -159,4 +145,12 @@ pub fn run<P: Read + Write>(
         }
     }
     Ok(())
+}
+
+/// A read that found the port empty (its timeout ran out, or a signal cut it short).
+fn nothing_waiting(e: &std::io::Error) -> bool {
+    matches!(
+        e.kind(),
+        ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
+    )
 }

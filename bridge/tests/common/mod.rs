@@ -7,8 +7,11 @@ use std::collections::VecDeque;
 use std::io::{Cursor, ErrorKind, Read, Seek, SeekFrom, Write};
 use std::path::PathBuf;
 use std::rc::Rc;
+use vbs_bridge::decode::LinkModel;
 use vbs_bridge::record::{Clock, Connector};
 use vbs_bridge::sim_vehicle::VirtualVehicle;
+use vbs_model::params::Params;
+use vbs_telemetry::FileMetadata;
 
 /// A clock that only moves when told (sleeps and read timeouts advance it).
 #[derive(Clone, Default)]
@@ -227,4 +230,24 @@ pub fn tempdir(name: &str) -> PathBuf {
     ));
     std::fs::create_dir_all(&d).unwrap();
     d
+}
+
+/// The log time of the in-memory sessions' start [ns since the Unix epoch].
+pub const EPOCH: u64 = 1_765_000_000_000_000_000;
+
+/// The demo platform's link (its output map and what a pulse width means).
+pub fn model() -> LinkModel {
+    LinkModel::from_params(&Params::demo_platform().unwrap(), None)
+}
+
+/// The file metadata of an in-memory recording.
+pub fn meta() -> FileMetadata {
+    FileMetadata {
+        version: "test".into(),
+        port: "memory".into(),
+        baud: "0".into(),
+        output_map: model().map.to_json(),
+        params: "demo".into(),
+        ..FileMetadata::default()
+    }
 }
