@@ -1,89 +1,135 @@
 //! The step's linear algebra: the Jacobian in the system's elimination order, and its
 //! sparse LU decomposition.
+//!
+//! Sparsity is kept as one bit mask per column (bit `i` set: row `i` may be nonzero), so that
+//! the elimination and the substitutions visit the nonzero entries alone, in ascending row
+//! order, without scanning zeros or branching on them.
 
 use super::{Matrix, Vector, arr};
 
-/// A matrix with its rows and columns in an elimination order ([`Dynamics::elimination_order`]),
-/// by columns: the Jacobian of a step, permuted once and factored at every step size tried.
-#[derive(Clone, Copy, Debug)]
-pub struct Permuted<const N: usize> {
-    /// `cols[j][i]` = entry `(order[i], order[j])` of the matrix.
-    cols: [[f64; N]; N],
-    /// The order: a permutation of `0..nf`, then the identity.
-    order: [usize; N],
-}
+/// The set bits of a mask, lowest first.
+#[derive(Clone, Copy)]
+struct Bits(u64);
 
-impl<const N: usize> Permuted<N> {
-    /// `a` in the order `order` (the identity where it is `None` or not a permutation of
-    /// `0..nf` followed by `nf..N`).
-    pub fn new(a: &Matrix<N>, nf: usize, order: Option<[usize; N]>) -> Self {
-        let nf = nf.min(N);
-        let mut ord = [0usize; N];
-        for (i, o) in ord.iter_mut().enumerate() {
-            *o = i;
+impl Iterator for Bits {
+    type Item = usize;
+    #[inline(always)]
+    fn next(&mut self) -> Option<usize> {
+        if self.0 == 0 {
+            return None;
         }
-        let a = &a.data.0;
-        let Some(order) = order else {
-            return Self {
-                cols: *a,
-                order: ord,
-            };
-        };
-        let mut seen = [false; N];
-        let valid = order.iter().enumerate().all(|(i, &o)| {
-            let ok = o < N && !seen[o] && (i < nf) == (o < nf);
-            if o < N {
-                seen[o] = true;
-            }
-            ok
-        });
-        if !valid {
-            return Self {
-                cols: *a,
-                order: ord,
-            };
-        }
-        let mut cols = [[0.0; N]; N];
-        for (col, &oj) in cols.iter_mut().zip(&order) {
-            for (v, &oi) in col.iter_mut().zip(&order) {
-                *v = a[oj][oi];
-            }
-        }
-        Self { cols, order }
+        let i = self.0.trailing_zeros() as usize;
+        self.0 &= self.0 - 1;
+        Some(i)
     }
 }
 
-/// An LU decomposition with partial pivoting of a small matrix (Doolittle, right-looking, in
-/// place), that uses the matrix's zeros. With `nf` feedback components the matrix
-/// `W = I/(γh) − J` has zero entries in its trailing columns off the diagonal (quadratures), so
-/// only the leading `nf × nf` block is factored and the trailing rows are solved by
-/// substitution. The leading block is factored in an elimination order the system chooses
-/// ([`Dynamics::elimination_order`]: a symmetric permutation, pivoting still partial on top of
-/// it); where the order keeps the factors sparse (the vehicle's fast actuator states first:
-/// each couples to the body through a few entries only), elimination steps skip the zero
-/// multipliers and zero pivot-row entries, and the substitutions run over each column's
-/// nonzero entries alone. Skipping zeros is exact: the same products are formed, only those
-/// that would subtract zero are not. Hand-written because nalgebra's generic `lu()` on
-/// `Const<N>` needs type-level bounds that would leak into every signature here, and it uses
-/// none of that structure.
+#[inline(always)]
+fn bits(m: u64) -> Bits {
+    Bits(m)
+}
+
+/// Bits `lo..hi` set.
+#[inline(always)]
+fn range(lo: usize, hi: usize) -> u64 {
+    let upto = |n: usize| if n >= 64 { u64::MAX } else { (1u64 << n) - 1 };
+    upto(hi) & !upto(lo)
+}
+
+/// The identity order `0..N`.
+fn identity<const N: usize>() -> [usize; N] {
+    let mut ord = [0usize; N];
+    for (i, o) in ord.iter_mut().enumerate() {
+        *o = i;
+    }
+    ord
+}
+
+/// The negated matrix `−J`, by columns, with each column's nonzero rows and the order in
+/// which its components are eliminated ([`Dynamics::elimination_order`]
+/// (super::Dynamics::elimination_order)): the Jacobian of a step, prepared once and factored as
+/// `shift · I − J` at every step size tried. Nothing is moved: the factorization visits rows
+/// and columns in the order through the masks, so the copy is a straight one.
+#[derive(Clone, Copy, Debug)]
+pub struct Prepared<const N: usize> {
+    /// `cols[j][i]` = −(entry `(i, j)` of the matrix).
+    cols: [[f64; N]; N],
+    /// Per column: the rows whose entry is not zero (NaN and infinities included).
+    masks: [u64; N],
+    /// The elimination order: a permutation of `0..nf`, then the identity.
+    order: [usize; N],
+    /// Every entry finite.
+    finite: bool,
+}
+
+impl<const N: usize> Prepared<N> {
+    /// `a`, to be eliminated in the order `order` (the identity where it is `None` or not a
+    /// permutation of `0..nf` followed by `nf..N`).
+    pub fn new(a: &Matrix<N>, nf: usize, order: Option<[usize; N]>) -> Self {
+        const { assert!(N <= 64, "column patterns are 64-bit masks") };
+        let nf = nf.min(N);
+        let valid = |order: &[usize; N]| {
+            let mut seen = 0u64;
+            order.iter().enumerate().all(|(i, &o)| {
+                let ok = o < N && seen & (1 << o) == 0 && (i < nf) == (o < nf);
+                seen |= 1u64.checked_shl(o as u32).unwrap_or(0);
+                ok
+            })
+        };
+        let order = order.filter(valid).unwrap_or_else(identity);
+        let a = &a.data.0;
+        let mut cols = [[0.0; N]; N];
+        let mut finite = true;
+        for (col, src) in cols.iter_mut().zip(a) {
+            for (v, &x) in col.iter_mut().zip(src) {
+                *v = -x;
+                finite &= x.is_finite();
+            }
+        }
+        let mut masks = [0u64; N];
+        for (mask, src) in masks.iter_mut().zip(a) {
+            for (i, &x) in src.iter().enumerate() {
+                *mask |= u64::from(x != 0.0) << i;
+            }
+        }
+        Self {
+            cols,
+            masks,
+            order,
+            finite,
+        }
+    }
+}
+
+/// An LU decomposition with partial pivoting of a small matrix (right-looking, in place, the
+/// pivots' rows and columns found through index lists instead of moved), that uses the
+/// matrix's zeros. With `nf` feedback components the matrix `W = I/(γh) − J` has zero entries
+/// in its trailing columns off the diagonal (quadratures), so only the leading `nf × nf` block
+/// is factored and the trailing rows are solved by substitution. The leading block's columns
+/// are eliminated in an order the system chooses ([`Dynamics::elimination_order`]
+/// (super::Dynamics::elimination_order)), each on the largest entry among the rows not yet
+/// used (partial pivoting, the diagonal kept on a tie); where the order keeps the factors
+/// sparse (the vehicle's fast actuator states first: each couples to the body through a few
+/// entries only), the elimination and the substitutions run over each column's nonzero
+/// entries alone (its bit mask, with the fill-in added as it appears). Skipping zeros is
+/// exact: the same products are formed, only those that would subtract zero are not.
+/// Hand-written because nalgebra's generic `lu()` on `Const<N>` needs type-level bounds that
+/// would leak into every signature here, and it uses none of that structure.
 #[derive(Clone, Copy, Debug)]
 pub struct Lu<const N: usize> {
-    /// `cols[j][i]` = entry (i, j) of the factors of the permuted matrix: L below the diagonal
-    /// (unit diagonal implied), U on and above it with the diagonal holding reciprocals of the
-    /// pivots; trailing rows hold the matrix's own entries (and the reciprocal of their
-    /// diagonal).
+    /// `cols[j][i]` = entry (i, j) of the factors: the multipliers of L in the rows eliminated
+    /// by column `j`'s pivot, U in its pivot row and the rows pivoted before, the reciprocal
+    /// of the pivot at the pivot; trailing rows hold the matrix's own entries (and the
+    /// reciprocal of their diagonal).
     cols: [[f64; N]; N],
-    /// Row `i` of the factored matrix is component `source[i]` of the right-hand side.
-    source: [usize; N],
-    /// Row and column `i` of the factored matrix is component `order[i]` of the solution.
+    /// Step `k` eliminates column `order[k]` on row `pivot[k]`.
     order: [usize; N],
-    /// Per column `j`: the rows below the diagonal where L is nonzero.
-    lower: [[u8; N]; N],
-    lower_len: [u8; N],
-    /// Per column `j`: the rows above the diagonal where U is nonzero, then the trailing rows
-    /// whose entry in column `j` is nonzero.
-    upper: [[u8; N]; N],
-    upper_len: [u8; N],
+    pivot: [usize; N],
+    /// Per step `k`: the rows its multipliers eliminate (L).
+    lower: [u64; N],
+    /// Per step `k`: the rows pivoted before it, and the trailing rows, whose entry in its
+    /// column may be nonzero (U, and the trailing rows' substitution).
+    upper: [u64; N],
     nf: usize,
 }
 
@@ -95,169 +141,154 @@ impl<const N: usize> Lu<N> {
 
     /// Factor `a` whose columns `nf..N` are zero off the diagonal.
     pub fn factor_block(a: Matrix<N>, nf: usize) -> Option<Self> {
-        let mut order = [0usize; N];
-        for (i, o) in order.iter_mut().enumerate() {
-            *o = i;
-        }
-        Self::factor_ordered(a, nf, &order)
+        Self::factor_ordered(a, nf, &identity())
     }
 
     /// Factor `a` whose columns `nf..N` are zero off the diagonal, eliminating the leading
     /// components in the order `order` (a permutation of `0..nf` in its first `nf` entries and
     /// the identity after; anything else is taken as the identity).
     pub fn factor_ordered(a: Matrix<N>, nf: usize, order: &[usize; N]) -> Option<Self> {
-        let p = Permuted::new(&a, nf, Some(*order));
-        Self::factor_cols(p.cols, nf, p.order)
+        // `a` = 0·I − (−a).
+        Self::factor_shifted(&Prepared::new(&(-a), nf, Some(*order)), 0.0, nf)
     }
 
-    /// Factor `shift · I − J` (the integrator's `W`, with `shift = 1/(γh)`) for `J` permuted
-    /// once per step ([`Permuted`]), its columns `nf..N` zero off the diagonal.
+    /// Factor `shift · I − J` (the integrator's `W`, with `shift = 1/(γh)`) for `J` prepared
+    /// once per step ([`Prepared`]), its columns `nf..N` zero off the diagonal.
     #[inline]
-    pub fn factor_shifted(jac: &Permuted<N>, shift: f64, nf: usize) -> Option<Self> {
-        let mut cols = jac.cols;
-        for (j, col) in cols.iter_mut().enumerate() {
-            for v in col.iter_mut() {
-                *v = -*v;
-            }
+    pub fn factor_shifted(jac: &Prepared<N>, shift: f64, nf: usize) -> Option<Self> {
+        let mut lu = Self::empty();
+        lu.refactor_shifted(jac, shift, nf).then_some(lu)
+    }
+
+    /// A decomposition of nothing, to be filled by [`Lu::refactor_shifted`].
+    pub fn empty() -> Self {
+        Self {
+            cols: [[0.0; N]; N],
+            order: identity(),
+            pivot: identity(),
+            lower: [0; N],
+            upper: [0; N],
+            nf: 0,
+        }
+    }
+
+    /// [`Lu::factor_shifted`] in place (the integrator refactors one buffer at every step size
+    /// it tries); `false` if the matrix is singular or not finite, the buffer then unusable
+    /// until refactored.
+    #[inline]
+    pub fn refactor_shifted(&mut self, jac: &Prepared<N>, shift: f64, nf: usize) -> bool {
+        if !jac.finite || !shift.is_finite() {
+            return false;
+        }
+        self.cols = jac.cols;
+        let mut masks = jac.masks;
+        for (j, (col, mask)) in self.cols.iter_mut().zip(&mut masks).enumerate() {
             col[j] += shift;
+            *mask |= 1 << j;
         }
-        Self::factor_cols(cols, nf, jac.order)
+        self.order = jac.order;
+        self.factor_in_place(masks, nf)
     }
 
-    /// Factor the matrix whose columns are `cols`, rows and columns in the order `ord`.
+    /// Factor `self.cols` (nonzero rows `masks`) in place, eliminating its leading columns in
+    /// the order `self.order`.
     #[inline]
-    fn factor_cols(mut cols: [[f64; N]; N], nf: usize, ord: [usize; N]) -> Option<Self> {
-        const { assert!(N <= 256, "row indices are stored as u8") };
+    fn factor_in_place(&mut self, mut masks: [u64; N], nf: usize) -> bool {
         let nf = nf.min(N);
-        if !cols.iter().flatten().all(|v| v.is_finite()) {
-            return None;
-        }
-        let mut perm = [0usize; N];
-        for (i, p) in perm.iter_mut().enumerate() {
-            *p = i;
-        }
-        let mut rows = [0usize; N];
-        let mut mult = [0.0; N];
+        self.nf = nf;
+        let order = self.order;
+        let cols = &mut self.cols;
+        let leading = range(0, nf);
+        let mut free = leading;
+        let pivot = &mut self.pivot;
+        let lower = &mut self.lower;
+        let upper = &mut self.upper;
         for k in 0..nf {
-            let mut p = k;
-            let mut max = cols[k][k].abs();
-            for (i, v) in cols[k].iter().enumerate().take(nf).skip(k + 1) {
-                if v.abs() > max {
-                    max = v.abs();
-                    p = i;
+            let c = order[k];
+            let cand = masks[c] & free;
+            // Partial pivoting: the largest entry among the free rows, the diagonal on a tie
+            // (then the first in the rows' order).
+            let (mut r, mut max) = if cand & (1 << c) != 0 {
+                (c, cols[c][c].abs())
+            } else {
+                (c, 0.0)
+            };
+            for i in bits(cand) {
+                let v = cols[c][i].abs();
+                if v > max {
+                    max = v;
+                    r = i;
                 }
             }
             if max == 0.0 || !max.is_finite() {
-                return None;
+                return false;
             }
-            if p != k {
-                for col in cols.iter_mut() {
-                    col.swap(p, k);
-                }
-                perm.swap(p, k);
-            }
-            let inv_pivot = 1.0 / cols[k][k];
-            cols[k][k] = inv_pivot;
-            let mut nr = 0;
-            for (i, c) in cols[k].iter_mut().enumerate().take(nf).skip(k + 1) {
-                let v = *c;
-                if v != 0.0 {
-                    let m = v * inv_pivot;
-                    *c = m;
-                    rows[nr] = i;
-                    mult[nr] = m;
-                    nr += 1;
-                }
-            }
-            if nr == 0 {
+            upper[k] = masks[c] & !free;
+            free &= !(1 << r);
+            pivot[k] = r;
+            let inv_pivot = 1.0 / cols[c][r];
+            cols[c][r] = inv_pivot;
+            let below = cand & !(1 << r);
+            lower[k] = below;
+            if below == 0 {
                 continue;
             }
-            for col in cols[k + 1..nf].iter_mut() {
-                let u = col[k];
+            // The multipliers, also kept aside (reading them back from the column just
+            // written would stall on the stores).
+            let mut mult = [0.0; N];
+            for i in bits(below) {
+                let m = cols[c][i] * inv_pivot;
+                cols[c][i] = m;
+                mult[i] = m;
+            }
+            for &c2 in &order[k + 1..nf] {
+                let col = &mut cols[c2];
+                let u = col[r];
                 if u != 0.0 {
-                    for (&i, m) in rows[..nr].iter().zip(&mult[..nr]) {
-                        col[i] -= m * u;
+                    for i in bits(below) {
+                        col[i] -= mult[i] * u;
                     }
+                    masks[c2] |= below;
                 }
             }
         }
         for (i, col) in cols.iter_mut().enumerate().skip(nf) {
             let d = col[i];
             if d == 0.0 || !d.is_finite() {
-                return None;
+                return false;
             }
             col[i] = 1.0 / d;
         }
-        let mut lower = [[0u8; N]; N];
-        let mut lower_len = [0u8; N];
-        let mut upper = [[0u8; N]; N];
-        let mut upper_len = [0u8; N];
-        for j in 0..nf {
-            let col = &cols[j];
-            let mut n = 0;
-            for (i, v) in col.iter().enumerate().take(nf).skip(j + 1) {
-                if *v != 0.0 {
-                    lower[j][n] = i as u8;
-                    n += 1;
-                }
-            }
-            lower_len[j] = n as u8;
-            let mut n = 0;
-            for (i, v) in col.iter().enumerate() {
-                if (i < j || i >= nf) && *v != 0.0 {
-                    upper[j][n] = i as u8;
-                    n += 1;
-                }
-            }
-            upper_len[j] = n as u8;
-        }
-        let mut source = [0usize; N];
-        for (i, s) in source.iter_mut().enumerate() {
-            *s = ord[perm[i]];
-        }
-        Some(Self {
-            cols,
-            source,
-            order: ord,
-            lower,
-            lower_len,
-            upper,
-            upper_len,
-            nf,
-        })
+        true
     }
 
     /// Solve `A x = b`.
     #[inline]
     pub fn solve(&self, b: Vector<N>) -> Vector<N> {
         let nf = self.nf;
-        let b = arr(&b);
-        let mut z = [0.0; N];
-        for (zi, &s) in z.iter_mut().zip(&self.source) {
-            *zi = b[s];
-        }
-        for j in 0..nf {
-            let zj = z[j];
-            let col = &self.cols[j];
-            for &i in &self.lower[j][..self.lower_len[j] as usize] {
-                z[i as usize] -= col[i as usize] * zj;
+        // z: by rows, the right-hand side as it is eliminated.
+        let mut z = *arr(&b);
+        for k in 0..nf {
+            let col = &self.cols[self.order[k]];
+            let zr = z[self.pivot[k]];
+            for i in bits(self.lower[k]) {
+                z[i] -= col[i] * zr;
             }
-        }
-        for j in (0..nf).rev() {
-            let col = &self.cols[j];
-            let zj = z[j] * col[j];
-            z[j] = zj;
-            for &i in &self.upper[j][..self.upper_len[j] as usize] {
-                z[i as usize] -= col[i as usize] * zj;
-            }
-        }
-        for (i, zi) in z.iter_mut().enumerate().skip(nf) {
-            *zi *= self.cols[i][i];
         }
         let mut x = [0.0; N];
-        for (zi, &o) in z.iter().zip(&self.order) {
-            x[o] = *zi;
+        for k in (0..nf).rev() {
+            let c = self.order[k];
+            let col = &self.cols[c];
+            let xc = z[self.pivot[k]] * col[self.pivot[k]];
+            x[c] = xc;
+            for i in bits(self.upper[k]) {
+                z[i] -= col[i] * xc;
+            }
+        }
+        for (i, (xi, zi)) in x.iter_mut().zip(&z).enumerate().skip(nf) {
+            *xi = zi * self.cols[i][i];
         }
         Vector::<N>::from(x)
     }
 }
+

@@ -27,7 +27,7 @@ mod lu;
 mod rodas;
 mod tableau;
 
-pub use lu::{Lu, Permuted};
+pub use lu::{Lu, Prepared};
 pub use rodas::Rodas;
 
 use crate::words::{Reader, Words};
@@ -619,6 +619,69 @@ mod tests {
         let mut bad = a;
         bad[(3, 0)] = f64::INFINITY;
         assert!(Lu::factor_block(bad, 5).is_none());
+    }
+
+    /// Random sparse 9 × 9 matrices (three trailing quadratures, entries spread over four
+    /// decades so that pivoting picks off-diagonal rows, zero diagonals among them), each in a
+    /// random elimination order of its leading block: the same solution as nalgebra's dense
+    /// LU with partial pivoting, to rounding; and the decomposition refactored in place at
+    /// several shifts (as the integrator does) solves `shift · I − J` as a fresh one does.
+    #[test]
+    fn sparse_lu_agrees_with_a_dense_lu_on_random_systems() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        const NF: usize = 6;
+        let mut solved = 0;
+        let mut buffer = Lu::<9>::empty();
+        for _ in 0..400 {
+            let mut a = Matrix::<9>::zeros();
+            for j in 0..9 {
+                for i in 0..9 {
+                    let structural = if j < NF { next() < 0.45 } else { i == j };
+                    if structural || (i == j && next() < 0.8) {
+                        let v = (next() - 0.5) * 10f64.powf(4.0 * next() - 2.0);
+                        a[(i, j)] = v;
+                    }
+                }
+            }
+            let mut order = [0, 1, 2, 3, 4, 5, 6, 7, 8];
+            for k in (1..NF).rev() {
+                order.swap(k, (next() * (k + 1) as f64) as usize % (k + 1));
+            }
+            let x = Vector::<9>::from_fn(|i, _| (i as f64 - 3.5) * 0.7 + next());
+            let b = a * x;
+            let dense = a.lu();
+            let Some(want) = dense.solve(&b) else {
+                assert!(Lu::factor_ordered(a, NF, &order).is_none());
+                continue;
+            };
+            if a.norm() * a.try_inverse().map_or(f64::INFINITY, |i| i.norm()) > 1e8 {
+                continue; // too ill-conditioned for a comparison to rounding
+            }
+            let got = Lu::factor_ordered(a, NF, &order)
+                .expect("a regular matrix factors")
+                .solve(b);
+            assert_relative_eq!(got, want, epsilon = 1e-9, max_relative = 1e-7);
+            let jac = Prepared::new(&a, NF, Some(order));
+            for shift in [0.0, 1.0, 1e3] {
+                let w = Matrix::<9>::identity() * shift - a;
+                let fresh = Lu::factor_shifted(&jac, shift, NF).map(|lu| lu.solve(b));
+                let again = buffer.refactor_shifted(&jac, shift, NF).then(|| buffer.solve(b));
+                assert_eq!(fresh, again, "refactoring in place is a fresh factorization");
+                if let (Some(got), Some(want)) = (fresh, w.lu().solve(&b)) {
+                    if w.norm() * w.try_inverse().map_or(f64::INFINITY, |i| i.norm()) < 1e8 {
+                        assert_relative_eq!(got, want, epsilon = 1e-9, max_relative = 1e-7);
+                    }
+                }
+            }
+            solved += 1;
+        }
+        assert!(solved > 200, "only {solved} of 400 random systems compared");
     }
 
     #[test]

@@ -250,11 +250,14 @@ impl<const N: usize> Rodas<N> {
         sys: &D,
         h: f64,
         f0: &Vector<N>,
-        jac: &Permuted<N>,
+        jac: &Prepared<N>,
         scales: &Vector<N>,
+        lu: &mut Lu<N>,
     ) -> Option<Attempt<N>> {
         let fac = 1.0 / (GAMMA * h);
-        let lu = Lu::factor_shifted(jac, fac, sys.feedback_states())?;
+        if !lu.refactor_shifted(jac, fac, sys.feedback_states()) {
+            return None;
+        }
         let y = *arr(&self.y);
         let mut f = Vector::<N>::zeros();
         let mut k = [[0.0; N]; 8];
@@ -358,7 +361,7 @@ impl<const N: usize> Rodas<N> {
         let mut jac = Matrix::<N>::zeros();
         self.stats.rhs_evaluations += sys.jacobian(&self.y, &f0, &mut jac);
         self.stats.jacobians += 1;
-        let jac = Permuted::new(&jac, sys.feedback_states(), sys.elimination_order());
+        let jac = Prepared::new(&jac, sys.feedback_states(), sys.elimination_order());
 
         let mut g_start = [0.0; M];
         sys.event_functions(&self.y, &mut g_start);
@@ -373,6 +376,7 @@ impl<const N: usize> Rodas<N> {
         }
         let h_min = self.opts.h_min_relative * self.t.abs().max(1.0);
         let mut h_proposal = self.h_next.min(self.opts.h_max);
+        let mut lu = Lu::empty();
         loop {
             // Land exactly on t_stop when it is within reach (or nearly so).
             let truncated = h_proposal * 1.0001 >= remaining;
@@ -380,7 +384,7 @@ impl<const N: usize> Rodas<N> {
             if h < h_min && !truncated {
                 return Err(OdeError::StepSizeTooSmall { t: self.t, h });
             }
-            match self.attempt(sys, h, &f0, &jac, &scales) {
+            match self.attempt(sys, h, &f0, &jac, &scales, &mut lu) {
                 Some(a) if a.err <= 1.0 => {
                     // Controller: next step proposal.
                     let err = a.err.max(1e-10);
@@ -408,7 +412,7 @@ impl<const N: usize> Rodas<N> {
                     self.h_next = h_new.min(self.opts.h_max);
                     let y_start = self.y;
                     self.accept(h, &a);
-                    return Ok(self.locate_events(sys, &g_start, &y_start, &f0, &jac, &scales));
+                    return Ok(self.locate_events(sys, &g_start, &y_start, &f0, &jac, &scales, &mut lu));
                 }
                 Some(a) => {
                     self.stats.rejected += 1;
@@ -439,8 +443,9 @@ impl<const N: usize> Rodas<N> {
         g_start: &[f64; M],
         y_start: &Vector<N>,
         f0: &Vector<N>,
-        jac: &Permuted<N>,
+        jac: &Prepared<N>,
         scales: &Vector<N>,
+        lu: &mut Lu<N>,
     ) -> StepResult {
         if M == 0 {
             return StepResult::Step;
@@ -491,7 +496,7 @@ impl<const N: usize> Rodas<N> {
         let mut done: Option<(f64, Attempt<N>)> = None;
         for iteration in 0..=EVENT_REFINEMENTS {
             let Some(a) = self
-                .attempt(sys, h_event, f0, jac, scales)
+                .attempt(sys, h_event, f0, jac, scales, lu)
                 .filter(|a| a.err <= 1.0)
             else {
                 break;
