@@ -29,6 +29,23 @@ fn bits(m: u64) -> Bits {
     Bits(m)
 }
 
+/// Calls `f` with each set bit of `mask` below `N`, lowest first: by the bits for a large
+/// matrix, by every row for a small one (a loop the compiler unrolls, each row tested).
+#[inline(always)]
+fn each<const N: usize>(mask: u64, mut f: impl FnMut(usize)) {
+    if N <= 4 {
+        for i in 0..N {
+            if mask & (1 << i) != 0 {
+                f(i);
+            }
+        }
+    } else {
+        for i in bits(mask) {
+            f(i);
+        }
+    }
+}
+
 /// Bits `lo..hi` set.
 #[inline(always)]
 fn range(lo: usize, hi: usize) -> u64 {
@@ -213,13 +230,13 @@ impl<const N: usize> Lu<N> {
             } else {
                 (c, 0.0)
             };
-            for i in bits(cand) {
+            each::<N>(cand, |i| {
                 let v = cols[c][i].abs();
                 if v > max {
                     max = v;
                     r = i;
                 }
-            }
+            });
             if max == 0.0 || !max.is_finite() {
                 return false;
             }
@@ -236,18 +253,16 @@ impl<const N: usize> Lu<N> {
             // The multipliers, also kept aside (reading them back from the column just
             // written would stall on the stores).
             let mut mult = [0.0; N];
-            for i in bits(below) {
+            each::<N>(below, |i| {
                 let m = cols[c][i] * inv_pivot;
                 cols[c][i] = m;
                 mult[i] = m;
-            }
+            });
             for &c2 in &order[k + 1..nf] {
                 let col = &mut cols[c2];
                 let u = col[r];
                 if u != 0.0 {
-                    for i in bits(below) {
-                        col[i] -= mult[i] * u;
-                    }
+                    each::<N>(below, |i| col[i] -= mult[i] * u);
                     masks[c2] |= below;
                 }
             }
@@ -263,7 +278,7 @@ impl<const N: usize> Lu<N> {
     }
 
     /// Solve `A x = b`.
-    #[inline]
+    #[inline(always)]
     pub fn solve(&self, b: Vector<N>) -> Vector<N> {
         let nf = self.nf;
         // z: by rows, the right-hand side as it is eliminated.
@@ -271,9 +286,7 @@ impl<const N: usize> Lu<N> {
         for k in 0..nf {
             let col = &self.cols[self.order[k]];
             let zr = z[self.pivot[k]];
-            for i in bits(self.lower[k]) {
-                z[i] -= col[i] * zr;
-            }
+            each::<N>(self.lower[k], |i| z[i] -= col[i] * zr);
         }
         let mut x = [0.0; N];
         for k in (0..nf).rev() {
@@ -281,9 +294,7 @@ impl<const N: usize> Lu<N> {
             let col = &self.cols[c];
             let xc = z[self.pivot[k]] * col[self.pivot[k]];
             x[c] = xc;
-            for i in bits(self.upper[k]) {
-                z[i] -= col[i] * xc;
-            }
+            each::<N>(self.upper[k], |i| z[i] -= col[i] * xc);
         }
         for (i, (xi, zi)) in x.iter_mut().zip(&z).enumerate().skip(nf) {
             *xi = zi * self.cols[i][i];
