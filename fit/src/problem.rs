@@ -184,7 +184,8 @@ pub fn predict(params: &Params, data: &LogData, start: Start) -> Result<Predicti
             }
         }
         if let Some(inputs) = inputs {
-            s.set_inputs(s.horizon().max(t_change), inputs);
+            s.set_inputs(s.horizon().max(t_change), inputs)
+                .map_err(|e| e.to_string())?;
         }
     }
     // Anything left (a run stopped early) reads the last state.

@@ -88,7 +88,7 @@ fn native_run(dt: f64) -> (f64, f64) {
     let t0 = Instant::now();
     for k in 0..n {
         if k == cut {
-            s.set_inputs(k as f64 * dt, off);
+            s.set_inputs(k as f64 * dt, off).expect("at the horizon");
         }
         let t = (k + 1) as f64 * dt;
         s.cover(t).unwrap();

@@ -738,7 +738,7 @@ mod stepper_tests {
         let mut s = Stepper::new(v, start, on, Options::with_rtol(1e-8)).unwrap();
         s.cover(10.0).unwrap();
         assert!(s.horizon() >= 10.0);
-        s.set_inputs(10.0, off);
+        s.set_inputs(10.0, off).unwrap();
         s.cover(20.0).unwrap();
         let y = s.state_at(20.0);
         assert!(
@@ -748,5 +748,47 @@ mod stepper_tests {
             batch.last.y[Z]
         );
         assert!((y[VOLUME0] - batch.last.y[VOLUME0]).abs() < 1e-6 * 250e-6);
+    }
+
+    /// Inputs can be set back to the start of the integrator's last step and no further:
+    /// before it the state is no longer known, so the change is refused (it used to be
+    /// applied to the state clamped to that start) and the stepper is left as it was.
+    #[test]
+    fn inputs_before_the_last_step_are_refused() {
+        let p = Params::notional().unwrap();
+        let v = Vehicle::from_params(&p).unwrap();
+        let start = Start {
+            depth: 5.0,
+            pitch: None,
+            fill: [0.4, 0.4],
+        };
+        let on = Inputs {
+            voltage: [12.0, 0.0],
+            ..Inputs::default()
+        };
+        let mut s = Stepper::new(v, start, on, Options::with_rtol(1e-8)).unwrap();
+        s.cover(10.0).unwrap();
+        let earliest = s.earliest_change();
+        assert!(earliest < 10.0 && earliest > 0.0, "{earliest}");
+        let (horizon, y) = (s.horizon(), s.state_at(s.horizon()));
+        for t in [earliest - 1e-3, 0.0, f64::NAN] {
+            let err = s.set_inputs(t, Inputs::default()).unwrap_err();
+            assert!(
+                matches!(err, SimError::InputsTooLate { earliest: e, .. } if e == earliest),
+                "{err}"
+            );
+            assert!(err.to_string().contains("the start of its last step"));
+            assert_eq!(s.horizon(), horizon);
+            assert_eq!(s.state_at(horizon), y);
+            assert_eq!(s.system.inputs, on);
+        }
+        // At the start of the last step: taken, the run goes back there.
+        s.set_inputs(earliest, Inputs::default()).unwrap();
+        assert_eq!(s.horizon(), earliest);
+        // After that restart only the horizon itself can take a change.
+        assert_eq!(s.earliest_change(), earliest);
+        assert!(s.set_inputs(earliest - 1e-9, on).is_err());
+        s.set_inputs(earliest + 1.0, on).unwrap();
+        assert_eq!(s.horizon(), earliest);
     }
 }

@@ -105,6 +105,17 @@ pub enum SimError {
         /// The limit.
         limit: u64,
     },
+    /// Inputs were set at a time the integrator can no longer go back to: before the start
+    /// of its last step (the state there is no longer known).
+    #[error(
+        "inputs set at t = {t} s, before the earliest time the run can go back to ({earliest} s: the start of its last step)"
+    )]
+    InputsTooLate {
+        /// The time asked for.
+        t: f64,
+        /// The earliest time allowed.
+        earliest: f64,
+    },
 }
 
 /// How a drive ended.
@@ -288,7 +299,7 @@ impl<S: Hybrid<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
             if t > self.horizon() && self.advance(t, &mut observe)? == Ended::Stopped {
                 return Ok(Ended::Stopped);
             }
-            self.set_inputs(self.horizon(), inputs);
+            self.set_inputs(self.horizon(), inputs)?;
         }
         self.advance(t_end, observe)
     }
@@ -333,11 +344,28 @@ impl<S: Hybrid<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
         events.retain(|e| e.t <= after);
     }
 
-    /// Set new inputs from time `t` on (`t` at or before the horizon, inside the last step):
-    /// the integrator goes back to `t` if it has passed it, and restarts.
-    pub fn set_inputs(&mut self, t: f64, inputs: S::Inputs) {
+    /// The earliest time [`Stepper::set_inputs`] can go back to: the start of the last step
+    /// (after a restart, the horizon itself).
+    pub fn earliest_change(&self) -> f64 {
+        if self.step.is_some() {
+            self.last.t_prev()
+        } else {
+            self.integ.t()
+        }
+    }
+
+    /// Set new inputs from time `t` on: the integrator goes back to `t` if it has passed it,
+    /// and restarts. `t` may lie anywhere from the start of the last step
+    /// ([`Stepper::earliest_change`]) on; a `t` past the horizon is taken as the horizon (the
+    /// caller decides how far to integrate before a change). Refused, leaving everything as
+    /// it was, for a `t` before the last step or not a number.
+    pub fn set_inputs(&mut self, t: f64, inputs: S::Inputs) -> Result<(), SimError> {
+        let earliest = self.earliest_change();
+        if !(t >= earliest) {
+            return Err(SimError::InputsTooLate { t, earliest });
+        }
         if t >= self.integ.t() && inputs == self.system.inputs() {
-            return;
+            return Ok(());
         }
         if t < self.integ.t() {
             let y = self.state_at(t);
@@ -349,7 +377,7 @@ impl<S: Hybrid<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
             self.last = self.integ;
             self.step = None;
             if inputs == self.system.inputs() {
-                return;
+                return Ok(());
             }
         }
         let t = self.integ.t();
@@ -358,6 +386,7 @@ impl<S: Hybrid<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
         self.integ.restart(y);
         self.last = self.integ;
         self.step = None;
+        Ok(())
     }
 }
 

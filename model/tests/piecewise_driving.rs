@@ -74,7 +74,7 @@ fn compare(pool: bool, delay: impl Fn(usize) -> f64) {
         while next < changes.len() && changes[next].0 <= t {
             let (tc, inputs) = changes[next];
             piece.cover(tc).unwrap();
-            piece.set_inputs(tc, inputs);
+            piece.set_inputs(tc, inputs).unwrap();
             next += 1;
         }
         piece.cover(t).unwrap();

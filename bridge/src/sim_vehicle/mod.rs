@@ -334,8 +334,12 @@ impl VirtualVehicle {
         });
         let inputs = self.model.inputs(&f);
         self.cover(t)?;
-        self.stepper.set_inputs(t, inputs);
-        Ok(())
+        self.stepper
+            .set_inputs(t, inputs)
+            .map_err(|e| SimVehicleError::Model {
+                t,
+                message: e.to_string(),
+            })
     }
 
     /// Bytes received at vehicle time `t` (telemetry up to `t` is sent first). A GCS

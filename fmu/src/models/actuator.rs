@@ -133,8 +133,7 @@ impl FmuModel for ActuatorFmu {
 
     fn set_inputs(&mut self, t: f64, values: &[f64]) -> Result<(), String> {
         let u = self.inputs(values)?;
-        self.stepper.set_inputs(t, u);
-        Ok(())
+        self.stepper.set_inputs(t, u).map_err(|e| e.to_string())
     }
 
     stepper_methods!();

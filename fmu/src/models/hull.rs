@@ -140,8 +140,7 @@ impl FmuModel for HullFmu {
 
     fn set_inputs(&mut self, t: f64, values: &[f64]) -> Result<(), String> {
         let mass = self.masses(values);
-        self.stepper.set_inputs(t, mass);
-        Ok(())
+        self.stepper.set_inputs(t, mass).map_err(|e| e.to_string())
     }
 
     stepper_methods!();

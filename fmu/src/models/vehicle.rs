@@ -228,8 +228,7 @@ impl FmuModel for VehicleFmu {
 
     fn set_inputs(&mut self, t: f64, values: &[f64]) -> Result<(), String> {
         let u = inputs(&self.sides, values, self.vent_max)?;
-        self.stepper.set_inputs(t, u);
-        Ok(())
+        self.stepper.set_inputs(t, u).map_err(|e| e.to_string())
     }
 
     stepper_methods!();

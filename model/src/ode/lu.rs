@@ -302,4 +302,3 @@ impl<const N: usize> Lu<N> {
         Vector::<N>::from(x)
     }
 }
-

@@ -671,8 +671,13 @@ mod tests {
             for shift in [0.0, 1.0, 1e3] {
                 let w = Matrix::<9>::identity() * shift - a;
                 let fresh = Lu::factor_shifted(&jac, shift, NF).map(|lu| lu.solve(b));
-                let again = buffer.refactor_shifted(&jac, shift, NF).then(|| buffer.solve(b));
-                assert_eq!(fresh, again, "refactoring in place is a fresh factorization");
+                let again = buffer
+                    .refactor_shifted(&jac, shift, NF)
+                    .then(|| buffer.solve(b));
+                assert_eq!(
+                    fresh, again,
+                    "refactoring in place is a fresh factorization"
+                );
                 if let (Some(got), Some(want)) = (fresh, w.lu().solve(&b)) {
                     if w.norm() * w.try_inverse().map_or(f64::INFINITY, |i| i.norm()) < 1e8 {
                         assert_relative_eq!(got, want, epsilon = 1e-9, max_relative = 1e-7);

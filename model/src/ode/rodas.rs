@@ -412,7 +412,9 @@ impl<const N: usize> Rodas<N> {
                     self.h_next = h_new.min(self.opts.h_max);
                     let y_start = self.y;
                     self.accept(h, &a);
-                    return Ok(self.locate_events(sys, &g_start, &y_start, &f0, &jac, &scales, &mut lu));
+                    return Ok(
+                        self.locate_events(sys, &g_start, &y_start, &f0, &jac, &scales, &mut lu)
+                    );
                 }
                 Some(a) => {
                     self.stats.rejected += 1;
