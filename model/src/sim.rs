@@ -361,7 +361,7 @@ impl<S: Hybrid<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
     /// it was, for a `t` before the last step or not a number.
     pub fn set_inputs(&mut self, t: f64, inputs: S::Inputs) -> Result<(), SimError> {
         let earliest = self.earliest_change();
-        if !(t >= earliest) {
+        if t.is_nan() || t < earliest {
             return Err(SimError::InputsTooLate { t, earliest });
         }
         if t >= self.integ.t() && inputs == self.system.inputs() {

@@ -678,10 +678,10 @@ mod tests {
                     fresh, again,
                     "refactoring in place is a fresh factorization"
                 );
-                if let (Some(got), Some(want)) = (fresh, w.lu().solve(&b)) {
-                    if w.norm() * w.try_inverse().map_or(f64::INFINITY, |i| i.norm()) < 1e8 {
-                        assert_relative_eq!(got, want, epsilon = 1e-9, max_relative = 1e-7);
-                    }
+                let conditioned =
+                    w.norm() * w.try_inverse().map_or(f64::INFINITY, |i| i.norm()) < 1e8;
+                if let (Some(got), Some(want), true) = (fresh, w.lu().solve(&b), conditioned) {
+                    assert_relative_eq!(got, want, epsilon = 1e-9, max_relative = 1e-7);
                 }
             }
             solved += 1;

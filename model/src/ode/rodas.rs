@@ -68,6 +68,15 @@ impl<const N: usize> Words for Rodas<N> {
     }
 }
 
+/// What every attempt of one step shares: `f(y)`, the Jacobian, the error scales, and the
+/// buffer its matrix is factored into at each step size tried.
+struct StepData<const N: usize> {
+    f0: Vector<N>,
+    jac: Prepared<N>,
+    scales: Vector<N>,
+    lu: Lu<N>,
+}
+
 /// The stages of one attempted step.
 struct Attempt<const N: usize> {
     y_new: Vector<N>,
@@ -249,11 +258,14 @@ impl<const N: usize> Rodas<N> {
         &mut self,
         sys: &D,
         h: f64,
-        f0: &Vector<N>,
-        jac: &Prepared<N>,
-        scales: &Vector<N>,
-        lu: &mut Lu<N>,
+        data: &mut StepData<N>,
     ) -> Option<Attempt<N>> {
+        let StepData {
+            f0,
+            jac,
+            scales,
+            lu,
+        } = data;
         let fac = 1.0 / (GAMMA * h);
         if !lu.refactor_shifted(jac, fac, sys.feedback_states()) {
             return None;
@@ -361,7 +373,12 @@ impl<const N: usize> Rodas<N> {
         let mut jac = Matrix::<N>::zeros();
         self.stats.rhs_evaluations += sys.jacobian(&self.y, &f0, &mut jac);
         self.stats.jacobians += 1;
-        let jac = Prepared::new(&jac, sys.feedback_states(), sys.elimination_order());
+        let mut data = StepData {
+            f0,
+            jac: Prepared::new(&jac, sys.feedback_states(), sys.elimination_order()),
+            scales,
+            lu: Lu::empty(),
+        };
 
         let mut g_start = [0.0; M];
         sys.event_functions(&self.y, &mut g_start);
@@ -376,7 +393,6 @@ impl<const N: usize> Rodas<N> {
         }
         let h_min = self.opts.h_min_relative * self.t.abs().max(1.0);
         let mut h_proposal = self.h_next.min(self.opts.h_max);
-        let mut lu = Lu::empty();
         loop {
             // Land exactly on t_stop when it is within reach (or nearly so).
             let truncated = h_proposal * 1.0001 >= remaining;
@@ -384,7 +400,7 @@ impl<const N: usize> Rodas<N> {
             if h < h_min && !truncated {
                 return Err(OdeError::StepSizeTooSmall { t: self.t, h });
             }
-            match self.attempt(sys, h, &f0, &jac, &scales, &mut lu) {
+            match self.attempt(sys, h, &mut data) {
                 Some(a) if a.err <= 1.0 => {
                     // Controller: next step proposal.
                     let err = a.err.max(1e-10);
@@ -412,9 +428,7 @@ impl<const N: usize> Rodas<N> {
                     self.h_next = h_new.min(self.opts.h_max);
                     let y_start = self.y;
                     self.accept(h, &a);
-                    return Ok(
-                        self.locate_events(sys, &g_start, &y_start, &f0, &jac, &scales, &mut lu)
-                    );
+                    return Ok(self.locate_events(sys, &g_start, &y_start, &mut data));
                 }
                 Some(a) => {
                     self.stats.rejected += 1;
@@ -444,10 +458,7 @@ impl<const N: usize> Rodas<N> {
         sys: &D,
         g_start: &[f64; M],
         y_start: &Vector<N>,
-        f0: &Vector<N>,
-        jac: &Prepared<N>,
-        scales: &Vector<N>,
-        lu: &mut Lu<N>,
+        data: &mut StepData<N>,
     ) -> StepResult {
         if M == 0 {
             return StepResult::Step;
@@ -497,10 +508,7 @@ impl<const N: usize> Rodas<N> {
         let mut g = [0.0; M];
         let mut done: Option<(f64, Attempt<N>)> = None;
         for iteration in 0..=EVENT_REFINEMENTS {
-            let Some(a) = self
-                .attempt(sys, h_event, f0, jac, scales, lu)
-                .filter(|a| a.err <= 1.0)
-            else {
+            let Some(a) = self.attempt(sys, h_event, data).filter(|a| a.err <= 1.0) else {
                 break;
             };
             sys.event_functions(&a.y_new, &mut g);
