@@ -2,6 +2,7 @@
 //! interval (what `vbs simulate`, the figures and the sweeps run).
 
 use super::*;
+use crate::ode::Dense;
 
 /// One row of output.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -88,9 +89,9 @@ pub struct RunResult {
 /// Simulate `vehicle` through `plan`, sampling every `output_interval` if given;
 /// `progress(t)` is called now and then (every 0.1 s of wall time) with the simulated time.
 ///
-/// The integration only reads each sample's state off the dense output (and keeps the modes
-/// and inputs of its step); the derived outputs are computed afterwards, so that
-/// `wall_time_s` is the integration's and `output_time_s` the output's.
+/// The integration only keeps each step's dense output (with the modes and inputs of the
+/// step); the output grid is read off those afterwards, and the derived outputs computed
+/// there, so that `wall_time_s` is the integration's and `output_time_s` the output's.
 pub fn run(
     vehicle: Vehicle,
     plan: &Plan,
@@ -99,21 +100,16 @@ pub fn run(
     mut progress: impl FnMut(f64),
 ) -> Result<RunResult, SimError> {
     let mut st = Stepper::new(vehicle, plan.start, plan.initial, opts)?;
-    let mut read: Vec<(f64, Vector<STATES>, Modes, Inputs)> = Vec::new();
-    let mut grid = output_interval.map(Grid::new);
-    if grid.is_some() {
-        let v = &st.system;
-        read.push((0.0, st.state_at(0.0), v.modes, v.inputs));
-    }
+    let sampled = output_interval.is_some();
+    let first = (st.state_at(0.0), st.system.modes, st.system.inputs);
+    let mut kept: Vec<(Dense<STATES>, Modes, Inputs)> = Vec::new();
     let clock = std::time::Instant::now();
     let mut last_progress = clock;
     let mut steps = 0u32;
     let changes = plan.changes.iter().map(|c| (c.t, c.inputs));
     st.run_plan(changes, plan.duration, |integ, v| {
-        if let Some(g) = grid.as_mut() {
-            g.take_until(integ.t(), |t| {
-                read.push((t, integ.interpolate(t), v.modes, v.inputs))
-            });
+        if sampled {
+            kept.push((integ.dense(), v.modes, v.inputs));
         }
         // The clock now and then only: a step takes microseconds.
         steps = steps.wrapping_add(1);
@@ -139,12 +135,19 @@ pub fn run(
             out: sys.outputs(&y),
         }
     };
-    let mut samples: Vec<Sample> = read
-        .into_iter()
-        .map(|(t, y, modes, inputs)| sample(t, y, modes, inputs))
-        .collect();
+    let mut samples = Vec::new();
+    if let Some(dt) = output_interval {
+        samples.reserve((t / dt).ceil().max(0.0) as usize + 2);
+        samples.push(sample(0.0, first.0, first.1, first.2));
+        let mut grid = Grid::new(dt);
+        for (dense, modes, inputs) in &kept {
+            grid.take_until(dense.t(), |t| {
+                samples.push(sample(t, dense.interpolate(t), *modes, *inputs))
+            });
+        }
+    }
     let last = sample(t, st.state_at(t), st.system.modes, st.system.inputs);
-    if grid.is_some() && samples.last().is_none_or(|s| s.t < last.t) {
+    if sampled && samples.last().is_none_or(|s| s.t < last.t) {
         samples.push(last);
     }
     let output_time_s = clock.elapsed().as_secs_f64();

@@ -28,7 +28,7 @@ mod rodas;
 mod tableau;
 
 pub use lu::{Lu, Prepared};
-pub use rodas::Rodas;
+pub use rodas::{Dense, Rodas};
 
 use crate::words::{Reader, Words};
 use nalgebra::{SMatrix, SVector};

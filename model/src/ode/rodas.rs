@@ -68,6 +68,58 @@ impl<const N: usize> Words for Rodas<N> {
     }
 }
 
+/// The dense output of one step: the solution on `[t_prev, t]` (Rodas5P's interpolant, of
+/// order 4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dense<const N: usize> {
+    t_prev: f64,
+    t: f64,
+    y_prev: Vector<N>,
+    y: Vector<N>,
+    cont: [Vector<N>; 3],
+}
+
+impl<const N: usize> Dense<N> {
+    /// The end of the step [s].
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// The solution at `t` in `[t_prev, t]` (clamped to it; the end state for a step of
+    /// length zero).
+    pub fn interpolate(&self, t: f64) -> Vector<N> {
+        match fraction(self.t_prev, self.t, t) {
+            Some(s) => self.interpolate_s(s),
+            None => self.y,
+        }
+    }
+
+    fn interpolate_s(&self, s: f64) -> Vector<N> {
+        interpolant(&self.y_prev, &self.y, &self.cont, s)
+    }
+}
+
+/// Where `t` lies in the step `[t_prev, t_end]`, as a fraction of it (clamped to `[0, 1]`);
+/// `None` for a step of length zero.
+#[inline]
+fn fraction(t_prev: f64, t_end: f64, t: f64) -> Option<f64> {
+    let h = t_end - t_prev;
+    (h > 0.0).then(|| ((t - t_prev) / h).clamp(0.0, 1.0))
+}
+
+/// Rodas5P's interpolant at the fraction `s` of a step from `y_prev` to `y`.
+#[inline]
+fn interpolant<const N: usize>(
+    y_prev: &Vector<N>,
+    y: &Vector<N>,
+    cont: &[Vector<N>; 3],
+    s: f64,
+) -> Vector<N> {
+    let s1 = 1.0 - s;
+    let [c2, c3, c4] = cont;
+    y_prev * s1 + (y + (c2 + (c3 + c4 * s) * s) * s1) * s
+}
+
 /// What every attempt of one step shares: `f(y)`, the Jacobian, the error scales, and the
 /// buffer its matrix is factored into at each step size tried.
 struct StepData<const N: usize> {
@@ -192,18 +244,26 @@ impl<const N: usize> Rodas<N> {
 
     /// The dense output at `t` in `[t_prev, t]` (clamped to it).
     pub fn interpolate(&self, t: f64) -> Vector<N> {
-        let h = self.t - self.t_prev;
-        if h <= 0.0 {
-            return self.y;
+        match fraction(self.t_prev, self.t, t) {
+            Some(s) => self.interpolate_s(s),
+            None => self.y,
         }
-        let s = ((t - self.t_prev) / h).clamp(0.0, 1.0);
-        self.interpolate_s(s)
     }
 
     fn interpolate_s(&self, s: f64) -> Vector<N> {
-        let s1 = 1.0 - s;
-        let [c2, c3, c4] = &self.cont;
-        self.y_prev * s1 + (self.y + (c2 + (c3 + c4 * s) * s) * s1) * s
+        interpolant(&self.y_prev, &self.y, &self.cont, s)
+    }
+
+    /// The dense output of the last step alone, to be read after the integration has moved
+    /// on (a batch run keeps one per step and samples its output grid afterwards).
+    pub fn dense(&self) -> Dense<N> {
+        Dense {
+            t_prev: self.t_prev,
+            t: self.t,
+            y_prev: self.y_prev,
+            y: self.y,
+            cont: self.cont,
+        }
     }
 
     fn error_norm(&self, scales: &Vector<N>, y0: &[f64; N], y1: &[f64; N], e: &[f64; N]) -> f64 {
