@@ -47,7 +47,7 @@ cargo bench -p vbs-bridge --bench record 2>/dev/null | grep -E "^record|thrpt:" 
 "$(./scripts/python-env.sh)" tests/fmu/bench_fmpy.py target/fmu
 vbs=./target/release/vbs
 printf '\n%s\n' "vbs simulate against SciPy's Radau (solve_ivp) on the same equations, this machine, this run"
-"$(./scripts/python-env.sh)" tests/bench/compare.py "$vbs" "$(./scripts/python-env.sh)" --n "${N_SCIPY:-5}"
+"$(./scripts/python-env.sh)" tests/bench/compare.py "$vbs" "$(./scripts/python-env.sh)" --n "${N_VBS:-21}"
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 median_ms() {
   local times=()
