@@ -63,10 +63,11 @@ fn identity<const N: usize>() -> [usize; N] {
 }
 
 /// The negated matrix `−J`, by columns, with each column's nonzero rows and the order in
-/// which its components are eliminated ([`Dynamics::elimination_order`]
-/// (super::Dynamics::elimination_order)): the Jacobian of a step, prepared once and factored as
-/// `shift · I − J` at every step size tried. Nothing is moved: the factorization visits rows
-/// and columns in the order through the masks, so the copy is a straight one.
+/// which its components are eliminated
+/// ([`Dynamics::elimination_order`](super::Dynamics::elimination_order)): the Jacobian of a
+/// step, prepared once and factored as `shift · I − J` at every step size tried. Nothing is
+/// moved: the factorization visits rows and columns in the order through the masks, so the
+/// copy is a straight one.
 #[derive(Clone, Copy, Debug)]
 pub struct Prepared<const N: usize> {
     /// `cols[j][i]` = −(entry `(i, j)` of the matrix).
@@ -123,13 +124,14 @@ impl<const N: usize> Prepared<N> {
 /// matrix's zeros. With `nf` feedback components the matrix `W = I/(γh) − J` has zero entries
 /// in its trailing columns off the diagonal (quadratures), so only the leading `nf × nf` block
 /// is factored and the trailing rows are solved by substitution. The leading block's columns
-/// are eliminated in an order the system chooses ([`Dynamics::elimination_order`]
-/// (super::Dynamics::elimination_order)), each on the largest entry among the rows not yet
-/// used (partial pivoting, the diagonal kept on a tie); where the order keeps the factors
-/// sparse (the vehicle's fast actuator states first: each couples to the body through a few
-/// entries only), the elimination and the substitutions run over each column's nonzero
-/// entries alone (its bit mask, with the fill-in added as it appears). Skipping zeros is
-/// exact: the same products are formed, only those that would subtract zero are not.
+/// are eliminated in an order the system chooses
+/// ([`Dynamics::elimination_order`](super::Dynamics::elimination_order)), each on the largest
+/// entry among the rows not yet used (partial pivoting, the diagonal kept on a tie); where
+/// the order keeps the factors sparse (the vehicle's fast actuator states first: each couples
+/// to the body through a few entries only), the elimination and the substitutions run over
+/// each column's nonzero entries alone (its bit mask, with the fill-in added as it appears).
+/// Skipping zeros is exact: the same products are formed, only those that would subtract
+/// zero are not.
 /// Hand-written because nalgebra's generic `lu()` on `Const<N>` needs type-level bounds that
 /// would leak into every signature here, and it uses none of that structure.
 #[derive(Clone, Copy, Debug)]
