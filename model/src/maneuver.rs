@@ -710,10 +710,9 @@ mod stepper_tests {
         }
     }
 
-    #[test]
-    fn an_input_change_in_the_past_rewinds() {
+    /// The notional vehicle at rest 5 m deep, 0.4 full, and the fore pump at 12 V.
+    fn pumping_fore() -> (Vehicle, Start, Inputs) {
         let p = Params::notional().unwrap();
-        let v = Vehicle::from_params(&p).unwrap();
         let start = Start {
             depth: 5.0,
             pitch: None,
@@ -723,6 +722,12 @@ mod stepper_tests {
             voltage: [12.0, 0.0],
             ..Inputs::default()
         };
+        (Vehicle::from_params(&p).unwrap(), start, on)
+    }
+
+    #[test]
+    fn an_input_change_in_the_past_rewinds() {
+        let (v, start, on) = pumping_fore();
         let off = Inputs::default();
         // Reference: the batch run switching off at 10 s.
         let plan = Plan {
@@ -755,17 +760,7 @@ mod stepper_tests {
     /// applied to the state clamped to that start) and the stepper is left as it was.
     #[test]
     fn inputs_before_the_last_step_are_refused() {
-        let p = Params::notional().unwrap();
-        let v = Vehicle::from_params(&p).unwrap();
-        let start = Start {
-            depth: 5.0,
-            pitch: None,
-            fill: [0.4, 0.4],
-        };
-        let on = Inputs {
-            voltage: [12.0, 0.0],
-            ..Inputs::default()
-        };
+        let (v, start, on) = pumping_fore();
         let mut s = Stepper::new(v, start, on, Options::with_rtol(1e-8)).unwrap();
         s.cover(10.0).unwrap();
         let earliest = s.earliest_change();
