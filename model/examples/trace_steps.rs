@@ -1,5 +1,5 @@
 //! Prints every accepted step of a maneuver of the notional vehicle (its end, its size, the
-//! pumps' modes during it) and the events: where a tolerance spends its steps.
+//! pumps' modes during it, the attempts rejected before it) and the events: where a tolerance spends its steps.
 //!
 //! `cargo run --release -p vbs-model --example trace_steps -- [pitch|pitch_depth|depth] [RTOL]`
 #![allow(clippy::expect_used)] // a profiling aid that cannot run its model should stop loudly
@@ -23,19 +23,27 @@ fn main() {
     let mut st = Stepper::new(vehicle, plan.start, plan.initial, Options::with_rtol(rtol))
         .expect("the start is valid");
     let mut n = 0;
+    let mut rejected = 0;
     st.run_plan(
         plan.changes.iter().map(|c| (c.t, c.inputs)),
         plan.duration,
         |integ, v| {
             n += 1;
+            let new_rejections = integ.stats.rejected - rejected;
+            rejected = integ.stats.rejected;
             let rotors: Vec<String> = v
                 .modes
                 .pumps
                 .iter()
                 .map(|p| format!("{:?}", p.rotor))
                 .collect();
+            let rejections = if new_rejections > 0 {
+                format!("  ({new_rejections} rejected before it)")
+            } else {
+                String::new()
+            };
             println!(
-                "{n:5} t {:12.6} s  h {:10.3e} s  rotors {}",
+                "{n:5} t {:12.6} s  h {:10.3e} s  rotors {}{rejections}",
                 integ.t(),
                 integ.t() - integ.t_prev(),
                 rotors.join("/")
