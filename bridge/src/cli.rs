@@ -38,7 +38,7 @@ pub struct RecordArgs {
     #[arg(long, value_name = "FILE.mcap")]
     pub out: PathBuf,
     /// Stop after this many seconds (default: until Ctrl-C or SIGTERM).
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = seconds)]
     pub duration: Option<f64>,
     /// A timed command plan (TOML, `[[command]]` tables).
     #[arg(long, value_name = "PLAN.toml")]
@@ -53,7 +53,7 @@ pub struct RecordArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
     /// Absolute pressure at the surface, for depth [Pa] (default: the params' p_atm).
-    #[arg(long, value_name = "PA", allow_negative_numbers = true)]
+    #[arg(long, value_name = "PA", allow_negative_numbers = true, value_parser = pascals)]
     pub surface_pressure: Option<f64>,
     /// A telemetry rate to ask the vehicle for, `MESSAGE=HZ` (repeatable; HZ of vehicle time,
     /// 0: leave the vehicle's): ATTITUDE (default 20), SCALED_PRESSURE2 (10), SERVO_OUTPUT_RAW
@@ -70,7 +70,7 @@ pub struct RecordArgs {
     #[arg(long)]
     pub keep_backlog: bool,
     /// GCS heartbeat rate [Hz] (of the vehicle's clock, see --speed).
-    #[arg(long, default_value_t = 1.0, value_name = "HZ")]
+    #[arg(long, default_value_t = 1.0, value_name = "HZ", value_parser = hertz)]
     pub heartbeat_hz: f64,
     /// The vehicle's clock runs this many times faster than real time: a virtual prototype
     /// started with `sim-vehicle --speed X`. The plan's times, --duration and the heartbeat
@@ -79,12 +79,14 @@ pub struct RecordArgs {
         long,
         default_value_t = 1.0,
         value_name = "X",
-        allow_negative_numbers = true
+        allow_negative_numbers = true,
+        value_parser = factor
     )]
     pub speed: f64,
     /// Chunk compression of the log: none keeps, after a kill, every message that reached the
-    /// disk; zstd makes the file about 4 times smaller and loses, after a kill, what came
-    /// after the last flush (at most 0.5 s).
+    /// disk; zstd stores it in about half the bytes (0.44 of the size measured on the
+    /// identification plan's recording) and loses, after a kill, what came after the last
+    /// flush (at most 0.5 s).
     #[arg(long, value_enum, default_value_t = LogCompression::None)]
     pub compression: LogCompression,
     /// No status line on stderr.
@@ -134,14 +136,15 @@ pub struct SimArgs {
         long,
         default_value_t = 1.0,
         value_name = "X",
-        allow_negative_numbers = true
+        allow_negative_numbers = true,
+        value_parser = factor
     )]
     pub speed: f64,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 0, value_name = "N")]
     pub seed: u64,
     /// Scale of the sensor noise (0: none, 1: the default).
-    #[arg(long, default_value_t = 1.0, value_name = "K")]
+    #[arg(long, default_value_t = 1.0, value_name = "K", value_parser = factor)]
     pub noise: f64,
     /// Where it starts, at rest: `float` (floating at the surface, as a pool session starts)
     /// or the depth of the centre of buoyancy [m].
@@ -167,4 +170,33 @@ pub struct SimArgs {
     /// No status on stderr.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// A number with its unit in the refusal: `60s` is refused as "expected seconds, a number".
+fn number_of(s: &str, what: &str) -> Result<f64, String> {
+    s.trim().parse::<f64>().map_err(|_| {
+        format!(
+            "\"{s}\" is not a number (expected {what}, a plain number such as 60 or 0.5, no unit)"
+        )
+    })
+}
+
+/// A time [s].
+pub fn seconds(s: &str) -> Result<f64, String> {
+    number_of(s, "seconds")
+}
+
+/// A pressure [Pa].
+pub fn pascals(s: &str) -> Result<f64, String> {
+    number_of(s, "pascals")
+}
+
+/// A rate [Hz].
+pub fn hertz(s: &str) -> Result<f64, String> {
+    number_of(s, "hertz")
+}
+
+/// A dimensionless factor.
+pub fn factor(s: &str) -> Result<f64, String> {
+    number_of(s, "a factor")
 }

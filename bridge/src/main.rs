@@ -21,6 +21,7 @@ use vbs_bridge::record::{
 use vbs_bridge::signing::SigningKey;
 use vbs_bridge::sim_vehicle::{InitialFill, Noise, SimConfig, VirtualVehicle};
 use vbs_model::params::{BuiltIn, Params};
+use vbs_model::scenario::InitialDepth;
 use vbs_telemetry::FileMetadata;
 
 /// An outcome that is not success.
@@ -92,6 +93,13 @@ fn stop_flag() -> Result<Arc<AtomicBool>, Failure> {
 }
 
 fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
+    let ext = a.out.extension().and_then(|e| e.to_str());
+    if !ext.is_some_and(|e| e.eq_ignore_ascii_case("mcap")) {
+        return Err(usage(format!(
+            "--out {}: the recorder writes MCAP (allowed: a file name ending in .mcap)",
+            a.out.display()
+        )));
+    }
     if let Some(d) = a.duration {
         positive("--duration", d, "a number of seconds > 0", d > 0.0)?;
     }
@@ -298,6 +306,9 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
         "pump_battery_id": a.pump_battery_id,
         "pump_current_hz": summary.achieved.as_ref().map(|a| (a.pump_hz * 100.0).round() / 100.0),
         "stale_frames": summary.stale_frames,
+        "vehicle_reboots": summary.timing.reboots,
+        "out_of_order_messages": summary.timing.out_of_order,
+        "untimed_messages": summary.timing.untimed,
         "frames": s.parse.frames,
         "frames_mavlink1": s.parse.frames_v1,
         "crc_errors": s.parse.crc_errors,
@@ -338,30 +349,25 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
         a.speed > 0.0 && a.speed <= 1000.0,
     )?;
     positive("--noise", a.noise, "a scale ≥ 0", a.noise >= 0.0)?;
-    let floating = a.initial_depth.trim() == "float";
-    let initial_depth = if floating {
-        0.0
-    } else {
-        let d: f64 = a.initial_depth.trim().parse().map_err(|_| {
-            usage(format!(
-                "--initial-depth {}: not a number (allowed: float, or a depth 0-1000 m)",
-                a.initial_depth
-            ))
-        })?;
-        positive(
-            "--initial-depth",
-            d,
-            "float, or a depth 0-1000 m",
-            (0.0..=1000.0).contains(&d),
-        )?;
-        d
-    };
+    let depth: InitialDepth = a
+        .initial_depth
+        .parse()
+        .map_err(|e| usage(format!("--initial-depth {e}")))?;
+    let floating = depth == InitialDepth::Float;
     let initial_fill = match &a.initial_fill {
         Some(s) => InitialFill::parse(s).map_err(usage)?,
         None if floating => InitialFill::FromParams,
         None => InitialFill::Neutral,
     };
     let (params, _, _) = load_params(a.params.as_deref(), &a.sets)?;
+    let initial_depth = match depth {
+        InitialDepth::Float => 0.0,
+        InitialDepth::At(z) => {
+            vbs_model::scenario::check_initial_depth(&params, z)
+                .map_err(|e| usage(format!("--initial-depth {e}")))?;
+            z
+        }
+    };
     let key = match &a.signing_key {
         Some(p) => Some(SigningKey::from_file(p).map_err(usage)?),
         None => None,

@@ -197,7 +197,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "NAME|FILE.toml")]
     pub scenario: String,
     /// Simulated time [s] (default: the scenario's duration).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = seconds)]
     pub duration: Option<f64>,
     /// Start at rest at this depth of the CB [m], or `float`: at the floating equilibrium of
     /// the initial fills (default: the scenario's `initial_depth`).
@@ -211,7 +211,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// Output interval [s].
-    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.01, value_name = "S", allow_negative_numbers = true, value_parser = seconds)]
     pub output_interval: f64,
     /// MCAP log time of t = 0 [ns since the Unix epoch] (default: now).
     #[arg(long)]
@@ -333,4 +333,14 @@ pub struct SweepArgs {
     /// No progress bar or warnings on stderr.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// A time [s]: `60s` is refused as "expected seconds, a number", not as an "invalid float
+/// literal".
+pub fn seconds(s: &str) -> Result<f64, String> {
+    s.trim().parse::<f64>().map_err(|_| {
+        format!(
+            "\"{s}\" is not a number (expected seconds, a plain number such as 60 or 0.5, no unit)"
+        )
+    })
 }

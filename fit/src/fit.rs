@@ -520,6 +520,7 @@ fn fit_once(
     if !converged {
         warnings.push("the optimiser did not report convergence".into());
     }
+    warnings.extend(data.notes.iter().cloned());
     if data.truncated {
         warnings
             .push("the log was cut short (a killed recording?): fitted on what it holds".into());

@@ -48,6 +48,8 @@ pub struct LogData {
     pub truncated: bool,
     /// Where the inputs came from (`/vbs/actuators` or `/vbs/command`).
     pub input_source: &'static str,
+    /// What the reading left out or split, for the fit's warnings (a reboot's segments).
+    pub notes: Vec<String>,
 }
 
 impl Series {
@@ -72,6 +74,7 @@ impl LogData {
             t_end: self.t_end.min(t),
             truncated: self.truncated,
             input_source: self.input_source,
+            notes: self.notes.clone(),
         }
     }
 
@@ -220,6 +223,18 @@ impl Clock {
 /// Read the fit's data from a log, with the params giving the topology, supply voltage and
 /// valve range (for logs whose inputs come from commands).
 pub fn extract(log: &Log, params: &Params) -> Result<LogData, LogError> {
+    let (segment, notes) = longest_segment(log);
+    let log = segment.as_ref().unwrap_or(log);
+    // A recorder shifts a later segment's publish times to continue the log's clock: the
+    // vehicle's own times are those less the shift.
+    let shift_ns = log
+        .topic(Topic::Depth.name())
+        .find_map(|r| {
+            let ms = r.json.as_ref()?.get("time_boot_ms")?.as_u64()?;
+            let own = ms.checked_mul(1_000_000)?;
+            (r.publish_time != r.log_time && r.publish_time >= own).then(|| r.publish_time - own)
+        })
+        .unwrap_or(0);
     // Host times relative to the first message, subtracted in integers: epoch nanoseconds
     // (1.7e18) do not fit an f64 to the nanosecond.
     let ns_ref = log.records.iter().map(|r| r.log_time).min().unwrap_or(0);
@@ -267,7 +282,7 @@ pub fn extract(log: &Log, params: &Params) -> Result<LogData, LogError> {
             None if (r.topic == Topic::Actuators.name() || r.topic == Topic::Pump.name())
                 && r.publish_time != r.log_time =>
             {
-                Some(r.publish_time as f64 * 1e-9)
+                Some(r.publish_time.saturating_sub(shift_ns) as f64 * 1e-9)
             }
             None => None,
         }
@@ -416,7 +431,83 @@ pub fn extract(log: &Log, params: &Params) -> Result<LogData, LogError> {
         t_end,
         truncated: log.truncated,
         input_source,
+        notes,
     })
+}
+
+/// A log whose vehicle rebooted (its `time_boot_ms` on `/vbs/depth` or `/vbs/attitude` going
+/// back by more than [`vbs_telemetry::REBOOT_BACK_S`]) holds several runs: the longest (most
+/// depth samples) is kept, with a note naming what was dropped. None: one segment, the log as
+/// it is.
+fn longest_segment(log: &Log) -> (Option<Log>, Vec<String>) {
+    // Where each segment starts (an index into the records, in file order: the order they
+    // came in, which one read's messages sharing a host instant cannot give), and each one's
+    // vehicle time span.
+    let mut starts: Vec<usize> = vec![0];
+    let mut spans: Vec<(f64, f64)> = vec![(f64::INFINITY, f64::NEG_INFINITY)];
+    let mut latest: Option<f64> = None;
+    for (k, r) in log.records.iter().enumerate() {
+        if r.topic != Topic::Depth.name() && r.topic != Topic::Attitude.name() {
+            continue;
+        }
+        let Some(v) = r
+            .json
+            .as_ref()
+            .and_then(|j| j.get("time_boot_ms"))
+            .and_then(|v| v.as_f64())
+            .map(|ms| ms * 1e-3)
+        else {
+            continue;
+        };
+        if latest.is_some_and(|l| v < l - vbs_telemetry::REBOOT_BACK_S) {
+            starts.push(k);
+            spans.push((f64::INFINITY, f64::NEG_INFINITY));
+            latest = None;
+        }
+        latest = Some(latest.map_or(v, |l| l.max(v)));
+        if let Some(s) = spans.last_mut() {
+            *s = (s.0.min(v), s.1.max(v));
+        }
+    }
+    if starts.len() < 2 {
+        return (None, Vec::new());
+    }
+    let window = |k: usize| starts[k]..starts.get(k + 1).copied().unwrap_or(log.records.len());
+    let depth_count = |k: usize| {
+        log.records[window(k)]
+            .iter()
+            .filter(|r| r.topic == Topic::Depth.name())
+            .count()
+    };
+    let best = (0..starts.len())
+        .max_by_key(|k| (depth_count(*k), std::cmp::Reverse(*k)))
+        .unwrap_or(0);
+    let describe = |k: usize| {
+        let (a, b) = spans[k];
+        format!(
+            "segment {k}: vehicle time {a:.1}-{b:.1} s, {} depth samples",
+            depth_count(k)
+        )
+    };
+    let dropped: Vec<String> = (0..starts.len())
+        .filter(|k| *k != best)
+        .map(describe)
+        .collect();
+    let note = format!(
+        "the vehicle rebooted during the log ({} time(s): its time went back): fitted the longest run, {}; dropped {}",
+        starts.len() - 1,
+        describe(best),
+        dropped.join("; ")
+    );
+    (
+        Some(Log {
+            records: log.records[window(best)].to_vec(),
+            metadata: log.metadata.clone(),
+            truncated: log.truncated && best + 1 == starts.len(),
+            damage: log.damage.clone(),
+        }),
+        vec![note],
+    )
 }
 
 fn check_times(topic: &str, t: &[f64]) -> Result<(), LogError> {

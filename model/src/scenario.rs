@@ -67,6 +67,31 @@ impl std::str::FromStr for InitialDepth {
     }
 }
 
+/// The deepest start allowed [m] (the model has no depth of its own beyond the tanks' rating;
+/// a kilometre is past any this vehicle class reaches).
+pub const MAX_INITIAL_DEPTH_M: f64 = 1000.0;
+
+/// The highest start allowed above the water [m]: the vehicle's length (the hull's, else 1 m),
+/// a vehicle let go just above the surface. One rule for `vbs simulate`, scenario files and the
+/// virtual prototype.
+pub fn min_initial_depth(params: &Params) -> f64 {
+    -params.hull.map_or(1.0, |h| h.length)
+}
+
+/// Check a start's depth of the CB `z` [m] for the vehicle of `params`: from
+/// [`min_initial_depth`] (above the water) to [`MAX_INITIAL_DEPTH_M`]; the message says what is
+/// allowed.
+pub fn check_initial_depth(params: &Params, z: f64) -> Result<(), String> {
+    let lo = min_initial_depth(params);
+    if z.is_finite() && (lo..=MAX_INITIAL_DEPTH_M).contains(&z) {
+        Ok(())
+    } else {
+        Err(format!(
+            "{z} m (allowed: \"float\", or a depth of the centre of buoyancy from {lo} m, the vehicle's length above the water, to {MAX_INITIAL_DEPTH_M} m)"
+        ))
+    }
+}
+
 /// The floating start of the vehicle of `params` with fills `fill`, or why there is none.
 fn floating_start(cx: &Ctx<'_>, params: &Params, fill: [f64; 2]) -> Result<Start, ScenarioError> {
     let v = Vehicle::from_params(params).map_err(|e| cx.err("initial_depth", e.to_string()))?;
@@ -349,7 +374,11 @@ impl Scenario {
                     format!("\"{s}\": must be a depth in m or \"float\" (at rest at the floating equilibrium of the initial fills)"),
                 ));
             }
-            Some(v) => cx.number("initial_depth", v)?,
+            Some(v) => {
+                let z = cx.number("initial_depth", v)?;
+                check_initial_depth(params, z).map_err(|m| cx.err("initial_depth", m))?;
+                z
+            }
             None => 0.0,
         };
         let duration = match t.get("duration") {
@@ -523,6 +552,11 @@ impl Scenario {
     ) -> Result<Self, ScenarioError> {
         match depth {
             InitialDepth::At(z) => {
+                check_initial_depth(params, z).map_err(|message| ScenarioError {
+                    scenario: self.name.clone(),
+                    key: "--initial-depth".to_string(),
+                    message,
+                })?;
                 if self.floating {
                     self.plan.start.pitch = None;
                 }

@@ -61,5 +61,10 @@ impl InitialState {
     }
 }
 
+/// A vehicle time (`time_boot_ms`, `time_usec`) that goes back by more than this [s] is a
+/// reboot of the vehicle: the recorder starts a new segment of its log there (an event, and
+/// publish times continued from the segment before), and the fit splits a log there.
+pub const REBOOT_BACK_S: f64 = 1.0;
+
 /// The name of the file metadata record.
 pub const METADATA_NAME: &str = "vbs";

@@ -33,6 +33,19 @@ impl Counts {
     }
 }
 
+/// What the log's one clock made of the vehicle's times.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Timing {
+    /// Reboots of the vehicle seen (its time went back): each starts a segment of the log.
+    pub reboots: u32,
+    /// Vehicle messages older than the last of their topic (stale or reordered copies),
+    /// recorded raw only.
+    pub out_of_order: u64,
+    /// Pump messages without a time before any timestamped message (nothing says when they
+    /// were sent), recorded raw only.
+    pub untimed: u64,
+}
+
 /// The recorder's counters.
 #[derive(Debug, Clone, Default)]
 pub struct Counters {

@@ -203,6 +203,9 @@ pub struct Held {
 pub struct Intake {
     /// The decision's state.
     pub fresh: Freshness,
+    /// The vehicle's clock before anything was held (what is held is decoded from it, in
+    /// order, once decided).
+    pub clock_before: super::clock::VehicleClock,
     /// Held, in order.
     pub held: Vec<Held>,
     /// Frames recorded raw only, as a backlog, since the start.
@@ -210,10 +213,11 @@ pub struct Intake {
 }
 
 impl Intake {
-    /// Nothing held; `fresh` decides.
-    pub fn new(fresh: Freshness) -> Self {
+    /// Nothing held; `fresh` decides; `clock` is the vehicle's clock now.
+    pub fn new(fresh: Freshness, clock: super::clock::VehicleClock) -> Self {
         Self {
             fresh,
+            clock_before: clock,
             held: Vec::new(),
             stale_frames: 0,
         }

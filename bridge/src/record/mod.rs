@@ -14,9 +14,9 @@ mod rates;
 mod session;
 mod setup;
 
-pub use clock::VehicleClock;
+pub use clock::{Reboot, TopicClocks, VehicleClock};
 pub use core::Recorder;
-pub use counters::{Counters, Counts, Status};
+pub use counters::{Counters, Counts, Status, Timing};
 pub use fresh::{Decision, Freshness};
 pub use health::{HealthEvent, LinkHealth};
 pub use plan_adapter::{PlanAction, PlanAdapter};
@@ -112,6 +112,8 @@ pub struct Summary {
     pub achieved: Option<Achieved>,
     /// Frames recorded raw only, as a stale backlog.
     pub stale_frames: u64,
+    /// Reboots, and messages kept out of the decoded topics to keep each in time order.
+    pub timing: Timing,
     /// The vehicle time the recording spans: from its first message to its last [s].
     pub vehicle_span_s: Option<(f64, f64)>,
 }

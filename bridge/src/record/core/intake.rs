@@ -2,7 +2,7 @@
 //! decided (see [`crate::record::Freshness`]), answers to the recorder's own requests acted on
 //! at once.
 
-use super::{Recorder, stamp_of};
+use super::{Recorder, stamp_ns};
 use crate::frame::{Item, frame_of};
 use crate::record::fresh::{Decision, Held};
 use mavlink::dialects::ardupilotmega::{MavMessage, MavType};
@@ -34,8 +34,8 @@ impl<W: Write + Seek> Recorder<W> {
         if let Ok(msg) = f.decode() {
             // The vehicle's latest time, for the publish times of what is logged meanwhile
             // (not for the span of the recording: it may be a backlog's).
-            if let Some(v) = stamp_of(&msg) {
-                self.clock.observe(t, v, false);
+            if let Some(raw) = stamp_ns(&self.clock, &msg) {
+                self.clock.observe(t, raw, false);
             }
             if let MavMessage::HEARTBEAT(h) = &msg
                 && h.mavtype != MavType::MAV_TYPE_GCS
@@ -63,6 +63,10 @@ impl<W: Write + Seek> Recorder<W> {
     /// What was held is decided at `t`: decoded (current) or left raw only (a backlog).
     pub(super) fn decide(&mut self, t: f64, d: Decision) {
         let held = std::mem::take(&mut self.intake.held);
+        // What was held is decoded in the order it came, on the clock as it was before it
+        // came: a message must not take its time from one that came after it.
+        let provisional = self.clock;
+        self.clock = self.intake.clock_before;
         let keep_from = match d {
             Decision::Release => 0,
             // The fresh heartbeat (the last held) and what follows are current.
@@ -78,10 +82,10 @@ impl<W: Write + Seek> Recorder<W> {
                 if let Some(v) = frame_of(&h.bytes)
                     .and_then(|f| f.decode().ok())
                     .as_ref()
-                    .and_then(stamp_of)
+                    .and_then(|m| stamp_ns(&provisional, m))
                 {
-                    v0 = v0.min(v);
-                    v1 = v1.max(v);
+                    v0 = v0.min(v as f64 * 1e-9);
+                    v1 = v1.max(v as f64 * 1e-9);
                 }
             }
             let stale = keep_from as u64;

@@ -3,8 +3,8 @@
 mod intake;
 mod replies;
 
-use super::clock::{VehicleClock, ns};
-use super::counters::{Counters, Status};
+use super::clock::{Reboot, TopicClocks, VehicleClock, ns};
+use super::counters::{Counters, Status, Timing};
 use super::fresh::{Decision, Freshness, Intake};
 use super::health::{HealthEvent, LinkHealth};
 use super::plan_adapter::{PlanAction, PlanAdapter};
@@ -40,6 +40,8 @@ pub struct Recorder<W: Write + Seek> {
     watch: PumpWatch,
     meter: RateMeter,
     clock: VehicleClock,
+    topics: TopicClocks,
+    timing: Timing,
     epoch_ns: u64,
     outbox: Vec<Vec<u8>>,
     next_heartbeat_s: f64,
@@ -95,11 +97,16 @@ impl<W: Write + Seek> Recorder<W> {
             plan,
             health: LinkHealth::new(cfg.link_timeout_s),
             counters: Counters::default(),
-            intake: Intake::new(Self::freshness(&cfg, 0.0)),
+            intake: Intake::new(
+                Self::freshness(&cfg, 0.0),
+                VehicleClock::new(cfg.vehicle_speed),
+            ),
             setup: LinkSetup::new(&cfg.rates, &outputs),
             watch: PumpWatch::new(cfg.pump_battery_id),
             meter: RateMeter::default(),
             clock: VehicleClock::new(cfg.vehicle_speed),
+            topics: TopicClocks::default(),
+            timing: Timing::default(),
             epoch_ns,
             outbox: Vec::new(),
             next_heartbeat_s: 0.0,
@@ -159,7 +166,8 @@ impl<W: Write + Seek> Recorder<W> {
     }
 
     fn event(&mut self, t: f64, level: Level, text: &str, signed: Option<bool>) {
-        let (lt, pt) = (self.ns(t), self.vehicle_ns(t));
+        let lt = self.ns(t);
+        let pt = self.topics.host(Topic::Event, self.vehicle_ns(t));
         let r = self.log.write(
             Topic::Event,
             lt,
@@ -234,15 +242,12 @@ impl<W: Write + Seek> Recorder<W> {
             },
         };
         let msg = f.decode();
-        if let Some(v) = msg.as_ref().ok().and_then(stamp_of) {
-            let v = match &msg {
-                Ok(MavMessage::SERVO_OUTPUT_RAW(s)) => {
-                    self.clock.unwrap_usec(t, u64::from(s.time_usec))
-                }
-                _ => v,
-            };
-            self.clock.observe(t, v, true);
-            self.watch.start(v);
+        if let Some(raw) = msg.as_ref().ok().and_then(|m| stamp_ns(&self.clock, m)) {
+            let (v, reboot) = self.clock.observe(t, raw, true);
+            if let Some(r) = reboot {
+                self.rebooted(t, r);
+            }
+            self.watch.start(v as f64 * 1e-9);
         }
         let mut changes = Vec::new();
         self.health.on_frame(t, f, &mut changes);
@@ -268,43 +273,53 @@ impl<W: Write + Seek> Recorder<W> {
         }
         match decoded {
             Decoded::Depth(mut d) => {
-                d.signed = signed;
-                self.counters.counts.pressure += 1;
-                self.counters.last.0 = Some(d.depth_m);
-                let r = self
-                    .log
-                    .write(Topic::Depth, lt, d.time_boot_ms * 1_000_000, &d);
-                self.keep(r);
+                let pt = self.clock.continued(d.time_boot_ms * 1_000_000);
+                if self.in_order(Topic::Depth, pt) {
+                    d.signed = signed;
+                    self.counters.counts.pressure += 1;
+                    self.counters.last.0 = Some(d.depth_m);
+                    let r = self.log.write(Topic::Depth, lt, pt, &d);
+                    self.keep(r);
+                }
             }
             Decoded::Attitude(mut a) => {
-                a.signed = signed;
-                self.counters.counts.attitude += 1;
-                self.counters.last.1 = Some(a.pitch_rad);
-                let r = self
-                    .log
-                    .write(Topic::Attitude, lt, a.time_boot_ms * 1_000_000, &a);
-                self.keep(r);
+                let pt = self.clock.continued(a.time_boot_ms * 1_000_000);
+                if self.in_order(Topic::Attitude, pt) {
+                    a.signed = signed;
+                    self.counters.counts.attitude += 1;
+                    self.counters.last.1 = Some(a.pitch_rad);
+                    let r = self.log.write(Topic::Attitude, lt, pt, &a);
+                    self.keep(r);
+                }
             }
             Decoded::Pump(mut p, ms) => {
-                p.signed = signed;
-                self.counters.counts.pump += 1;
-                self.counters.last.2 = Some(p.current_a);
-                self.watch.pump();
-                // BATTERY_STATUS has no time: it is placed at the timestamped message it came
-                // right after, as the fit places it.
+                // BATTERY_STATUS has no time: it is placed at the latest vehicle time received
+                // before it, as the fit places it; before any, nothing says when it was sent.
                 let pt = match ms {
-                    Some(ms) => ms * 1_000_000,
-                    None => self.clock.untimed(t).map_or(0, ns),
+                    Some(ms) => Some(self.clock.continued(ms * 1_000_000)),
+                    None => self.clock.untimed(t),
                 };
-                let r = self.log.write(Topic::Pump, lt, pt, &p);
-                self.keep(r);
+                let Some(pt) = pt else {
+                    self.timing.untimed += 1;
+                    return;
+                };
+                if self.in_order(Topic::Pump, pt) {
+                    p.signed = signed;
+                    self.counters.counts.pump += 1;
+                    self.counters.last.2 = Some(p.current_a);
+                    self.watch.pump();
+                    let r = self.log.write(Topic::Pump, lt, pt, &p);
+                    self.keep(r);
+                }
             }
             Decoded::Actuators(mut a, us) => {
-                a.signed = signed;
-                self.counters.counts.servo += 1;
-                let pt = ns(self.clock.unwrap_usec(t, us));
-                let r = self.log.write(Topic::Actuators, lt, pt, &a);
-                self.keep(r);
+                let pt = self.clock.continued(self.clock.unwrap_usec(us));
+                if self.in_order(Topic::Actuators, pt) {
+                    a.signed = signed;
+                    self.counters.counts.servo += 1;
+                    let r = self.log.write(Topic::Actuators, lt, pt, &a);
+                    self.keep(r);
+                }
             }
             Decoded::Battery(id) => self.watch.battery(id),
             Decoded::Text(level, text) => {
@@ -358,6 +373,30 @@ impl<W: Write + Seek> Recorder<W> {
         }
     }
 
+    /// Whether a vehicle message of log-clock time `pt` is in order on `topic` (at or after the
+    /// topic's last); one that is not (a stale or reordered copy) is counted and stays in the
+    /// raw records only.
+    fn in_order(&mut self, topic: Topic, pt: u64) -> bool {
+        let ok = self.topics.vehicle(topic, pt).is_some();
+        if !ok {
+            self.timing.out_of_order += 1;
+        }
+        ok
+    }
+
+    /// The vehicle rebooted (its time went back): an event, and the log's clock runs on.
+    fn rebooted(&mut self, t: f64, r: Reboot) {
+        self.timing.reboots += 1;
+        let text = format!(
+            "vehicle rebooted: its time went back from {:.3} s to {:.3} s; segment {} of the log starts here, its publish times continued from the segment before (shifted by {:.3} s)",
+            r.from_s,
+            r.to_s,
+            r.segment,
+            r.offset_ns as f64 * 1e-9
+        );
+        self.event(t, Level::Warning, &text, None);
+    }
+
     /// Carry out the plan's actions at `t` (`signed`: of the frame that caused them).
     fn act(&mut self, t: f64, actions: Vec<PlanAction>, signed: Option<bool>) {
         for a in actions {
@@ -379,7 +418,8 @@ impl<W: Write + Seek> Recorder<W> {
         copy: Option<u32>,
         signed: Option<bool>,
     ) {
-        let (lt, pt) = (self.ns(t), self.vehicle_ns(t));
+        let lt = self.ns(t);
+        let pt = self.topics.host(Topic::Command, self.vehicle_ns(t));
         let r = self.log.write(
             Topic::Command,
             lt,
@@ -598,7 +638,7 @@ impl<W: Write + Seek> Recorder<W> {
         let s = self.parser.stats;
         let vehicle_span_s = self.span();
         let text = format!(
-            "recording ended after {:.1} s of host time{}: {} frames ({} MAVLink 1), {} CRC errors, {} bytes not in any valid frame, {} undecodable, {} bad signatures, {} port reopens, {} stale frames discarded, {} plan commands failed",
+            "recording ended after {:.1} s of host time{}: {} frames ({} MAVLink 1), {} CRC errors, {} bytes not in any valid frame, {} undecodable, {} bad signatures, {} port reopens, {} stale frames discarded, {} vehicle reboots, {} messages out of order and {} before the vehicle's first time (recorded raw only), {} plan commands failed",
             t,
             vehicle_span_s
                 .map(|(a, b)| format!(" ({:.1} s of vehicle time, {a:.1}-{b:.1} s)", b - a))
@@ -611,6 +651,9 @@ impl<W: Write + Seek> Recorder<W> {
             self.counters.bad_signatures,
             self.health.reopens,
             self.intake.stale_frames,
+            self.timing.reboots,
+            self.timing.out_of_order,
+            self.timing.untimed,
             failed.len()
         );
         self.event(t, Level::Info, &text, None);
@@ -627,6 +670,7 @@ impl<W: Write + Seek> Recorder<W> {
                 rates: self.setup.rates.clone(),
                 achieved: self.meter.total(),
                 stale_frames: self.intake.stale_frames,
+                timing: self.timing,
                 vehicle_span_s,
             },
         ))
@@ -637,13 +681,15 @@ impl<W: Write + Seek> Recorder<W> {
     }
 }
 
-/// The vehicle time a message carries [s] (None: it has none).
-fn stamp_of(msg: &MavMessage) -> Option<f64> {
+/// The vehicle time a message carries, since the vehicle's boot [ns] (None: it has none);
+/// SERVO_OUTPUT_RAW's 32-bit `time_usec` unwrapped on `clock`.
+fn stamp_ns(clock: &VehicleClock, msg: &MavMessage) -> Option<u64> {
+    let ms = |ms: u32| u64::from(ms) * 1_000_000;
     match msg {
-        MavMessage::ATTITUDE(a) => Some(f64::from(a.time_boot_ms) * 1e-3),
-        MavMessage::SCALED_PRESSURE2(p) => Some(f64::from(p.time_boot_ms) * 1e-3),
-        MavMessage::NAMED_VALUE_FLOAT(n) => Some(f64::from(n.time_boot_ms) * 1e-3),
-        MavMessage::SERVO_OUTPUT_RAW(s) => Some(f64::from(s.time_usec) * 1e-6),
+        MavMessage::ATTITUDE(a) => Some(ms(a.time_boot_ms)),
+        MavMessage::SCALED_PRESSURE2(p) => Some(ms(p.time_boot_ms)),
+        MavMessage::NAMED_VALUE_FLOAT(n) => Some(ms(n.time_boot_ms)),
+        MavMessage::SERVO_OUTPUT_RAW(s) => Some(clock.unwrap_usec(u64::from(s.time_usec))),
         _ => None,
     }
 }
