@@ -310,6 +310,142 @@ pub fn fit(
     }
 }
 
+/// A reduced chi-square at or above this is a poor fit: the search goes on from other starts.
+pub const POOR_FIT: f64 = 4.0;
+/// The fit has converged when the Gauss-Newton step on the accurate Jacobian predicts a
+/// decrease of the cost (half the weighted sum of squares) below this: the estimate lies
+/// within about a tenth of a standard error of the minimum in every direction.
+pub const POLISH_DECREASE: f64 = 0.01;
+/// At most this many polishing steps.
+pub const POLISH_STEPS: usize = 4;
+
+/// One run of the optimiser: where it ended.
+struct Candidate {
+    cost: f64,
+    x: DVector<f64>,
+    converged: bool,
+    iterations: usize,
+}
+
+/// The start a staged fit gives: the motor and pump constants fitted to the pump current
+/// first (they show in the current almost alone), before the first vent opening where it runs
+/// long enough, then the rest (vent, trim, start) on every signal with the pump held there.
+/// For a start far from the answer: a fit of all at once from the file's values can land in a
+/// local minimum where a wrong pump is made up for by a wrong trim. Returns the coordinates and
+/// the simulations it took.
+fn staged_start(
+    stage: &Stage<'_>,
+    data: &LogData,
+    x_file: &[f64],
+    sigma: [f64; 3],
+) -> (Vec<f64>, usize) {
+    let free = stage.free;
+    let pump: Vec<usize> = (0..free.len())
+        .filter(|&k| PUMP_KEYS.contains(&free[k].key.as_str()))
+        .collect();
+    let rest: Vec<usize> = (0..free.len()).filter(|k| !pump.contains(k)).collect();
+    let mut x0 = x_file.to_vec();
+    let mut simulations = 0;
+    // The current before the first vent opening depends on the motor, the pump and the fills
+    // alone (not on the vent or the trim).
+    let early = data.until(data.first_vent_opening());
+    let window = if early.current.len() >= 20 * pump.len().max(1)
+        && early
+            .inputs
+            .iter()
+            .any(|(_, u)| u.voltage.iter().any(|v| *v > 0.0))
+    {
+        &early
+    } else {
+        data
+    };
+    if !pump.is_empty()
+        && data.current.len() >= 2 * pump.len()
+        && unexcited_channel(&free[pump[0]].key, data).is_none()
+    {
+        let (x, sims) =
+            stage.fit_part(window, &x0, &pump, [f64::INFINITY, f64::INFINITY, sigma[2]]);
+        simulations += sims;
+        x0 = x;
+        if !rest.is_empty() {
+            let (x, sims) = stage.fit_part(data, &x0, &rest, sigma);
+            simulations += sims;
+            x0 = x;
+        }
+    }
+    (x0, simulations)
+}
+
+/// Where polishing ended: the coordinates, the cost, the accurate Jacobian there with its
+/// error estimate, and whether the point is settled: the next Gauss-Newton step predicts a
+/// decrease below [`POLISH_DECREASE`], or no part of it lowers the cost (the cost as the
+/// simulations compute it is at a minimum, whatever its quadratic model says).
+struct Polished {
+    x: DVector<f64>,
+    cost: f64,
+    jx: nalgebra::DMatrix<f64>,
+    jerr: nalgebra::DMatrix<f64>,
+    settled: bool,
+}
+
+/// Gauss-Newton steps from `x` (cost `cost`) on the accurate Jacobian
+/// ([`Problem::covariance_jacobian`]), each shortened until it lowers the cost, until the
+/// decrease the next predicts is below [`POLISH_DECREASE`] (or [`POLISH_STEPS`]). Directions
+/// the log does not see (singular values of the weighted Jacobian below 1e-9 of the largest)
+/// are not moved along. None if the model cannot be simulated around `x`.
+fn polish(problem: &Problem<'_>, mut x: DVector<f64>, mut cost: f64) -> Option<Polished> {
+    let mut steps = 0;
+    loop {
+        let (jx, jerr) = problem.covariance_jacobian(&x)?;
+        let r = problem.residuals_at(&x)?;
+        let g = jx.transpose() * &r;
+        let svd = jx.clone().svd(true, true);
+        let smax = svd.singular_values.max();
+        let delta = svd.solve(&(-&r), 1e-9 * smax.max(f64::MIN_POSITIVE)).ok()?;
+        // The quadratic model's decrease along the full step: −(gᵀδ + ½ δᵀJᵀJδ).
+        let jd = &jx * &delta;
+        let predicted_decrease = -(g.dot(&delta) + 0.5 * jd.norm_squared());
+        if !predicted_decrease.is_finite() {
+            return None;
+        }
+        if predicted_decrease <= POLISH_DECREASE || steps >= POLISH_STEPS {
+            return Some(Polished {
+                x,
+                cost,
+                jx,
+                jerr,
+                settled: predicted_decrease <= POLISH_DECREASE,
+            });
+        }
+        steps += 1;
+        let mut moved = false;
+        for alpha in [1.0, 0.5, 0.25, 0.125, 0.0625] {
+            let xt = &x + &delta * alpha;
+            if let Some(rt) = problem.residuals_at(&xt) {
+                let ct = 0.5 * rt.norm_squared();
+                if ct < cost {
+                    x = xt;
+                    cost = ct;
+                    moved = true;
+                    break;
+                }
+            }
+        }
+        if !moved {
+            // No part of the step lowers the cost: its quadratic model is off at this scale
+            // (a dive's timing hangs on the last drop of water; the simulations' tolerance),
+            // and the point is a minimum of the cost as computed.
+            return Some(Polished {
+                x,
+                cost,
+                jx,
+                jerr,
+                settled: true,
+            });
+        }
+    }
+}
+
 /// One fit of `free_keys` (see [`fit`]).
 fn fit_once(
     params: &Params,
@@ -344,106 +480,105 @@ fn fit_once(
         initial_fill: opts.initial_fill,
         floating,
     };
-    let lm = LevenbergMarquardt::new()
-        .with_patience(60)
-        .with_ftol(LM_TOLERANCE)
-        .with_xtol(LM_TOLERANCE);
-    let mut best: Option<(f64, DVector<f64>, bool, usize)> = None;
-    let mut simulations = 0;
-    let mut starts = 0;
-    let mut x0: Vec<f64> = free.iter().map(|f| f.transform.to_x(f.initial)).collect();
-    let m = data.depth.len() + data.pitch.len() + data.current.len();
-    // The pump's current first: the motor and pump show in the current almost alone (the
-    // depth moves the ambient a little), so those parameters fitted to the current by
-    // themselves start the whole fit near them; a fit from the file's values can otherwise
-    // land in a local minimum where a wrong pump is made up for by a wrong trim.
-    // Then the rest (vent, trim, start) on every signal with the pump held there, and only
-    // then everything together.
-    let pump: Vec<usize> = (0..free.len())
-        .filter(|&k| PUMP_KEYS.contains(&free[k].key.as_str()))
-        .collect();
-    let rest: Vec<usize> = (0..free.len()).filter(|k| !pump.contains(k)).collect();
     let stage = Stage {
         params,
         free: &free,
         start: spec,
         progress,
     };
-    // The current before the first vent opening depends on the motor, the pump and the fills
-    // alone (not on the vent or the trim): fit the pump there where it runs long enough.
-    let early = data.until(data.first_vent_opening());
-    let window = if early.current.len() >= 20 * pump.len().max(1)
-        && early
-            .inputs
-            .iter()
-            .any(|(_, u)| u.voltage.iter().any(|v| *v > 0.0))
-    {
-        &early
-    } else {
-        data
-    };
-    if !pump.is_empty()
-        && data.current.len() >= 2 * pump.len()
-        && unexcited_channel(&free[pump[0]].key, data).is_none()
-    {
-        let (x, sims) =
-            stage.fit_part(window, &x0, &pump, [f64::INFINITY, f64::INFINITY, sigma[2]]);
-        simulations += sims;
-        x0 = x;
-        if !rest.is_empty() {
-            let (x, sims) = stage.fit_part(data, &x0, &rest, sigma);
-            simulations += sims;
-            x0 = x;
-        }
-    }
-    // Start from the params file; restart from spread points while the fit stays poor (a
-    // reduced chi-square far above 1: a local minimum, or a model that does not fit).
-    let spreads = [0.0, 0.3, -0.3, 0.6];
+    let lm = LevenbergMarquardt::new()
+        .with_patience(60)
+        .with_ftol(LM_TOLERANCE)
+        .with_xtol(LM_TOLERANCE);
+    let mut best: Option<Candidate> = None;
+    let mut simulations = 0;
+    let mut starts = 0;
+    let m = data.depth.len() + data.pitch.len() + data.current.len();
+    let reduced = |cost: f64| 2.0 * cost / (m.saturating_sub(free.len()).max(1)) as f64;
     let new_problem = || Problem::new(params.clone(), &free, data, spec, sigma, progress);
-    for (s, spread) in spreads.iter().enumerate().take(opts.max_starts.max(1)) {
+    // One run of the optimiser from `x_start`, kept if it is the best so far; the reduced
+    // chi-square of the best.
+    let run_from = |x_start: DVector<f64>,
+                    best: &mut Option<Candidate>,
+                    simulations: &mut usize,
+                    starts: &mut usize|
+     -> f64 {
+        *starts += 1;
         let mut problem = new_problem();
-        let x_start = DVector::from_iterator(
-            free.len(),
-            free.iter().zip(&x0).enumerate().map(|(k, (f, x))| {
-                if !matches!(f.target, Target::Param(_)) {
-                    return *x;
-                }
-                // Alternate the sign per parameter so starts spread in every direction.
-                let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
-                x + sign * spread * x.abs().max(1.0) * 0.5
-            }),
-        );
         problem.set_params(&x_start);
-        if problem.residuals().is_none() {
-            simulations += problem.simulations.get();
-            continue;
+        if problem.residuals().is_some() {
+            let (problem, report) = lm.minimize(problem);
+            *simulations += problem.simulations.get();
+            let cost = report.objective_function;
+            if cost.is_finite() && best.as_ref().is_none_or(|b| cost < b.cost) {
+                *best = Some(Candidate {
+                    cost,
+                    x: problem.params(),
+                    converged: report.termination.was_successful(),
+                    iterations: report.number_of_evaluations,
+                });
+            }
+        } else {
+            *simulations += problem.simulations.get();
         }
-        let (problem, report) = lm.minimize(problem);
-        starts = s + 1;
-        simulations += problem.simulations.get();
-        let cost = report.objective_function;
-        if cost.is_finite() && best.as_ref().is_none_or(|b| cost < b.0) {
-            best = Some((
-                cost,
-                problem.params(),
-                report.termination.was_successful(),
-                report.number_of_evaluations,
-            ));
-        }
-        let reduced = 2.0 * cost / (m.saturating_sub(free.len()).max(1)) as f64;
-        if reduced < 4.0 {
-            break;
+        best.as_ref().map_or(f64::INFINITY, |b| reduced(b.cost))
+    };
+    // First from the params file's values (with the logged start): a fit that starts at the
+    // answer must end there. Then, while the fit stays poor (a reduced chi-square far above
+    // 1: a local minimum, or a model that does not fit), from a staged start and from points
+    // spread about it.
+    let x_file: Vec<f64> = free.iter().map(|f| f.transform.to_x(f.initial)).collect();
+    let mut quality = run_from(
+        DVector::from_column_slice(&x_file),
+        &mut best,
+        &mut simulations,
+        &mut starts,
+    );
+    let max_starts = opts.max_starts.max(1);
+    if quality >= POOR_FIT && starts < max_starts {
+        let (x0, sims) = staged_start(&stage, data, &x_file, sigma);
+        simulations += sims;
+        let spreads = [0.0, 0.3, -0.3, 0.6];
+        for spread in spreads.iter().take(max_starts - starts) {
+            let x_start = DVector::from_iterator(
+                free.len(),
+                free.iter().zip(&x0).enumerate().map(|(k, (f, x))| {
+                    if !matches!(f.target, Target::Param(_)) {
+                        return *x;
+                    }
+                    // Alternate the sign per parameter so starts spread in every direction.
+                    let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+                    x + sign * spread * x.abs().max(1.0) * 0.5
+                }),
+            );
+            quality = run_from(x_start, &mut best, &mut simulations, &mut starts);
+            if quality < POOR_FIT {
+                break;
+            }
         }
     }
-    let (cost, x, converged, iterations) =
-        best.ok_or("the model could not be simulated at any start (parameters out of range?)")?;
-    // Uncertainty at the optimum.
+    let Candidate {
+        cost,
+        x,
+        converged: lm_converged,
+        iterations,
+    } = best.ok_or("the model could not be simulated at any start (parameters out of range?)")?;
+    // The optimiser's own Jacobian is a secant over a step far wider than the standard errors
+    // of a nearly neutral trim, and it can stop short of the minimum there: from its result,
+    // Gauss-Newton steps on the accurate Jacobian (the covariance's) until the decrease they
+    // predict is below a hundredth (within a tenth of a standard error of the minimum in
+    // every direction). Only then has the fit converged.
     let problem = new_problem();
-    // With the Jacobian's own error (the simulations' tolerance over the step, and
-    // truncation), which tells a direction the log truly does not see from one it sees weakly.
-    let (jx, jerr) = problem
-        .covariance_jacobian(&x)
-        .ok_or("the model could not be simulated around the optimum")?;
+    let polished =
+        polish(&problem, x, cost).ok_or("the model could not be simulated around the optimum")?;
+    let Polished {
+        x,
+        cost,
+        jx,
+        jerr,
+        settled,
+    } = polished;
+    let converged = lm_converged && settled;
     simulations += problem.simulations.get();
     let best_params = problem
         .params_at(&x)
