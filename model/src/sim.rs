@@ -388,6 +388,25 @@ impl<S: Hybrid<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
         self.step = None;
         Ok(())
     }
+
+    /// Change the system itself from time `t` on (a constant of its dynamics that is not an
+    /// input: an external force, docs/model.md §7.8): as [`Stepper::set_inputs`], the
+    /// integrator goes back to `t` if it has passed it, then `change` is applied, the modes
+    /// are resolved against the state with the inputs in force, and the integrator restarts.
+    /// Refused, leaving everything as it was, for a `t` before the last step or not a number.
+    pub fn change_system(&mut self, t: f64, change: impl FnOnce(&mut S)) -> Result<(), SimError> {
+        let inputs = self.system.inputs();
+        // Go back to t (or to the horizon) with the inputs unchanged.
+        self.set_inputs(t, inputs)?;
+        let t = self.integ.t();
+        change(&mut self.system);
+        let mut y = *self.integ.y();
+        apply_inputs(&mut self.system, t, inputs, &mut y);
+        self.integ.restart(y);
+        self.last = self.integ;
+        self.step = None;
+        Ok(())
+    }
 }
 
 impl<S, const N: usize, const M: usize> Stepper<S, N, M>

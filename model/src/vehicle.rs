@@ -111,6 +111,10 @@ pub struct Body {
     /// Switch the added mass off (energy checks across the surface, where the neglected
     /// `φ̇ M_A ν` would move energy). On by default.
     pub added_mass: bool,
+    /// An external net buoyancy [N], upward (positive: lighter), acting at the CB: a step of
+    /// net buoyancy from outside the model (trapped air, a dropped payload; docs/model.md
+    /// §7.8). 0 by default.
+    pub external_buoyancy: f64,
     // Sums over the dry points, precomputed.
     dry_mass: f64,
     dry_mx: f64,
@@ -249,6 +253,7 @@ impl Body {
             spheres,
             damping: true,
             added_mass: true,
+            external_buoyancy: 0.0,
             dry_mass,
             dry_mx,
             dry_mz,
@@ -326,11 +331,12 @@ impl Body {
     }
 
     /// The restoring forces G (eq. 42, and across the surface each component's weight less
-    /// its immersed buoyancy at its position) with pitch `(sin θ, cos θ)`.
+    /// its immersed buoyancy at its position) with pitch `(sin θ, cos θ)`; the
+    /// [`Body::external_buoyancy`] acts at the CB (no moment).
     #[inline]
     pub fn restoring(&self, mp: &MassProperties, im: &Immersion, s: f64, c: f64) -> [f64; 3] {
-        let w = mp.weight;
-        let moment = mp.zg * w * s + mp.xg * w * c;
+        let w = mp.weight - self.external_buoyancy;
+        let moment = mp.zg * mp.weight * s + mp.xg * mp.weight * c;
         if im.submerged {
             let wb = w - self.buoyancy;
             [wb * s, -wb * c, moment]
@@ -455,11 +461,13 @@ impl Body {
 
     /// Potential energy of weight and buoyancy [J] (its gradient through the kinematics is
     /// G): `−(W − B) Z + W xg sin θ − W zg cos θ` submerged; across the surface each sphere's
-    /// buoyancy contributes `B_n r_n F(Z_n / r_n)`, F the integral of the immersed fraction.
+    /// buoyancy contributes `B_n r_n F(Z_n / r_n)`, F the integral of the immersed fraction;
+    /// the external buoyancy `F_e Z`.
     pub fn potential_energy(&self, vw: [f64; 2], depth: f64, theta: f64) -> f64 {
         let mp = self.mass_properties(vw);
         let (s, c) = theta.sin_cos();
-        let weight = -mp.weight * depth + mp.weight * mp.xg * s - mp.weight * mp.zg * c;
+        let weight = -mp.weight * depth + mp.weight * mp.xg * s - mp.weight * mp.zg * c
+            + self.external_buoyancy * depth;
         if self.immersion(depth, theta).submerged {
             return weight + self.buoyancy * depth;
         }

@@ -109,7 +109,7 @@ impl Body {
             (0.0, 0.0)
         };
         let g = self.g;
-        let wb = mp.weight - im.buoyancy;
+        let wb = mp.weight - self.external_buoyancy - im.buoyancy;
         let dg_dz = Vector3::new(
             -s * sl.buoyancy_depth,
             c * sl.buoyancy_depth,
