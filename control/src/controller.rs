@@ -202,14 +202,14 @@ impl Controller {
     pub fn step(&mut self, m: &Measurement, sp: &Setpoint) -> Command {
         let dt = self.design.period_s;
         let st = &mut self.state;
-        let first = !st.observer.started;
-        st.observer.step(
-            &self.plant,
-            &self.design.observer,
-            if first { 0.0 } else { dt },
-            &st.command,
-            m,
-        );
+        st.t_s += dt;
+        st.observer
+            .step(&self.plant, &self.design.observer, dt, &st.command, m);
+        if !st.observer.started {
+            // Nothing is known of the vehicle yet: everything stays off.
+            st.command = Command::off(st.servo.selector);
+            return st.command;
+        }
         let (demand, servo) = match self.design.law {
             LawKind::Vbs => (
                 st.cascade
@@ -228,7 +228,6 @@ impl Controller {
         st.demand = demand;
         st.why = why;
         st.command = cmd;
-        st.t_s += dt;
         cmd
     }
 

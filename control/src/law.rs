@@ -34,6 +34,8 @@ pub struct CascadeTuning {
     pub max_lead_m: f64,
     /// The pitch reference's ramp lasts this long per setpoint change [s].
     pub pitch_ramp_s: f64,
+    /// A vehicle this far from a reference at rest gets a new reference from where it is [m].
+    pub replan_m: f64,
 }
 
 /// The force at which the cruise speed is the hull's terminal velocity [N].
@@ -52,6 +54,7 @@ impl CascadeTuning {
             zeta: 1.0,
             max_lead_m: 0.15,
             pitch_ramp_s: p.pitch_period().min(30.0),
+            replan_m: 0.15,
         }
     }
 }
@@ -121,6 +124,18 @@ impl Cascade {
             self.v_ref = 0.0;
             self.theta_ref = theta;
             self.started = true;
+        }
+        // A vehicle pushed off a reference that has stopped (a disturbance: it is moving away
+        // from it, or at rest off it) gets a new reference from where it is: it comes back at
+        // the cruise speed and brakes, instead of on the tracking's slow tail.
+        let off = z - self.z_ref;
+        if self.v_ref == 0.0
+            && self.z_ref == sp.depth_m
+            && off.abs() > tuning.replan_m
+            && off * v >= 0.0
+        {
+            self.z_ref = z;
+            self.v_ref = v.clamp(-tuning.v_max, tuning.v_max);
         }
         self.reference(tuning, z, sp.depth_m, dt);
         self.pitch_reference(tuning, sp.pitch_rad, dt);

@@ -161,7 +161,13 @@ impl Observer {
         m: &Measurement,
     ) {
         if !self.started {
+            // The filters start from the first depth (the water is dead-reckoned from the
+            // start: nothing moves before the controller has seen the vehicle).
+            if m.depth_m.is_none() {
+                return;
+            }
             self.start(m);
+            return;
         }
         // Water: the modelled flows over the step.
         let q = self.flows(plant, u);
