@@ -222,6 +222,19 @@ pub struct SimulateArgs {
     /// No progress bar or warnings on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// The law of a closed-loop scenario (one with setpoints): `vbs` (the project's) or `pid`
+    /// (the plain PID baseline).
+    #[arg(long, value_name = "vbs|pid", default_value = "vbs")]
+    pub controller: vbs_control::LawKind,
+    /// Closed loop: the sensors' noise, as a multiple of the virtual prototype's (0: none).
+    #[arg(long, value_name = "K", default_value_t = 0.0)]
+    pub noise: f64,
+    /// Closed loop: the noise's seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Closed loop: the time from a measurement to the controller [s].
+    #[arg(long, value_name = "S", default_value_t = 0.0)]
+    pub latency: f64,
     #[command(flatten)]
     pub p: ParamsSel,
 }

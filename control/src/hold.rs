@@ -18,7 +18,8 @@ use vbs_model::scenario::{Scenario, ScenarioError};
 pub const DEPTH_BAND_M: f64 = 0.05;
 /// ... and ±2°.
 pub const PITCH_BAND_DEG: f64 = 2.0;
-/// The deepest a setpoint may ask for [m] (the pool's 3.35 m less a margin for the hull).
+/// The deepest a setpoint may ask for where the params give no design depth limit [m] (the
+/// pool's 3.35 m less a margin for the hull).
 pub const MAX_SETPOINT_DEPTH_M: f64 = 3.0;
 /// The largest pitch a setpoint may ask for [deg].
 pub const MAX_SETPOINT_PITCH_DEG: f64 = 45.0;
@@ -135,6 +136,7 @@ impl HoldScenario {
         }
         let scenario = Scenario::from_table(name, &table, params, true)?;
         let duration = scenario.plan.duration;
+        let max_depth = params.actuator.depth_limit.unwrap_or(MAX_SETPOINT_DEPTH_M);
         let mut setpoints = Vec::new();
         let mut last = f64::NEG_INFINITY;
         for (i, t) in tables(
@@ -171,11 +173,13 @@ impl HoldScenario {
             }
             last = ts;
             let depth = number(name, &format!("{k}.depth_m"), t.get("depth_m"))?;
-            if !(0.0..=MAX_SETPOINT_DEPTH_M).contains(&depth) {
+            if !(0.0..=max_depth).contains(&depth) {
                 return Err(err(
                     name,
                     &format!("{k}.depth_m"),
-                    format!("{depth} m (allowed: 0 <= depth_m <= {MAX_SETPOINT_DEPTH_M})"),
+                    format!(
+                        "{depth} m (allowed: 0 <= depth_m <= {max_depth}: the design depth limit, else the pool's {MAX_SETPOINT_DEPTH_M} m)"
+                    ),
                 ));
             }
             let pitch = match t.get("pitch_deg") {
@@ -368,4 +372,98 @@ pub fn segments(plan: &HoldPlan, r: &LoopResult) -> Vec<Segment> {
         out.push(seg);
     }
     out
+}
+
+impl HoldScenario {
+    /// The same scenario with another duration (a setpoint or disturbance past it is an error
+    /// naming it).
+    pub fn with_duration(mut self, duration: f64) -> Result<Self, ScenarioError> {
+        self.scenario = self.scenario.with_duration(duration)?;
+        let late = self
+            .plan
+            .setpoints
+            .iter()
+            .map(|s| s.t_s)
+            .chain(self.plan.disturbances.iter().map(|d| d.t_s))
+            .find(|&t| t >= duration && t > 0.0);
+        if let Some(t) = late {
+            return Err(err(
+                &self.scenario.name,
+                "--duration",
+                format!("{duration} s ends before a setpoint or disturbance at {t} s"),
+            ));
+        }
+        self.plan.duration = duration;
+        Ok(self)
+    }
+
+    /// The same scenario started elsewhere (see [`Scenario::with_initial_depth`]).
+    pub fn with_initial_depth(
+        mut self,
+        params: &Params,
+        depth: vbs_model::scenario::InitialDepth,
+    ) -> Result<Self, ScenarioError> {
+        self.scenario = self.scenario.with_initial_depth(params, depth)?;
+        self.plan.start = self.scenario.plan.start;
+        Ok(self)
+    }
+}
+
+/// The `hold` object of `vbs simulate --json` (docs/interfaces.md §3.2).
+#[derive(Debug, Clone, Serialize)]
+pub struct HoldReport {
+    /// The law (`vbs`, `pid`).
+    pub controller: &'static str,
+    /// Control steps per second.
+    pub control_rate_hz: f64,
+    /// The settling band's depth half-width [m].
+    pub depth_band_m: f64,
+    /// The settling band's pitch half-width [deg].
+    pub pitch_band_deg: f64,
+    /// One per setpoint.
+    pub segments: Vec<Segment>,
+    /// The deepest the CB went [m].
+    pub max_depth_m: f64,
+    /// Electrical energy of the pumps over the run [J].
+    pub pump_energy_j: f64,
+    /// Time with a pump powered over the run [s].
+    pub pump_on_time_s: f64,
+}
+
+/// The report of a closed-loop run of `plan` by law `law`.
+pub fn report(plan: &HoldPlan, r: &LoopResult, law: crate::LawKind) -> HoldReport {
+    let segments = segments(plan, r);
+    HoldReport {
+        controller: law.name(),
+        control_rate_hz: 1.0 / r.period_s,
+        depth_band_m: DEPTH_BAND_M,
+        pitch_band_deg: PITCH_BAND_DEG,
+        max_depth_m: r
+            .ticks
+            .iter()
+            .map(|k| k.depth_m)
+            .fold(f64::NEG_INFINITY, f64::max),
+        pump_energy_j: r.run.last.out.energy,
+        pump_on_time_s: segments.iter().map(|s| s.pump_on_time_s).sum(),
+        segments,
+    }
+}
+
+/// The control rate of `vbs simulate`'s closed loop [Hz] (the recorder's attitude rate).
+pub const CONTROL_RATE_HZ: f64 = 20.0;
+
+/// Run a hold scenario on the vehicle of `params` with the controller designed from the same
+/// params (law `law`, at [`CONTROL_RATE_HZ`], starting from the scenario's fills).
+pub fn run(
+    params: &Params,
+    hs: &HoldScenario,
+    law: crate::LawKind,
+    opts: &crate::closed_loop::LoopOptions,
+    progress: impl FnMut(f64),
+) -> Result<(LoopResult, HoldReport), crate::closed_loop::LoopError> {
+    let design = crate::Design::for_params(params, law, CONTROL_RATE_HZ)?
+        .with_initial_fill(hs.plan.start.fill, params.actuator.tank_volume);
+    let r = crate::closed_loop::run(params, params, design, &hs.plan, opts, progress)?;
+    let rep = report(&hs.plan, &r, law);
+    Ok((r, rep))
 }

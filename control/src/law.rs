@@ -45,12 +45,12 @@ pub const ACCEL_FORCE_N: f64 = 0.02;
 
 impl CascadeTuning {
     /// The tuning for a plant: cruise speed `√(F_c / k_drag)`, acceleration `F_a / m_h`, depth
-    /// bandwidth 0.1 rad/s critically damped, the pitch ramp one natural period.
+    /// bandwidth 0.13 rad/s critically damped, the pitch ramp one natural period.
     pub fn for_plant(p: &Plant) -> Self {
         Self {
             v_max: (CRUISE_FORCE_N / p.heave_drag).sqrt(),
             a_max: ACCEL_FORCE_N / p.heave_mass,
-            omega: 0.1,
+            omega: 0.13,
             zeta: 1.0,
             max_lead_m: 0.15,
             pitch_ramp_s: p.pitch_period().min(30.0),

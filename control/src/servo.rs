@@ -133,6 +133,7 @@ impl Servo {
         dt: f64,
     ) -> (Command, Why) {
         self.since_switch_s += dt;
+        let was_on = self.pumping.iter().any(|&p| p);
         let water = obs.water;
         let zt = plant.tank_depths(obs.heave[0], obs.pitch[0]);
         let err = [target[0] - water[0], target[1] - water[1]];
@@ -230,7 +231,11 @@ impl Servo {
                     None
                 };
                 self.pumping = [false; 2];
-                if let Some(k) = choice {
+                if let Some(k) = choice.filter(|&k| k != cur && was_on) {
+                    // Stop the pump first; the selector moves at the next step.
+                    let _ = k;
+                    switching = true;
+                } else if let Some(k) = choice {
                     if k != cur {
                         self.selector = TANKS[k];
                         self.since_switch_s = 0.0;

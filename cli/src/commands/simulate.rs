@@ -33,6 +33,9 @@ pub(crate) struct Report {
     pub(crate) events: Vec<EventJson>,
     solver: Solver,
     output: Option<String>,
+    /// A closed-loop run's figures per setpoint (scenarios with setpoints).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    hold: Option<vbs_control::hold::HoldReport>,
 }
 
 #[derive(Debug, Serialize)]
@@ -110,7 +113,10 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             RTOL_RANGE.end()
         )));
     }
-    let (params, scenario) = load_scenario(args)?;
+    let (params, scenario, hold) = load_scenario(args)?;
+    if let Some(hs) = hold {
+        return run_hold(args, sink, &params, hs);
+    }
     let scenario = match args.duration {
         Some(d) => scenario
             .with_duration(d)
@@ -158,18 +164,33 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let written = match &sink {
+    finish(args, &sink, &params, &scenario, &result, None)
+}
+
+/// Write the sinks and print the report of a run (open loop, or closed loop with `hold`: its
+/// figures and the setpoint beside each sample).
+fn finish(
+    args: &SimulateArgs,
+    sink: &Option<Sink>,
+    params: &Params,
+    scenario: &Scenario,
+    result: &RunResult,
+    hold: Option<(vbs_control::hold::HoldReport, &[vbs_control::Setpoint])>,
+) -> Result<(), CliError> {
+    let setpoints = hold.as_ref().map(|h| h.1);
+    let written = match sink {
         None => None,
         Some(Sink::Csv(p)) => {
-            write_csv(p, &result, params.actuator.topology, args.quiet)?;
+            write_csv(p, result, params.actuator.topology, args.quiet, setpoints)?;
             Some(p.display().to_string())
         }
         Some(Sink::Mcap(p)) => {
-            write_mcap(p, &result, &params, &scenario, args.epoch_ns, args.quiet)?;
+            write_mcap(p, result, params, scenario, args.epoch_ns, args.quiet)?;
             Some(p.display().to_string())
         }
     };
-    let report = report(&scenario, &result, args.rtol, written);
+    let mut report = report(scenario, result, args.rtol, written);
+    report.hold = hold.map(|h| h.0);
     if args.json {
         let text = serde_json::to_string_pretty(&report)
             .map_err(|e| CliError::Failed(format!("cannot encode: {e}")))?;
@@ -203,12 +224,79 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             report.solver.rhs_evaluations,
             report.solver.wall_time_s * 1e3
         )?;
+        for g in report.hold.iter().flat_map(|h| &h.segments) {
+            outln!(
+                "  hold {:>6.1} s: {:.2} m {:.1} deg: settled {}, rms {} m / {} deg, pump {:.2} J",
+                g.t_start_s,
+                g.depth_setpoint_m,
+                g.pitch_setpoint_deg,
+                g.settling_time_s
+                    .map_or("never".into(), |t| format!("in {t:.1} s")),
+                g.rms_depth_error_m
+                    .map_or("-".into(), |e| format!("{e:.4}")),
+                g.rms_pitch_error_deg
+                    .map_or("-".into(), |e| format!("{e:.3}")),
+                g.pump_energy_j
+            )?;
+        }
     }
     Ok(())
 }
 
+/// A closed-loop scenario (one with setpoints): the vehicle with the controller in the loop
+/// (`vbs_control::hold`), then the same outputs as an open-loop run, the controller's input
+/// changes as the log's plan.
+fn run_hold(
+    args: &SimulateArgs,
+    sink: Option<Sink>,
+    params: &Params,
+    hs: vbs_control::hold::HoldScenario,
+) -> Result<(), CliError> {
+    let bad = |e: vbs_model::scenario::ScenarioError| CliError::BadInput(e.to_string());
+    let hs = match args.duration {
+        Some(d) => hs.with_duration(d).map_err(bad)?,
+        None => hs,
+    };
+    let hs = match args.initial_depth {
+        Some(d) => hs.with_initial_depth(params, d).map_err(bad)?,
+        None => hs,
+    };
+    let ok = |x: f64| x.is_finite() && x >= 0.0;
+    if !(ok(args.noise) && ok(args.latency)) {
+        return Err(CliError::BadInput(format!(
+            "--noise {} / --latency {}: each must be a number >= 0",
+            args.noise, args.latency
+        )));
+    }
+    let env = &params.environment;
+    let opts = vbs_control::closed_loop::LoopOptions {
+        rtol: args.rtol,
+        output_interval: sink.is_some().then_some(args.output_interval),
+        sensors: vbs_control::closed_loop::Sensors {
+            noise: vbs_control::closed_loop::Noise::virtual_prototype(args.noise, env.rho, env.g),
+            seed: args.seed,
+            latency_s: args.latency,
+            ..Default::default()
+        },
+    };
+    let (r, hold) = vbs_control::hold::run(params, &hs, args.controller, &opts, |_| {})
+        .map_err(|e| CliError::Failed(format!("scenario {}: {e}", hs.scenario.name)))?;
+    let mut scenario = hs.scenario;
+    scenario.plan.changes = r.changes.clone();
+    finish(
+        args,
+        &sink,
+        params,
+        &scenario,
+        &r.run,
+        Some((hold, &r.sample_setpoints)),
+    )
+}
+
 /// The scenario by name (a `[scenario.NAME]` of the params) or from a file, and its params.
-fn load_scenario(args: &SimulateArgs) -> Result<(Params, Scenario), CliError> {
+fn load_scenario(
+    args: &SimulateArgs,
+) -> Result<(Params, Scenario, Option<vbs_control::hold::HoldScenario>), CliError> {
     let path = Path::new(&args.scenario);
     let is_file = path.extension().is_some_and(|e| e == "toml") || path.exists();
     if !is_file {
@@ -219,7 +307,7 @@ fn load_scenario(args: &SimulateArgs) -> Result<(Params, Scenario), CliError> {
                 args.scenario
             ))
         })?;
-        return Ok((params, s));
+        return Ok((params, s, None));
     }
     let text = std::fs::read_to_string(path).map_err(|e| {
         CliError::BadInput(format!(
@@ -237,9 +325,15 @@ fn load_scenario(args: &SimulateArgs) -> Result<(Params, Scenario), CliError> {
         }
     }
     let params = load_params(&sel)?;
-    let s = Scenario::parse(&text, &path.display().to_string(), &params)
-        .map_err(|e| CliError::BadInput(e.to_string()))?;
-    Ok((params, s))
+    let name = path.display().to_string();
+    if vbs_control::hold::is_hold(&text) {
+        let hs = vbs_control::hold::HoldScenario::parse(&text, &name, &params)
+            .map_err(|e| CliError::BadInput(e.to_string()))?;
+        return Ok((params, hs.scenario.clone(), Some(hs)));
+    }
+    let s =
+        Scenario::parse(&text, &name, &params).map_err(|e| CliError::BadInput(e.to_string()))?;
+    Ok((params, s, None))
 }
 
 pub(crate) fn report(s: &Scenario, r: &RunResult, rtol: f64, output: Option<String>) -> Report {
@@ -284,6 +378,7 @@ pub(crate) fn report(s: &Scenario, r: &RunResult, rtol: f64, output: Option<Stri
             output_time_s: r.output_time_s,
         },
         output,
+        hold: None,
     }
 }
 
@@ -365,17 +460,32 @@ fn io_err(path: &Path, e: impl std::fmt::Display) -> CliError {
     CliError::BadInput(format!("--out {}: cannot write it: {e}", path.display()))
 }
 
-fn write_csv(path: &Path, r: &RunResult, topology: Topology, quiet: bool) -> Result<(), CliError> {
+fn write_csv(
+    path: &Path,
+    r: &RunResult,
+    topology: Topology,
+    quiet: bool,
+    setpoints: Option<&[vbs_control::Setpoint]>,
+) -> Result<(), CliError> {
     let file = std::fs::File::create(path).map_err(|e| io_err(path, e))?;
     let mut w = BufWriter::new(file);
     let mut progress = Progress::new("writing the CSV", r.samples.len() as u64, quiet);
     let mut write = |w: &mut BufWriter<std::fs::File>| -> std::io::Result<()> {
-        writeln!(w, "{}", CSV_COLUMNS.join(","))?;
+        // A closed-loop run: the setpoints beside the states.
+        let extra = if setpoints.is_some() {
+            ",depth_setpoint_m,pitch_setpoint_deg"
+        } else {
+            ""
+        };
+        writeln!(w, "{}{extra}", CSV_COLUMNS.join(","))?;
         for (n, s) in r.samples.iter().enumerate() {
             progress.set(n as u64);
             let row = csv_row(s, topology);
+            let sp = setpoints
+                .and_then(|sp| sp.get(n))
+                .map(|sp| [sp.depth_m, sp.pitch_rad.to_degrees()]);
             let mut first = true;
-            for v in row {
+            for v in row.into_iter().chain(sp.into_iter().flatten()) {
                 if !first {
                     w.write_all(b",")?;
                 }
