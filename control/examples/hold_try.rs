@@ -33,14 +33,32 @@ fn main() {
         let c = vbs_control::law::CascadeTuning::for_plant(&pl);
         let pg = pl.act.gas_pressure(0.8 * pl.tank_volume);
         let pz = pl.act.ambient_pressure(1.5);
-        eprintln!("neutral {:.2} ml, heave mass {:.3} kg, drag {:.2} N s2/m2, pitch I {:.4}, K {:.4} N m/rad, period {:.2} s, split moment {:.1} N m/m3, v_max {:.4}, a_max {:.5}, start V {:.3}, flow at 1 V {:.3} ml/s, 11.1 V {:.2} ml/s, vent max {:.2} ml/s",
-            pl.neutral_water * 1e6, pl.heave_mass, pl.heave_drag, pl.pitch_inertia, pl.pitch_stiffness, pl.pitch_period(), pl.split_moment, c.v_max, c.a_max,
-            pl.start_voltage(pg, pz), pl.pump_flow(1.0, pg, pz) * 1e6, pl.pump_flow(11.1, pg, pz) * 1e6, pl.act.vent_flow(pl.vent_ratio_max, pg, pz) * 1e6);
+        eprintln!(
+            "neutral {:.2} ml, heave mass {:.3} kg, drag {:.2} N s2/m2, pitch I {:.4}, K {:.4} N m/rad, period {:.2} s, split moment {:.1} N m/m3, v_max {:.4}, a_max {:.5}, start V {:.3}, flow at 1 V {:.3} ml/s, 11.1 V {:.2} ml/s, vent max {:.2} ml/s",
+            pl.neutral_water * 1e6,
+            pl.heave_mass,
+            pl.heave_drag,
+            pl.pitch_inertia,
+            pl.pitch_stiffness,
+            pl.pitch_period(),
+            pl.split_moment,
+            c.v_max,
+            c.a_max,
+            pl.start_voltage(pg, pz),
+            pl.pump_flow(1.0, pg, pz) * 1e6,
+            pl.pump_flow(11.1, pg, pz) * 1e6,
+            pl.act.vent_flow(pl.vent_ratio_max, pg, pz) * 1e6
+        );
         for e in [0.5, 1.0, 2.0, 4.0, 11.1] {
             let q = pl.pump_flow(e, pg, pz);
             let i = pl.pump_current(e, q);
             let a = &pl.act;
-            eprintln!("  {e} V: {:.3} ml/s, {:.3} J/ml, start {:.3} J", q * 1e6, e * i / (q * 1e6), a.j * (e / a.kb).powi(2));
+            eprintln!(
+                "  {e} V: {:.3} ml/s, {:.3} J/ml, start {:.3} J",
+                q * 1e6,
+                e * i / (q * 1e6),
+                a.j * (e / a.kb).powi(2)
+            );
         }
         return;
     }

@@ -710,6 +710,39 @@ mod stepper_tests {
         }
     }
 
+    /// docs/model.md §7.8: a neutral vehicle made 0.1 N heavier at t = 1 s by the external
+    /// buoyancy sinks at the terminal velocity of the heave drag, `√(F / (½ ρ Cdn π l d/4))`,
+    /// and not before the change.
+    #[test]
+    fn an_external_buoyancy_step_sinks_a_neutral_vehicle_at_its_terminal_velocity() {
+        let p = Params::demo_platform().unwrap();
+        let v = Vehicle::from_params(&p).unwrap();
+        let h = v.body.neutral_water_volume() / (v.tank_volumes()[0] + v.tank_volumes()[1]);
+        let start = Start {
+            depth: 1.5,
+            pitch: Some(v.body.static_pitch([h * 250e-6; 2])),
+            fill: [h, h],
+        };
+        let mut s = Stepper::new(v, start, Inputs::default(), Options::with_rtol(1e-8)).unwrap();
+        s.cover(1.0).unwrap();
+        assert!((s.state_at(1.0)[Z] - 1.5).abs() < 1e-9, "neutral: it stays");
+        s.change_system(1.0, |v| v.body.external_buoyancy = -0.1)
+            .unwrap();
+        s.cover(60.0).unwrap();
+        let rate = s.outputs_at(60.0).heave_velocity;
+        let k = 0.5 * 1000.0 * 1.2 * std::f64::consts::PI * 0.64 * 0.1 / 4.0;
+        let terminal = (0.1 / k).sqrt();
+        assert!(
+            (rate - terminal).abs() < 1e-3 * terminal,
+            "{rate} vs {terminal}"
+        );
+        // Back to neutral: the drag stops it.
+        s.change_system(60.0, |v| v.body.external_buoyancy = 0.0)
+            .unwrap();
+        s.cover(400.0).unwrap();
+        assert!(s.outputs_at(400.0).heave_velocity.abs() < 2e-3);
+    }
+
     /// The notional vehicle at rest 5 m deep, 0.4 full, and the fore pump at 12 V.
     fn pumping_fore() -> (Vehicle, Start, Inputs) {
         let p = Params::notional().unwrap();
