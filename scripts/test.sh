@@ -25,6 +25,11 @@ cargo xtask fmu >/dev/null
 step "tests"
 cargo test --workspace --release
 
+step "soak: 6 identification recordings of the virtual prototype, each fitted (scripts/soak.sh 6)"
+# Three vehicles (the params file, data/virtual_pool_vehicle.sets, one drawn 5-20 % off), both
+# starts (floating, at rest at 1 m), --speed 8 and 4: every run within 3 % of the vehicle's values.
+"$VBS_PYTHON" scripts/soak.py 6 --speeds 8,4 --seed0 700
+
 step "end-to-end: the main job (scripts/demo.sh) on the built-in defaults"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT

@@ -637,6 +637,32 @@ fn bad_plans_ports_keys_and_values_are_exit_2_with_a_clear_message() {
         &["sim-vehicle", "--port", "/dev/does-not-exist-vbs"],
         &["no such device"],
     );
+    // Issue 20 item 5: one rule for a start's depth (the same as `vbs simulate`'s), the output
+    // named as what it is, and numbers refused naming their unit.
+    fails_with_2(
+        &["sim-vehicle", "--pty", "--initial-depth", "-200"],
+        &[
+            "--initial-depth -200 m",
+            "the vehicle's length above the water",
+            "1000 m",
+        ],
+    );
+    run(
+        {
+            let mut v = rec(&[]);
+            v[4] = d("w.csv");
+            v
+        },
+        &["--out", "w.csv", "writes MCAP", ".mcap"],
+    );
+    run(
+        rec(&["--duration", "60s"]),
+        &["60s", "expected seconds", "no unit"],
+    );
+    assert!(
+        !dir.join("w.csv").exists(),
+        "nothing written under a .csv name"
+    );
     assert!(
         !PathBuf::from(&out).exists(),
         "no file is made when the inputs are bad"

@@ -207,6 +207,8 @@ struct Stream {
     /// Reads only at the random splits (many frames in one read, at one host instant), not
     /// at each frame's time.
     whole_reads: bool,
+    /// Random bytes put between frames (indices modulo the count): line noise, half frames.
+    garbage: Vec<(usize, Vec<u8>)>,
 }
 
 fn frames(s: &Stream) -> Vec<(f64, Vec<u8>)> {
@@ -273,6 +275,10 @@ fn frames(s: &Stream) -> Vec<(f64, Vec<u8>)> {
         out[i].1 = b;
         out[i + 1].1 = a;
     }
+    for (at, junk) in &s.garbage {
+        let i = at % out.len();
+        out[i].1.splice(0..0, junk.iter().copied());
+    }
     out
 }
 
@@ -288,9 +294,25 @@ fn stream() -> impl Strategy<Value = Stream> {
         any::<bool>(),
         any::<bool>(),
         prop::bool::weighted(0.2),
+        prop::collection::vec(
+            (any::<usize>(), prop::collection::vec(any::<u8>(), 1..40)),
+            0..6,
+        ),
     )
         .prop_map(
-            |(segments, slowness, latency, duplicates, swaps, splits, backlog_s, bf, d, whole)| {
+            |(
+                segments,
+                slowness,
+                latency,
+                duplicates,
+                swaps,
+                splits,
+                backlog_s,
+                bf,
+                d,
+                whole,
+                garbage,
+            )| {
                 Stream {
                     segments,
                     slowness,
@@ -302,6 +324,7 @@ fn stream() -> impl Strategy<Value = Stream> {
                     battery_first: bf,
                     discard_backlog: d,
                     whole_reads: whole,
+                    garbage,
                 }
             },
         )
@@ -356,4 +379,66 @@ proptest! {
 
 fn never<L>() -> Never<L> {
     Never(Default::default())
+}
+
+/// A vehicle that rebooted mid-recording: one event, the log's clock continued, and `vbs fit`
+/// fits the longest run and says what it dropped.
+#[test]
+fn a_reboot_is_an_event_and_a_new_segment_and_the_fit_keeps_the_longest_run() {
+    let s = Stream {
+        segments: vec![(7_521, 3_000), (0, 1_500)],
+        slowness: 0.1,
+        latency: vec![0.0],
+        duplicates: vec![],
+        swaps: vec![],
+        splits: vec![],
+        backlog_s: 0,
+        battery_first: false,
+        discard_backlog: false,
+        whole_reads: false,
+        garbage: vec![],
+    };
+    let clock = FakeClock::default();
+    let fr = frames(&s);
+    let end = fr.last().map_or(1.0, |f| f.0) + 0.5;
+    let link = ScriptLink {
+        clock: clock.clone(),
+        items: fr.into_iter().collect(),
+        close_at: 1e9,
+        sent: Rc::default(),
+    };
+    let mut cfg = RecorderConfig::new(model());
+    cfg.rates = vec![];
+    let (log, summary) = record(cfg, &clock, &mut never(), link, end);
+    assert_in_order(&log);
+    assert_eq!(summary.timing.reboots, 1);
+    let ev = text_events(&log);
+    let reboot = ev
+        .iter()
+        .find(|e| e.starts_with("vehicle rebooted"))
+        .unwrap();
+    assert!(
+        reboot.contains("from 10.521 s to 0.000 s") && reboot.contains("segment 1"),
+        "{reboot}"
+    );
+    // The second segment's depth continues the log's clock from the first's last time.
+    let pts: Vec<u64> = log
+        .topic(Topic::Depth.name())
+        .map(|r| r.publish_time)
+        .collect();
+    let first_after = log
+        .topic(Topic::Depth.name())
+        .find(|r| r.json.as_ref().unwrap()["time_boot_ms"].as_u64().unwrap() < 5_000)
+        .unwrap();
+    assert_eq!(first_after.publish_time, 10_521_000_000 + 28_000_000);
+    assert!(pts.windows(2).all(|w| w[0] <= w[1]));
+    let data = vbs_fit::extract(&log, &Params::demo_platform().unwrap()).unwrap();
+    assert_eq!(data.depth.len(), 30, "the first run's 3 s at 10 Hz");
+    assert!(
+        data.notes
+            .iter()
+            .any(|n| n.contains("rebooted") && n.contains("dropped segment 1")),
+        "{:?}",
+        data.notes
+    );
 }

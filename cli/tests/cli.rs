@@ -641,3 +641,73 @@ fn scenario_files_and_their_errors() {
         "--rtol",
     );
 }
+
+/// Issue 20 item 5: inputs taken that should have been refused. A start 200 m above the water
+/// (the virtual prototype's rule, one for both: from the vehicle's length above the water to
+/// 1000 m), in a flag or a scenario file, and a duration with its unit written in.
+#[test]
+fn a_start_above_the_water_and_a_duration_with_a_unit_are_refused() {
+    fails_with(
+        &[
+            "simulate",
+            "--scenario",
+            "depth",
+            "--initial-depth",
+            "-200",
+            "--json",
+        ],
+        2,
+        "the vehicle's length above the water",
+    );
+    fails_with(
+        &[
+            "simulate",
+            "--scenario",
+            "depth",
+            "--initial-depth",
+            "1001",
+            "--json",
+        ],
+        2,
+        "to 1000 m",
+    );
+    // Half a metre above the water, falling in, is a start the model handles.
+    let v = json(&[
+        "simulate",
+        "--scenario",
+        "depth",
+        "--initial-depth",
+        "-0.5",
+        "--duration",
+        "5",
+        "--json",
+    ]);
+    assert!(
+        v["events"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|e| e["kind"] == "surface"),
+        "{v}"
+    );
+    let dir = tmpdir("initial-depth");
+    let f = dir.join("high.toml");
+    std::fs::write(&f, "initial_depth = -200.0\nduration = 5\n").unwrap();
+    fails_with(
+        &["simulate", "--scenario", f.to_str().unwrap(), "--json"],
+        2,
+        "initial_depth: -200 m",
+    );
+    fails_with(
+        &[
+            "simulate",
+            "--scenario",
+            "depth",
+            "--duration",
+            "60s",
+            "--json",
+        ],
+        2,
+        "expected seconds",
+    );
+}

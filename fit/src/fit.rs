@@ -117,8 +117,10 @@ pub struct FitOptions {
     /// the log (floating when the logged start has the vehicle at the surface).
     pub floating: Option<bool>,
     /// Where the model does not explain the log with the params' fills at the start (the fills
-    /// not given), fit `actuator.initial_fill` alongside and keep that if it does better.
+    /// not given), fit both fills at the start alongside and keep that if it does better.
     pub search_fills: bool,
+    /// Fit the fills at the start (fore, aft) alongside, from these values.
+    pub fit_fills: Option<[f64; 2]>,
 }
 
 impl Default for FitOptions {
@@ -127,9 +129,10 @@ impl Default for FitOptions {
             sigma: [None; 3],
             max_starts: 4,
             start: None,
-            initial_fill: InitialFill::Params,
+            initial_fill: InitialFill::Held,
             floating: None,
             search_fills: true,
+            fit_fills: None,
         }
     }
 }
@@ -203,6 +206,14 @@ impl Stage<'_> {
                 }
                 Target::StartDepth => start.logged.depth = f.transform.to_p(x0[k]),
                 Target::StartPitch => start.logged.pitch = Some(f.transform.to_p(x0[k])),
+                Target::StartFill(i) => {
+                    let mut fill = match start.initial_fill {
+                        InitialFill::Fixed(fill) => fill,
+                        _ => [f64::NAN; 2],
+                    };
+                    fill[*i] = f.transform.to_p(x0[k]);
+                    start.initial_fill = InitialFill::Fixed(fill);
+                }
             }
         }
         let sub: Vec<Free> = part.iter().map(|&k| self.free[k].clone()).collect();
@@ -235,6 +246,7 @@ fn coordinates(
     free_keys: &[String],
     start: &Start,
     fixed_start: bool,
+    fills: Option<[f64; 2]>,
 ) -> Result<Vec<Free>, String> {
     let mut free = Vec::new();
     for key in free_keys {
@@ -267,6 +279,16 @@ fn coordinates(
             initial: pitch,
         });
     }
+    if let Some(fills) = fills {
+        for (k, name) in START_FILL.iter().enumerate() {
+            free.push(Free {
+                key: (*name).into(),
+                target: Target::StartFill(k),
+                transform: Transform::Logit,
+                initial: fills[k],
+            });
+        }
+    }
     Ok(free)
 }
 
@@ -279,35 +301,63 @@ pub fn fit(
     progress: &dyn Fn(usize),
 ) -> Result<FitResult, String> {
     let first = fit_once(params, free_keys, data, opts, progress)?;
-    let fill_key = "actuator.initial_fill";
     if first.explains_log()
         || !opts.search_fills
-        || opts.initial_fill != InitialFill::Params
-        || free_keys.iter().any(|k| k == fill_key)
+        || opts.fit_fills.is_some()
+        || !matches!(opts.initial_fill, InitialFill::Params | InitialFill::Held)
+        || free_keys.iter().any(|k| k == "actuator.initial_fill")
     {
         return Ok(first);
     }
     // The fills at the start are the one thing a pool log cannot say: where the model does not
-    // explain the log with the params' fill, fit it alongside.
-    let mut keys = free_keys.to_vec();
-    keys.push(fill_key.to_string());
-    match fit_once(params, &keys, data, opts, progress) {
+    // explain the log with the params' (or, at rest under water, the neutral ones), fit both
+    // alongside, from those that give the logged start's pose with the first fit's parameters.
+    let guess = start_fills_guess(&first, data);
+    let second_opts = FitOptions {
+        fit_fills: Some(guess),
+        ..opts.clone()
+    };
+    match fit_once(params, free_keys, data, &second_opts, progress) {
         // Kept only where it explains the log: a misfit that the fills do not cure is not theirs.
         Ok(mut second) if second.explains_log() && second.cost < first.cost => {
             second.simulations += first.simulations;
-            let h = second
-                .estimates
-                .iter()
-                .find(|e| e.0 == fill_key)
-                .map_or(f64::NAN, |e| e.1.value);
+            let value = |name: &str| {
+                second
+                    .start
+                    .iter()
+                    .find(|e| e.0 == name)
+                    .map_or(f64::NAN, |e| e.1.value)
+            };
+            let (hf, ha) = (value(START_FILL[0]), value(START_FILL[1]));
             second.warnings.push(format!(
-                "{fill_key}: the model did not explain the log with the params' fills at the start ({}); fitted alongside: {h:.4} (give the fills with --initial-fill if they are known)",
-                params.actuator.initial_fill
+                "the fills at the start: the model did not explain the log with {}; fitted alongside: fore {hf:.4}, aft {ha:.4} (give them with --initial-fill HF,HA if they are known)",
+                match opts.initial_fill {
+                    InitialFill::Held if !first.floating => "the fills that hold it neutral there".to_string(),
+                    _ => format!("the params' ({})", params.actuator.initial_fill),
+                }
             ));
             Ok(second)
         }
         _ => Ok(first),
     }
+}
+
+/// The fills to start a search of the fills at the start from: with the first fit's parameters,
+/// those whose floating pose is the logged one (a floating start), or that hold it neutral at
+/// the logged pitch (at rest under water); the params' where neither can be found.
+fn start_fills_guess(first: &FitResult, data: &LogData) -> [f64; 2] {
+    let h = first.params.actuator.initial_fill;
+    let Ok(v) = Vehicle::from_params(&first.params) else {
+        return [h, h];
+    };
+    let logged = logged_start(data, &first.params);
+    let pitch = logged.pitch.unwrap_or(0.0);
+    let found = if first.floating {
+        crate::problem::fills_for_pose(&v, logged.depth, pitch, [h, h])
+    } else {
+        crate::problem::held_fills(&v, pitch)
+    };
+    found.unwrap_or([h, h])
 }
 
 /// A reduced chi-square at or above this is a poor fit: the search goes on from other starts.
@@ -318,6 +368,9 @@ pub const POOR_FIT: f64 = 4.0;
 pub const POLISH_DECREASE: f64 = 0.01;
 /// At most this many polishing steps.
 pub const POLISH_STEPS: usize = 4;
+/// The optimiser's patience from the params file's values (its evaluations: this times the
+/// coordinates plus one), where the other starts get 60.
+pub const FIRST_START_PATIENCE: usize = 8;
 
 /// One run of the optimiser: where it ended.
 struct Candidate {
@@ -346,19 +399,11 @@ fn staged_start(
     let rest: Vec<usize> = (0..free.len()).filter(|k| !pump.contains(k)).collect();
     let mut x0 = x_file.to_vec();
     let mut simulations = 0;
-    // The current before the first vent opening depends on the motor, the pump and the fills
-    // alone (not on the vent or the trim).
-    let early = data.until(data.first_vent_opening());
-    let window = if early.current.len() >= 20 * pump.len().max(1)
-        && early
-            .inputs
-            .iter()
-            .any(|(_, u)| u.voltage.iter().any(|v| *v > 0.0))
-    {
-        &early
-    } else {
-        data
-    };
+    // The whole log's current: its pump runs at several voltages and tank pressures (before the
+    // first vent opening it runs mostly at one: one steady current for three constants, a
+    // direction along which the motor resistance ran off to 1e9 ohm); the vent moves the
+    // current only through the fills.
+    let window = data;
     if !pump.is_empty()
         && data.current.len() >= 2 * pump.len()
         && unexcited_channel(&free[pump[0]].key, data).is_none()
@@ -474,7 +519,13 @@ fn fit_once(
     if floating && opts.initial_fill == InitialFill::Neutral {
         return Err("--initial-fill neutral: the log starts floating at the surface, which a vehicle at its neutral fills (W = B) cannot do; give the fills (H or HF,HA), use the params' (`params`), or free actuator.initial_fill".into());
     }
-    let free = coordinates(params, free_keys, &start, opts.start.is_some() || floating)?;
+    let free = coordinates(
+        params,
+        free_keys,
+        &start,
+        opts.start.is_some() || floating,
+        opts.fit_fills,
+    )?;
     let spec = StartSpec {
         logged: start,
         initial_fill: opts.initial_fill,
@@ -499,6 +550,7 @@ fn fit_once(
     // One run of the optimiser from `x_start`, kept if it is the best so far; the reduced
     // chi-square of the best.
     let run_from = |x_start: DVector<f64>,
+                    lm: &LevenbergMarquardt<f64>,
                     best: &mut Option<Candidate>,
                     simulations: &mut usize,
                     starts: &mut usize|
@@ -528,12 +580,26 @@ fn fit_once(
     // 1: a local minimum, or a model that does not fit), from a staged start and from points
     // spread about it.
     let x_file: Vec<f64> = free.iter().map(|f| f.transform.to_x(f.initial)).collect();
+    // A start at the answer converges in a few iterations; one far from it wanders for
+    // hundreds of simulations before the staged start would have found the way: a short leash.
+    let short = LevenbergMarquardt::new()
+        .with_patience(FIRST_START_PATIENCE)
+        .with_ftol(LM_TOLERANCE)
+        .with_xtol(LM_TOLERANCE);
     let mut quality = run_from(
         DVector::from_column_slice(&x_file),
+        &short,
         &mut best,
         &mut simulations,
         &mut starts,
     );
+    if quality < POOR_FIT
+        && let Some(b) = best.as_ref().filter(|b| !b.converged)
+    {
+        // Near the answer but out of patience: on from there with the full leash.
+        let x = b.x.clone();
+        quality = run_from(x, &lm, &mut best, &mut simulations, &mut starts);
+    }
     let max_starts = opts.max_starts.max(1);
     if quality >= POOR_FIT && starts < max_starts {
         let (x0, sims) = staged_start(&stage, data, &x_file, sigma);
@@ -551,7 +617,7 @@ fn fit_once(
                     x + sign * spread * x.abs().max(1.0) * 0.5
                 }),
             );
-            quality = run_from(x_start, &mut best, &mut simulations, &mut starts);
+            quality = run_from(x_start, &lm, &mut best, &mut simulations, &mut starts);
             if quality < POOR_FIT {
                 break;
             }

@@ -89,12 +89,17 @@ pub enum Target {
     StartDepth,
     /// The pitch [rad] the run starts at (likewise).
     StartPitch,
+    /// A tank's fill at the start (0 fore, 1 aft): where nothing says what they were and the
+    /// params' do not explain the log.
+    StartFill(usize),
 }
 
 /// Names of the start coordinates, as the output reports them.
 pub const START_DEPTH: &str = "start.depth_m";
 /// See [`START_DEPTH`].
 pub const START_PITCH: &str = "start.pitch_rad";
+/// See [`START_DEPTH`]: the fills at the start, fore and aft.
+pub const START_FILL: [&str; 2] = ["start.fill_fore", "start.fill_aft"];
 
 /// A free coordinate of the fit.
 #[derive(Debug, Clone, PartialEq)]
@@ -268,32 +273,37 @@ impl<'a> Problem<'a> {
     /// those fills, None where the set is heavy at them).
     pub fn start_at(&self, x: &DVector<f64>, p: &Params) -> Option<Start> {
         let h = p.actuator.initial_fill;
-        let fill = match self.start.initial_fill {
-            InitialFill::Params => [h, h],
-            InitialFill::Fixed(f) => f,
-            InitialFill::Neutral => match Vehicle::from_params(p) {
-                Ok(v) => {
-                    let n = v.body.neutral_water_volume() / (2.0 * v.act.tank_volume);
-                    [n, n]
-                }
-                Err(_) => [h, h],
-            },
-        };
-        if self.start.floating {
-            return Vehicle::from_params(p).ok()?.floating_start(fill).ok();
-        }
-        let mut start = Start {
-            fill,
-            ..self.start.logged
-        };
+        let mut start = self.start.logged;
         for (f, xi) in self.free.iter().zip(x.iter()) {
             match f.target {
                 Target::StartDepth => start.depth = f.transform.to_p(*xi),
                 Target::StartPitch => start.pitch = Some(f.transform.to_p(*xi)),
-                Target::Param(_) => {}
+                Target::Param(_) | Target::StartFill(_) => {}
             }
         }
-        Some(start)
+        let vehicle = || Vehicle::from_params(p).ok();
+        let mut fill = match self.start.initial_fill {
+            InitialFill::Params => [h, h],
+            InitialFill::Fixed(f) => f,
+            InitialFill::Neutral => match vehicle() {
+                Some(v) => {
+                    let n = v.body.neutral_water_volume() / (2.0 * v.act.tank_volume);
+                    [n, n]
+                }
+                None => [h, h],
+            },
+            InitialFill::Held if self.start.floating => [h, h],
+            InitialFill::Held => held_fills(&vehicle()?, start.pitch.unwrap_or(0.0))?,
+        };
+        for (f, xi) in self.free.iter().zip(x.iter()) {
+            if let Target::StartFill(k) = f.target {
+                fill[k] = f.transform.to_p(*xi);
+            }
+        }
+        if self.start.floating {
+            return vehicle()?.floating_start(fill).ok();
+        }
+        Some(Start { fill, ..start })
     }
 
     /// Weighted residuals at `x`.
@@ -490,4 +500,74 @@ pub enum InitialFill {
     Neutral,
     /// Fore and aft as given.
     Fixed([f64; 2]),
+    /// The fills that hold the vehicle where the log starts: at rest under water, neutral
+    /// (W = B) and balanced at the start's pitch, for each parameter set tried (a vehicle at
+    /// rest below the surface is neutral); floating, the params' `actuator.initial_fill`.
+    Held,
+}
+
+/// The fills of the vehicle `v` at rest under water at pitch `pitch` [rad]: the neutral water
+/// (W = B) split between the tanks so that its static pitch is `pitch` (the split found by
+/// bisection; the nearer end where no split reaches that pitch). None where no fills can make
+/// it neutral.
+pub fn held_fills(v: &Vehicle, pitch: f64) -> Option<[f64; 2]> {
+    let [vf, va] = v.tank_volumes();
+    let total = v.body.neutral_water_volume();
+    if !(total >= 0.0 && total <= vf + va) {
+        return None;
+    }
+    // The fore tank's water from `lo` to `hi`, the aft tank's the rest.
+    let (mut lo, mut hi) = ((total - va).max(0.0), total.min(vf));
+    let miss = |w: f64| v.body.static_pitch([w, total - w]) - pitch;
+    let (m_lo, m_hi) = (miss(lo), miss(hi));
+    if m_lo.signum() == m_hi.signum() {
+        let w = if m_lo.abs() <= m_hi.abs() { lo } else { hi };
+        return Some([w / vf, (total - w) / va]);
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if miss(mid).signum() == m_lo.signum() {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let w = 0.5 * (lo + hi);
+    Some([w / vf, (total - w) / va])
+}
+
+/// The fills at which the vehicle `v` floats at depth `depth` [m] and pitch `pitch` [rad]: the
+/// floating equilibrium inverted by Newton's method from `guess` (finite differences; each
+/// fill kept inside (0, 1)). None where it does not converge.
+pub fn fills_for_pose(v: &Vehicle, depth: f64, pitch: f64, guess: [f64; 2]) -> Option<[f64; 2]> {
+    let pose = |f: [f64; 2]| -> Option<[f64; 2]> {
+        let s = v.floating_start(f).ok()?;
+        Some([s.depth, s.pitch.unwrap_or(0.0)])
+    };
+    let mut f = guess.map(|h| h.clamp(0.01, 0.99));
+    for _ in 0..30 {
+        let p0 = pose(f)?;
+        let r = [p0[0] - depth, p0[1] - pitch];
+        if r[0].abs() < 1e-7 && r[1].abs() < 1e-7 {
+            return Some(f);
+        }
+        let h = 1e-5;
+        let pf = pose([f[0] + h, f[1]])?;
+        let pa = pose([f[0], f[1] + h])?;
+        let j = [
+            [(pf[0] - p0[0]) / h, (pa[0] - p0[0]) / h],
+            [(pf[1] - p0[1]) / h, (pa[1] - p0[1]) / h],
+        ];
+        let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+        if !det.is_finite() || det.abs() < 1e-300 {
+            return None;
+        }
+        let d0 = (j[1][1] * r[0] - j[0][1] * r[1]) / det;
+        let d1 = (-j[1][0] * r[0] + j[0][0] * r[1]) / det;
+        f = [
+            (f[0] - d0).clamp(0.001, 0.999),
+            (f[1] - d1).clamp(0.001, 0.999),
+        ];
+    }
+    None
 }

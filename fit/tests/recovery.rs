@@ -264,7 +264,7 @@ fn unknown_initial_fills_are_searched_not_passed_off() {
     assert!(
         r.warnings
             .iter()
-            .any(|w| w.starts_with("actuator.initial_fill")),
+            .any(|w| w.starts_with("the fills at the start")),
         "{:?}",
         r.warnings
     );

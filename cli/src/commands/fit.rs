@@ -222,7 +222,7 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
     let (fill, fill_from_log) = match (explicit_fill, logged) {
         (Some(f), _) => (f, false),
         (None, Some(s)) => (InitialFill::Fixed([s.fill_fore, s.fill_aft]), true),
-        (None, None) => (InitialFill::Params, false),
+        (None, None) => (InitialFill::Held, false),
     };
     let floating = match args.start.as_str() {
         "float" => Some(true),
@@ -258,6 +258,7 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
         floating,
         // The fills are searched only where nothing said what they were.
         search_fills: explicit_fill.is_none() && !fill_from_log,
+        fit_fills: None,
     };
     if !args.quiet && !from_log.is_empty() {
         eprintln!(
