@@ -8,11 +8,11 @@ pub use crate::problem::*;
 pub use crate::uncertainty::{
     CORRELATED_SPREAD, CORRELATION_LIMIT, ERROR_MARGIN, RANK_FLOOR, RANK_TOLERANCE,
 };
-use crate::uncertainty::{PUMP_KEYS, uncertainty, unexcited_channel};
+use crate::uncertainty::{uncertainty, unexcited_channel};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::DVector;
 use vbs_model::maneuver::{Start, Vehicle};
-use vbs_model::params::{Params, key_spec};
+use vbs_model::params::{Channel, Key, Params, key_spec};
 
 /// Noise floors (a noise-free log still gets finite weights) [m, rad, A].
 pub const SIGMA_FLOOR: [f64; 3] = [1e-4, 1e-4, 1e-3];
@@ -241,13 +241,7 @@ fn coordinates(
         if free_keys.iter().filter(|k| *k == key).count() > 1 {
             return Err(format!("--free {key}: named twice"));
         }
-        let initial = params.get(key).map_err(|e| format!("--free {key}: {e}"))?;
-        free.push(Free {
-            key: key.clone(),
-            target: Target::Param(key.clone()),
-            transform: Transform::of(key)?,
-            initial,
-        });
+        free.push(Free::param(params, key)?);
     }
     if free.is_empty() {
         return Err("--free: no parameter to fit".into());
@@ -279,7 +273,8 @@ pub fn fit(
     progress: &dyn Fn(usize),
 ) -> Result<FitResult, String> {
     let first = fit_once(params, free_keys, data, opts, progress)?;
-    let fill_key = "actuator.initial_fill";
+    let fill_key_text = Key::InitialFill.full_key();
+    let fill_key = fill_key_text.as_str();
     if first.explains_log()
         || !opts.search_fills
         || opts.initial_fill != InitialFill::Params
@@ -360,7 +355,7 @@ fn fit_once(
     // Then the rest (vent, trim, start) on every signal with the pump held there, and only
     // then everything together.
     let pump: Vec<usize> = (0..free.len())
-        .filter(|&k| PUMP_KEYS.contains(&free[k].key.as_str()))
+        .filter(|&k| free[k].channel() == Some(Channel::Pump))
         .collect();
     let rest: Vec<usize> = (0..free.len()).filter(|k| !pump.contains(k)).collect();
     let stage = Stage {
@@ -384,7 +379,7 @@ fn fit_once(
     };
     if !pump.is_empty()
         && data.current.len() >= 2 * pump.len()
-        && unexcited_channel(&free[pump[0]].key, data).is_none()
+        && unexcited_channel(&free[pump[0]], data).is_none()
     {
         let (x, sims) =
             stage.fit_part(window, &x0, &pump, [f64::INFINITY, f64::INFINITY, sigma[2]]);
@@ -477,10 +472,7 @@ fn fit_once(
     simulations += 1;
     let n = free.len();
     let s2 = 2.0 * cost / m.saturating_sub(n).max(1) as f64;
-    let unexcited: Vec<Option<String>> = free
-        .iter()
-        .map(|f| unexcited_channel(&f.key, data))
-        .collect();
+    let unexcited: Vec<Option<String>> = free.iter().map(|f| unexcited_channel(f, data)).collect();
     let u = uncertainty(&free, &x, &jx, &jerr, s2, &unexcited);
     let mut warnings = u.warnings;
     let n_param = free

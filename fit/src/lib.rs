@@ -16,7 +16,7 @@ pub mod uncertainty;
 pub use fit::{Estimate, FitOptions, FitResult, InitialFill, fit};
 pub use log::{LogData, LogError, extract};
 
-use vbs_model::params::Params;
+use vbs_model::params::{Field, Key, ParamKey, Params};
 
 /// Check the keys to fit before any work: each a numeric parameter of `params`, named once.
 pub fn check_free(params: &Params, keys: &[String]) -> Result<(), String> {
@@ -27,14 +27,22 @@ pub fn check_free(params: &Params, keys: &[String]) -> Result<(), String> {
         if keys.iter().filter(|k| *k == key).count() > 1 {
             return Err(format!("--free {key}: named twice"));
         }
-        if key == "actuator.topology" {
+        let numeric = params
+            .key(key)
+            .and_then(|k| {
+                if k == ParamKey::Table(Key::Topology) {
+                    return Ok(None);
+                }
+                params.get(&k).map(Some)
+            })
+            .map_err(|e| {
+                format!("--free {key}: {e} (the numeric keys are listed by `vbs params`)")
+            })?;
+        if numeric.is_none() {
             return Err(format!(
                 "--free {key}: not a number, cannot be fitted (the topology is a choice: give it in the params file or with --params)"
             ));
         }
-        params.get(key).map_err(|e| {
-            format!("--free {key}: {e} (the numeric keys are listed by `vbs params`)")
-        })?;
     }
     Ok(())
 }
@@ -43,23 +51,27 @@ pub fn check_free(params: &Params, keys: &[String]) -> Result<(), String> {
 /// buoyancy of the largest non-tank component and its position along the hull), and the motor
 /// and pump constants the current shows (torque constant, resistance, displacement).
 pub fn default_free(params: &Params) -> Vec<String> {
-    let mut keys = vec!["actuator.nozzle_efficiency".to_string()];
+    let mut keys = vec![ParamKey::Table(Key::NozzleEfficiency)];
     if let Some(c) = params
         .components
         .iter()
         .filter(|c| c.tank.is_none())
         .max_by(|a, b| a.buoyancy.total_cmp(&b.buoyancy))
     {
-        keys.push(format!("vehicle.{}.buoyancy", c.name));
-        keys.push(format!("vehicle.{}.x", c.name));
+        for field in [Field::Buoyancy, Field::X] {
+            keys.push(ParamKey::Component {
+                name: c.name.clone(),
+                field,
+            });
+        }
     }
     keys.extend(
         [
-            "actuator.motor_torque_constant",
-            "actuator.motor_resistance",
-            "actuator.pump_displacement",
+            Key::MotorTorqueConstant,
+            Key::MotorResistance,
+            Key::PumpDisplacement,
         ]
-        .map(String::from),
+        .map(ParamKey::Table),
     );
-    keys
+    keys.iter().map(ToString::to_string).collect()
 }

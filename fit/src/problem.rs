@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use std::cell::{Cell, RefCell};
 use vbs_model::maneuver::{CURRENT0, STATES, Start, Stepper, THETA, Vehicle, Z};
 use vbs_model::ode::Options;
-use vbs_model::params::{Params, Rule, key_spec};
+use vbs_model::params::{Channel, ParamKey, Params, Rule};
 use vbs_model::sim::Ended;
 
 /// Relative tolerance of the simulations inside the fit.
@@ -35,20 +35,15 @@ pub enum Transform {
 }
 
 impl Transform {
-    pub(crate) fn of(key: &str) -> Result<Self, String> {
-        if let Some(rest) = key.strip_prefix("vehicle.") {
-            return Ok(match rest.rsplit('.').next() {
-                Some("mass") | Some("buoyancy") => Transform::Log,
-                _ => Transform::Linear(0.1),
-            });
+    /// The transform of a parameter, by its range: positive ones logarithmic, fractions
+    /// logit, positions linear (a component's in 0.1 m, the table's in 1).
+    pub(crate) fn of(key: &ParamKey) -> Self {
+        match (key, key.rule()) {
+            (_, Rule::Positive | Rule::NonNegative | Rule::AtLeastOne) => Transform::Log,
+            (_, Rule::UnitInterval | Rule::Efficiency) => Transform::Logit,
+            (ParamKey::Component { .. }, Rule::Finite) => Transform::Linear(0.1),
+            (ParamKey::Table(_), Rule::Finite) => Transform::Linear(1.0),
         }
-        let spec = key_spec(key)
-            .ok_or_else(|| format!("--free {key}: not a parameter (see `vbs params`)"))?;
-        Ok(match spec.rule {
-            Rule::Positive | Rule::NonNegative | Rule::AtLeastOne => Transform::Log,
-            Rule::UnitInterval | Rule::Efficiency => Transform::Logit,
-            Rule::Finite => Transform::Linear(1.0),
-        })
     }
     pub(crate) fn to_x(self, p: f64) -> f64 {
         match self {
@@ -83,8 +78,8 @@ impl Transform {
 /// What a coordinate of the fit moves.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Target {
-    /// A key of the params file (`actuator.nozzle_efficiency`, `vehicle.enclosure.x`).
-    Param(String),
+    /// A parameter (`actuator.nozzle_efficiency`, `vehicle.enclosure.x`), its key parsed once.
+    Param(ParamKey),
     /// The depth [m] the run starts at (a nuisance parameter: the logged first depth is noisy).
     StartDepth,
     /// The pitch [rad] the run starts at (likewise).
@@ -107,6 +102,31 @@ pub struct Free {
     pub transform: Transform,
     /// Its initial value (the params file's, or the logged start).
     pub initial: f64,
+}
+
+impl Free {
+    /// The parameter `key` of `params` (`section.key` or `vehicle.COMPONENT.FIELD`), at its
+    /// value there; a key the set does not have is refused, naming it.
+    pub fn param(params: &Params, key: &str) -> Result<Self, String> {
+        let param = params.key(key).map_err(|e| format!("--free {key}: {e}"))?;
+        let initial = params
+            .get(&param)
+            .map_err(|e| format!("--free {key}: {e}"))?;
+        Ok(Self {
+            key: key.to_string(),
+            transform: Transform::of(&param),
+            target: Target::Param(param),
+            initial,
+        })
+    }
+
+    /// The logged signal it shows in (None: a start coordinate).
+    pub fn channel(&self) -> Option<Channel> {
+        match &self.target {
+            Target::Param(k) => Some(k.channel()),
+            Target::StartDepth | Target::StartPitch => None,
+        }
+    }
 }
 
 /// The model's predictions at the log's sample times.

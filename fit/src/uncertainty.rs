@@ -5,6 +5,7 @@
 use crate::log::LogData;
 use crate::problem::{Free, Transform};
 use nalgebra::{DMatrix, DVector};
+use vbs_model::params::Channel;
 
 /// Correlation above which two parameters are reported as barely separated, where the
 /// correlation costs precision ([`CORRELATED_SPREAD`]).
@@ -29,48 +30,35 @@ pub const ERROR_MARGIN: f64 = 3.0;
 /// Relative singular value below which a direction is undetermined in any case.
 pub const RANK_FLOOR: f64 = 1e-8;
 
-/// Parameters of the pump and motor: seen only while the pump runs.
-pub(crate) const PUMP_KEYS: [&str; 9] = [
-    "actuator.motor_torque_constant",
-    "actuator.motor_speed_constant",
-    "actuator.motor_resistance",
-    "actuator.motor_inductance",
-    "actuator.inertia",
-    "actuator.viscous_damping",
-    "actuator.pump_displacement",
-    "actuator.volumetric_efficiency",
-    "actuator.tubing_area",
-];
-/// Parameters of the vent: seen only while a vent is open.
-pub(crate) const VENT_KEYS: [&str; 3] = [
-    "actuator.nozzle_efficiency",
-    "actuator.vent_ratio_max",
-    "actuator.tank_area",
-];
-
-/// Why `key`'s channel is not excited by the log's inputs, if it is not.
-pub(crate) fn unexcited_channel(key: &str, data: &LogData) -> Option<String> {
-    let pump_runs = data
-        .inputs
-        .iter()
-        .any(|(_, u)| u.voltage.iter().any(|v| *v > 0.0));
-    let vent_opens = data
-        .inputs
-        .iter()
-        .any(|(_, u)| u.vent_ratio.iter().any(|k| *k > 0.0));
-    if PUMP_KEYS.contains(&key) && !pump_runs {
-        return Some(format!(
-            "the pump never runs in this log (every voltage in {} is 0), and the pump and motor show only while it runs",
-            data.input_source
-        ));
+/// Why the channel of `f` (the logged signal it shows in, from the parameter table) is not
+/// excited by the log's inputs, if it is not: the pump's and motor's parameters show only
+/// while the pump runs, the vent's only while a vent is open.
+pub(crate) fn unexcited_channel(f: &Free, data: &LogData) -> Option<String> {
+    match f.channel()? {
+        Channel::Pump
+            if !data
+                .inputs
+                .iter()
+                .any(|(_, u)| u.voltage.iter().any(|v| *v > 0.0)) =>
+        {
+            Some(format!(
+                "the pump never runs in this log (every voltage in {} is 0), and the pump and motor show only while it runs",
+                data.input_source
+            ))
+        }
+        Channel::Vent
+            if !data
+                .inputs
+                .iter()
+                .any(|(_, u)| u.vent_ratio.iter().any(|k| *k > 0.0)) =>
+        {
+            Some(format!(
+                "no vent opens in this log (every vent ratio in {} is 0), and the vent shows only while one is open",
+                data.input_source
+            ))
+        }
+        _ => None,
     }
-    if VENT_KEYS.contains(&key) && !vent_opens {
-        return Some(format!(
-            "no vent opens in this log (every vent ratio in {} is 0), and the vent shows only while one is open",
-            data.input_source
-        ));
-    }
-    None
 }
 
 /// Standard errors, correlations and identifiability warnings from the Jacobian.
@@ -253,15 +241,16 @@ pub(crate) fn uncertainty(
 mod tests {
     use super::*;
     use crate::problem::Target;
+    use vbs_model::params::{Key, ParamKey};
 
     /// Two parameters of value 1 (log transform: x = 0) whose Jacobian columns are nearly
     /// parallel (correlation of the estimates about −0.9987), their residual variance `s2`.
     fn correlated_pair(s2: f64) -> Uncertainty {
-        let free: Vec<Free> = ["a.one", "a.two"]
+        let free: Vec<Free> = [("a.one", Key::MotorResistance), ("a.two", Key::Inertia)]
             .iter()
-            .map(|k| Free {
+            .map(|(k, param)| Free {
                 key: k.to_string(),
-                target: Target::Param(k.to_string()),
+                target: Target::Param(ParamKey::Table(*param)),
                 transform: Transform::Log,
                 initial: 1.0,
             })

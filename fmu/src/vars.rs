@@ -2,7 +2,7 @@
 //! modelDescription.xml is written and against which every get/set is checked.
 
 use std::hash::Hasher as _;
-use vbs_model::params::{KEYS, Rule, Section};
+use vbs_model::params::{KEYS, Key, KeySpec, ParamKey, Params, Rule, Section, Tank};
 
 /// FMI causality.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -58,8 +58,18 @@ pub struct Var {
     pub max: Option<f64>,
     /// The range checked when the variable is set (exclusive ends included).
     pub rule: Option<Rule>,
-    /// The parameter-file key this parameter stands for (e.g. `actuator.tank_volume`).
-    pub key: Option<&'static str>,
+    /// The parameter this variable stands for, if it is one of the parameter tables'.
+    pub param: Option<Binding>,
+}
+
+/// The parameter a variable stands for: its key, and the side of VbsVehicle whose actuator it
+/// belongs to (None: VbsActuator's one actuator, or a parameter of the whole vehicle).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Binding {
+    /// The parameter.
+    pub key: ParamKey,
+    /// The side whose actuator it is, if the FMU has two.
+    pub side: Option<Tank>,
 }
 
 impl Var {
@@ -80,7 +90,7 @@ impl Var {
             min: None,
             max: None,
             rule: None,
-            key: None,
+            param: None,
         }
     }
 
@@ -249,84 +259,50 @@ pub const UNITS: &[UnitDef] = &[
     unit("N.m.s/rad", [1, 2, -1, 0, -1], &[]),
 ];
 
-/// The FMI unit of a parameter-file unit (`m^3` → `m3`, `1` → none).
-pub fn fmi_unit(params_unit: &str) -> Option<&'static str> {
-    match params_unit {
-        "m" => Some("m"),
-        "m^2" => Some("m2"),
-        "m^3" => Some("m3"),
-        "m^3/rev" => Some("m3/rev"),
-        "Pa" => Some("Pa"),
-        "V" => Some("V"),
-        "N m/A" => Some("N.m/A"),
-        "V s/rad" => Some("V.s/rad"),
-        "ohm" => Some("Ohm"),
-        "H" => Some("H"),
-        "kg m^2" => Some("kg.m2"),
-        "N m s/rad" => Some("N.m.s/rad"),
-        "kg/m^3" => Some("kg/m3"),
-        "m/s^2" => Some("m/s2"),
-        _ => None,
-    }
+/// The variable of the table's parameter `k` (which the FMUs have: [`KeySpec::fmi`]), named
+/// `PREFIXname`, its start value from `p`, belonging to `side`.
+fn table_parameter(k: &KeySpec, prefix: &str, p: &Params, side: Option<Tank>) -> Option<Var> {
+    let fmi = k.fmi?;
+    let start = p.get(&k.id).unwrap_or(f64::NAN);
+    let mut v = Var::parameter(
+        format!("{prefix}{}", fmi.name),
+        fmi.unit,
+        start,
+        k.description,
+    )
+    .range(k.rule);
+    v.display_unit = fmi.display;
+    v.param = Some(Binding {
+        key: ParamKey::Table(k.id),
+        side,
+    });
+    Some(v)
 }
 
-/// The `[actuator]` keys that are FMU parameters: every numeric one but the precharge rule's
-/// safety factor and depth limit (`precharge` is the parameter) and the pump supply voltage.
-pub fn actuator_parameter_keys() -> impl Iterator<Item = &'static vbs_model::params::KeySpec> {
-    KEYS.iter().filter(|k| {
-        k.section == Section::Actuator
-            && !matches!(
-                k.key,
-                "topology" | "safety_factor" | "depth_limit" | "supply_voltage"
-            )
-    })
+/// The `[actuator]` keys that are FMU parameters (those of the table with an FMU variable):
+/// every numeric one but the precharge rule's safety factor and depth limit (`precharge` is
+/// the parameter) and the pump supply voltage.
+pub fn actuator_parameter_keys() -> impl Iterator<Item = &'static KeySpec> {
+    KEYS.iter()
+        .filter(|k| k.section == Section::Actuator && k.fmi.is_some())
 }
 
-/// The parameters of one actuator with `prefix` (`""`, `"fore."`), start values from `p`.
-pub fn actuator_parameters(prefix: &str, p: &vbs_model::params::Params) -> Vec<Var> {
+/// The parameters of one actuator: VbsActuator's (`side` None, no prefix) or a side's of
+/// VbsVehicle (prefixed `fore.`, `aft.`); start values from `p`.
+pub fn actuator_parameters(side: Option<Tank>, p: &Params) -> Vec<Var> {
+    let prefix = side.map_or(String::new(), |t| format!("{t}."));
     actuator_parameter_keys()
-        .map(|k| {
-            let full = k.full_key();
-            let start = p.get(&full).unwrap_or(f64::NAN);
-            let mut v = Var::parameter(
-                format!("{prefix}{}", k.key),
-                fmi_unit(k.unit),
-                start,
-                k.description,
-            )
-            .range(k.rule);
-            v.key = Some(k.key);
-            match k.key {
-                "precharge" | "pressure_limit" => v = v.display("bar"),
-                "tank_volume" => v = v.display("ml"),
-                "pump_displacement" => v = v.display("ml/rev"),
-                _ => {}
-            }
-            v
-        })
+        .filter_map(|k| table_parameter(k, &prefix, p, side))
         .collect()
 }
 
 /// The environment parameters `rho`, `g`, `p_atm` (without `p_atm` when `with_p_atm` is false).
-pub fn environment_parameters(p: &vbs_model::params::Params, with_p_atm: bool) -> Vec<Var> {
-    let e = &p.environment;
-    let mut out = vec![
-        Var::parameter("rho", Some("kg/m3"), e.rho, "Water density").range(Rule::Positive),
-        Var::parameter("g", Some("m/s2"), e.g, "Gravitational acceleration").range(Rule::Positive),
-    ];
-    if with_p_atm {
-        out.push(
-            Var::parameter(
-                "p_atm",
-                Some("Pa"),
-                e.p_atm,
-                "Atmospheric pressure at the surface",
-            )
-            .range(Rule::Positive)
-            .display("bar"),
-        );
-    }
-    out
+pub fn environment_parameters(p: &Params, with_p_atm: bool) -> Vec<Var> {
+    KEYS.iter()
+        .filter(|k| k.section == Section::Environment)
+        .filter(|k| with_p_atm || k.id != Key::PAtm)
+        .filter_map(|k| table_parameter(k, "", p, None))
+        .collect()
 }
 
 /// The outputs of one actuator with `prefix`.

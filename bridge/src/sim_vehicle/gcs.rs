@@ -12,6 +12,7 @@ use mavlink::dialects::ardupilotmega::{
     AUTOPILOT_VERSION_DATA, FILE_TRANSFER_PROTOCOL_DATA, MavMessage, MavParamType,
     MavProtocolCapability, MavSeverity, PARAM_REQUEST_READ_DATA, PARAM_SET_DATA, PARAM_VALUE_DATA,
 };
+use vbs_model::params::{Key, ParamKey};
 
 /// MAVFTP opcode of a negative answer.
 pub const FTP_NAK: u8 = 129;
@@ -79,9 +80,9 @@ impl VirtualVehicle {
             self.stats.params_set += 1;
             if let Kind::Model { key, .. } = &self.params.params[i].kind {
                 let v = f64::from(s.param_value);
-                match key.as_str() {
-                    "actuator.supply_voltage" => self.model.link.supply_v = v,
-                    "actuator.vent_ratio_max" => self.model.link.vent_ratio_max = v,
+                match key {
+                    ParamKey::Table(Key::SupplyVoltage) => self.model.link.supply_v = v,
+                    ParamKey::Table(Key::VentRatioMax) => self.model.link.vent_ratio_max = v,
                     _ => {}
                 }
                 // The outputs' physical meaning changed: the model's inputs now.

@@ -35,6 +35,7 @@ use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use vbs_model::maneuver::{Inputs, Start, Stepper, Vehicle};
 use vbs_model::ode::Options;
+use vbs_model::params::{Key, ParamKey};
 use vbs_telemetry::output_map::PWM_MIN;
 
 /// The vehicle's system id.
@@ -164,9 +165,13 @@ impl VirtualVehicle {
             }
             v.params.params[i].value = *value;
             if let params::Kind::Model { key, .. } = &v.params.params[i].kind {
-                match key.as_str() {
-                    "actuator.supply_voltage" => v.model.link.supply_v = f64::from(*value),
-                    "actuator.vent_ratio_max" => v.model.link.vent_ratio_max = f64::from(*value),
+                match key {
+                    ParamKey::Table(Key::SupplyVoltage) => {
+                        v.model.link.supply_v = f64::from(*value)
+                    }
+                    ParamKey::Table(Key::VentRatioMax) => {
+                        v.model.link.vent_ratio_max = f64::from(*value)
+                    }
                     _ => {}
                 }
             }

@@ -10,47 +10,16 @@
 //! (they are not in the equations of the state), and take effect at once. The ArduSub ones
 //! are settable as on ArduSub.
 
-use vbs_model::params::{COMPONENT_FIELDS, Params, key_spec};
+use vbs_model::params::{Key, MAVLINK_NAME_LEN, ParamKey, Params};
 
 /// The longest parameter name MAVLink carries.
-pub const NAME_LEN: usize = 16;
+pub const NAME_LEN: usize = MAVLINK_NAME_LEN;
 
 /// The physical parameters that are safe to change while the model runs (see the module's
 /// text).
-pub const LIVE_KEYS: [&str; 2] = ["actuator.supply_voltage", "actuator.vent_ratio_max"];
-
-/// Short names of the words of parameter keys, for MAVLink names.
-const WORDS: &[(&str, &str)] = &[
-    ("environment", "ENV"),
-    ("actuator", "ACT"),
-    ("hull", "HULL"),
-    ("vehicle", "C"),
-    ("tank_volume", "TANK_VOL"),
-    ("tank_area", "TANK_AREA"),
-    ("precharge", "PRECHARGE"),
-    ("pressure_limit", "P_LIMIT"),
-    ("initial_fill", "INIT_FILL"),
-    ("nominal_voltage", "NOMINAL_V"),
-    ("tubing_area", "TUBE_AREA"),
-    ("nozzle_efficiency", "NOZZLE_EFF"),
-    ("vent_ratio_max", "VENT_MAX"),
-    ("pump_displacement", "PUMP_DISP"),
-    ("volumetric_efficiency", "VOL_EFF"),
-    ("motor_torque_constant", "MOTOR_KT"),
-    ("motor_speed_constant", "MOTOR_KE"),
-    ("motor_resistance", "MOTOR_R"),
-    ("motor_inductance", "MOTOR_L"),
-    ("inertia", "INERTIA"),
-    ("viscous_damping", "VISC_DAMP"),
-    ("supply_voltage", "SUPPLY_V"),
-    ("safety_factor", "SAFETY_F"),
-    ("depth_limit", "DEPTH_LIM"),
-    ("centre_x", "CENTRE_X"),
-    ("axial_drag_coefficient", "CD_AXIAL"),
-    ("crossflow_drag_coefficient", "CD_CROSS"),
-    ("p_atm", "P_ATM"),
-    ("mass", "M"),
-    ("buoyancy", "B"),
+pub const LIVE_KEYS: [ParamKey; 2] = [
+    ParamKey::Table(Key::SupplyVoltage),
+    ParamKey::Table(Key::VentRatioMax),
 ];
 
 /// What a parameter is.
@@ -59,7 +28,7 @@ pub enum Kind {
     /// A physical parameter of the model: its params key; `live` when safe to change.
     Model {
         /// The params key (`section.key` or `vehicle.COMPONENT.FIELD`).
-        key: String,
+        key: ParamKey,
         /// Safe to change while the model runs.
         live: bool,
     },
@@ -91,43 +60,19 @@ impl Param {
     }
 }
 
-/// The MAVLink name of a params key: its words shortened, joined by `_`, upper case, at most
-/// [`NAME_LEN`] characters (a component's name is cut to fit).
+/// The MAVLink name of a params key written as text (the parameter table's:
+/// [`ParamKey::mavlink_name`]); a key that is no parameter, upper case and cut to
+/// [`NAME_LEN`].
 pub fn mavlink_name(key: &str) -> String {
-    let short = |w: &str| {
-        WORDS
-            .iter()
-            .find(|(k, _)| *k == w)
-            .map(|(_, s)| s.to_string())
-            .unwrap_or_else(|| w.to_ascii_uppercase())
-    };
-    let parts: Vec<&str> = key.split('.').collect();
-    match parts.as_slice() {
-        ["vehicle", component, field] => {
-            let field = short(field);
-            let room = NAME_LEN - 3 - field.len();
-            let c: String = component.to_ascii_uppercase().chars().take(room).collect();
-            format!("C_{c}_{field}")
-        }
-        _ => {
-            let name = parts.iter().map(|w| short(w)).collect::<Vec<_>>().join("_");
-            name.chars().take(NAME_LEN).collect()
-        }
-    }
+    ParamKey::parse(key).map_or_else(
+        || key.to_ascii_uppercase().chars().take(NAME_LEN).collect(),
+        |k| k.mavlink_name(),
+    )
 }
 
-/// The unit of a params key.
+/// The unit of a params key written as text ("" for a key that is no parameter).
 pub fn unit_of(key: &str) -> &'static str {
-    if let Some(field) = key
-        .strip_prefix("vehicle.")
-        .and_then(|r| r.rsplit('.').next())
-    {
-        return COMPONENT_FIELDS
-            .iter()
-            .find(|(f, _)| *f == field)
-            .map_or("", |(_, u)| u);
-    }
-    key_spec(key).map_or("", |s| s.unit)
+    ParamKey::parse(key).map_or("", |k| k.unit())
 }
 
 /// ArduSub's `SERVOn_FUNCTION` on a Navigator board with `data/ardusub_vbs.parm` loaded:
@@ -174,16 +119,16 @@ impl ParamTable {
     /// of `capacity_mah` (0: unknown).
     pub fn new(p: &Params, functions: &[(u32, u16)], capacity_mah: f32) -> Self {
         let mut params: Vec<Param> = p
-            .keys()
+            .param_keys()
             .into_iter()
             .filter_map(|key| {
                 let value = p.get(&key).ok()?;
                 Some(Param {
-                    name: mavlink_name(&key),
-                    unit: unit_of(&key),
+                    name: key.mavlink_name(),
+                    unit: key.unit(),
                     value: value as f32,
                     kind: Kind::Model {
-                        live: LIVE_KEYS.contains(&key.as_str()),
+                        live: LIVE_KEYS.contains(&key),
                         key,
                     },
                 })
@@ -264,15 +209,15 @@ impl ParamTable {
             return Some(format!("{value} is not a number"));
         }
         match &q.kind {
-            Kind::Model { live: false, .. } => Some(
-                "read-only: part of the running model (settable live: ACT_SUPPLY_V, ACT_VENT_MAX)".into(),
-            ),
-            Kind::Model { key, .. } => key_spec(key).and_then(|s| {
-                s.rule
-                    .check(f64::from(value))
-                    .err()
-                    .map(|v| format!("{value} {} (allowed: {})", v.why, v.allowed))
-            }),
+            Kind::Model { live: false, .. } => Some(format!(
+                "read-only: part of the running model (settable live: {})",
+                LIVE_KEYS.map(|k| k.mavlink_name()).join(", ")
+            )),
+            Kind::Model { key, .. } => key
+                .rule()
+                .check(f64::from(value))
+                .err()
+                .map(|v| format!("{value} {} (allowed: {})", v.why, v.allowed)),
             Kind::ServoFunction(_) => (value.fract() != 0.0 || !(0.0..=200.0).contains(&value))
                 .then(|| format!("{value}: not a servo function (allowed: whole numbers 0-200)")),
             Kind::BattMonitor(_) => {
@@ -310,7 +255,7 @@ mod tests {
                 if let Kind::Model { key, live } = &q.kind {
                     assert_eq!(q.value, p.get(key).unwrap() as f32, "{key}");
                     assert!(!q.unit.is_empty(), "{key} has a unit");
-                    assert_eq!(*live, LIVE_KEYS.contains(&key.as_str()));
+                    assert_eq!(*live, LIVE_KEYS.contains(key));
                 }
             }
         }

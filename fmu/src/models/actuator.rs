@@ -26,7 +26,7 @@ pub fn variables(p: &Params) -> Vec<Var> {
         ),
     ];
     v.extend(actuator_outputs(""));
-    v.extend(actuator_parameters("", p));
+    v.extend(actuator_parameters(None, p));
     v.extend(environment_parameters(p, true));
     v
 }
@@ -112,13 +112,13 @@ fn read_inputs(refs: &InputRefs, values: &[f64], vent_max: f64) -> Result<TankIn
 
 impl FmuModel for ActuatorFmu {
     fn build(table: &Table<'_>) -> Result<Self, String> {
-        let p = table.params("")?;
+        let p = table.params(None)?;
         let act = Actuator::from_params(&p);
         let vent_max = p.actuator.vent_ratio_max;
         let inputs = InputRefs::resolve(table, "")?;
         let outputs = TankOutRefs::resolve(table, "")?;
         let u = read_inputs(&inputs, table.values(), vent_max)?;
-        let fill = table.value("initial_fill")?;
+        let fill = p.actuator.initial_fill;
         let stepper = TankRun::<STATES>::new(act, u.depth, u.input)
             .stepper(fill, options())
             .map_err(|e| e.to_string())?;

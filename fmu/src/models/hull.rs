@@ -96,7 +96,7 @@ impl FmuModel for HullFmu {
     /// Built from the parameters and inputs; an input the master has not set takes its
     /// initial water mass.
     fn build(table: &Table<'_>) -> Result<Self, String> {
-        let p = table.params("")?;
+        let p = table.params(None)?;
         let body = Body::from_params(&p).map_err(|e| e.to_string())?;
         let initial = [
             table.value("initial_fore_water_mass")?,

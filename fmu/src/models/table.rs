@@ -4,7 +4,7 @@
 //! writes them by field, never by position in the table.
 
 use crate::vars::{Causality, Var};
-use vbs_model::params::Params;
+use vbs_model::params::{Params, Tank};
 
 /// The instance's variables as a model sees them when it is built: the table, the current
 /// values (parameters and inputs) and which ones the master has set.
@@ -62,32 +62,21 @@ impl<'a> Table<'a> {
         self.set.get(vr).copied().unwrap_or(false)
     }
 
-    /// The notional params with the `[actuator]` parameters named `prefix*` (the variables
-    /// that carry a parameter-file key) and the environment (`rho`, `g`, `p_atm`, those the
-    /// table has) taken from the values, validated; the message names the FMU's side.
-    pub fn params(&self, prefix: &str) -> Result<Params, String> {
+    /// The notional params with the values of the variables that stand for parameters
+    /// ([`crate::vars::Binding`]): those of the whole vehicle and those of the actuator of
+    /// `side` (None: VbsActuator's one), validated; the message names the FMU's side.
+    pub fn params(&self, side: Option<Tank>) -> Result<Params, String> {
         let mut p = notional()?;
         for (v, x) in self.vars.iter().zip(self.values) {
-            if let Some(key) = v.key
-                && v.name.strip_prefix(prefix) == Some(key)
+            if let Some(b) = &v.param
+                && (b.side.is_none() || b.side == side)
             {
-                p.set(&format!("actuator.{key}"), *x)
-                    .map_err(|e| e.to_string())?;
+                p.set(&b.key, *x).map_err(|e| e.to_string())?;
             }
         }
-        for key in ["rho", "g", "p_atm"] {
-            if let Ok(x) = self.value(key) {
-                p.set(&format!("environment.{key}"), x)
-                    .map_err(|e| e.to_string())?;
-            }
-        }
-        p.validate().map_err(|e| {
-            let side = prefix.trim_end_matches('.');
-            if side.is_empty() {
-                format!("parameters: {e}")
-            } else {
-                format!("{side} parameters: {e}")
-            }
+        p.validate().map_err(|e| match side {
+            None => format!("parameters: {e}"),
+            Some(t) => format!("{t} parameters: {e}"),
         })?;
         Ok(p)
     }

@@ -48,8 +48,8 @@ pub fn variables(p: &Params) -> Vec<Var> {
         ));
     }
     v.extend(start_parameters(p));
-    for side in SIDES {
-        v.extend(actuator_parameters(&format!("{side}."), p));
+    for side in [Tank::Fore, Tank::Aft] {
+        v.extend(actuator_parameters(Some(side), p));
     }
     v.extend(environment_parameters(p, true));
     v
@@ -174,8 +174,8 @@ fn inputs(sides: &[SideRefs; 2], values: &[f64], vent_max: [f64; 2]) -> Result<I
 
 impl FmuModel for VehicleFmu {
     fn build(table: &Table<'_>) -> Result<Self, String> {
-        let pf = table.params("fore.")?;
-        let pa = table.params("aft.")?;
+        let pf = table.params(Some(Tank::Fore))?;
+        let pa = table.params(Some(Tank::Aft))?;
         let mut vehicle = Vehicle::from_params(&pf).map_err(|e| e.to_string())?;
         vehicle.act_aft = Actuator::from_params(&pa);
         let vent_max = [pf.actuator.vent_ratio_max, pa.actuator.vent_ratio_max];

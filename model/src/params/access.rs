@@ -1,10 +1,50 @@
-//! Access by key: get and set one value (`section.key` or `vehicle.COMPONENT.FIELD`), the
+//! Access by key: a key parsed once into a [`ParamKey`] ([`Params::key`]), one value got and
+//! set by it (`section.key` or `vehicle.COMPONENT.FIELD`, typed or as text: [`AsKey`]), the
 //! `--set` overrides, and the values derived from others (precharge, supply voltage).
 
-use super::components::{COMPONENT_FIELDS, Component, Tank};
+use super::components::{Component, Tank};
 use super::error::ParamError;
-use super::schema::{KEYS, KeySpec, SECTIONS, Section, allowed_keys, key_spec};
+use super::schema::{FIELDS, Field, KEYS, Key, ParamKey, SECTIONS, Section, VEHICLE, allowed_keys};
 use super::set::{Environment, Params, Topology};
+use std::borrow::Cow;
+
+/// What names a parameter: a typed key ([`ParamKey`], [`Key`]), or its text, parsed against
+/// the set on the way ([`Params::key`]). [`Params::get`] and [`Params::set`] take any of them;
+/// a program parses a key once and keeps the typed one.
+pub trait AsKey {
+    /// The typed key, checked against `p` where it is text.
+    fn param_key(&self, p: &Params) -> Result<Cow<'_, ParamKey>, ParamError>;
+}
+
+impl AsKey for ParamKey {
+    fn param_key(&self, _: &Params) -> Result<Cow<'_, ParamKey>, ParamError> {
+        Ok(Cow::Borrowed(self))
+    }
+}
+
+impl AsKey for Key {
+    fn param_key(&self, _: &Params) -> Result<Cow<'_, ParamKey>, ParamError> {
+        Ok(Cow::Owned(ParamKey::Table(*self)))
+    }
+}
+
+impl AsKey for str {
+    fn param_key(&self, p: &Params) -> Result<Cow<'_, ParamKey>, ParamError> {
+        p.key(self).map(Cow::Owned)
+    }
+}
+
+impl<T: AsKey + ?Sized> AsKey for &T {
+    fn param_key(&self, p: &Params) -> Result<Cow<'_, ParamKey>, ParamError> {
+        (**self).param_key(p)
+    }
+}
+
+impl AsKey for String {
+    fn param_key(&self, p: &Params) -> Result<Cow<'_, ParamKey>, ParamError> {
+        p.key(self).map(Cow::Owned)
+    }
+}
 
 impl Params {
     /// Apply one `section.key=value` override (the `--set` syntax), without validating.
@@ -12,135 +52,151 @@ impl Params {
         let Some((key, value)) = arg.split_once('=') else {
             return Err(ParamError::BadOverride {
                 arg: arg.to_string(),
-                message: "expected section.key=value, e.g. actuator.initial_fill=0.5".to_string(),
+                message: format!("expected section.key=value, e.g. {}=0.5", Key::InitialFill),
             });
         };
-        let key = key.trim();
-        let value = value.trim();
-        if key == "actuator.topology" {
+        let (key, value) = (key.trim(), value.trim());
+        let key = self.key(key)?;
+        if key == ParamKey::Table(Key::Topology) {
             self.actuator.topology =
                 Topology::parse(value).ok_or_else(|| ParamError::BadOverride {
                     arg: arg.to_string(),
                     message: format!(
-                        "\"{value}\" is not a topology (allowed: pump_per_tank, shared_pump)"
+                        "\"{value}\" is not a topology (allowed: {})",
+                        Topology::names()
                     ),
                 })?;
-            self.provenance
-                .insert(key.to_string(), "set on the command line".to_string());
-            return Ok(());
+        } else {
+            let number: f64 = value.parse().map_err(|_| ParamError::BadOverride {
+                arg: arg.to_string(),
+                message: format!("\"{value}\" is not a number"),
+            })?;
+            self.set(&key, number)?;
         }
-        let number: f64 = value.parse().map_err(|_| ParamError::BadOverride {
-            arg: arg.to_string(),
-            message: format!("\"{value}\" is not a number"),
-        })?;
-        self.set(key, number)?;
         self.provenance
             .insert(key.to_string(), "set on the command line".to_string());
         Ok(())
     }
 
-    /// The value of a parameter by key: `section.key`, or `vehicle.COMPONENT.FIELD`.
-    pub fn get(&self, key: &str) -> Result<f64, ParamError> {
-        if let Some(rest) = key.strip_prefix("vehicle.") {
-            let (ci, field) = self.component_field(key, rest)?;
-            let c = &self.components[ci];
-            return Ok(match field {
-                "mass" => c.mass,
-                "buoyancy" => c.buoyancy,
-                "x" => c.x,
-                _ => c.z,
-            });
-        }
-        let spec = self.numeric_spec(key)?;
-        if spec.section == Section::Hull && self.hull.is_none() {
-            return Err(ParamError::Missing {
-                key: key.to_string(),
-                why: "this parameter set has no [hull]".to_string(),
-            });
-        }
-        if key == "actuator.precharge" {
-            return Ok(self.precharge());
-        }
-        spec.get(self).ok_or_else(|| ParamError::Missing {
+    /// The typed key of `key` (`section.key` or `vehicle.COMPONENT.FIELD`): a key of the
+    /// table, or a field of one of this set's components; a key it does not have is refused,
+    /// naming what is allowed.
+    pub fn key(&self, key: &str) -> Result<ParamKey, ParamError> {
+        let unknown = |allowed: String| ParamError::UnknownKey {
             key: key.to_string(),
-            why: "not given in this parameter set".to_string(),
-        })
+            allowed,
+        };
+        let (section, rest) = key.split_once('.').unwrap_or((key, ""));
+        if section == VEHICLE {
+            let names = || {
+                self.components
+                    .iter()
+                    .map(|c| c.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            let Some((name, field)) = rest.rsplit_once('.') else {
+                return Err(unknown(format!(
+                    "{VEHICLE}.COMPONENT.FIELD with COMPONENT among: {}",
+                    names()
+                )));
+            };
+            if !self.components.iter().any(|c| c.name == name) {
+                return Err(unknown(format!("components: {}", names())));
+            }
+            let Some(field) = Field::parse(field) else {
+                let fields: Vec<&str> = FIELDS.iter().map(|f| f.name).collect();
+                return Err(unknown(format!("fields: {}", fields.join(", "))));
+            };
+            return Ok(ParamKey::Component {
+                name: name.to_string(),
+                field,
+            });
+        }
+        if let Some(k) = Key::parse(key) {
+            return Ok(ParamKey::Table(k));
+        }
+        Err(unknown(match Section::parse(section) {
+            Some(s) => allowed_keys(s),
+            None => format!(
+                "section.key with a section among {SECTIONS} (scenarios are set in a scenario file)"
+            ),
+        }))
     }
 
-    /// Set a parameter by key (no validation: call [`Params::validate`] after a batch).
-    pub fn set(&mut self, key: &str, value: f64) -> Result<(), ParamError> {
-        if let Some(rest) = key.strip_prefix("vehicle.") {
-            let (ci, field) = self.component_field(key, rest)?;
-            let c = &mut self.components[ci];
-            match field {
-                "mass" => c.mass = value,
-                "buoyancy" => c.buoyancy = value,
-                "x" => c.x = value,
-                _ => c.z = value,
+    /// The value of a parameter by key: `section.key`, or `vehicle.COMPONENT.FIELD`, as text
+    /// or typed ([`AsKey`]). The precharge is the effective one ([`Params::precharge`]).
+    pub fn get(&self, key: &(impl AsKey + ?Sized)) -> Result<f64, ParamError> {
+        let key = key.param_key(self)?;
+        match key.as_ref() {
+            ParamKey::Component { name, field } => {
+                Ok(field.spec().get(self.component_named(&key, name)?))
             }
-            return Ok(());
+            ParamKey::Table(k) => {
+                self.numeric(&key, *k, "this parameter set has no [hull]")?;
+                if *k == Key::Precharge {
+                    return Ok(self.precharge());
+                }
+                k.spec().get(self).ok_or_else(|| ParamError::Missing {
+                    key: key.to_string(),
+                    why: "not given in this parameter set".to_string(),
+                })
+            }
         }
-        let spec = self.numeric_spec(key)?;
-        if spec.section == Section::Hull && self.hull.is_none() {
-            return Err(ParamError::Missing {
-                key: key.to_string(),
-                why: "this parameter set has no [hull] to set it in".to_string(),
-            });
+    }
+
+    /// Set a parameter by key, as text or typed ([`AsKey`]); no validation: call
+    /// [`Params::validate`] after a batch. Typed, it formats nothing and allocates nothing.
+    pub fn set(&mut self, key: &(impl AsKey + ?Sized), value: f64) -> Result<(), ParamError> {
+        let key = key.param_key(self)?;
+        match key.as_ref() {
+            ParamKey::Component { name, field } => {
+                let Some(c) = self.components.iter_mut().find(|c| c.name == *name) else {
+                    return Err(self.no_component(&key));
+                };
+                field.spec().set(c, value);
+            }
+            ParamKey::Table(k) => {
+                self.numeric(&key, *k, "this parameter set has no [hull] to set it in")?;
+                (k.spec().set)(self, value);
+            }
         }
-        (spec.set)(self, value);
         Ok(())
     }
 
-    fn numeric_spec(&self, key: &str) -> Result<&'static KeySpec, ParamError> {
-        if let Some(spec) = key_spec(key) {
-            return Ok(spec);
+    /// Refuse the topology (not a number) and a hull key where there is no hull.
+    fn numeric(&self, key: &ParamKey, k: Key, no_hull: &str) -> Result<(), ParamError> {
+        if !k.is_number() {
+            return Err(ParamError::Form {
+                key: key.to_string(),
+                message: format!(
+                    "not a number: the topology is a name ({}), set with --set {k}=NAME",
+                    Topology::names()
+                ),
+            });
         }
-        let (section, _) = key.split_once('.').unwrap_or((key, ""));
-        let allowed = match section {
-            "environment" => allowed_keys(Section::Environment),
-            "actuator" => allowed_keys(Section::Actuator),
-            "hull" => allowed_keys(Section::Hull),
-            _ => format!(
-                "section.key with a section among {SECTIONS} (scenarios are set in a scenario file)"
-            ),
-        };
-        Err(ParamError::UnknownKey {
-            key: key.to_string(),
-            allowed,
-        })
+        if k.spec().section == Section::Hull && self.hull.is_none() {
+            return Err(ParamError::Missing {
+                key: key.to_string(),
+                why: no_hull.to_string(),
+            });
+        }
+        Ok(())
     }
 
-    fn component_field<'k>(
-        &self,
-        key: &str,
-        rest: &'k str,
-    ) -> Result<(usize, &'k str), ParamError> {
-        let names = || {
-            self.components
-                .iter()
-                .map(|c| c.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let Some((name, field)) = rest.rsplit_once('.') else {
-            return Err(ParamError::UnknownKey {
-                key: key.to_string(),
-                allowed: format!("vehicle.COMPONENT.FIELD with COMPONENT among: {}", names()),
-            });
-        };
-        let Some(ci) = self.components.iter().position(|c| c.name == name) else {
-            return Err(ParamError::UnknownKey {
-                key: key.to_string(),
-                allowed: format!("components: {}", names()),
-            });
-        };
-        if !COMPONENT_FIELDS.iter().any(|(f, _)| *f == field) {
-            return Err(ParamError::UnknownKey {
-                key: key.to_string(),
-                allowed: "fields: mass, buoyancy, x, z".to_string(),
-            });
+    fn component_named(&self, key: &ParamKey, name: &str) -> Result<&Component, ParamError> {
+        self.components
+            .iter()
+            .find(|c| c.name == name)
+            .ok_or_else(|| self.no_component(key))
+    }
+
+    fn no_component(&self, key: &ParamKey) -> ParamError {
+        let names: Vec<&str> = self.components.iter().map(|c| c.name.as_str()).collect();
+        ParamError::UnknownKey {
+            key: key.to_string(),
+            allowed: format!("components: {}", names.join(", ")),
         }
-        Ok((ci, field))
     }
 
     /// The effective precharge Pg0 [Pa]: as given, else eq. 3, `σ (Patm + ρ g Zmax)`.
@@ -178,7 +234,7 @@ impl Params {
         }
         if p.actuator.safety_factor.is_none() {
             return Err(ParamError::Missing {
-                key: "actuator.safety_factor".to_string(),
+                key: Key::SafetyFactor.full_key(),
                 why: "a depth limit sets the precharge by eq. 3, which needs the safety factor; give it in the file, with --set or --safety-factor".to_string(),
             });
         }
@@ -193,22 +249,29 @@ impl Params {
         self.components.iter().find(|c| c.tank == Some(t))
     }
 
-    /// Every numeric key this set has a value for, in table order, with the vehicle's
+    /// Every numeric key this set has a value for, typed, in table order, with the vehicle's
     /// component fields last.
-    pub fn keys(&self) -> Vec<String> {
-        let mut out: Vec<String> = KEYS
+    pub fn param_keys(&self) -> Vec<ParamKey> {
+        let mut out: Vec<ParamKey> = KEYS
             .iter()
-            .filter(|k| k.key != "topology")
-            .filter(|k| !(k.section == Section::Hull && self.hull.is_none()))
-            .filter(|k| self.get(&k.full_key()).is_ok())
-            .map(|k| k.full_key())
+            .map(|k| k.id)
+            .filter(|k| self.get(k).is_ok())
+            .map(ParamKey::Table)
             .collect();
         for c in &self.components {
-            for (f, _) in COMPONENT_FIELDS {
-                out.push(format!("vehicle.{}.{}", c.name, f));
+            for field in Field::ALL {
+                out.push(ParamKey::Component {
+                    name: c.name.clone(),
+                    field,
+                });
             }
         }
         out
+    }
+
+    /// [`Params::param_keys`] as text.
+    pub fn keys(&self) -> Vec<String> {
+        self.param_keys().iter().map(ToString::to_string).collect()
     }
 }
 

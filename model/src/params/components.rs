@@ -3,7 +3,8 @@
 
 use super::entry::{as_number, describe_toml_type};
 use super::error::ParamError;
-use super::rule::{Rule, Violation};
+use super::rule::Violation;
+use super::schema::{FIELDS, Field, ParamKey, VEHICLE};
 use crate::words::{Reader, Words};
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
@@ -59,9 +60,24 @@ impl Words for Tank {
     }
 }
 
-/// The fields of a vehicle component: (name, unit).
-pub const COMPONENT_FIELDS: [(&str, &str); 4] =
-    [("mass", "kg"), ("buoyancy", "N"), ("x", "m"), ("z", "m")];
+/// The fields' names, `mass, buoyancy, x, z`.
+fn field_names() -> String {
+    FIELDS.iter().map(|f| f.name).collect::<Vec<_>>().join(", ")
+}
+
+/// What a component line holds, `{ name, mass, buoyancy, x, z, tank, provenance }`.
+fn line_form() -> String {
+    format!("{{ name, {}, tank, provenance }}", field_names())
+}
+
+/// The key of field `field` of component `name`, as text.
+fn field_key(name: &str, field: Field) -> String {
+    ParamKey::Component {
+        name: name.to_string(),
+        field,
+    }
+    .to_string()
+}
 
 /// The components of `[vehicle]`, and the provenance of each component's fields by full key
 /// (`vehicle.NAME.FIELD`), from the line's optional `provenance = "..."` (it applies to the
@@ -71,7 +87,7 @@ pub(super) fn parse_vehicle(
 ) -> Result<(Vec<Component>, BTreeMap<String, String>), ParamError> {
     let toml::Value::Table(table) = content else {
         return Err(ParamError::Form {
-            key: "vehicle".to_string(),
+            key: VEHICLE.to_string(),
             message: "must be a table".to_string(),
         });
     };
@@ -80,22 +96,20 @@ pub(super) fn parse_vehicle(
     for (key, value) in table {
         if key != "component" {
             return Err(ParamError::UnknownKey {
-                key: format!("vehicle.{key}"),
+                key: format!("{VEHICLE}.{key}"),
                 allowed: "component".to_string(),
             });
         }
         let toml::Value::Array(items) = value else {
             return Err(ParamError::Form {
-                key: "vehicle.component".to_string(),
-                message:
-                    "must be an array of tables { name, mass, buoyancy, x, z, tank, provenance }"
-                        .to_string(),
+                key: format!("{VEHICLE}.component"),
+                message: format!("must be an array of tables {}", line_form()),
             });
         };
         for (i, item) in items.iter().enumerate() {
             let (c, p) = parse_component(i, item)?;
             for (field, text) in p {
-                provenance.insert(format!("vehicle.{}.{field}", c.name), text);
+                provenance.insert(field_key(&c.name, field), text);
             }
             out.push(c);
         }
@@ -103,8 +117,8 @@ pub(super) fn parse_vehicle(
     Ok((out, provenance))
 }
 
-/// Provenance by field name (`mass`, `buoyancy`, `x`, `z`).
-type FieldProvenance = Vec<(&'static str, String)>;
+/// Provenance by field.
+type FieldProvenance = Vec<(Field, String)>;
 
 /// A line's `provenance`: one string for its four numbers, or a table giving it per field
 /// (`{ mass = "...", x = "..." }`, as a set written back after `--set` changed one of them).
@@ -112,26 +126,24 @@ fn line_provenance(key: &str, v: &toml::Value) -> Result<FieldProvenance, ParamE
     let bad = |v: &toml::Value| ParamError::Form {
         key: key.to_string(),
         message: format!(
-            "must be a string saying where the line's values come from (thesis, datasheet or assumed, and why), or a table of such strings by field (mass, buoyancy, x, z), found {}",
+            "must be a string saying where the line's values come from (thesis, datasheet or assumed, and why), or a table of such strings by field ({}), found {}",
+            field_names(),
             describe_toml_type(v)
         ),
     };
     match v {
-        toml::Value::String(s) => Ok(COMPONENT_FIELDS
-            .iter()
-            .map(|(f, _)| (*f, s.clone()))
-            .collect()),
+        toml::Value::String(s) => Ok(Field::ALL.iter().map(|f| (*f, s.clone())).collect()),
         toml::Value::Table(t) => {
             let mut out = Vec::new();
             for (field, text) in t {
-                let Some((f, _)) = COMPONENT_FIELDS.iter().find(|(f, _)| f == field) else {
+                let Some(f) = Field::parse(field) else {
                     return Err(ParamError::UnknownKey {
                         key: format!("{key}.{field}"),
-                        allowed: "mass, buoyancy, x, z".to_string(),
+                        allowed: field_names(),
                     });
                 };
                 match text {
-                    toml::Value::String(s) => out.push((*f, s.clone())),
+                    toml::Value::String(s) => out.push((f, s.clone())),
                     other => return Err(bad(other)),
                 }
             }
@@ -145,11 +157,11 @@ fn parse_component(
     index: usize,
     item: &toml::Value,
 ) -> Result<(Component, FieldProvenance), ParamError> {
-    let here = format!("vehicle.component[{index}]");
+    let here = format!("{VEHICLE}.component[{index}]");
     let toml::Value::Table(t) = item else {
         return Err(ParamError::Form {
             key: here,
-            message: "must be a table { name, mass, buoyancy, x, z, tank, provenance }".to_string(),
+            message: format!("must be a table {}", line_form()),
         });
     };
     let name = match t.get("name") {
@@ -169,11 +181,11 @@ fn parse_component(
             });
         }
     };
-    let mut numbers: BTreeMap<&str, f64> = BTreeMap::new();
+    let mut numbers: BTreeMap<Field, f64> = BTreeMap::new();
     let mut tank = None;
     let mut provenance = Vec::new();
     for (k, v) in t {
-        let key = format!("vehicle.{name}.{k}");
+        let key = format!("{VEHICLE}.{name}.{k}");
         match k.as_str() {
             "name" => {}
             "tank" => {
@@ -191,45 +203,47 @@ fn parse_component(
             "provenance" => {
                 provenance = line_provenance(&key, v)?;
             }
-            field @ ("mass" | "buoyancy" | "x" | "z") => {
+            other => {
+                let Some(field) = Field::parse(other) else {
+                    let fields: Vec<String> = FIELDS
+                        .iter()
+                        .map(|f| format!("{} [{}]", f.name, f.unit))
+                        .collect();
+                    return Err(ParamError::UnknownKey {
+                        key,
+                        allowed: format!("name, {}, tank, provenance", fields.join(", ")),
+                    });
+                };
                 let x = as_number(v).ok_or_else(|| ParamError::Form {
                     key: key.clone(),
                     message: format!("must be a number, found {}", describe_toml_type(v)),
                 })?;
                 numbers.insert(field, x);
             }
-            _ => {
-                return Err(ParamError::UnknownKey {
-                    key,
-                    allowed: "name, mass [kg], buoyancy [N], x [m], z [m], tank, provenance"
-                        .to_string(),
-                });
-            }
         }
     }
-    for (field, unit) in COMPONENT_FIELDS {
-        if !numbers.contains_key(field) {
-            return Err(ParamError::Missing {
-                key: format!("vehicle.{name}.{field}"),
-                why: format!("every component needs {field} [{unit}]"),
-            });
-        }
-    }
-    // Every field is there (checked just above, in the order of COMPONENT_FIELDS).
-    let number = |field: &str| {
+    // Every field must be there; a missing one is named in the table's order.
+    let number = |field: Field| {
         numbers
-            .get(field)
+            .get(&field)
             .copied()
             .ok_or_else(|| ParamError::Missing {
-                key: format!("vehicle.{name}.{field}"),
-                why: "required".to_string(),
+                key: field_key(&name, field),
+                why: format!(
+                    "every component needs {} [{}]",
+                    field.name(),
+                    field.spec().unit
+                ),
             })
     };
+    for f in Field::ALL {
+        number(f)?;
+    }
     let component = Component {
-        mass: number("mass")?,
-        buoyancy: number("buoyancy")?,
-        x: number("x")?,
-        z: number("z")?,
+        mass: number(Field::Mass)?,
+        buoyancy: number(Field::Buoyancy)?,
+        x: number(Field::X)?,
+        z: number(Field::Z)?,
         tank,
         name,
     };
@@ -244,21 +258,17 @@ pub(super) fn validate_components(components: &[Component]) -> Result<(), ParamE
     for c in components {
         if !names.insert(c.name.as_str()) {
             return Err(ParamError::Form {
-                key: format!("vehicle.{}", c.name),
+                key: format!("{VEHICLE}.{}", c.name),
                 message: "component names must be unique".to_string(),
             });
         }
-        for (field, unit, v, rule) in [
-            ("mass", "kg", c.mass, Rule::NonNegative),
-            ("buoyancy", "N", c.buoyancy, Rule::NonNegative),
-            ("x", "m", c.x, Rule::Finite),
-            ("z", "m", c.z, Rule::Finite),
-        ] {
-            if let Err(Violation { why, allowed }) = rule.check(v) {
+        for f in &FIELDS {
+            let v = f.get(c);
+            if let Err(Violation { why, allowed }) = f.rule.check(v) {
                 return Err(ParamError::OutOfRange {
-                    key: format!("vehicle.{}.{}", c.name, field),
+                    key: field_key(&c.name, f.id),
                     value: v,
-                    unit: unit.to_string(),
+                    unit: f.unit.to_string(),
                     why: why.to_string(),
                     allowed: allowed.to_string(),
                 });
@@ -269,7 +279,7 @@ pub(super) fn validate_components(components: &[Component]) -> Result<(), ParamE
         let n = components.iter().filter(|c| c.tank == Some(t)).count();
         if n != 1 {
             return Err(ParamError::Form {
-                key: "vehicle.component".to_string(),
+                key: format!("{VEHICLE}.component"),
                 message: format!("exactly one component must be tank = \"{t}\", found {n}"),
             });
         }
@@ -278,7 +288,7 @@ pub(super) fn validate_components(components: &[Component]) -> Result<(), ParamE
     let buoyancy: f64 = components.iter().map(|c| c.buoyancy).sum();
     if mass <= 0.0 || buoyancy <= 0.0 {
         return Err(ParamError::Form {
-            key: "vehicle.component".to_string(),
+            key: format!("{VEHICLE}.component"),
             message: format!(
                 "the vehicle needs a positive total mass and buoyancy (found {mass} kg, {buoyancy} N)"
             ),

@@ -6,7 +6,7 @@ use super::entry::{describe_toml_type, parse_entry};
 use super::error::ParamError;
 use super::rule::Violation;
 use super::scenarios::parse_scenarios;
-use super::schema::{KEYS, SECTIONS, Section, allowed_keys, allowed_required, key_spec};
+use super::schema::{KEYS, Key, SECTIONS, Section, VEHICLE, allowed_keys, allowed_required};
 use super::set::HullParams;
 use super::set::{ActuatorParams, Environment, Params, Topology};
 use std::collections::BTreeMap;
@@ -110,7 +110,7 @@ impl Params {
             })?;
         let found = Found::collect(&doc)?;
         found.check_required()?;
-        let mut p = found.build(source_name)?;
+        let mut p = found.build(source_name);
         for o in overrides {
             p.apply_override(o)?;
         }
@@ -118,9 +118,10 @@ impl Params {
         Ok(p)
     }
 
-    /// Check every value against its rule and the rules between values.
+    /// Check every value against its rule and the rules between values (each refusal of
+    /// two values naming both keys).
     pub fn validate(&self) -> Result<(), ParamError> {
-        for spec in KEYS.iter().filter(|k| k.key != "topology") {
+        for spec in KEYS.iter().filter(|k| k.id.is_number()) {
             if spec.section == Section::Hull && self.hull.is_none() {
                 continue;
             }
@@ -140,48 +141,56 @@ impl Params {
         let pg0 = self.precharge();
         if a.precharge_given.is_none() && !pg0.is_finite() {
             return Err(ParamError::Missing {
-                key: "actuator.precharge".to_string(),
-                why: "give it, or both actuator.safety_factor and actuator.depth_limit (eq. 3)"
-                    .to_string(),
+                key: Key::Precharge.full_key(),
+                why: format!(
+                    "give it, or both {} and {} (eq. 3)",
+                    Key::SafetyFactor,
+                    Key::DepthLimit
+                ),
             });
         }
         let precharge_key = if a.precharge_given.is_some() {
-            "actuator.precharge"
+            Key::Precharge.full_key()
         } else {
-            "actuator.precharge (from safety_factor and depth_limit, eq. 3)"
+            format!(
+                "{} (from {} and {}, eq. 3)",
+                Key::Precharge,
+                Key::SafetyFactor.spec().key,
+                Key::DepthLimit.spec().key
+            )
         };
         if pg0 < env.p_atm {
             return Err(ParamError::OutOfRange {
-                key: precharge_key.to_string(),
+                key: precharge_key,
                 value: pg0,
-                unit: "Pa".to_string(),
+                unit: Key::Precharge.spec().unit.to_string(),
                 why: "the precharge is an absolute pressure and cannot be below atmospheric"
                     .to_string(),
-                allowed: format!(">= environment.p_atm = {} Pa", env.p_atm),
+                allowed: format!(">= {} = {} Pa", Key::PAtm, env.p_atm),
             });
         }
         if a.pressure_limit < pg0 {
             return Err(ParamError::OutOfRange {
-                key: "actuator.pressure_limit".to_string(),
+                key: Key::PressureLimit.full_key(),
                 value: a.pressure_limit,
-                unit: "Pa".to_string(),
+                unit: Key::PressureLimit.spec().unit.to_string(),
                 why:
                     "the tank pressure limit is below the precharge: no water could ever be pumped"
                         .to_string(),
-                allowed: format!(">= the precharge, {pg0} Pa"),
+                allowed: format!(">= {precharge_key} = {pg0} Pa"),
             });
         }
         if let Some(h) = &self.hull
             && h.width >= h.length
         {
             return Err(ParamError::OutOfRange {
-                key: "hull.width".to_string(),
+                key: Key::Width.full_key(),
                 value: h.width,
-                unit: "m".to_string(),
+                unit: Key::Width.spec().unit.to_string(),
                 why:
                     "the hull is modelled as a prolate ellipsoid, so it must be narrower than long"
                         .to_string(),
-                allowed: format!("< hull.length = {} m", h.length),
+                allowed: format!("< {} = {} m", Key::Length, h.length),
             });
         }
         validate_components(&self.components)?;
@@ -189,13 +198,11 @@ impl Params {
     }
 }
 
-/// What a file gives, collected before the set is built once with every field known: no
-/// field of a [`Params`] ever holds a placeholder, and a field the build does not name is a
-/// compile error.
+/// What a file gives, collected before the set is built once from the table.
 #[derive(Default)]
 struct Found {
-    /// The numeric entries, by full key.
-    numbers: BTreeMap<String, f64>,
+    /// The numeric entries, by key.
+    numbers: BTreeMap<Key, f64>,
     /// Their provenance, by full key.
     provenance: BTreeMap<String, String>,
     /// `actuator.topology` (one pump per tank unless the file says otherwise).
@@ -213,23 +220,21 @@ impl Found {
     fn collect(doc: &toml::Table) -> Result<Self, ParamError> {
         let mut found = Found::default();
         for (section_name, content) in doc {
-            let section = match section_name.as_str() {
-                "environment" => Section::Environment,
-                "actuator" => Section::Actuator,
-                "hull" => Section::Hull,
-                "vehicle" => {
+            let section = match Section::parse(section_name) {
+                Some(s) => s,
+                None if section_name == VEHICLE => {
                     let (components, provenance) = parse_vehicle(content)?;
                     found.components = components;
                     found.provenance.extend(provenance);
                     continue;
                 }
-                "scenario" => {
+                None if section_name == "scenario" => {
                     found.scenarios = parse_scenarios(content)?;
                     continue;
                 }
-                other => {
+                None => {
                     return Err(ParamError::UnknownSection {
-                        section: other.to_string(),
+                        section: section_name.to_string(),
                         allowed: SECTIONS.to_string(),
                     });
                 }
@@ -245,16 +250,19 @@ impl Found {
             }
             for (key, value) in table {
                 let full = format!("{section_name}.{key}");
-                if section == Section::Actuator && key == "topology" {
+                let spec =
+                    Key::parse(&full)
+                        .map(Key::spec)
+                        .ok_or_else(|| ParamError::UnknownKey {
+                            key: full.clone(),
+                            allowed: allowed_keys(section),
+                        })?;
+                if !spec.id.is_number() {
                     found.topology = parse_topology(&full, value)?;
                     continue;
                 }
-                let spec = key_spec(&full).ok_or_else(|| ParamError::UnknownKey {
-                    key: full.clone(),
-                    allowed: allowed_keys(section),
-                })?;
                 let (number, provenance) = parse_entry(&full, spec.unit, value)?;
-                found.numbers.insert(full.clone(), number);
+                found.numbers.insert(spec.id, number);
                 found.provenance.insert(full, provenance);
             }
         }
@@ -268,10 +276,9 @@ impl Found {
             if spec.section == Section::Hull && !self.has_hull {
                 continue;
             }
-            let full = spec.full_key();
-            if !self.numbers.contains_key(&full) {
+            if !self.numbers.contains_key(&spec.id) {
                 return Err(ParamError::Missing {
-                    key: full,
+                    key: spec.full_key(),
                     why: format!(
                         "[{}] needs every one of: {}",
                         spec.section.name(),
@@ -283,72 +290,56 @@ impl Found {
         Ok(())
     }
 
-    /// A required number (given: [`Found::check_required`] ran first).
-    fn req(&self, key: &str) -> Result<f64, ParamError> {
-        self.numbers
-            .get(key)
-            .copied()
-            .ok_or_else(|| ParamError::Missing {
-                key: key.to_string(),
-                why: "required".to_string(),
-            })
-    }
-
-    /// An optional number.
-    fn opt(&self, key: &str) -> Option<f64> {
-        self.numbers.get(key).copied()
-    }
-
-    /// The set, every field from the file (validation follows).
-    fn build(self, source_name: &str) -> Result<Params, ParamError> {
-        let environment = Environment {
-            rho: self.req("environment.rho")?,
-            g: self.req("environment.g")?,
-            p_atm: self.req("environment.p_atm")?,
-        };
-        let actuator = ActuatorParams {
-            topology: self.topology,
-            tank_volume: self.req("actuator.tank_volume")?,
-            tank_area: self.req("actuator.tank_area")?,
-            safety_factor: self.opt("actuator.safety_factor"),
-            depth_limit: self.opt("actuator.depth_limit"),
-            precharge_given: self.opt("actuator.precharge"),
-            pressure_limit: self.req("actuator.pressure_limit")?,
-            initial_fill: self.req("actuator.initial_fill")?,
-            nominal_voltage: self.req("actuator.nominal_voltage")?,
-            tubing_area: self.req("actuator.tubing_area")?,
-            nozzle_efficiency: self.req("actuator.nozzle_efficiency")?,
-            vent_ratio_max: self.req("actuator.vent_ratio_max")?,
-            pump_displacement: self.req("actuator.pump_displacement")?,
-            volumetric_efficiency: self.req("actuator.volumetric_efficiency")?,
-            motor_torque_constant: self.req("actuator.motor_torque_constant")?,
-            motor_speed_constant: self.req("actuator.motor_speed_constant")?,
-            motor_resistance: self.req("actuator.motor_resistance")?,
-            motor_inductance: self.req("actuator.motor_inductance")?,
-            inertia: self.req("actuator.inertia")?,
-            viscous_damping: self.req("actuator.viscous_damping")?,
-            supply_voltage: self.opt("actuator.supply_voltage"),
-        };
-        let hull = if self.has_hull {
-            Some(HullParams {
-                length: self.req("hull.length")?,
-                width: self.req("hull.width")?,
-                centre_x: self.req("hull.centre_x")?,
-                axial_drag_coefficient: self.req("hull.axial_drag_coefficient")?,
-                crossflow_drag_coefficient: self.req("hull.crossflow_drag_coefficient")?,
-            })
-        } else {
-            None
-        };
-        Ok(Params {
-            environment,
-            actuator,
-            hull,
+    /// The set: blank (every required number NaN, every optional one absent), then every
+    /// number the file gives set through its key's entry of the table. [`Found::check_required`]
+    /// ran first, so no NaN is left (a test checks that every numeric field has its entry, and
+    /// validation follows).
+    fn build(self, source_name: &str) -> Params {
+        let mut p = Params {
+            environment: Environment {
+                rho: f64::NAN,
+                g: f64::NAN,
+                p_atm: f64::NAN,
+            },
+            actuator: ActuatorParams {
+                topology: self.topology,
+                tank_volume: f64::NAN,
+                tank_area: f64::NAN,
+                safety_factor: None,
+                depth_limit: None,
+                precharge_given: None,
+                pressure_limit: f64::NAN,
+                initial_fill: f64::NAN,
+                nominal_voltage: f64::NAN,
+                tubing_area: f64::NAN,
+                nozzle_efficiency: f64::NAN,
+                vent_ratio_max: f64::NAN,
+                pump_displacement: f64::NAN,
+                volumetric_efficiency: f64::NAN,
+                motor_torque_constant: f64::NAN,
+                motor_speed_constant: f64::NAN,
+                motor_resistance: f64::NAN,
+                motor_inductance: f64::NAN,
+                inertia: f64::NAN,
+                viscous_damping: f64::NAN,
+                supply_voltage: None,
+            },
+            hull: self.has_hull.then_some(HullParams {
+                length: f64::NAN,
+                width: f64::NAN,
+                centre_x: f64::NAN,
+                axial_drag_coefficient: f64::NAN,
+                crossflow_drag_coefficient: f64::NAN,
+            }),
             components: self.components,
             scenarios: self.scenarios,
             provenance: self.provenance,
             source: source_name.to_string(),
-        })
+        };
+        for (key, value) in &self.numbers {
+            (key.spec().set)(&mut p, *value);
+        }
+        p
     }
 }
 
@@ -420,6 +411,17 @@ mod tests {
             }
         }
         assert_eq!(covered.len(), KEYS.len() - 1, "{covered:?}");
+    }
+
+    /// The set is built blank and filled through the table: every numeric field of a loaded
+    /// set must have come from its key (a field without an entry would keep its NaN).
+    #[test]
+    fn a_loaded_set_has_no_field_left_blank() {
+        for text in [NOTIONAL_VEHICLE_TOML, DEMO_PLATFORM_TOML] {
+            let p = Params::parse(text, "t").unwrap();
+            let shown = format!("{:?} {:?} {:?}", p.environment, p.actuator, p.hull);
+            assert!(!shown.contains("NaN"), "{shown}");
+        }
     }
 
     /// `Params::load` with a reader standing in for the file system.

@@ -22,12 +22,16 @@ impl Topology {
         }
     }
 
+    /// Every topology.
+    pub const ALL: [Topology; 2] = [Topology::PumpPerTank, Topology::SharedPump];
+
     pub(super) fn parse(s: &str) -> Option<Self> {
-        match s {
-            "pump_per_tank" => Some(Topology::PumpPerTank),
-            "shared_pump" => Some(Topology::SharedPump),
-            _ => None,
-        }
+        Self::ALL.into_iter().find(|t| t.name() == s)
+    }
+
+    /// The names, `pump_per_tank, shared_pump`.
+    pub(super) fn names() -> String {
+        Self::ALL.map(Topology::name).join(", ")
     }
 }
 

@@ -3,8 +3,7 @@
 //! tables. Reading the text back gives the same set — for a log that must say exactly which
 //! vehicle it was made with (a simulated log's metadata).
 
-use super::components::COMPONENT_FIELDS;
-use super::schema::KEYS;
+use super::schema::{FIELDS, KEYS, ParamKey, Section, VEHICLE};
 use super::set::Params;
 use toml::{Table, Value};
 
@@ -12,31 +11,30 @@ impl Params {
     /// The set as parameter-file TOML, read back by [`Params::parse`] to the same values.
     pub fn to_toml(&self) -> String {
         let mut doc = Table::new();
-        let mut sections: [(&str, Table); 3] = [
-            ("environment", Table::new()),
-            ("actuator", Table::new()),
-            ("hull", Table::new()),
-        ];
-        sections[1].1.insert(
-            "topology".into(),
-            Value::String(self.actuator.topology.name().into()),
-        );
-        for spec in KEYS.iter() {
-            let Some(v) = spec.get(self) else { continue };
-            let full = spec.full_key();
-            let provenance = self.provenance.get(&full).cloned().unwrap_or_default();
-            let entry = Value::Array(vec![
-                Value::Float(v),
-                Value::String(spec.unit.into()),
-                Value::String(provenance),
-            ]);
-            if let Some((_, t)) = sections.iter_mut().find(|(n, _)| *n == spec.section.name()) {
-                t.insert(spec.key.into(), entry);
+        let mut sections: Vec<(Section, Table)> =
+            Section::ALL.iter().map(|s| (*s, Table::new())).collect();
+        // The topology first (a plain string), then the numbers in the table's order.
+        let (topology, numbers): (Vec<_>, Vec<_>) = KEYS.iter().partition(|k| !k.id.is_number());
+        for spec in topology.into_iter().chain(numbers) {
+            let value = if spec.id.is_number() {
+                let Some(v) = spec.get(self) else { continue };
+                let full = spec.full_key();
+                let provenance = self.provenance.get(&full).cloned().unwrap_or_default();
+                Value::Array(vec![
+                    Value::Float(v),
+                    Value::String(spec.unit.into()),
+                    Value::String(provenance),
+                ])
+            } else {
+                Value::String(self.actuator.topology.name().into())
+            };
+            if let Some((_, t)) = sections.iter_mut().find(|(s, _)| *s == spec.section) {
+                t.insert(spec.key.into(), value);
             }
         }
-        for (name, t) in sections {
+        for (section, t) in sections {
             if !t.is_empty() {
-                doc.insert(name.into(), Value::Table(t));
+                doc.insert(section.name().into(), Value::Table(t));
             }
         }
         if !self.components.is_empty() {
@@ -46,29 +44,24 @@ impl Params {
                 .map(|c| {
                     let mut t = Table::new();
                     t.insert("name".into(), Value::String(c.name.clone()));
-                    for (field, v) in [
-                        ("mass", c.mass),
-                        ("buoyancy", c.buoyancy),
-                        ("x", c.x),
-                        ("z", c.z),
-                    ] {
-                        t.insert(field.into(), Value::Float(v));
+                    for f in &FIELDS {
+                        t.insert(f.name.into(), Value::Float(f.get(c)));
                     }
                     if let Some(tank) = c.tank {
                         t.insert("tank".into(), Value::String(tank.to_string()));
                     }
                     // One string where the four agree (as the files write it), else by field.
-                    let given: Vec<(&str, &String)> = COMPONENT_FIELDS
+                    let given: Vec<(&str, &String)> = FIELDS
                         .iter()
-                        .filter_map(|(f, _)| {
-                            self.provenance
-                                .get(&format!("vehicle.{}.{f}", c.name))
-                                .map(|p| (*f, p))
+                        .filter_map(|f| {
+                            let key = ParamKey::Component {
+                                name: c.name.clone(),
+                                field: f.id,
+                            };
+                            self.provenance.get(&key.to_string()).map(|p| (f.name, p))
                         })
                         .collect();
-                    if given.len() == COMPONENT_FIELDS.len()
-                        && given.iter().all(|(_, p)| *p == given[0].1)
-                    {
+                    if given.len() == FIELDS.len() && given.iter().all(|(_, p)| *p == given[0].1) {
                         t.insert("provenance".into(), Value::String(given[0].1.clone()));
                     } else if !given.is_empty() {
                         let by_field: Table = given
@@ -82,7 +75,7 @@ impl Params {
                 .collect();
             let mut vehicle = Table::new();
             vehicle.insert("component".into(), Value::Array(lines));
-            doc.insert("vehicle".into(), Value::Table(vehicle));
+            doc.insert(VEHICLE.into(), Value::Table(vehicle));
         }
         if !self.scenarios.is_empty() {
             let s: Table = self
