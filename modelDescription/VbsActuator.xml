@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="VbsActuator" guid="{b542a56f-c103-a48b-7793-718d1c4c02a2}" description="One VBS ballast tank: DC motor, pump, captive air and vent valve (MacLeod 2015; the VBS repository&apos;s docs/model.md, section 2). Input the tank&apos;s depth from a vehicle simulator; outputs include the water mass and the buoyancy change." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="VbsActuator" guid="{cb935b67-7a52-3495-a350-d2981277dec8}" description="One VBS ballast tank: DC motor, pump, captive air and vent valve (MacLeod 2015; the VBS repository&apos;s docs/model.md, section 2). Input the tank&apos;s depth from a vehicle simulator; outputs include the water mass and the buoyancy change." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="VbsActuator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -79,10 +79,10 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="60.0" stepSize="0.01"/>
   <ModelVariables>
-    <ScalarVariable name="voltage" valueReference="0" causality="input" variability="continuous" description="Motor voltage E (&gt;= 0)">
+    <ScalarVariable name="voltage" valueReference="0" causality="input" variability="continuous" description="Motor voltage E (&gt;= 0; above supply_voltage the motor gets the supply&apos;s full voltage: taken as supply_voltage)">
       <Real unit="V" min="0.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="vent_ratio" valueReference="1" causality="input" variability="continuous" description="Vent valve area ratio Av/At (0 closed, at most vent_ratio_max)">
+    <ScalarVariable name="vent_ratio" valueReference="1" causality="input" variability="continuous" description="Vent valve area ratio Av/At (0 closed; above vent_ratio_max the valve is fully open: taken as vent_ratio_max)">
       <Real min="0.0" max="1.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="depth" valueReference="2" causality="input" variability="continuous" description="Depth of the tank below the surface (from the vehicle simulator; below 0 the tank is in the air, at atmospheric pressure)">
@@ -122,64 +122,67 @@
       <Boolean/>
     </ScalarVariable>
     <ScalarVariable name="tank_volume" valueReference="14" causality="parameter" variability="fixed" initial="exact" description="Tank volume Vt">
-      <Real unit="m3" displayUnit="ml" min="0.0" start="0.00025"/>
+      <Real unit="m3" displayUnit="ml" min="5e-324" start="0.00025"/>
     </ScalarVariable>
     <ScalarVariable name="tank_area" valueReference="15" causality="parameter" variability="fixed" initial="exact" description="Tank cross-section At (vent nozzle inlet)">
-      <Real unit="m2" min="0.0" start="0.00302"/>
+      <Real unit="m2" min="5e-324" start="0.00302"/>
     </ScalarVariable>
     <ScalarVariable name="precharge" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="Captive-air precharge Pg0 (absolute); wins over eq. 3">
-      <Real unit="Pa" displayUnit="bar" min="0.0" start="435187.50000000006"/>
+      <Real unit="Pa" displayUnit="bar" min="5e-324" start="435187.5"/>
     </ScalarVariable>
     <ScalarVariable name="pressure_limit" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="Tank pressure rating Pg,f (absolute)">
-      <Real unit="Pa" displayUnit="bar" min="0.0" start="2500000.0"/>
+      <Real unit="Pa" displayUnit="bar" min="5e-324" start="2500000.0"/>
     </ScalarVariable>
     <ScalarVariable name="initial_fill" valueReference="18" causality="parameter" variability="fixed" initial="exact" description="Initial fill fraction Vw/Vt">
-      <Real min="0.0" max="1.0" start="0.4"/>
+      <Real min="0.0" max="0.9999999999999999" start="0.4"/>
     </ScalarVariable>
     <ScalarVariable name="nominal_voltage" valueReference="19" causality="parameter" variability="fixed" initial="exact" description="Nominal motor voltage (default of the analyses)">
-      <Real unit="V" min="0.0" start="18.0"/>
+      <Real unit="V" min="5e-324" start="18.0"/>
     </ScalarVariable>
     <ScalarVariable name="tubing_area" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="Tubing cross-section Ap (pump outlet)">
-      <Real unit="m2" min="0.0" start="5.7e-6"/>
+      <Real unit="m2" min="5e-324" start="5.7e-6"/>
     </ScalarVariable>
     <ScalarVariable name="nozzle_efficiency" valueReference="21" causality="parameter" variability="fixed" initial="exact" description="Vent nozzle efficiency eta">
-      <Real min="0.0" max="1.0" start="0.9"/>
+      <Real min="5e-324" max="1.0" start="0.9"/>
     </ScalarVariable>
     <ScalarVariable name="vent_ratio_max" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="Vent area ratio Av/At of the fully open valve">
-      <Real min="0.0" max="1.0" start="0.0003"/>
+      <Real min="0.0" max="0.9999999999999999" start="0.0003"/>
     </ScalarVariable>
     <ScalarVariable name="pump_displacement" valueReference="23" causality="parameter" variability="fixed" initial="exact" description="Pump displacement delta per revolution">
-      <Real unit="m3/rev" displayUnit="ml/rev" min="0.0" start="7e-8"/>
+      <Real unit="m3/rev" displayUnit="ml/rev" min="5e-324" start="7e-8"/>
     </ScalarVariable>
     <ScalarVariable name="volumetric_efficiency" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="Pump volumetric efficiency mu">
-      <Real min="0.0" max="1.0" start="1.0"/>
+      <Real min="5e-324" max="1.0" start="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="motor_torque_constant" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="Motor torque constant Ke">
-      <Real unit="N.m/A" min="0.0" start="0.01772"/>
+      <Real unit="N.m/A" min="5e-324" start="0.01772"/>
     </ScalarVariable>
     <ScalarVariable name="motor_speed_constant" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="Motor speed (back-EMF) constant Kb">
-      <Real unit="V.s/rad" min="0.0" start="0.01772"/>
+      <Real unit="V.s/rad" min="5e-324" start="0.01772"/>
     </ScalarVariable>
     <ScalarVariable name="motor_resistance" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="Motor resistance R">
-      <Real unit="Ohm" min="0.0" start="13.8"/>
+      <Real unit="Ohm" min="5e-324" start="13.8"/>
     </ScalarVariable>
     <ScalarVariable name="motor_inductance" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="Motor inductance L">
-      <Real unit="H" min="0.0" start="0.00089"/>
+      <Real unit="H" min="5e-324" start="0.00089"/>
     </ScalarVariable>
     <ScalarVariable name="inertia" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="Motor and pump inertia J">
-      <Real unit="kg.m2" min="0.0" start="8.4e-7"/>
+      <Real unit="kg.m2" min="5e-324" start="8.4e-7"/>
     </ScalarVariable>
     <ScalarVariable name="viscous_damping" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="Motor viscous damping Bv">
       <Real unit="N.m.s/rad" min="0.0" start="1.75e-7"/>
     </ScalarVariable>
     <ScalarVariable name="rho" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="Water density">
-      <Real unit="kg/m3" min="0.0" start="1000.0"/>
+      <Real unit="kg/m3" min="5e-324" start="1000.0"/>
     </ScalarVariable>
     <ScalarVariable name="g" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="Gravitational acceleration">
-      <Real unit="m/s2" min="0.0" start="9.81"/>
+      <Real unit="m/s2" min="5e-324" start="9.81"/>
     </ScalarVariable>
     <ScalarVariable name="p_atm" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="Atmospheric pressure at the surface">
-      <Real unit="Pa" displayUnit="bar" min="0.0" start="101325.0"/>
+      <Real unit="Pa" displayUnit="bar" min="5e-324" start="101325.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="supply_voltage" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="Pump supply voltage at full throttle">
+      <Real unit="V" min="5e-324" start="18.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="VbsHull" guid="{7e369ffd-29a0-da79-5753-33fcb5726932}" description="The notional VBS vehicle&apos;s body alone: longitudinal 3-DOF dynamics (the VBS repository&apos;s docs/model.md, section 7) with the two tanks&apos; water masses as inputs and each tank&apos;s depth as outputs." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="VbsHull" guid="{23e3a371-7591-90ba-3ed3-e0bba5760e07}" description="The notional VBS vehicle&apos;s body alone: longitudinal 3-DOF dynamics (the VBS repository&apos;s docs/model.md, section 7) with the two tanks&apos; water masses as inputs and each tank&apos;s depth as outputs." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="VbsHull" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -24,6 +24,9 @@
     </Unit>
     <Unit name="kg/m3">
       <BaseUnit kg="1" m="-3"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
     </Unit>
   </UnitDefinitions>
   <LogCategories>
@@ -92,10 +95,97 @@
       <Real unit="kg" min="0.0" start="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="rho" valueReference="19" causality="parameter" variability="fixed" initial="exact" description="Water density">
-      <Real unit="kg/m3" min="0.0" start="1000.0"/>
+      <Real unit="kg/m3" min="5e-324" start="1000.0"/>
     </ScalarVariable>
     <ScalarVariable name="g" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="Gravitational acceleration">
-      <Real unit="m/s2" min="0.0" start="9.81"/>
+      <Real unit="m/s2" min="5e-324" start="9.81"/>
+    </ScalarVariable>
+    <ScalarVariable name="hull.length" valueReference="21" causality="parameter" variability="fixed" initial="exact" description="Hull length l">
+      <Real unit="m" min="5e-324" start="0.68"/>
+    </ScalarVariable>
+    <ScalarVariable name="hull.width" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="Hull width d">
+      <Real unit="m" min="5e-324" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="hull.centre_x" valueReference="23" causality="parameter" variability="fixed" initial="exact" description="Hull centre from the aft end">
+      <Real unit="m" start="0.34"/>
+    </ScalarVariable>
+    <ScalarVariable name="hull.axial_drag_coefficient" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="Axial drag coefficient CA0">
+      <Real min="0.0" start="0.25"/>
+    </ScalarVariable>
+    <ScalarVariable name="hull.crossflow_drag_coefficient" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="Crossflow drag coefficient Cdn = CDq">
+      <Real min="0.0" start="1.2"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.tank_fore.mass" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="Component tank_fore (the fore tank, without its water): dry mass">
+      <Real unit="kg" min="0.0" start="0.065"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.tank_fore.buoyancy" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="Component tank_fore (the fore tank, without its water): buoyancy">
+      <Real unit="N" min="0.0" start="2.45"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.tank_fore.x" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="Component tank_fore (the fore tank, without its water): position forward from the aft end of the hull">
+      <Real unit="m" start="0.595"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.tank_fore.z" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="Component tank_fore (the fore tank, without its water): position down from the hull axis">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.tank_aft.mass" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="Component tank_aft (the aft tank, without its water): dry mass">
+      <Real unit="kg" min="0.0" start="0.065"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.tank_aft.buoyancy" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="Component tank_aft (the aft tank, without its water): buoyancy">
+      <Real unit="N" min="0.0" start="2.45"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.tank_aft.x" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="Component tank_aft (the aft tank, without its water): position forward from the aft end of the hull">
+      <Real unit="m" start="0.085"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.tank_aft.z" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="Component tank_aft (the aft tank, without its water): position down from the hull axis">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.pump_fore.mass" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="Component pump_fore: dry mass">
+      <Real unit="kg" min="0.0" start="0.38"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.pump_fore.buoyancy" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="Component pump_fore: buoyancy">
+      <Real unit="N" min="0.0" start="1.02"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.pump_fore.x" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="Component pump_fore: position forward from the aft end of the hull">
+      <Real unit="m" start="0.49"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.pump_fore.z" valueReference="37" causality="parameter" variability="fixed" initial="exact" description="Component pump_fore: position down from the hull axis">
+      <Real unit="m" start="0.015"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.pump_aft.mass" valueReference="38" causality="parameter" variability="fixed" initial="exact" description="Component pump_aft: dry mass">
+      <Real unit="kg" min="0.0" start="0.38"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.pump_aft.buoyancy" valueReference="39" causality="parameter" variability="fixed" initial="exact" description="Component pump_aft: buoyancy">
+      <Real unit="N" min="0.0" start="1.02"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.pump_aft.x" valueReference="40" causality="parameter" variability="fixed" initial="exact" description="Component pump_aft: position forward from the aft end of the hull">
+      <Real unit="m" start="0.19"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.pump_aft.z" valueReference="41" causality="parameter" variability="fixed" initial="exact" description="Component pump_aft: position down from the hull axis">
+      <Real unit="m" start="0.015"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.electronics.mass" valueReference="42" causality="parameter" variability="fixed" initial="exact" description="Component electronics: dry mass">
+      <Real unit="kg" min="0.0" start="0.65"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.electronics.buoyancy" valueReference="43" causality="parameter" variability="fixed" initial="exact" description="Component electronics: buoyancy">
+      <Real unit="N" min="0.0" start="10.3"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.electronics.x" valueReference="44" causality="parameter" variability="fixed" initial="exact" description="Component electronics: position forward from the aft end of the hull">
+      <Real unit="m" start="0.34"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.electronics.z" valueReference="45" causality="parameter" variability="fixed" initial="exact" description="Component electronics: position down from the hull axis">
+      <Real unit="m" start="-0.015"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.keel.mass" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="Component keel: dry mass">
+      <Real unit="kg" min="0.0" start="0.01907"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.keel.buoyancy" valueReference="47" causality="parameter" variability="fixed" initial="exact" description="Component keel: buoyancy">
+      <Real unit="N" min="0.0" start="0.0165"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.keel.x" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="Component keel: position forward from the aft end of the hull">
+      <Real unit="m" start="0.4549"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.keel.z" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="Component keel: position down from the hull axis">
+      <Real unit="m" start="0.04"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="VbsVehicle" guid="{2020cfda-3561-10d0-8c66-6c3614cebd35}" description="The notional VBS vehicle: fore and aft actuators and the 3-DOF longitudinal dynamics, integrated monolithically (the VBS repository&apos;s docs/model.md, sections 2 and 7)." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="VbsVehicle" guid="{38ae67d8-2296-fffa-efab-3d177f1c0aaf}" description="The notional VBS vehicle: fore and aft actuators and the 3-DOF longitudinal dynamics, integrated monolithically (the VBS repository&apos;s docs/model.md, sections 2 and 7)." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="VbsVehicle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -86,16 +86,16 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="60.0" stepSize="0.01"/>
   <ModelVariables>
-    <ScalarVariable name="fore.voltage" valueReference="0" causality="input" variability="continuous" description="Motor voltage of the fore pump (&gt;= 0)">
+    <ScalarVariable name="fore.voltage" valueReference="0" causality="input" variability="continuous" description="Motor voltage of the fore pump (&gt;= 0; above fore.supply_voltage the motor gets the supply&apos;s full voltage: taken as fore.supply_voltage)">
       <Real unit="V" min="0.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="fore.vent_ratio" valueReference="1" causality="input" variability="continuous" description="Vent area ratio of the fore tank (0 closed, at most fore.vent_ratio_max)">
+    <ScalarVariable name="fore.vent_ratio" valueReference="1" causality="input" variability="continuous" description="Vent area ratio of the fore tank (0 closed; above fore.vent_ratio_max the valve is fully open: taken as fore.vent_ratio_max)">
       <Real min="0.0" max="1.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.voltage" valueReference="2" causality="input" variability="continuous" description="Motor voltage of the aft pump (&gt;= 0)">
+    <ScalarVariable name="aft.voltage" valueReference="2" causality="input" variability="continuous" description="Motor voltage of the aft pump (&gt;= 0; above aft.supply_voltage the motor gets the supply&apos;s full voltage: taken as aft.supply_voltage)">
       <Real unit="V" min="0.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="aft.vent_ratio" valueReference="3" causality="input" variability="continuous" description="Vent area ratio of the aft tank (0 closed, at most aft.vent_ratio_max)">
+    <ScalarVariable name="aft.vent_ratio" valueReference="3" causality="input" variability="continuous" description="Vent area ratio of the aft tank (0 closed; above aft.vent_ratio_max the valve is fully open: taken as aft.vent_ratio_max)">
       <Real min="0.0" max="1.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="x" valueReference="4" causality="output" variability="continuous" description="Horizontal position X (earth frame)">
@@ -210,115 +210,208 @@
       <Boolean start="false"/>
     </ScalarVariable>
     <ScalarVariable name="fore.tank_volume" valueReference="41" causality="parameter" variability="fixed" initial="exact" description="Tank volume Vt">
-      <Real unit="m3" displayUnit="ml" min="0.0" start="0.00025"/>
+      <Real unit="m3" displayUnit="ml" min="5e-324" start="0.00025"/>
     </ScalarVariable>
     <ScalarVariable name="fore.tank_area" valueReference="42" causality="parameter" variability="fixed" initial="exact" description="Tank cross-section At (vent nozzle inlet)">
-      <Real unit="m2" min="0.0" start="0.00302"/>
+      <Real unit="m2" min="5e-324" start="0.00302"/>
     </ScalarVariable>
     <ScalarVariable name="fore.precharge" valueReference="43" causality="parameter" variability="fixed" initial="exact" description="Captive-air precharge Pg0 (absolute); wins over eq. 3">
-      <Real unit="Pa" displayUnit="bar" min="0.0" start="435187.50000000006"/>
+      <Real unit="Pa" displayUnit="bar" min="5e-324" start="435187.5"/>
     </ScalarVariable>
     <ScalarVariable name="fore.pressure_limit" valueReference="44" causality="parameter" variability="fixed" initial="exact" description="Tank pressure rating Pg,f (absolute)">
-      <Real unit="Pa" displayUnit="bar" min="0.0" start="2500000.0"/>
+      <Real unit="Pa" displayUnit="bar" min="5e-324" start="2500000.0"/>
     </ScalarVariable>
     <ScalarVariable name="fore.initial_fill" valueReference="45" causality="parameter" variability="fixed" initial="exact" description="Initial fill fraction Vw/Vt">
-      <Real min="0.0" max="1.0" start="0.4"/>
+      <Real min="0.0" max="0.9999999999999999" start="0.4"/>
     </ScalarVariable>
     <ScalarVariable name="fore.nominal_voltage" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="Nominal motor voltage (default of the analyses)">
-      <Real unit="V" min="0.0" start="18.0"/>
+      <Real unit="V" min="5e-324" start="18.0"/>
     </ScalarVariable>
     <ScalarVariable name="fore.tubing_area" valueReference="47" causality="parameter" variability="fixed" initial="exact" description="Tubing cross-section Ap (pump outlet)">
-      <Real unit="m2" min="0.0" start="5.7e-6"/>
+      <Real unit="m2" min="5e-324" start="5.7e-6"/>
     </ScalarVariable>
     <ScalarVariable name="fore.nozzle_efficiency" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="Vent nozzle efficiency eta">
-      <Real min="0.0" max="1.0" start="0.9"/>
+      <Real min="5e-324" max="1.0" start="0.9"/>
     </ScalarVariable>
     <ScalarVariable name="fore.vent_ratio_max" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="Vent area ratio Av/At of the fully open valve">
-      <Real min="0.0" max="1.0" start="0.0003"/>
+      <Real min="0.0" max="0.9999999999999999" start="0.0003"/>
     </ScalarVariable>
     <ScalarVariable name="fore.pump_displacement" valueReference="50" causality="parameter" variability="fixed" initial="exact" description="Pump displacement delta per revolution">
-      <Real unit="m3/rev" displayUnit="ml/rev" min="0.0" start="7e-8"/>
+      <Real unit="m3/rev" displayUnit="ml/rev" min="5e-324" start="7e-8"/>
     </ScalarVariable>
     <ScalarVariable name="fore.volumetric_efficiency" valueReference="51" causality="parameter" variability="fixed" initial="exact" description="Pump volumetric efficiency mu">
-      <Real min="0.0" max="1.0" start="1.0"/>
+      <Real min="5e-324" max="1.0" start="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="fore.motor_torque_constant" valueReference="52" causality="parameter" variability="fixed" initial="exact" description="Motor torque constant Ke">
-      <Real unit="N.m/A" min="0.0" start="0.01772"/>
+      <Real unit="N.m/A" min="5e-324" start="0.01772"/>
     </ScalarVariable>
     <ScalarVariable name="fore.motor_speed_constant" valueReference="53" causality="parameter" variability="fixed" initial="exact" description="Motor speed (back-EMF) constant Kb">
-      <Real unit="V.s/rad" min="0.0" start="0.01772"/>
+      <Real unit="V.s/rad" min="5e-324" start="0.01772"/>
     </ScalarVariable>
     <ScalarVariable name="fore.motor_resistance" valueReference="54" causality="parameter" variability="fixed" initial="exact" description="Motor resistance R">
-      <Real unit="Ohm" min="0.0" start="13.8"/>
+      <Real unit="Ohm" min="5e-324" start="13.8"/>
     </ScalarVariable>
     <ScalarVariable name="fore.motor_inductance" valueReference="55" causality="parameter" variability="fixed" initial="exact" description="Motor inductance L">
-      <Real unit="H" min="0.0" start="0.00089"/>
+      <Real unit="H" min="5e-324" start="0.00089"/>
     </ScalarVariable>
     <ScalarVariable name="fore.inertia" valueReference="56" causality="parameter" variability="fixed" initial="exact" description="Motor and pump inertia J">
-      <Real unit="kg.m2" min="0.0" start="8.4e-7"/>
+      <Real unit="kg.m2" min="5e-324" start="8.4e-7"/>
     </ScalarVariable>
     <ScalarVariable name="fore.viscous_damping" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="Motor viscous damping Bv">
       <Real unit="N.m.s/rad" min="0.0" start="1.75e-7"/>
     </ScalarVariable>
     <ScalarVariable name="aft.tank_volume" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="Tank volume Vt">
-      <Real unit="m3" displayUnit="ml" min="0.0" start="0.00025"/>
+      <Real unit="m3" displayUnit="ml" min="5e-324" start="0.00025"/>
     </ScalarVariable>
     <ScalarVariable name="aft.tank_area" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="Tank cross-section At (vent nozzle inlet)">
-      <Real unit="m2" min="0.0" start="0.00302"/>
+      <Real unit="m2" min="5e-324" start="0.00302"/>
     </ScalarVariable>
     <ScalarVariable name="aft.precharge" valueReference="60" causality="parameter" variability="fixed" initial="exact" description="Captive-air precharge Pg0 (absolute); wins over eq. 3">
-      <Real unit="Pa" displayUnit="bar" min="0.0" start="435187.50000000006"/>
+      <Real unit="Pa" displayUnit="bar" min="5e-324" start="435187.5"/>
     </ScalarVariable>
     <ScalarVariable name="aft.pressure_limit" valueReference="61" causality="parameter" variability="fixed" initial="exact" description="Tank pressure rating Pg,f (absolute)">
-      <Real unit="Pa" displayUnit="bar" min="0.0" start="2500000.0"/>
+      <Real unit="Pa" displayUnit="bar" min="5e-324" start="2500000.0"/>
     </ScalarVariable>
     <ScalarVariable name="aft.initial_fill" valueReference="62" causality="parameter" variability="fixed" initial="exact" description="Initial fill fraction Vw/Vt">
-      <Real min="0.0" max="1.0" start="0.4"/>
+      <Real min="0.0" max="0.9999999999999999" start="0.4"/>
     </ScalarVariable>
     <ScalarVariable name="aft.nominal_voltage" valueReference="63" causality="parameter" variability="fixed" initial="exact" description="Nominal motor voltage (default of the analyses)">
-      <Real unit="V" min="0.0" start="18.0"/>
+      <Real unit="V" min="5e-324" start="18.0"/>
     </ScalarVariable>
     <ScalarVariable name="aft.tubing_area" valueReference="64" causality="parameter" variability="fixed" initial="exact" description="Tubing cross-section Ap (pump outlet)">
-      <Real unit="m2" min="0.0" start="5.7e-6"/>
+      <Real unit="m2" min="5e-324" start="5.7e-6"/>
     </ScalarVariable>
     <ScalarVariable name="aft.nozzle_efficiency" valueReference="65" causality="parameter" variability="fixed" initial="exact" description="Vent nozzle efficiency eta">
-      <Real min="0.0" max="1.0" start="0.9"/>
+      <Real min="5e-324" max="1.0" start="0.9"/>
     </ScalarVariable>
     <ScalarVariable name="aft.vent_ratio_max" valueReference="66" causality="parameter" variability="fixed" initial="exact" description="Vent area ratio Av/At of the fully open valve">
-      <Real min="0.0" max="1.0" start="0.0003"/>
+      <Real min="0.0" max="0.9999999999999999" start="0.0003"/>
     </ScalarVariable>
     <ScalarVariable name="aft.pump_displacement" valueReference="67" causality="parameter" variability="fixed" initial="exact" description="Pump displacement delta per revolution">
-      <Real unit="m3/rev" displayUnit="ml/rev" min="0.0" start="7e-8"/>
+      <Real unit="m3/rev" displayUnit="ml/rev" min="5e-324" start="7e-8"/>
     </ScalarVariable>
     <ScalarVariable name="aft.volumetric_efficiency" valueReference="68" causality="parameter" variability="fixed" initial="exact" description="Pump volumetric efficiency mu">
-      <Real min="0.0" max="1.0" start="1.0"/>
+      <Real min="5e-324" max="1.0" start="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="aft.motor_torque_constant" valueReference="69" causality="parameter" variability="fixed" initial="exact" description="Motor torque constant Ke">
-      <Real unit="N.m/A" min="0.0" start="0.01772"/>
+      <Real unit="N.m/A" min="5e-324" start="0.01772"/>
     </ScalarVariable>
     <ScalarVariable name="aft.motor_speed_constant" valueReference="70" causality="parameter" variability="fixed" initial="exact" description="Motor speed (back-EMF) constant Kb">
-      <Real unit="V.s/rad" min="0.0" start="0.01772"/>
+      <Real unit="V.s/rad" min="5e-324" start="0.01772"/>
     </ScalarVariable>
     <ScalarVariable name="aft.motor_resistance" valueReference="71" causality="parameter" variability="fixed" initial="exact" description="Motor resistance R">
-      <Real unit="Ohm" min="0.0" start="13.8"/>
+      <Real unit="Ohm" min="5e-324" start="13.8"/>
     </ScalarVariable>
     <ScalarVariable name="aft.motor_inductance" valueReference="72" causality="parameter" variability="fixed" initial="exact" description="Motor inductance L">
-      <Real unit="H" min="0.0" start="0.00089"/>
+      <Real unit="H" min="5e-324" start="0.00089"/>
     </ScalarVariable>
     <ScalarVariable name="aft.inertia" valueReference="73" causality="parameter" variability="fixed" initial="exact" description="Motor and pump inertia J">
-      <Real unit="kg.m2" min="0.0" start="8.4e-7"/>
+      <Real unit="kg.m2" min="5e-324" start="8.4e-7"/>
     </ScalarVariable>
     <ScalarVariable name="aft.viscous_damping" valueReference="74" causality="parameter" variability="fixed" initial="exact" description="Motor viscous damping Bv">
       <Real unit="N.m.s/rad" min="0.0" start="1.75e-7"/>
     </ScalarVariable>
     <ScalarVariable name="rho" valueReference="75" causality="parameter" variability="fixed" initial="exact" description="Water density">
-      <Real unit="kg/m3" min="0.0" start="1000.0"/>
+      <Real unit="kg/m3" min="5e-324" start="1000.0"/>
     </ScalarVariable>
     <ScalarVariable name="g" valueReference="76" causality="parameter" variability="fixed" initial="exact" description="Gravitational acceleration">
-      <Real unit="m/s2" min="0.0" start="9.81"/>
+      <Real unit="m/s2" min="5e-324" start="9.81"/>
     </ScalarVariable>
     <ScalarVariable name="p_atm" valueReference="77" causality="parameter" variability="fixed" initial="exact" description="Atmospheric pressure at the surface">
-      <Real unit="Pa" displayUnit="bar" min="0.0" start="101325.0"/>
+      <Real unit="Pa" displayUnit="bar" min="5e-324" start="101325.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="fore.supply_voltage" valueReference="78" causality="parameter" variability="fixed" initial="exact" description="Pump supply voltage at full throttle">
+      <Real unit="V" min="5e-324" start="18.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="aft.supply_voltage" valueReference="79" causality="parameter" variability="fixed" initial="exact" description="Pump supply voltage at full throttle">
+      <Real unit="V" min="5e-324" start="18.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="hull.length" valueReference="80" causality="parameter" variability="fixed" initial="exact" description="Hull length l">
+      <Real unit="m" min="5e-324" start="0.68"/>
+    </ScalarVariable>
+    <ScalarVariable name="hull.width" valueReference="81" causality="parameter" variability="fixed" initial="exact" description="Hull width d">
+      <Real unit="m" min="5e-324" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="hull.centre_x" valueReference="82" causality="parameter" variability="fixed" initial="exact" description="Hull centre from the aft end">
+      <Real unit="m" start="0.34"/>
+    </ScalarVariable>
+    <ScalarVariable name="hull.axial_drag_coefficient" valueReference="83" causality="parameter" variability="fixed" initial="exact" description="Axial drag coefficient CA0">
+      <Real min="0.0" start="0.25"/>
+    </ScalarVariable>
+    <ScalarVariable name="hull.crossflow_drag_coefficient" valueReference="84" causality="parameter" variability="fixed" initial="exact" description="Crossflow drag coefficient Cdn = CDq">
+      <Real min="0.0" start="1.2"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.tank_fore.mass" valueReference="85" causality="parameter" variability="fixed" initial="exact" description="Component tank_fore (the fore tank, without its water): dry mass">
+      <Real unit="kg" min="0.0" start="0.065"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.tank_fore.buoyancy" valueReference="86" causality="parameter" variability="fixed" initial="exact" description="Component tank_fore (the fore tank, without its water): buoyancy">
+      <Real unit="N" min="0.0" start="2.45"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.tank_fore.x" valueReference="87" causality="parameter" variability="fixed" initial="exact" description="Component tank_fore (the fore tank, without its water): position forward from the aft end of the hull">
+      <Real unit="m" start="0.595"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.tank_fore.z" valueReference="88" causality="parameter" variability="fixed" initial="exact" description="Component tank_fore (the fore tank, without its water): position down from the hull axis">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.tank_aft.mass" valueReference="89" causality="parameter" variability="fixed" initial="exact" description="Component tank_aft (the aft tank, without its water): dry mass">
+      <Real unit="kg" min="0.0" start="0.065"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.tank_aft.buoyancy" valueReference="90" causality="parameter" variability="fixed" initial="exact" description="Component tank_aft (the aft tank, without its water): buoyancy">
+      <Real unit="N" min="0.0" start="2.45"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.tank_aft.x" valueReference="91" causality="parameter" variability="fixed" initial="exact" description="Component tank_aft (the aft tank, without its water): position forward from the aft end of the hull">
+      <Real unit="m" start="0.085"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.tank_aft.z" valueReference="92" causality="parameter" variability="fixed" initial="exact" description="Component tank_aft (the aft tank, without its water): position down from the hull axis">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.pump_fore.mass" valueReference="93" causality="parameter" variability="fixed" initial="exact" description="Component pump_fore: dry mass">
+      <Real unit="kg" min="0.0" start="0.38"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.pump_fore.buoyancy" valueReference="94" causality="parameter" variability="fixed" initial="exact" description="Component pump_fore: buoyancy">
+      <Real unit="N" min="0.0" start="1.02"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.pump_fore.x" valueReference="95" causality="parameter" variability="fixed" initial="exact" description="Component pump_fore: position forward from the aft end of the hull">
+      <Real unit="m" start="0.49"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.pump_fore.z" valueReference="96" causality="parameter" variability="fixed" initial="exact" description="Component pump_fore: position down from the hull axis">
+      <Real unit="m" start="0.015"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.pump_aft.mass" valueReference="97" causality="parameter" variability="fixed" initial="exact" description="Component pump_aft: dry mass">
+      <Real unit="kg" min="0.0" start="0.38"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.pump_aft.buoyancy" valueReference="98" causality="parameter" variability="fixed" initial="exact" description="Component pump_aft: buoyancy">
+      <Real unit="N" min="0.0" start="1.02"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.pump_aft.x" valueReference="99" causality="parameter" variability="fixed" initial="exact" description="Component pump_aft: position forward from the aft end of the hull">
+      <Real unit="m" start="0.19"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.pump_aft.z" valueReference="100" causality="parameter" variability="fixed" initial="exact" description="Component pump_aft: position down from the hull axis">
+      <Real unit="m" start="0.015"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.electronics.mass" valueReference="101" causality="parameter" variability="fixed" initial="exact" description="Component electronics: dry mass">
+      <Real unit="kg" min="0.0" start="0.65"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.electronics.buoyancy" valueReference="102" causality="parameter" variability="fixed" initial="exact" description="Component electronics: buoyancy">
+      <Real unit="N" min="0.0" start="10.3"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.electronics.x" valueReference="103" causality="parameter" variability="fixed" initial="exact" description="Component electronics: position forward from the aft end of the hull">
+      <Real unit="m" start="0.34"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.electronics.z" valueReference="104" causality="parameter" variability="fixed" initial="exact" description="Component electronics: position down from the hull axis">
+      <Real unit="m" start="-0.015"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.keel.mass" valueReference="105" causality="parameter" variability="fixed" initial="exact" description="Component keel: dry mass">
+      <Real unit="kg" min="0.0" start="0.01907"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.keel.buoyancy" valueReference="106" causality="parameter" variability="fixed" initial="exact" description="Component keel: buoyancy">
+      <Real unit="N" min="0.0" start="0.0165"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.keel.x" valueReference="107" causality="parameter" variability="fixed" initial="exact" description="Component keel: position forward from the aft end of the hull">
+      <Real unit="m" start="0.4549"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle.keel.z" valueReference="108" causality="parameter" variability="fixed" initial="exact" description="Component keel: position down from the hull axis">
+      <Real unit="m" start="0.04"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

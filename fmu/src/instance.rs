@@ -15,6 +15,7 @@ use crate::models::{Kind, Model};
 use crate::snapshot::Snapshot;
 use crate::state::{State, Status};
 use crate::vars::{Causality, Type, Var};
+use std::collections::BTreeSet;
 
 /// An FMU instance.
 pub struct Instance {
@@ -27,6 +28,8 @@ pub struct Instance {
     /// Whether a parameter or input changed since the outputs in the values were computed
     /// (they are computed on demand in Initialization Mode only).
     outputs_stale: bool,
+    /// The inputs whose saturation has been said (once each, until fmi2Reset).
+    said: BTreeSet<String>,
 }
 
 impl Instance {
@@ -48,6 +51,7 @@ impl Instance {
                     vars,
                     logger: Logger::new(log, logging_on),
                     outputs_stale: true,
+                    said: BTreeSet::new(),
                 });
             }
             known.push(format!("{} {g}", kind.info().name));
@@ -144,12 +148,25 @@ impl Instance {
         match self.build() {
             Ok(m) => {
                 m.outputs(0.0, &mut self.run.values);
+                let saturated = m.saturated(&self.run.values);
                 self.run.model = Some(m);
                 self.run.state = State::StepComplete;
                 self.run.inputs_dirty = false;
+                self.say_saturated(saturated);
                 Status::Ok
             }
             Err(e) => self.fail("fmi2ExitInitializationMode", &e),
+        }
+    }
+
+    /// Say once for each input that it is beyond the hardware (a warning in logEvents): the
+    /// model takes it as what the hardware does.
+    fn say_saturated(&mut self, saturated: Vec<crate::models::Saturated>) {
+        for s in saturated {
+            if self.said.insert(s.input.clone()) {
+                let text = format!("t = {:.9} s: {}", self.run.time, s.message());
+                self.log(Status::Warning, LogCategory::Events, &text);
+            }
         }
     }
 
@@ -163,6 +180,7 @@ impl Instance {
     pub fn reset(&mut self) -> Status {
         self.run = Snapshot::start(self.run.kind, &self.vars);
         self.outputs_stale = true;
+        self.said.clear();
         Status::Ok
     }
 
@@ -324,15 +342,18 @@ impl Instance {
         let Some(model) = self.run.model.as_mut() else {
             return self.fail(F, "the model is not initialised");
         };
+        let mut saturated = Vec::new();
         if self.run.inputs_dirty {
             if let Err(e) = model.set_inputs(t0, &self.run.values) {
                 return self.fail(F, &e);
             }
+            saturated = model.saturated(&self.run.values);
             self.run.inputs_dirty = false;
         }
         match model.advance(t1) {
             Ok(events) => {
                 model.outputs(t1, &mut self.run.values);
+                self.say_saturated(saturated);
                 self.run.time = t_end;
                 for e in events {
                     let (status, text) = (
@@ -526,6 +547,238 @@ mod tests {
             "{:?}",
             log.borrow().last()
         );
+    }
+
+    /// Set `names` to `values` (each must be accepted), initialise, and step `n` steps of
+    /// 0.5 s: the Real outputs' bits after them.
+    fn run_with(inst: &mut Instance, names: &[&str], values: &[f64], n: usize) -> Vec<u64> {
+        let vrs: Vec<u32> = names.iter().map(|n| vr(inst, n)).collect();
+        assert_eq!(
+            inst.set("fmi2SetReal", Type::Real, &vrs, values),
+            Status::Ok,
+            "{names:?} = {values:?}"
+        );
+        initialise(inst);
+        for k in 0..n {
+            assert_eq!(inst.do_step(k as f64 * 0.5, 0.5), Status::Ok, "step {k}");
+        }
+        inst.vars
+            .iter()
+            .zip(&inst.run.values)
+            .filter(|(v, _)| v.causality == Causality::Output)
+            .map(|(_, x)| x.to_bits())
+            .collect()
+    }
+
+    /// A vent command above the fully open valve is the valve fully open: 1.0 (the declared
+    /// max, refused before) and 0.5 (accepted before, then a failed doStep) vent exactly as
+    /// `vent_ratio_max` does, and the saturation is said once.
+    #[test]
+    fn a_vent_command_beyond_the_full_opening_is_the_valve_fully_open() {
+        let (mut open, _) = instance(Kind::Actuator);
+        let fully_open = run_with(&mut open, &["vent_ratio"], &[3e-4], 20);
+        for kappa in [1.0, 0.5] {
+            let (mut inst, log) = instance(Kind::Actuator);
+            assert_eq!(
+                run_with(&mut inst, &["vent_ratio"], &[kappa], 20),
+                fully_open
+            );
+            // Commanded further on: still open, said no more.
+            let k = vr(&inst, "vent_ratio");
+            assert_eq!(
+                inst.set("fmi2SetReal", Type::Real, &[k], &[0.7]),
+                Status::Ok
+            );
+            assert_eq!(inst.do_step(10.0, 0.5), Status::Ok);
+            let said: Vec<String> = log
+                .borrow()
+                .iter()
+                .filter(|l| l.contains("is beyond"))
+                .cloned()
+                .collect();
+            assert_eq!(said.len(), 1, "{said:?}");
+            assert!(
+                said[0].contains(&format!(
+                    "vent_ratio = {kappa} is beyond vent_ratio_max = 0.0003: taken as 0.0003"
+                )) && said[0].starts_with("Warning logEvents"),
+                "{said:?}"
+            );
+            // Beyond the declared max: refused when set, naming the range.
+            assert_eq!(
+                inst.set("fmi2SetReal", Type::Real, &[k], &[1.5]),
+                Status::Error
+            );
+            assert!(log.borrow().last().unwrap().contains("0 <= x <= 1"));
+        }
+    }
+
+    /// A voltage beyond the supply is the supply's: 30 V on the fore pump runs as 18 V (the
+    /// notional vehicle's supply, its nominal voltage), and with the supply at 12 V, 18 V runs
+    /// as 12 V does.
+    #[test]
+    fn a_voltage_beyond_the_supply_is_the_supplys() {
+        let (mut at18, _) = instance(Kind::Vehicle);
+        let supply = run_with(&mut at18, &["fore.voltage"], &[18.0], 10);
+        let (mut at30, log) = instance(Kind::Vehicle);
+        assert_eq!(run_with(&mut at30, &["fore.voltage"], &[30.0], 10), supply);
+        assert_eq!(
+            log.borrow()
+                .iter()
+                .filter(|l| l
+                    .contains("fore.voltage = 30 is beyond fore.supply_voltage = 18: taken as 18"))
+                .count(),
+            1,
+            "{:?}",
+            log.borrow()
+        );
+        let (mut at12, _) = instance(Kind::Vehicle);
+        let low = run_with(&mut at12, &["fore.voltage"], &[12.0], 10);
+        assert_ne!(low, supply);
+        let (mut limited, _) = instance(Kind::Vehicle);
+        let names = ["fore.supply_voltage", "fore.voltage"];
+        assert_eq!(run_with(&mut limited, &names, &[12.0, 18.0], 10), low);
+        // Within the supply nothing is said.
+        let (mut inst, log) = instance(Kind::Vehicle);
+        run_with(&mut inst, &["fore.voltage"], &[17.9], 2);
+        assert!(!log.borrow().iter().any(|l| l.contains("is beyond")));
+    }
+
+    /// The message of the first refusal at fmi2ExitInitializationMode after `names` are set
+    /// to `values`.
+    fn refusal(kind: Kind, names: &[&str], values: &[f64]) -> String {
+        let (mut inst, log) = instance(kind);
+        let vrs: Vec<u32> = names.iter().map(|n| vr(&inst, n)).collect();
+        assert_eq!(
+            inst.set("fmi2SetReal", Type::Real, &vrs, values),
+            Status::Ok
+        );
+        inst.setup_experiment(None, 0.0, None);
+        inst.enter_initialization_mode();
+        assert_eq!(inst.exit_initialization_mode(), Status::Error, "{names:?}");
+        log.borrow().last().cloned().unwrap_or_default()
+    }
+
+    /// Parameters inconsistent with each other are refused at fmi2ExitInitializationMode,
+    /// never later in a step, the message naming both in the FMU's own names.
+    #[test]
+    fn inconsistent_parameters_are_refused_at_initialisation_naming_both() {
+        for (kind, names, values, needles) in [
+            (
+                Kind::Vehicle,
+                &["fore.pressure_limit", "fore.precharge"][..],
+                &[3e5, 4e5][..],
+                &[
+                    "fore parameters: fore.pressure_limit = 300000 Pa",
+                    "(allowed: >= fore.precharge = 400000 Pa)",
+                ][..],
+            ),
+            // A tank started beyond its rating: 1 − 435187.5 / 25e5 = 0.825925 at most.
+            (
+                Kind::Actuator,
+                &["initial_fill"],
+                &[0.9],
+                &[
+                    "initial_fill = 0.9",
+                    "above the tank's rating pressure_limit = 2500000 Pa",
+                    "<= 1 - precharge / pressure_limit = 0.825925",
+                ],
+            ),
+            (
+                Kind::Vehicle,
+                &["aft.initial_fill"],
+                &[0.9],
+                &[
+                    "aft parameters: aft.initial_fill = 0.9",
+                    "aft.pressure_limit",
+                ],
+            ),
+            (
+                Kind::Actuator,
+                &["precharge"],
+                &[9e4],
+                &["precharge = 90000 Pa", "(allowed: >= p_atm = 101325 Pa)"],
+            ),
+            // The hull and the vehicle's components, VbsVehicle's parameters now.
+            (
+                Kind::Vehicle,
+                &["hull.width"],
+                &[0.9],
+                &["hull.width = 0.9 m", "(allowed: < hull.length = 0.68 m)"],
+            ),
+            (
+                Kind::Hull,
+                &["hull.length"],
+                &[0.05],
+                &["hull.width = 0.1 m", "hull.length = 0.05 m"],
+            ),
+        ] {
+            let text = refusal(kind, names, values);
+            assert!(text.contains("fmi2ExitInitializationMode"), "{text}");
+            for needle in needles {
+                assert!(
+                    text.contains(needle),
+                    "{kind:?} {names:?}: {needle:?} in {text}"
+                );
+            }
+        }
+    }
+
+    /// VbsVehicle and VbsHull take the hull and each component from their parameters: the
+    /// start's trimmed pitch and centre of gravity are those of the model of the changed
+    /// set.
+    #[test]
+    fn the_body_parameters_reach_the_model() {
+        let mut p = crate::models::notional().unwrap();
+        p.set("vehicle.keel.x", 0.30).unwrap();
+        p.set("vehicle.electronics.buoyancy", 10.2).unwrap();
+        p.set("hull.centre_x", 0.35).unwrap();
+        let body = vbs_model::vehicle::Body::from_params(&p).unwrap();
+        let vw = 0.4 * p.actuator.tank_volume;
+        let pitch = body.static_pitch([vw, vw]);
+        let mp = body.mass_properties([vw, vw]);
+        for kind in [Kind::Vehicle, Kind::Hull] {
+            let (mut inst, _) = instance(kind);
+            let names = [
+                "vehicle.keel.x",
+                "vehicle.electronics.buoyancy",
+                "hull.centre_x",
+            ];
+            let vrs: Vec<u32> = names.iter().map(|n| vr(&inst, n)).collect();
+            assert_eq!(
+                inst.set("fmi2SetReal", Type::Real, &vrs, &[0.30, 10.2, 0.35]),
+                Status::Ok
+            );
+            initialise(&mut inst);
+            let mut out = [0.0; 3];
+            let outs = [vr(&inst, "pitch"), vr(&inst, "xg"), vr(&inst, "zg")];
+            assert_eq!(
+                inst.get("fmi2GetReal", Type::Real, &outs, &mut out),
+                Status::Ok
+            );
+            assert!(
+                (out[0] - pitch).abs() < 1e-12,
+                "{kind:?}: {} vs {pitch}",
+                out[0]
+            );
+            assert!(
+                (out[1] - mp.xg).abs() < 1e-12,
+                "{kind:?}: {} vs {}",
+                out[1],
+                mp.xg
+            );
+            assert!(
+                (out[2] - mp.zg).abs() < 1e-12,
+                "{kind:?}: {} vs {}",
+                out[2],
+                mp.zg
+            );
+            let untouched = crate::models::notional().unwrap();
+            let b0 = vbs_model::vehicle::Body::from_params(&untouched).unwrap();
+            assert!(
+                (b0.static_pitch([vw, vw]) - pitch).abs() > 1e-3,
+                "the change shows"
+            );
+        }
     }
 
     #[test]

@@ -50,6 +50,69 @@ mod tests {
         }
     }
 
+    /// The declared min and max say the truth: each is accepted when set, and the double
+    /// just beyond it refused (before: `vent_ratio` declared max 1.0 but 1.0 refused; every
+    /// positive parameter declared min 0.0 but 0 refused).
+    #[test]
+    fn declared_bounds_are_exactly_what_a_set_accepts() {
+        for kind in Kind::ALL {
+            for v in kind.variables().unwrap() {
+                if v.causality == vars::Causality::Output || v.ty != vars::Type::Real {
+                    continue;
+                }
+                if let Some(lo) = v.min {
+                    assert!(v.check(lo).is_ok(), "{kind:?} {} min {lo}", v.name);
+                    assert!(v.check(lo.next_down()).is_err(), "{kind:?} {}", v.name);
+                }
+                if let Some(hi) = v.max {
+                    assert!(v.check(hi).is_ok(), "{kind:?} {} max {hi}", v.name);
+                    assert!(v.check(hi.next_up()).is_err(), "{kind:?} {}", v.name);
+                }
+                for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    assert!(v.check(x).is_err(), "{kind:?} {} = {x}", v.name);
+                }
+            }
+        }
+    }
+
+    /// Every start value is written with at most 15 significant digits and is the very value
+    /// the binary starts at (before: the precharge by eq. 3 as 435187.50000000006).
+    #[test]
+    fn start_values_are_written_as_the_values_they_mean() {
+        for kind in Kind::ALL {
+            let md = kind.model_description().unwrap();
+            let vars = kind.variables().unwrap();
+            let inst = instance::Instance::new("s", &kind.guid().unwrap(), false, None).unwrap();
+            let snap = inst.snapshot();
+            for (vr, v) in vars.iter().enumerate() {
+                let Some(start) = v.start else { continue };
+                if v.ty != vars::Type::Real {
+                    continue;
+                }
+                let attr = format!(r#"name="{}" valueReference="{vr}""#, v.name);
+                let at = md.find(&attr).unwrap_or_else(|| panic!("{attr}"));
+                let text = md[at..]
+                    .split("start=\"")
+                    .nth(1)
+                    .and_then(|t| t.split('"').next())
+                    .unwrap();
+                let mantissa = text.split(['e', 'E']).next().unwrap();
+                let digits = mantissa
+                    .chars()
+                    .filter(char::is_ascii_digit)
+                    .collect::<String>();
+                let significant = digits.trim_start_matches('0').trim_end_matches('0').len();
+                assert!(significant <= 15, "{kind:?} {}: start {text}", v.name);
+                let written: f64 = text.parse().unwrap();
+                assert_eq!(written.to_bits(), start.to_bits(), "{kind:?} {}", v.name);
+                assert_eq!(snap.values[vr].to_bits(), start.to_bits(), "{}", v.name);
+            }
+        }
+        // The precharge by eq. 3: 1.1 × (101325 + 1000 × 9.81 × 30) = 435187.5 Pa.
+        let md = Kind::Actuator.model_description().unwrap();
+        assert!(md.contains(r#"displayUnit="bar" min="5e-324" start="435187.5"/>"#));
+    }
+
     fn names(kind: Kind) -> Vec<String> {
         kind.variables()
             .unwrap()
@@ -155,8 +218,22 @@ mod tests {
             "g",
             "p_atm",
             "trim_initial_pitch",
+            "fore.supply_voltage",
+            "hull.length",
+            "hull.crossflow_drag_coefficient",
+            "vehicle.electronics.buoyancy",
+            "vehicle.keel.x",
+            "vehicle.tank_fore.mass",
         ] {
             assert!(v.iter().any(|x| x == n), "VbsVehicle lacks {n}");
         }
+        assert!(
+            a.iter().any(|x| x == "supply_voltage"),
+            "VbsActuator lacks it"
+        );
+        assert!(
+            h.iter().any(|x| x == "vehicle.pump_aft.z"),
+            "VbsHull lacks it"
+        );
     }
 }

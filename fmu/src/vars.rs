@@ -2,7 +2,7 @@
 //! modelDescription.xml is written and against which every get/set is checked.
 
 use std::hash::Hasher as _;
-use vbs_model::params::{KEYS, Key, KeySpec, ParamKey, Params, Rule, Section, Tank};
+use vbs_model::params::{FIELDS, KEYS, Key, KeySpec, ParamKey, Params, Rule, Section, Tank};
 
 /// FMI causality.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -156,9 +156,11 @@ impl Var {
         self
     }
 
-    /// With bounds and the rule checked on set.
+    /// With the rule checked on set, and as bounds the least and greatest values it admits
+    /// (an open end is the nearest admitted double: [`Rule::extremes`]), so that the declared
+    /// min and max are exactly what a set accepts.
     pub fn range(mut self, rule: Rule) -> Self {
-        let (lo, hi) = rule.bounds();
+        let (lo, hi) = rule.extremes();
         self.min = lo;
         self.max = hi;
         self.rule = Some(rule);
@@ -196,6 +198,17 @@ impl Var {
         }
         Ok(())
     }
+}
+
+/// A start value as it is written: at most 15 significant digits (a derived value such as the
+/// precharge by eq. 3, 435187.50000000006 in floating point, is the 435187.5 it means). The
+/// variable tables hold their start values so, so the binary starts at the very value its
+/// modelDescription.xml states.
+pub fn as_written(x: f64) -> f64 {
+    if !x.is_finite() {
+        return x;
+    }
+    format!("{x:.14e}").parse().unwrap_or(x)
 }
 
 /// A unit definition: name, SI base-unit exponents `(kg, m, s, A, rad)`, factor, display units
@@ -263,7 +276,7 @@ pub const UNITS: &[UnitDef] = &[
 /// `PREFIXname`, its start value from `p`, belonging to `side`.
 fn table_parameter(k: &KeySpec, prefix: &str, p: &Params, side: Option<Tank>) -> Option<Var> {
     let fmi = k.fmi?;
-    let start = p.get(&k.id).unwrap_or(f64::NAN);
+    let start = p.effective(k.id).unwrap_or(f64::NAN);
     let mut v = Var::parameter(
         format!("{prefix}{}", fmi.name),
         fmi.unit,
@@ -281,19 +294,65 @@ fn table_parameter(k: &KeySpec, prefix: &str, p: &Params, side: Option<Tank>) ->
 
 /// The `[actuator]` keys that are FMU parameters (those of the table with an FMU variable):
 /// every numeric one but the precharge rule's safety factor and depth limit (`precharge` is
-/// the parameter) and the pump supply voltage.
+/// the parameter). The supply voltage, added later, comes last in the variable tables
+/// ([`supply_parameter`]), so that the value references of the others stay.
 pub fn actuator_parameter_keys() -> impl Iterator<Item = &'static KeySpec> {
     KEYS.iter()
-        .filter(|k| k.section == Section::Actuator && k.fmi.is_some())
+        .filter(|k| k.section == Section::Actuator && k.fmi.is_some() && k.id != Key::SupplyVoltage)
+}
+
+/// The prefix of a side's variables, `fore.` or `aft.` (none for VbsActuator's one actuator).
+fn side_prefix(side: Option<Tank>) -> String {
+    side.map_or(String::new(), |t| format!("{t}."))
 }
 
 /// The parameters of one actuator: VbsActuator's (`side` None, no prefix) or a side's of
 /// VbsVehicle (prefixed `fore.`, `aft.`); start values from `p`.
 pub fn actuator_parameters(side: Option<Tank>, p: &Params) -> Vec<Var> {
-    let prefix = side.map_or(String::new(), |t| format!("{t}."));
+    let prefix = side_prefix(side);
     actuator_parameter_keys()
         .filter_map(|k| table_parameter(k, &prefix, p, side))
         .collect()
+}
+
+/// The supply voltage of one actuator (`PREFIXsupply_voltage`): the motor voltage input is
+/// saturated at it. Its start is the params' supply voltage, else their nominal voltage.
+pub fn supply_parameter(side: Option<Tank>, p: &Params) -> Vec<Var> {
+    table_parameter(Key::SupplyVoltage.spec(), &side_prefix(side), p, side)
+        .into_iter()
+        .collect()
+}
+
+/// The body's parameters: the `[hull]` keys (`hull.length`, …) and each component's fields
+/// (`vehicle.NAME.mass`, `buoyancy`, `x`, `z`), start values from `p`.
+pub fn body_parameters(p: &Params) -> Vec<Var> {
+    let mut out: Vec<Var> = KEYS
+        .iter()
+        .filter(|k| k.section == Section::Hull)
+        .filter_map(|k| table_parameter(k, "", p, None))
+        .collect();
+    for c in &p.components {
+        let tank = c.tank.map_or(String::new(), |t| {
+            format!(" (the {t} tank, without its water)")
+        });
+        for f in &FIELDS {
+            let key = ParamKey::Component {
+                name: c.name.clone(),
+                field: f.id,
+            };
+            let Some(name) = key.fmi_name() else { continue };
+            let mut v = Var::parameter(
+                name,
+                Some(f.fmi_unit),
+                f.get(c),
+                format!("Component {}{tank}: {}", c.name, f.description),
+            )
+            .range(f.rule);
+            v.param = Some(Binding { key, side: None });
+            out.push(v);
+        }
+    }
+    out
 }
 
 /// The environment parameters `rho`, `g`, `p_atm` (without `p_atm` when `with_p_atm` is false).

@@ -65,6 +65,17 @@ fn logged(instance: &str, needle: &str) -> bool {
     })
 }
 
+/// How many logged messages of `instance` contain `needle`.
+fn logged_count(instance: &str, needle: &str) -> usize {
+    LOG.get().map_or(0, |l| {
+        l.lock()
+            .unwrap()
+            .iter()
+            .filter(|m| m.contains(&format!(" {instance}:")) && m.contains(needle))
+            .count()
+    })
+}
+
 fn vr(kind: Kind, name: &str) -> u32 {
     kind.variables()
         .unwrap()
@@ -161,6 +172,53 @@ fn rollback_reproduces_a_step_bit_for_bit() {
             );
         }
     }
+}
+
+/// Through an external master, an input beyond the hardware is what the hardware does (before,
+/// a vent command of 1.0 was refused and one of 0.5 failed doStep): the fore pump at 30 V and
+/// the vents at 1.0 and 0.5 run, bit for bit, as the supply's 18 V and the fully open valves
+/// (3e-4), and each is said once through the logger. Parameters inconsistent with each other
+/// are refused at fmi2ExitInitializationMode, naming both.
+#[test]
+fn inputs_beyond_the_hardware_are_what_the_hardware_does() {
+    capture();
+    let kind = Kind::Vehicle;
+    let imp = import(kind);
+    let outs = all_real_outputs(kind);
+    let inputs = [
+        vr(kind, "fore.voltage"),
+        vr(kind, "fore.vent_ratio"),
+        vr(kind, "aft.vent_ratio"),
+    ];
+    let run = |name: &str, values: [f64; 3]| -> Vec<u64> {
+        let mut inst = started(&imp, name);
+        inst.set_real(&inputs, &values).unwrap();
+        for k in 0..40 {
+            inst.do_step(k as f64 * 0.25, 0.25, true).unwrap();
+        }
+        let mut v = vec![0.0; outs.len()];
+        inst.get_real(&outs, &mut v).unwrap();
+        bits(&v)
+    };
+    let hardware = run("limits-hw", [18.0, 3e-4, 3e-4]);
+    assert_eq!(run("limits-beyond", [30.0, 1.0, 0.5]), hardware);
+    for needle in [
+        "fore.voltage = 30 is beyond fore.supply_voltage = 18",
+        "fore.vent_ratio = 1 is beyond fore.vent_ratio_max = 0.0003",
+        "aft.vent_ratio = 0.5 is beyond aft.vent_ratio_max = 0.0003",
+    ] {
+        assert_eq!(logged_count("limits-beyond", needle), 1, "{needle}");
+    }
+    assert_eq!(logged_count("limits-hw", "is beyond"), 0);
+
+    let mut inst = imp.instantiate_cs("limits-init", false, true).unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.set_real(&[vr(kind, "fore.initial_fill")], &[0.9])
+        .unwrap();
+    assert!(inst.exit_initialization_mode().is_err());
+    assert!(logged("limits-init", "fore.initial_fill = 0.9"));
+    assert!(logged("limits-init", "fore.pressure_limit = 2500000 Pa"));
 }
 
 /// The child half of the cross-process test: restore a state from a file, step, write the

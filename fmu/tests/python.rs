@@ -1,5 +1,5 @@
 //! The FMUs in the Python masters of the test venv: fmpy (validate, simulate_fmu against
-//! `vbs simulate`, serialized states) and libcosimpy (libcosim: VbsVehicle alone, and
+//! `vbs simulate`, serialized states; the declared limits) and libcosimpy (libcosim: VbsVehicle alone, and
 //! 2 × VbsActuator + VbsHull converging to it). The scripts are tests/fmu/check_*.py.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -58,6 +58,11 @@ fn run(script: &str) {
 #[test]
 fn fmpy_validates_simulates_and_restores() {
     run("check_fmpy.py");
+}
+
+#[test]
+fn fmpy_sees_the_declared_limits_and_the_hardware_saturates() {
+    run("check_limits.py");
 }
 
 #[test]

@@ -1,8 +1,12 @@
 //! VbsActuator: one tank with its motor, pump and vent, at the depth a vehicle simulator gives.
 
-use super::model::{FmuModel, LoggedEvent, Model, drain_events, options, stepper_methods};
+use super::model::{
+    FmuModel, LoggedEvent, Model, Saturated, drain_events, options, stepper_methods,
+};
 use super::table::{Table, bit, group};
-use crate::vars::{Causality, Var, actuator_outputs, actuator_parameters, environment_parameters};
+use crate::vars::{
+    Causality, Var, actuator_outputs, actuator_parameters, environment_parameters, supply_parameter,
+};
 use vbs_model::actuator::{Actuator, Input, Outputs};
 use vbs_model::params::{Params, Rule};
 use vbs_model::sim::Stepper;
@@ -12,13 +16,8 @@ use vbs_model::words::Reader;
 /// The variable table.
 pub fn variables(p: &Params) -> Vec<Var> {
     let mut v = vec![
-        Var::input("voltage", Some("V"), "Motor voltage E (>= 0)").range(Rule::NonNegative),
-        Var::input(
-            "vent_ratio",
-            None,
-            "Vent valve area ratio Av/At (0 closed, at most vent_ratio_max)",
-        )
-        .range(Rule::UnitInterval),
+        voltage_input("", "Motor voltage E"),
+        vent_ratio_input("", "Vent valve area ratio Av/At"),
         Var::input(
             "depth",
             Some("m"),
@@ -28,7 +27,88 @@ pub fn variables(p: &Params) -> Vec<Var> {
     v.extend(actuator_outputs(""));
     v.extend(actuator_parameters(None, p));
     v.extend(environment_parameters(p, true));
+    v.extend(supply_parameter(None, p));
     v
+}
+
+/// The motor voltage input `PREFIXvoltage`, `what` it is: at least 0; above the supply
+/// voltage it is the supply's ([`Limits`]).
+pub fn voltage_input(prefix: &str, what: &str) -> Var {
+    Var::input(
+        format!("{prefix}voltage"),
+        Some("V"),
+        format!(
+            "{what} (>= 0; above {prefix}supply_voltage the motor gets the supply's full voltage: taken as {prefix}supply_voltage)"
+        ),
+    )
+    .range(Rule::NonNegative)
+}
+
+/// The vent input `PREFIXvent_ratio`, `what` it is: an area ratio between 0 (closed) and 1;
+/// above the fully open valve it is the valve fully open ([`Limits`]).
+pub fn vent_ratio_input(prefix: &str, what: &str) -> Var {
+    Var::input(
+        format!("{prefix}vent_ratio"),
+        None,
+        format!(
+            "{what} (0 closed; above {prefix}vent_ratio_max the valve is fully open: taken as {prefix}vent_ratio_max)"
+        ),
+    )
+    .bounds(Some(0.0), Some(1.0))
+}
+
+/// What one actuator's hardware does with its inputs: the valve opens at most to its full
+/// opening (`vent_ratio_max`), the motor gets at most the supply's voltage
+/// (`supply_voltage`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Vent area ratio of the fully open valve.
+    pub vent_max: f64,
+    /// The supply voltage.
+    pub supply: f64,
+}
+
+impl Limits {
+    /// The limits of the actuator of `p`.
+    pub fn of(p: &Params) -> Self {
+        Self {
+            vent_max: p.actuator.vent_ratio_max,
+            supply: p.supply_voltage(),
+        }
+    }
+
+    /// What the hardware applies when commanded `voltage` and `vent_ratio`.
+    #[inline]
+    pub fn apply(&self, voltage: f64, vent_ratio: f64) -> Input {
+        Input {
+            voltage: voltage.min(self.supply),
+            vent_ratio: vent_ratio.min(self.vent_max),
+        }
+    }
+
+    /// The inputs `PREFIXvoltage`, `PREFIXvent_ratio` beyond the hardware.
+    pub fn beyond(&self, prefix: &str, voltage: f64, vent_ratio: f64) -> Vec<Saturated> {
+        let mut out = Vec::new();
+        if voltage > self.supply {
+            out.push(Saturated {
+                input: format!("{prefix}voltage"),
+                value: voltage,
+                limit: format!("{prefix}supply_voltage"),
+                at: self.supply,
+                what: "the motor gets the supply's full voltage",
+            });
+        }
+        if vent_ratio > self.vent_max {
+            out.push(Saturated {
+                input: format!("{prefix}vent_ratio"),
+                value: vent_ratio,
+                limit: format!("{prefix}vent_ratio_max"),
+                at: self.vent_max,
+                what: "the valve is fully open",
+            });
+        }
+        out
+    }
 }
 
 group!(
@@ -70,54 +150,34 @@ pub fn buoyancy_change(act: &Actuator, vw: f64, vw0: f64) -> f64 {
     -act.rho * act.g * (vw - vw0)
 }
 
-/// The vent ratio `kappa` of the input `PREFIXvent_ratio`, refused above the fully open valve
-/// `vent_max`.
-pub fn vent_ratio(prefix: &str, kappa: f64, vent_max: f64) -> Result<f64, String> {
-    if kappa > vent_max {
-        let name = format!("{prefix}vent_ratio");
-        return Err(format!(
-            "{name} = {kappa}: above the fully open valve (allowed: 0 <= {name} <= {name}_max = {vent_max})"
-        ));
-    }
-    Ok(kappa)
-}
-
 /// The built model.
 #[derive(Debug, Clone)]
 pub struct ActuatorFmu {
     /// The tank and its integrator.
     pub stepper: Stepper<TankRun<STATES>, STATES, SLOTS>,
     vw0: f64,
-    vent_max: f64,
+    limits: Limits,
     inputs: InputRefs,
     outputs: TankOutRefs,
 }
 
-impl ActuatorFmu {
-    fn inputs(&self, values: &[f64]) -> Result<TankInputs, String> {
-        read_inputs(&self.inputs, values, self.vent_max)
-    }
-}
-
-fn read_inputs(refs: &InputRefs, values: &[f64], vent_max: f64) -> Result<TankInputs, String> {
+fn read_inputs(refs: &InputRefs, values: &[f64], limits: Limits) -> TankInputs {
     let u = refs.read(values);
-    Ok(TankInputs {
-        input: Input {
-            voltage: u.voltage,
-            vent_ratio: vent_ratio("", u.vent_ratio, vent_max)?,
-        },
+    TankInputs {
+        input: limits.apply(u.voltage, u.vent_ratio),
         depth: u.depth,
-    })
+    }
 }
 
 impl FmuModel for ActuatorFmu {
     fn build(table: &Table<'_>) -> Result<Self, String> {
         let p = table.params(None)?;
+        table.check_start(&p, None)?;
         let act = Actuator::from_params(&p);
-        let vent_max = p.actuator.vent_ratio_max;
+        let limits = Limits::of(&p);
         let inputs = InputRefs::resolve(table, "")?;
         let outputs = TankOutRefs::resolve(table, "")?;
-        let u = read_inputs(&inputs, table.values(), vent_max)?;
+        let u = read_inputs(&inputs, table.values(), limits);
         let fill = p.actuator.initial_fill;
         let stepper = TankRun::<STATES>::new(act, u.depth, u.input)
             .stepper(fill, options())
@@ -125,15 +185,20 @@ impl FmuModel for ActuatorFmu {
         Ok(Self {
             stepper,
             vw0: fill * act.tank_volume,
-            vent_max,
+            limits,
             inputs,
             outputs,
         })
     }
 
     fn set_inputs(&mut self, t: f64, values: &[f64]) -> Result<(), String> {
-        let u = self.inputs(values)?;
+        let u = read_inputs(&self.inputs, values, self.limits);
         self.stepper.set_inputs(t, u).map_err(|e| e.to_string())
+    }
+
+    fn saturated(&self, values: &[f64]) -> Vec<Saturated> {
+        let u = self.inputs.read(values);
+        self.limits.beyond("", u.voltage, u.vent_ratio)
     }
 
     stepper_methods!();

@@ -6,7 +6,7 @@ use super::table::{Table, group};
 use super::vehicle::{
     BodyOut, BodyOutRefs, TankDepth, TankDepthRefs, body_outputs, floating_pose, start_parameters,
 };
-use crate::vars::{Causality, Var, environment_parameters};
+use crate::vars::{Causality, Var, body_parameters, environment_parameters};
 use vbs_model::hull::HullStepper;
 use vbs_model::params::{Params, Rule};
 use vbs_model::vehicle::{Body, HullRun};
@@ -68,6 +68,8 @@ pub fn variables(p: &Params) -> Vec<Var> {
         .range(Rule::NonNegative),
     );
     v.extend(environment_parameters(p, false));
+    // Added later: last, so that the value references of the others stay.
+    v.extend(body_parameters(p));
     v
 }
 

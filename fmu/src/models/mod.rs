@@ -8,7 +8,7 @@ pub mod model;
 pub mod table;
 pub mod vehicle;
 
-pub use model::{FmuModel, LoggedEvent, Model};
+pub use model::{FmuModel, LoggedEvent, Model, Saturated};
 pub use table::notional;
 
 use crate::info::ModelInfo;
@@ -63,14 +63,19 @@ impl Kind {
         }
     }
 
-    /// The variable table (start values: the notional vehicle).
+    /// The variable table (start values: the notional vehicle's, as written:
+    /// [`crate::vars::as_written`]).
     pub fn variables(self) -> Result<Vec<Var>, String> {
         let p = notional()?;
-        Ok(match self {
+        let mut vars = match self {
             Kind::Actuator => actuator::variables(&p),
             Kind::Hull => hull::variables(&p),
             Kind::Vehicle => vehicle::variables(&p),
-        })
+        };
+        for v in &mut vars {
+            v.start = v.start.map(crate::vars::as_written);
+        }
+        Ok(vars)
     }
 
     /// The GUID (a hash of the variable table).

@@ -24,6 +24,33 @@ pub struct LoggedEvent {
     pub warning: bool,
 }
 
+/// An input beyond what the hardware can do, taken as what the hardware does: a vent command
+/// above the fully open valve is the valve fully open, a voltage above the supply is the
+/// supply's voltage. The instance says so once per input (logEvents, a warning).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Saturated {
+    /// The input, e.g. `fore.vent_ratio`.
+    pub input: String,
+    /// The value the master set.
+    pub value: f64,
+    /// The parameter that bounds it, e.g. `fore.vent_ratio_max`.
+    pub limit: String,
+    /// Its value: what the model uses.
+    pub at: f64,
+    /// What the hardware does there.
+    pub what: &'static str,
+}
+
+impl Saturated {
+    /// The message.
+    pub fn message(&self) -> String {
+        format!(
+            "{} = {} is beyond {} = {}: taken as {} ({}; said once)",
+            self.input, self.value, self.limit, self.at, self.at, self.what
+        )
+    }
+}
+
 /// A built FMU model, as the instance drives it. Model time is 0 at the experiment's start.
 ///
 /// Each model finds its variables by name when it is built ([`Table`], `group!` in [`super::table`]) and
@@ -43,6 +70,12 @@ pub trait FmuModel: std::fmt::Debug {
 
     /// Write the outputs at model time `t` into `values`.
     fn outputs(&self, t: f64, values: &mut [f64]);
+
+    /// The inputs in `values` beyond what the hardware can do (the model takes them as what
+    /// it does).
+    fn saturated(&self, _values: &[f64]) -> Vec<Saturated> {
+        Vec::new()
+    }
 
     /// The dynamic state as words.
     fn put_words(&self, out: &mut Vec<f64>);

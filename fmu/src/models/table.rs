@@ -3,7 +3,7 @@
 //! outputs whose value references are looked up by name then, so that a model reads and
 //! writes them by field, never by position in the table.
 
-use crate::vars::{Causality, Var};
+use crate::vars::{Binding, Causality, Var};
 use vbs_model::params::{Params, Tank};
 
 /// The instance's variables as a model sees them when it is built: the table, the current
@@ -64,21 +64,58 @@ impl<'a> Table<'a> {
 
     /// The notional params with the values of the variables that stand for parameters
     /// ([`crate::vars::Binding`]): those of the whole vehicle and those of the actuator of
-    /// `side` (None: VbsActuator's one), validated; the message names the FMU's side.
+    /// `side` (None: VbsActuator's one), validated with the rules between values; a refusal
+    /// names the FMU's side and, in the FMU's variable names, every parameter it involves.
     pub fn params(&self, side: Option<Tank>) -> Result<Params, String> {
         let mut p = notional()?;
         for (v, x) in self.vars.iter().zip(self.values) {
-            if let Some(b) = &v.param
-                && (b.side.is_none() || b.side == side)
-            {
+            if let Some(b) = self.binding(v, side) {
                 p.set(&b.key, *x).map_err(|e| e.to_string())?;
             }
         }
-        p.validate().map_err(|e| match side {
-            None => format!("parameters: {e}"),
-            Some(t) => format!("{t} parameters: {e}"),
-        })?;
+        p.validate().map_err(|e| self.refusal(&e, side))?;
         Ok(p)
+    }
+
+    /// The rules of a start for the actuator of `side` whose params are `p`
+    /// ([`Params::validate_start`]: its tank within its rating at the initial fill), the
+    /// refusal in the words of [`Table::params`].
+    pub fn check_start(&self, p: &Params, side: Option<Tank>) -> Result<(), String> {
+        p.validate_start().map_err(|e| self.refusal(&e, side))
+    }
+
+    fn refusal(&self, e: &vbs_model::params::ParamError, side: Option<Tank>) -> String {
+        let text = self.in_variable_names(&e.to_string(), side);
+        match side {
+            None => format!("parameters: {text}"),
+            Some(t) => format!("{t} parameters: {text}"),
+        }
+    }
+
+    /// The parameter `v` stands for, if it belongs to the actuator of `side` or to all.
+    fn binding<'v>(&self, v: &'v Var, side: Option<Tank>) -> Option<&'v Binding> {
+        v.param
+            .as_ref()
+            .filter(|b| b.side.is_none() || b.side == side)
+    }
+
+    /// `text` with every parameter key written as the variable that stands for it here
+    /// (`actuator.precharge` as `fore.precharge`, `environment.p_atm` as `p_atm`).
+    fn in_variable_names(&self, text: &str, side: Option<Tank>) -> String {
+        let mut names: Vec<(String, &str)> = self
+            .vars
+            .iter()
+            .filter_map(|v| Some((self.binding(v, side)?.key.to_string(), v.name.as_str())))
+            .collect();
+        // The longest first: no key is then replaced inside a longer one.
+        names.sort_by_key(|(key, _)| std::cmp::Reverse(key.len()));
+        let mut out = text.to_string();
+        for (key, name) in names {
+            if key != name {
+                out = out.replace(&key, name);
+            }
+        }
+        out
     }
 }
 

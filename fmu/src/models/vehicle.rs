@@ -1,9 +1,16 @@
 //! VbsVehicle: the notional vehicle, both actuators and the 3-DOF body, monolithic.
 
-use super::actuator::{TankOut, TankOutRefs, buoyancy_change, vent_ratio};
-use super::model::{FmuModel, LoggedEvent, Model, drain_events, options, stepper_methods};
+use super::actuator::{
+    Limits, TankOut, TankOutRefs, buoyancy_change, vent_ratio_input, voltage_input,
+};
+use super::model::{
+    FmuModel, LoggedEvent, Model, Saturated, drain_events, options, stepper_methods,
+};
 use super::table::{Table, bit, group};
-use crate::vars::{Causality, Var, actuator_outputs, actuator_parameters, environment_parameters};
+use crate::vars::{
+    Causality, Var, actuator_outputs, actuator_parameters, body_parameters, environment_parameters,
+    supply_parameter,
+};
 use vbs_model::actuator::Actuator;
 use vbs_model::maneuver::{
     ENERGY0, Inputs, Q, Start, Stepper, THETA, U, VOLUME0, Vehicle, W, X, Z,
@@ -19,24 +26,15 @@ const SIDES: [&str; 2] = ["fore", "aft"];
 pub fn variables(p: &Params) -> Vec<Var> {
     let mut v = Vec::new();
     for side in SIDES {
-        v.push(
-            Var::input(
-                format!("{side}.voltage"),
-                Some("V"),
-                format!("Motor voltage of the {side} pump (>= 0)"),
-            )
-            .range(Rule::NonNegative),
-        );
-        v.push(
-            Var::input(
-                format!("{side}.vent_ratio"),
-                None,
-                format!(
-                    "Vent area ratio of the {side} tank (0 closed, at most {side}.vent_ratio_max)"
-                ),
-            )
-            .range(Rule::UnitInterval),
-        );
+        let prefix = format!("{side}.");
+        v.push(voltage_input(
+            &prefix,
+            &format!("Motor voltage of the {side} pump"),
+        ));
+        v.push(vent_ratio_input(
+            &prefix,
+            &format!("Vent area ratio of the {side} tank"),
+        ));
     }
     v.extend(body_outputs());
     for side in SIDES {
@@ -52,6 +50,11 @@ pub fn variables(p: &Params) -> Vec<Var> {
         v.extend(actuator_parameters(Some(side), p));
     }
     v.extend(environment_parameters(p, true));
+    // Added later: last, so that the value references of the others stay.
+    for side in [Tank::Fore, Tank::Aft] {
+        v.extend(supply_parameter(Some(side), p));
+    }
+    v.extend(body_parameters(p));
     v
 }
 
@@ -156,20 +159,21 @@ pub struct VehicleFmu {
     /// The vehicle and its integrator.
     pub stepper: Stepper,
     vw0: [f64; 2],
-    vent_max: [f64; 2],
+    limits: [Limits; 2],
     body: BodyOutRefs,
     sides: [SideRefs; 2],
 }
 
-fn inputs(sides: &[SideRefs; 2], values: &[f64], vent_max: [f64; 2]) -> Result<Inputs, String> {
+fn inputs(sides: &[SideRefs; 2], values: &[f64], limits: [Limits; 2]) -> Inputs {
     let mut u = Inputs::default();
     for (k, side) in sides.iter().enumerate() {
         let s = side.inputs.read(values);
-        u.voltage[k] = s.voltage;
-        u.vent_ratio[k] = vent_ratio(side.prefix, s.vent_ratio, vent_max[k])?;
+        let applied = limits[k].apply(s.voltage, s.vent_ratio);
+        u.voltage[k] = applied.voltage;
+        u.vent_ratio[k] = applied.vent_ratio;
     }
     u.selector = Tank::Aft;
-    Ok(u)
+    u
 }
 
 impl FmuModel for VehicleFmu {
@@ -178,7 +182,7 @@ impl FmuModel for VehicleFmu {
         let pa = table.params(Some(Tank::Aft))?;
         let mut vehicle = Vehicle::from_params(&pf).map_err(|e| e.to_string())?;
         vehicle.act_aft = Actuator::from_params(&pa);
-        let vent_max = [pf.actuator.vent_ratio_max, pa.actuator.vent_ratio_max];
+        let limits = [Limits::of(&pf), Limits::of(&pa)];
         let fill = [pf.actuator.initial_fill, pa.actuator.initial_fill];
         let start = if table.flag("initial_floating")? {
             let vw = [
@@ -202,6 +206,10 @@ impl FmuModel for VehicleFmu {
                 fill,
             }
         };
+        // The tanks within their rating at the start (after the pose: a start without one
+        // is refused for that first).
+        table.check_start(&pf, Some(Tank::Fore))?;
+        table.check_start(&pa, Some(Tank::Aft))?;
         let vw0 = [
             fill[0] * vehicle.act.tank_volume,
             fill[1] * vehicle.act_aft.tank_volume,
@@ -215,20 +223,29 @@ impl FmuModel for VehicleFmu {
             })
         };
         let sides = [side("fore.")?, side("aft.")?];
-        let u = inputs(&sides, table.values(), vent_max)?;
+        let u = inputs(&sides, table.values(), limits);
         let stepper = Stepper::new(vehicle, start, u, options()).map_err(|e| e.to_string())?;
         Ok(Self {
             stepper,
             vw0,
-            vent_max,
+            limits,
             body: BodyOutRefs::resolve(table, "")?,
             sides,
         })
     }
 
     fn set_inputs(&mut self, t: f64, values: &[f64]) -> Result<(), String> {
-        let u = inputs(&self.sides, values, self.vent_max)?;
+        let u = inputs(&self.sides, values, self.limits);
         self.stepper.set_inputs(t, u).map_err(|e| e.to_string())
+    }
+
+    fn saturated(&self, values: &[f64]) -> Vec<Saturated> {
+        let mut out = Vec::new();
+        for (side, limits) in self.sides.iter().zip(&self.limits) {
+            let s = side.inputs.read(values);
+            out.extend(limits.beyond(side.prefix, s.voltage, s.vent_ratio));
+        }
+        out
     }
 
     stepper_methods!();

@@ -218,6 +218,16 @@ impl Params {
         self.actuator.safety_factor.unwrap_or(DEFAULT_SAFETY_FACTOR)
     }
 
+    /// The value in force for `key`: as given, else the one it is derived from (the
+    /// precharge by eq. 3, the supply voltage from the nominal voltage); None for a key
+    /// neither given nor derived (or not a number).
+    pub fn effective(&self, key: Key) -> Option<f64> {
+        match key {
+            Key::SupplyVoltage => Some(self.supply_voltage()),
+            k => self.get(&k).ok(),
+        }
+    }
+
     /// The pump supply voltage at full throttle: `supply_voltage`, else `nominal_voltage`.
     pub fn supply_voltage(&self) -> f64 {
         self.actuator

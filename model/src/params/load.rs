@@ -198,6 +198,37 @@ impl Params {
     }
 }
 
+impl Params {
+    /// The rules of a start, beyond [`Params::validate`]: the tanks at `initial_fill` hold
+    /// their captive air within the tank's rating, `Pg0 / (1 − h) <= pressure_limit` (the
+    /// refusal names both keys and the highest fill allowed). A model started beyond its
+    /// rating is a tank that has burst (or vented through its relief valve) already.
+    pub fn validate_start(&self) -> Result<(), ParamError> {
+        let a = &self.actuator;
+        let pg0 = self.precharge();
+        let h_max = 1.0 - pg0 / a.pressure_limit;
+        if a.initial_fill > h_max {
+            return Err(ParamError::OutOfRange {
+                key: Key::InitialFill.full_key(),
+                value: a.initial_fill,
+                unit: Key::InitialFill.spec().unit.to_string(),
+                why: format!(
+                    "the captive air would start at {:.6e} Pa, above the tank's rating {} = {} Pa",
+                    pg0 / (1.0 - a.initial_fill),
+                    Key::PressureLimit,
+                    a.pressure_limit
+                ),
+                allowed: format!(
+                    "<= 1 - {} / {} = {h_max}",
+                    Key::Precharge,
+                    Key::PressureLimit
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// What a file gives, collected before the set is built once from the table.
 #[derive(Default)]
 struct Found {
@@ -421,6 +452,31 @@ mod tests {
             let p = Params::parse(text, "t").unwrap();
             let shown = format!("{:?} {:?} {:?}", p.environment, p.actuator, p.hull);
             assert!(!shown.contains("NaN"), "{shown}");
+        }
+    }
+
+    /// A start beyond the tank's rating is refused naming the fill, the rating and the
+    /// precharge: the notional vehicle's highest fill is 1 − 435187.5 / 25e5 = 0.825925.
+    #[test]
+    fn a_start_beyond_the_tank_rating_is_refused_naming_both() {
+        let mut p = notional();
+        assert!(p.validate_start().is_ok());
+        p.actuator.initial_fill = 0.8259;
+        assert!(p.validate_start().is_ok());
+        p.actuator.initial_fill = 0.83;
+        let e = p.validate_start().unwrap_err();
+        assert!(
+            matches!(&e, ParamError::OutOfRange { key, .. } if key == "actuator.initial_fill"),
+            "{e}"
+        );
+        let text = e.to_string();
+        for needle in [
+            "actuator.pressure_limit = 2500000 Pa",
+            "actuator.precharge",
+            "0.825925",
+            "2.559926e6 Pa",
+        ] {
+            assert!(text.contains(needle), "{needle}: {text}");
         }
     }
 

@@ -84,7 +84,23 @@ impl Rule {
         }
     }
 
-    /// Lower and upper bounds for a machine-readable description (e.g. FMU min/max).
+    /// The least and the greatest admitted value (None: unbounded), for a description that
+    /// has closed bounds only (an FMU's min and max): an open end is the admitted double
+    /// nearest to it (`> 0`: 5e-324; `< 1`: 0.9999999999999999).
+    pub fn extremes(self) -> (Option<f64>, Option<f64>) {
+        let above_zero = f64::from_bits(1);
+        match self {
+            Rule::Positive => (Some(above_zero), None),
+            Rule::NonNegative => (Some(0.0), None),
+            Rule::UnitInterval => (Some(0.0), Some(1.0f64.next_down())),
+            Rule::Efficiency => (Some(above_zero), Some(1.0)),
+            Rule::AtLeastOne => (Some(1.0), None),
+            Rule::Finite => (None, None),
+        }
+    }
+
+    /// Lower and upper bounds of the range, its open ends included (the ends a value at a
+    /// bound is reported against).
     pub fn bounds(self) -> (Option<f64>, Option<f64>) {
         match self {
             Rule::Positive | Rule::NonNegative => (Some(0.0), None),
@@ -146,6 +162,38 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The extremes are admitted, the doubles just beyond them refused: the closed bounds
+    /// an FMU declares are exactly the rule.
+    #[test]
+    fn the_extremes_are_the_last_admitted_values() {
+        for rule in ALL {
+            let (lo, hi) = rule.extremes();
+            if let Some(lo) = lo {
+                assert!(
+                    rule.admits(lo) && !rule.admits(lo.next_down()),
+                    "{rule:?} {lo}"
+                );
+            }
+            if let Some(hi) = hi {
+                assert!(
+                    rule.admits(hi) && !rule.admits(hi.next_up()),
+                    "{rule:?} {hi}"
+                );
+            }
+            // Unbounded where the range is: any finite number that far admitted.
+            assert_eq!(lo.is_none(), rule.admits(-f64::MAX), "{rule:?}");
+            assert_eq!(hi.is_none(), rule.admits(f64::MAX), "{rule:?}");
+        }
+        assert_eq!(
+            format!("{:?}", Rule::Positive.extremes().0.unwrap()),
+            "5e-324"
+        );
+        assert_eq!(
+            format!("{:?}", Rule::UnitInterval.extremes().1.unwrap()),
+            "0.9999999999999999"
+        );
     }
 
     /// The bounds written into a model description agree with the rule: just inside them

@@ -593,7 +593,6 @@ pub static KEYS: [KeySpec; 29] = [
         Pump,
         actuator.viscous_damping
     ),
-    // Not an FMU parameter: the FMUs' input is the motor voltage itself.
     key!(
         SupplyVoltage,
         Actuator,
@@ -602,12 +601,11 @@ pub static KEYS: [KeySpec; 29] = [
         Positive,
         opt,
         "Pump supply voltage at full throttle",
-        None,
+        Some(Fmi::unit("supply_voltage", "V")),
         "ACT_SUPPLY_V",
         Never,
         actuator.supply_voltage
     ),
-    // The hull is not an FMU parameter.
     key!(
         Length,
         Hull,
@@ -616,7 +614,7 @@ pub static KEYS: [KeySpec; 29] = [
         Positive,
         req,
         "Hull length l",
-        None,
+        Some(Fmi::unit("hull.length", "m")),
         "HULL_LENGTH",
         Motion,
         length
@@ -629,7 +627,7 @@ pub static KEYS: [KeySpec; 29] = [
         Positive,
         req,
         "Hull width d",
-        None,
+        Some(Fmi::unit("hull.width", "m")),
         "HULL_WIDTH",
         Motion,
         width
@@ -642,7 +640,7 @@ pub static KEYS: [KeySpec; 29] = [
         Finite,
         req,
         "Hull centre from the aft end",
-        None,
+        Some(Fmi::unit("hull.centre_x", "m")),
         "HULL_CENTRE_X",
         Trim,
         centre_x
@@ -655,7 +653,7 @@ pub static KEYS: [KeySpec; 29] = [
         NonNegative,
         req,
         "Axial drag coefficient CA0",
-        None,
+        Some(Fmi::plain("hull.axial_drag_coefficient")),
         "HULL_CD_AXIAL",
         Motion,
         axial_drag_coefficient
@@ -668,7 +666,7 @@ pub static KEYS: [KeySpec; 29] = [
         NonNegative,
         req,
         "Crossflow drag coefficient Cdn = CDq",
-        None,
+        Some(Fmi::plain("hull.crossflow_drag_coefficient")),
         "HULL_CD_CROSS",
         Motion,
         crossflow_drag_coefficient
