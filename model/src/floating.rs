@@ -13,6 +13,17 @@ use crate::surface;
 use crate::vehicle::{Body, FloatError, MassProperties};
 use std::f64::consts::PI;
 
+impl Body {
+    /// The vehicle floating at rest with water `vw`: the depth and pitch `(Z, θ)` [m, rad] at
+    /// which the immersed buoyancy equals the weight and the restoring moment vanishes, a
+    /// stable one (the moment rising through 0 with θ while Z keeps W = B′), the one nearest
+    /// the static pitch where there are several ([`equilibrium`]; here, so that the body's
+    /// room does not call back into this one).
+    pub fn floating_equilibrium(&self, vw: [f64; 2]) -> Result<(f64, f64), FloatError> {
+        equilibrium(self, vw)
+    }
+}
+
 /// Pitch samples over a full turn when looking for the moment's zeros.
 const SCAN: usize = 720;
 

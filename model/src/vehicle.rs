@@ -474,14 +474,6 @@ impl Body {
             .sum();
         weight + buoyancy
     }
-
-    /// The vehicle floating at rest with water `vw`: the depth and pitch `(Z, θ)` [m, rad] at
-    /// which the immersed buoyancy equals the weight and the restoring moment vanishes, a
-    /// stable one (the moment rising through 0 with θ while Z keeps W = B′), the one nearest
-    /// the static pitch where there are several.
-    pub fn floating_equilibrium(&self, vw: [f64; 2]) -> Result<(f64, f64), FloatError> {
-        crate::floating::equilibrium(self, vw)
-    }
 }
 
 /// Solve the 3 × 3 system by Cramer's rule (M is symmetric positive definite here).
