@@ -399,3 +399,60 @@ mod tests {
         assert!(p.validate().is_ok());
     }
 }
+
+/// What a typed key saves the fit's every evaluation: a set by typed key, by text (parsed
+/// once per call), and by the lookup the text went through before the table was typed (each
+/// row's full key formatted and compared). A measurement, not a check: run it with
+/// `cargo test --release -p vbs-model --lib typed_against_text -- --ignored --nocapture`.
+#[cfg(test)]
+mod timing {
+    use super::super::*;
+    #[test]
+    #[ignore]
+    fn typed_against_text() {
+        let mut p = Params::notional().unwrap();
+        let keys = [
+            "actuator.nozzle_efficiency",
+            "actuator.motor_resistance",
+            "actuator.pump_displacement",
+            "vehicle.electronics.buoyancy",
+        ];
+        let typed: Vec<ParamKey> = keys.iter().map(|k| p.key(k).unwrap()).collect();
+        let n = 200_000;
+        let t = std::time::Instant::now();
+        for i in 0..n {
+            for k in &typed {
+                p.set(k, 0.5 + (i % 7) as f64 * 1e-3).unwrap();
+            }
+        }
+        let typed_ns = t.elapsed().as_nanos() as f64 / (n * 4) as f64;
+        let t = std::time::Instant::now();
+        for i in 0..n {
+            for k in &keys {
+                p.set(*k, 0.5 + (i % 7) as f64 * 1e-3).unwrap();
+            }
+        }
+        let text_ns = t.elapsed().as_nanos() as f64 / (n * 4) as f64;
+        // The old lookup: the table searched by formatting each row's full key.
+        let t = std::time::Instant::now();
+        for i in 0..n {
+            for k in &keys {
+                if let Some(rest) = k.strip_prefix("vehicle.") {
+                    let (name, _) = rest.rsplit_once('.').unwrap();
+                    let c = p.components.iter_mut().find(|c| c.name == name).unwrap();
+                    c.buoyancy = 0.5 + (i % 7) as f64 * 1e-3;
+                } else {
+                    let spec = KEYS
+                        .iter()
+                        .find(|s| s.key != "topology" && s.full_key() == *k)
+                        .unwrap();
+                    (spec.set)(&mut p, 0.5 + (i % 7) as f64 * 1e-3);
+                }
+            }
+        }
+        let old_ns = t.elapsed().as_nanos() as f64 / (n * 4) as f64;
+        println!(
+            "per set: typed {typed_ns:.1} ns, text {text_ns:.1} ns, old text lookup {old_ns:.1} ns"
+        );
+    }
+}
