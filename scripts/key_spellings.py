@@ -37,8 +37,8 @@ def table_keys():
     src = (ROOT / "model/src/params/schema.rs").read_text()
     sections = {"Environment": "environment", "Actuator": "actuator", "Hull": "hull"}
     keys = []
-    # `key!(Section, "name", ...` (the older macro) or `Section, "name",` rows of the table.
-    for m in re.finditer(r'\b(Environment|Actuator|Hull)\s*,\s*"([a-z_0-9]+)"', src):
+    # Rows of the table: `Key = Section "name" ...` (or `key!(Key, Section, "name", ...`).
+    for m in re.finditer(r'\b(Environment|Actuator|Hull)\s*,?\s*"([a-z_0-9]+)"', src):
         k = (sections[m.group(1)], m.group(2))
         if k not in keys:
             keys.append(k)

@@ -243,7 +243,7 @@ impl fmt::Debug for KeySpec {
 
 macro_rules! key {
     ($id:ident, Hull, $key:literal, $unit:literal, $rule:ident, req, $desc:literal,
-     $fmi:expr, $mav:literal, $chan:ident, $field:ident) => {
+     $fmi:expr, $mav:literal, $chan:ident, hull . $field:ident) => {
         KeySpec {
             id: Key::$id,
             section: Section::Hull,
@@ -301,391 +301,118 @@ macro_rules! key {
     };
 }
 
+/// The FMU variable of a row: `-` none; `"name"` dimensionless; `"name" "unit"`; `"name"
+/// "unit" "display unit"`.
+macro_rules! fmi {
+    (-) => {
+        None
+    };
+    ($name:literal) => {
+        Some(Fmi::plain($name))
+    };
+    ($name:literal $unit:literal) => {
+        Some(Fmi::unit($name, $unit))
+    };
+    ($name:literal $unit:literal $display:literal) => {
+        Some(Fmi::unit($name, $unit).display($display))
+    };
+}
+
+/// The table's rows, each `Key = Section "key" "unit" Rule req|opt => field of Params;` then
+/// `[FMU variable] "MAVLink name" Channel "description";`, and the topology last.
+macro_rules! table {
+    ($($id:ident = $sec:ident $key:literal $unit:literal $rule:ident $req:ident
+        => $($field:ident).+ ; [$($fmi:tt)*] $mav:literal $chan:ident $desc:literal ;)*) => {
+        [
+            $(key!($id, $sec, $key, $unit, $rule, $req, $desc, fmi!($($fmi)*), $mav, $chan,
+                $($field).+),)*
+            TOPOLOGY,
+        ]
+    };
+}
+
+/// The one key whose value is a plain string, `actuator.topology`.
+const TOPOLOGY: KeySpec = KeySpec {
+    id: Key::Topology,
+    section: Section::Actuator,
+    key: "topology",
+    unit: "",
+    rule: Rule::Finite,
+    required: false,
+    description: "Pump topology: \"pump_per_tank\" or \"shared_pump\" (a plain string)",
+    fmi: None,
+    mavlink: "",
+    channel: Channel::Always,
+    get: |_| None,
+    set: |_, _| {},
+};
+
 /// Every parameter of the `[environment]`, `[actuator]` and `[hull]` sections, in the order
-/// of [`Key`]: each row is key, section, name, unit, range, required or optional,
-/// description, FMU variable, MAVLink name, channel, field of [`Params`].
-pub static KEYS: [KeySpec; 29] = [
-    key!(
-        Rho,
-        Environment,
-        "rho",
-        "kg/m^3",
-        Positive,
-        req,
-        "Water density",
-        Some(Fmi::unit("rho", "kg/m3")),
-        "ENV_RHO",
-        Always,
-        environment.rho
-    ),
-    key!(
-        G,
-        Environment,
-        "g",
-        "m/s^2",
-        Positive,
-        req,
-        "Gravitational acceleration",
-        Some(Fmi::unit("g", "m/s2")),
-        "ENV_G",
-        Always,
-        environment.g
-    ),
-    key!(
-        PAtm,
-        Environment,
-        "p_atm",
-        "Pa",
-        Positive,
-        req,
-        "Atmospheric pressure at the surface",
-        Some(Fmi::unit("p_atm", "Pa").display("bar")),
-        "ENV_P_ATM",
-        Always,
-        environment.p_atm
-    ),
-    key!(
-        TankVolume,
-        Actuator,
-        "tank_volume",
-        "m^3",
-        Positive,
-        req,
-        "Tank volume Vt",
-        Some(Fmi::unit("tank_volume", "m3").display("ml")),
-        "ACT_TANK_VOL",
-        Always,
-        actuator.tank_volume
-    ),
-    key!(
-        TankArea,
-        Actuator,
-        "tank_area",
-        "m^2",
-        Positive,
-        req,
-        "Tank cross-section At (vent nozzle inlet)",
-        Some(Fmi::unit("tank_area", "m2")),
-        "ACT_TANK_AREA",
-        Vent,
-        actuator.tank_area
-    ),
-    // Not an FMU parameter (the FMUs take the precharge itself).
-    key!(
-        SafetyFactor,
-        Actuator,
-        "safety_factor",
-        "1",
-        AtLeastOne,
-        opt,
-        "Safety factor sigma of the precharge rule (eq. 3)",
-        None,
-        "ACT_SAFETY_F",
-        Always,
-        actuator.safety_factor
-    ),
-    // Not an FMU parameter (the FMUs take the precharge itself).
-    key!(
-        DepthLimit,
-        Actuator,
-        "depth_limit",
-        "m",
-        NonNegative,
-        opt,
-        "Design depth limit Zmax of the precharge rule (eq. 3)",
-        None,
-        "ACT_DEPTH_LIM",
-        Always,
-        actuator.depth_limit
-    ),
-    key!(
-        Precharge,
-        Actuator,
-        "precharge",
-        "Pa",
-        Positive,
-        opt,
-        "Captive-air precharge Pg0 (absolute); wins over eq. 3",
-        Some(Fmi::unit("precharge", "Pa").display("bar")),
-        "ACT_PRECHARGE",
-        Always,
-        actuator.precharge_given
-    ),
-    key!(
-        PressureLimit,
-        Actuator,
-        "pressure_limit",
-        "Pa",
-        Positive,
-        req,
-        "Tank pressure rating Pg,f (absolute)",
-        Some(Fmi::unit("pressure_limit", "Pa").display("bar")),
-        "ACT_P_LIMIT",
-        Always,
-        actuator.pressure_limit
-    ),
-    key!(
-        InitialFill,
-        Actuator,
-        "initial_fill",
-        "1",
-        UnitInterval,
-        req,
-        "Initial fill fraction Vw/Vt",
-        Some(Fmi::plain("initial_fill")),
-        "ACT_INIT_FILL",
-        Always,
-        actuator.initial_fill
-    ),
-    key!(
-        NominalVoltage,
-        Actuator,
-        "nominal_voltage",
-        "V",
-        Positive,
-        req,
-        "Nominal motor voltage (default of the analyses)",
-        Some(Fmi::unit("nominal_voltage", "V")),
-        "ACT_NOMINAL_V",
-        Never,
-        actuator.nominal_voltage
-    ),
-    key!(
-        TubingArea,
-        Actuator,
-        "tubing_area",
-        "m^2",
-        Positive,
-        req,
-        "Tubing cross-section Ap (pump outlet)",
-        Some(Fmi::unit("tubing_area", "m2")),
-        "ACT_TUBE_AREA",
-        Pump,
-        actuator.tubing_area
-    ),
-    key!(
-        NozzleEfficiency,
-        Actuator,
-        "nozzle_efficiency",
-        "1",
-        Efficiency,
-        req,
-        "Vent nozzle efficiency eta",
-        Some(Fmi::plain("nozzle_efficiency")),
-        "ACT_NOZZLE_EFF",
-        Vent,
-        actuator.nozzle_efficiency
-    ),
-    key!(
-        VentRatioMax,
-        Actuator,
-        "vent_ratio_max",
-        "1",
-        UnitInterval,
-        req,
-        "Vent area ratio Av/At of the fully open valve",
-        Some(Fmi::plain("vent_ratio_max")),
-        "ACT_VENT_MAX",
-        Vent,
-        actuator.vent_ratio_max
-    ),
-    key!(
-        PumpDisplacement,
-        Actuator,
-        "pump_displacement",
-        "m^3/rev",
-        Positive,
-        req,
-        "Pump displacement delta per revolution",
-        Some(Fmi::unit("pump_displacement", "m3/rev").display("ml/rev")),
-        "ACT_PUMP_DISP",
-        Pump,
-        actuator.pump_displacement
-    ),
-    key!(
-        VolumetricEfficiency,
-        Actuator,
-        "volumetric_efficiency",
-        "1",
-        Efficiency,
-        req,
-        "Pump volumetric efficiency mu",
-        Some(Fmi::plain("volumetric_efficiency")),
-        "ACT_VOL_EFF",
-        Pump,
-        actuator.volumetric_efficiency
-    ),
-    key!(
-        MotorTorqueConstant,
-        Actuator,
-        "motor_torque_constant",
-        "N m/A",
-        Positive,
-        req,
-        "Motor torque constant Ke",
-        Some(Fmi::unit("motor_torque_constant", "N.m/A")),
-        "ACT_MOTOR_KT",
-        Pump,
-        actuator.motor_torque_constant
-    ),
-    key!(
-        MotorSpeedConstant,
-        Actuator,
-        "motor_speed_constant",
-        "V s/rad",
-        Positive,
-        req,
-        "Motor speed (back-EMF) constant Kb",
-        Some(Fmi::unit("motor_speed_constant", "V.s/rad")),
-        "ACT_MOTOR_KE",
-        Pump,
-        actuator.motor_speed_constant
-    ),
-    key!(
-        MotorResistance,
-        Actuator,
-        "motor_resistance",
-        "ohm",
-        Positive,
-        req,
-        "Motor resistance R",
-        Some(Fmi::unit("motor_resistance", "Ohm")),
-        "ACT_MOTOR_R",
-        Pump,
-        actuator.motor_resistance
-    ),
-    key!(
-        MotorInductance,
-        Actuator,
-        "motor_inductance",
-        "H",
-        Positive,
-        req,
-        "Motor inductance L",
-        Some(Fmi::unit("motor_inductance", "H")),
-        "ACT_MOTOR_L",
-        Pump,
-        actuator.motor_inductance
-    ),
-    key!(
-        Inertia,
-        Actuator,
-        "inertia",
-        "kg m^2",
-        Positive,
-        req,
-        "Motor and pump inertia J",
-        Some(Fmi::unit("inertia", "kg.m2")),
-        "ACT_INERTIA",
-        Pump,
-        actuator.inertia
-    ),
-    key!(
-        ViscousDamping,
-        Actuator,
-        "viscous_damping",
-        "N m s/rad",
-        NonNegative,
-        req,
-        "Motor viscous damping Bv",
-        Some(Fmi::unit("viscous_damping", "N.m.s/rad")),
-        "ACT_VISC_DAMP",
-        Pump,
-        actuator.viscous_damping
-    ),
-    key!(
-        SupplyVoltage,
-        Actuator,
-        "supply_voltage",
-        "V",
-        Positive,
-        opt,
-        "Pump supply voltage at full throttle",
-        Some(Fmi::unit("supply_voltage", "V")),
-        "ACT_SUPPLY_V",
-        Never,
-        actuator.supply_voltage
-    ),
-    key!(
-        Length,
-        Hull,
-        "length",
-        "m",
-        Positive,
-        req,
-        "Hull length l",
-        Some(Fmi::unit("hull.length", "m")),
-        "HULL_LENGTH",
-        Motion,
-        length
-    ),
-    key!(
-        Width,
-        Hull,
-        "width",
-        "m",
-        Positive,
-        req,
-        "Hull width d",
-        Some(Fmi::unit("hull.width", "m")),
-        "HULL_WIDTH",
-        Motion,
-        width
-    ),
-    key!(
-        CentreX,
-        Hull,
-        "centre_x",
-        "m",
-        Finite,
-        req,
-        "Hull centre from the aft end",
-        Some(Fmi::unit("hull.centre_x", "m")),
-        "HULL_CENTRE_X",
-        Trim,
-        centre_x
-    ),
-    key!(
-        AxialDragCoefficient,
-        Hull,
-        "axial_drag_coefficient",
-        "1",
-        NonNegative,
-        req,
-        "Axial drag coefficient CA0",
-        Some(Fmi::plain("hull.axial_drag_coefficient")),
-        "HULL_CD_AXIAL",
-        Motion,
-        axial_drag_coefficient
-    ),
-    key!(
-        CrossflowDragCoefficient,
-        Hull,
-        "crossflow_drag_coefficient",
-        "1",
-        NonNegative,
-        req,
-        "Crossflow drag coefficient Cdn = CDq",
-        Some(Fmi::plain("hull.crossflow_drag_coefficient")),
-        "HULL_CD_CROSS",
-        Motion,
-        crossflow_drag_coefficient
-    ),
-    KeySpec {
-        id: Key::Topology,
-        section: Section::Actuator,
-        key: "topology",
-        unit: "",
-        rule: Rule::Finite,
-        required: false,
-        description: "Pump topology: \"pump_per_tank\" or \"shared_pump\" (a plain string)",
-        fmi: None,
-        mavlink: "",
-        channel: Channel::Always,
-        get: |_| None,
-        set: |_, _| {},
-    },
-];
+/// of [`Key`]. The precharge rule's safety factor and depth limit are no FMU parameters (the
+/// FMUs take the precharge itself).
+#[rustfmt::skip]
+pub static KEYS: [KeySpec; 29] = table! {
+    Rho = Environment "rho" "kg/m^3" Positive req => environment.rho;
+        ["rho" "kg/m3"] "ENV_RHO" Always "Water density";
+    G = Environment "g" "m/s^2" Positive req => environment.g;
+        ["g" "m/s2"] "ENV_G" Always "Gravitational acceleration";
+    PAtm = Environment "p_atm" "Pa" Positive req => environment.p_atm;
+        ["p_atm" "Pa" "bar"] "ENV_P_ATM" Always "Atmospheric pressure at the surface";
+    TankVolume = Actuator "tank_volume" "m^3" Positive req => actuator.tank_volume;
+        ["tank_volume" "m3" "ml"] "ACT_TANK_VOL" Always "Tank volume Vt";
+    TankArea = Actuator "tank_area" "m^2" Positive req => actuator.tank_area;
+        ["tank_area" "m2"] "ACT_TANK_AREA" Vent "Tank cross-section At (vent nozzle inlet)";
+    SafetyFactor = Actuator "safety_factor" "1" AtLeastOne opt => actuator.safety_factor;
+        [-] "ACT_SAFETY_F" Always "Safety factor sigma of the precharge rule (eq. 3)";
+    DepthLimit = Actuator "depth_limit" "m" NonNegative opt => actuator.depth_limit;
+        [-] "ACT_DEPTH_LIM" Always "Design depth limit Zmax of the precharge rule (eq. 3)";
+    Precharge = Actuator "precharge" "Pa" Positive opt => actuator.precharge_given;
+        ["precharge" "Pa" "bar"] "ACT_PRECHARGE" Always
+        "Captive-air precharge Pg0 (absolute); wins over eq. 3";
+    PressureLimit = Actuator "pressure_limit" "Pa" Positive req => actuator.pressure_limit;
+        ["pressure_limit" "Pa" "bar"] "ACT_P_LIMIT" Always "Tank pressure rating Pg,f (absolute)";
+    InitialFill = Actuator "initial_fill" "1" UnitInterval req => actuator.initial_fill;
+        ["initial_fill"] "ACT_INIT_FILL" Always "Initial fill fraction Vw/Vt";
+    NominalVoltage = Actuator "nominal_voltage" "V" Positive req => actuator.nominal_voltage;
+        ["nominal_voltage" "V"] "ACT_NOMINAL_V" Never
+        "Nominal motor voltage (default of the analyses)";
+    TubingArea = Actuator "tubing_area" "m^2" Positive req => actuator.tubing_area;
+        ["tubing_area" "m2"] "ACT_TUBE_AREA" Pump "Tubing cross-section Ap (pump outlet)";
+    NozzleEfficiency = Actuator "nozzle_efficiency" "1" Efficiency req => actuator.nozzle_efficiency;
+        ["nozzle_efficiency"] "ACT_NOZZLE_EFF" Vent "Vent nozzle efficiency eta";
+    VentRatioMax = Actuator "vent_ratio_max" "1" UnitInterval req => actuator.vent_ratio_max;
+        ["vent_ratio_max"] "ACT_VENT_MAX" Vent "Vent area ratio Av/At of the fully open valve";
+    PumpDisplacement = Actuator "pump_displacement" "m^3/rev" Positive req => actuator.pump_displacement;
+        ["pump_displacement" "m3/rev" "ml/rev"] "ACT_PUMP_DISP" Pump
+        "Pump displacement delta per revolution";
+    VolumetricEfficiency = Actuator "volumetric_efficiency" "1" Efficiency req => actuator.volumetric_efficiency;
+        ["volumetric_efficiency"] "ACT_VOL_EFF" Pump "Pump volumetric efficiency mu";
+    MotorTorqueConstant = Actuator "motor_torque_constant" "N m/A" Positive req => actuator.motor_torque_constant;
+        ["motor_torque_constant" "N.m/A"] "ACT_MOTOR_KT" Pump "Motor torque constant Ke";
+    MotorSpeedConstant = Actuator "motor_speed_constant" "V s/rad" Positive req => actuator.motor_speed_constant;
+        ["motor_speed_constant" "V.s/rad"] "ACT_MOTOR_KE" Pump "Motor speed (back-EMF) constant Kb";
+    MotorResistance = Actuator "motor_resistance" "ohm" Positive req => actuator.motor_resistance;
+        ["motor_resistance" "Ohm"] "ACT_MOTOR_R" Pump "Motor resistance R";
+    MotorInductance = Actuator "motor_inductance" "H" Positive req => actuator.motor_inductance;
+        ["motor_inductance" "H"] "ACT_MOTOR_L" Pump "Motor inductance L";
+    Inertia = Actuator "inertia" "kg m^2" Positive req => actuator.inertia;
+        ["inertia" "kg.m2"] "ACT_INERTIA" Pump "Motor and pump inertia J";
+    ViscousDamping = Actuator "viscous_damping" "N m s/rad" NonNegative req => actuator.viscous_damping;
+        ["viscous_damping" "N.m.s/rad"] "ACT_VISC_DAMP" Pump "Motor viscous damping Bv";
+    SupplyVoltage = Actuator "supply_voltage" "V" Positive opt => actuator.supply_voltage;
+        ["supply_voltage" "V"] "ACT_SUPPLY_V" Never "Pump supply voltage at full throttle";
+    Length = Hull "length" "m" Positive req => hull.length;
+        ["hull.length" "m"] "HULL_LENGTH" Motion "Hull length l";
+    Width = Hull "width" "m" Positive req => hull.width;
+        ["hull.width" "m"] "HULL_WIDTH" Motion "Hull width d";
+    CentreX = Hull "centre_x" "m" Finite req => hull.centre_x;
+        ["hull.centre_x" "m"] "HULL_CENTRE_X" Trim "Hull centre from the aft end";
+    AxialDragCoefficient = Hull "axial_drag_coefficient" "1" NonNegative req => hull.axial_drag_coefficient;
+        ["hull.axial_drag_coefficient"] "HULL_CD_AXIAL" Motion "Axial drag coefficient CA0";
+    CrossflowDragCoefficient = Hull "crossflow_drag_coefficient" "1" NonNegative req => hull.crossflow_drag_coefficient;
+        ["hull.crossflow_drag_coefficient"] "HULL_CD_CROSS" Motion
+        "Crossflow drag coefficient Cdn = CDq";
+};
 
 /// The spec of `section.key` among [`KEYS`] (numeric keys only).
 pub fn key_spec(full_key: &str) -> Option<&'static KeySpec> {
