@@ -6,7 +6,7 @@ use super::table::{Table, group};
 use super::vehicle::{
     BodyOut, BodyOutRefs, TankDepth, TankDepthRefs, body_outputs, floating_pose, start_parameters,
 };
-use crate::vars::{Causality, Var, environment_parameters};
+use crate::vars::{Causality, Var, body_parameters, environment_parameters};
 use vbs_model::hull::HullStepper;
 use vbs_model::params::{Params, Rule};
 use vbs_model::vehicle::{Body, HullRun};
@@ -68,6 +68,8 @@ pub fn variables(p: &Params) -> Vec<Var> {
         .range(Rule::NonNegative),
     );
     v.extend(environment_parameters(p, false));
+    // Added later: last, so that the value references of the others stay.
+    v.extend(body_parameters(p));
     v
 }
 
@@ -96,7 +98,7 @@ impl FmuModel for HullFmu {
     /// Built from the parameters and inputs; an input the master has not set takes its
     /// initial water mass.
     fn build(table: &Table<'_>) -> Result<Self, String> {
-        let p = table.params("")?;
+        let p = table.params(None)?;
         let body = Body::from_params(&p).map_err(|e| e.to_string())?;
         let initial = [
             table.value("initial_fore_water_mass")?,

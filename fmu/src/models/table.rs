@@ -3,8 +3,8 @@
 //! outputs whose value references are looked up by name then, so that a model reads and
 //! writes them by field, never by position in the table.
 
-use crate::vars::{Causality, Var};
-use vbs_model::params::Params;
+use crate::vars::{Binding, Causality, Var};
+use vbs_model::params::{Params, Tank};
 
 /// The instance's variables as a model sees them when it is built: the table, the current
 /// values (parameters and inputs) and which ones the master has set.
@@ -62,34 +62,60 @@ impl<'a> Table<'a> {
         self.set.get(vr).copied().unwrap_or(false)
     }
 
-    /// The notional params with the `[actuator]` parameters named `prefix*` (the variables
-    /// that carry a parameter-file key) and the environment (`rho`, `g`, `p_atm`, those the
-    /// table has) taken from the values, validated; the message names the FMU's side.
-    pub fn params(&self, prefix: &str) -> Result<Params, String> {
+    /// The notional params with the values of the variables that stand for parameters
+    /// ([`crate::vars::Binding`]): those of the whole vehicle and those of the actuator of
+    /// `side` (None: VbsActuator's one), validated with the rules between values; a refusal
+    /// names the FMU's side and, in the FMU's variable names, every parameter it involves.
+    pub fn params(&self, side: Option<Tank>) -> Result<Params, String> {
         let mut p = notional()?;
         for (v, x) in self.vars.iter().zip(self.values) {
-            if let Some(key) = v.key
-                && v.name.strip_prefix(prefix) == Some(key)
-            {
-                p.set(&format!("actuator.{key}"), *x)
-                    .map_err(|e| e.to_string())?;
+            if let Some(b) = self.binding(v, side) {
+                p.set(&b.key, *x).map_err(|e| e.to_string())?;
             }
         }
-        for key in ["rho", "g", "p_atm"] {
-            if let Ok(x) = self.value(key) {
-                p.set(&format!("environment.{key}"), x)
-                    .map_err(|e| e.to_string())?;
-            }
-        }
-        p.validate().map_err(|e| {
-            let side = prefix.trim_end_matches('.');
-            if side.is_empty() {
-                format!("parameters: {e}")
-            } else {
-                format!("{side} parameters: {e}")
-            }
-        })?;
+        p.validate().map_err(|e| self.refusal(&e, side))?;
         Ok(p)
+    }
+
+    /// The rules of a start for the actuator of `side` whose params are `p`
+    /// ([`Params::validate_start`]: its tank within its rating at the initial fill), the
+    /// refusal in the words of [`Table::params`].
+    pub fn check_start(&self, p: &Params, side: Option<Tank>) -> Result<(), String> {
+        p.validate_start().map_err(|e| self.refusal(&e, side))
+    }
+
+    fn refusal(&self, e: &vbs_model::params::ParamError, side: Option<Tank>) -> String {
+        let text = self.in_variable_names(&e.to_string(), side);
+        match side {
+            None => format!("parameters: {text}"),
+            Some(t) => format!("{t} parameters: {text}"),
+        }
+    }
+
+    /// The parameter `v` stands for, if it belongs to the actuator of `side` or to all.
+    fn binding<'v>(&self, v: &'v Var, side: Option<Tank>) -> Option<&'v Binding> {
+        v.param
+            .as_ref()
+            .filter(|b| b.side.is_none() || b.side == side)
+    }
+
+    /// `text` with every parameter key written as the variable that stands for it here
+    /// (`actuator.precharge` as `fore.precharge`, `environment.p_atm` as `p_atm`).
+    fn in_variable_names(&self, text: &str, side: Option<Tank>) -> String {
+        let mut names: Vec<(String, &str)> = self
+            .vars
+            .iter()
+            .filter_map(|v| Some((self.binding(v, side)?.key.to_string(), v.name.as_str())))
+            .collect();
+        // The longest first: no key is then replaced inside a longer one.
+        names.sort_by_key(|(key, _)| std::cmp::Reverse(key.len()));
+        let mut out = text.to_string();
+        for (key, name) in names {
+            if key != name {
+                out = out.replace(&key, name);
+            }
+        }
+        out
     }
 }
 
