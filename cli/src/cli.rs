@@ -4,6 +4,7 @@
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use vbs_model::scenario::InitialDepth;
+use vbs_sweep::analysis::{self, Analysis};
 
 /// The VBS model on the desktop: design analyses, simulations, the thesis' figures, fitting.
 #[derive(Debug, Parser)]
@@ -60,17 +61,14 @@ pub struct OutputSel {
     pub plot: Option<PathBuf>,
 }
 
-/// The analyses.
+/// The analyses: each one's own flags (shared with `vbs sweep`, which parses them alike),
+/// the parameter set and the output.
 #[derive(Debug, Subcommand)]
 pub enum Analyze {
     /// Stall fill-fraction limit, eq. 14.
     FillLimit {
-        /// Motor voltage [V] (default: the params' nominal_voltage).
-        #[arg(long, allow_negative_numbers = true)]
-        voltage: Option<f64>,
-        /// Depth of the tank [m].
-        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-        depth: f64,
+        #[command(flatten)]
+        a: analysis::FillLimit,
         #[command(flatten)]
         p: ParamsSel,
         #[command(flatten)]
@@ -78,21 +76,8 @@ pub enum Analyze {
     },
     /// Maximum bidirectional force, eq. 13 (Fig. 2).
     Force {
-        /// Design depth limit Zmax [m]: sets the precharge by eq. 3.
-        #[arg(long, allow_negative_numbers = true)]
-        depth_limit: f64,
-        /// Tank pressure limit Pg,f [Pa] (absolute).
-        #[arg(long, allow_negative_numbers = true)]
-        pressure_limit: f64,
-        /// Safety factor of eq. 3 (default: the params' safety_factor).
-        #[arg(long, allow_negative_numbers = true)]
-        safety_factor: Option<f64>,
-        /// Motor voltage [V] (default: the params' nominal_voltage).
-        #[arg(long, allow_negative_numbers = true)]
-        voltage: Option<f64>,
-        /// Depth of the tank [m].
-        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-        depth: f64,
+        #[command(flatten)]
+        a: analysis::Force,
         #[command(flatten)]
         p: ParamsSel,
         #[command(flatten)]
@@ -100,21 +85,8 @@ pub enum Analyze {
     },
     /// Venting time between two fills (Fig. 5).
     VentTime {
-        /// Vent valve area ratio K = Av/At (0 < K < 1).
-        #[arg(long, allow_negative_numbers = true)]
-        vent_ratio: f64,
-        /// Start fill fraction.
-        #[arg(long, default_value_t = 0.8, allow_negative_numbers = true)]
-        from_fill: f64,
-        /// End fill fraction (0: until empty).
-        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-        to_fill: f64,
-        /// Depth of the tank [m].
-        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-        depth: f64,
-        /// Relative tolerance of the integration.
-        #[arg(long, default_value_t = 1e-8)]
-        rtol: f64,
+        #[command(flatten)]
+        a: analysis::VentTime,
         #[command(flatten)]
         p: ParamsSel,
         #[command(flatten)]
@@ -122,18 +94,8 @@ pub enum Analyze {
     },
     /// Efficiency along a fill at constant voltage, eqs. 15–16 (Figs. 6–7).
     Efficiency {
-        /// Motor voltage [V] (default: the params' nominal_voltage).
-        #[arg(long, allow_negative_numbers = true)]
-        voltage: Option<f64>,
-        /// Pump displacement [m^3/rev] (default: the params' pump_displacement).
-        #[arg(long, allow_negative_numbers = true)]
-        displacement: Option<f64>,
-        /// Points of the returned curve.
-        #[arg(long, default_value_t = 101)]
-        curve_points: usize,
-        /// Relative tolerance of the integration.
-        #[arg(long, default_value_t = 1e-8)]
-        rtol: f64,
+        #[command(flatten)]
+        a: analysis::Efficiency,
         #[command(flatten)]
         p: ParamsSel,
         #[command(flatten)]
@@ -141,28 +103,8 @@ pub enum Analyze {
     },
     /// Against a consumable compressed-air system, eqs. 19–21 (Figs. 8–9).
     Cabs {
-        /// Cycle depth Z [m] (the precharge follows eq. 3 at this depth).
-        #[arg(long, allow_negative_numbers = true)]
-        depth: f64,
-        /// VBS fill-fraction limit H (0 < H < 1).
-        #[arg(long, allow_negative_numbers = true)]
-        fill: f64,
-        /// Compressed-air tank pressure limit [Pa].
-        #[arg(long, allow_negative_numbers = true)]
-        cabs_pressure: f64,
-        /// Number of cycles N.
-        #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
-        cycles: f64,
-        /// Average VBS efficiency (default: the average efficiency of a fill at the nominal
-        /// voltage, with the precharge of this depth).
-        #[arg(long, allow_negative_numbers = true)]
-        efficiency: Option<f64>,
-        /// Water volume limit Vw,max [m^3] (results are per this volume).
-        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-        water_volume: f64,
-        /// Safety factor of eq. 3 (default: the params' safety_factor, else 1.1).
-        #[arg(long, allow_negative_numbers = true)]
-        safety_factor: Option<f64>,
+        #[command(flatten)]
+        a: analysis::Cabs,
         #[command(flatten)]
         p: ParamsSel,
         #[command(flatten)]
@@ -170,23 +112,27 @@ pub enum Analyze {
     },
     /// Size the tank from two of V0,NB, Fmax, Vt: eq. 29 (Fig. 11).
     Size {
-        /// Neutral-buoyancy water displacement V0,NB [m^3] (eq. 24).
-        #[arg(long, allow_negative_numbers = true)]
-        neutral_volume: Option<f64>,
-        /// Maximum bidirectional force Fmax [N].
-        #[arg(long, allow_negative_numbers = true)]
-        max_force: Option<f64>,
-        /// Tank volume Vt [m^3].
-        #[arg(long, allow_negative_numbers = true)]
-        tank_volume: Option<f64>,
-        /// Motor voltage for the pump requirement [V] (default: nominal_voltage).
-        #[arg(long, allow_negative_numbers = true)]
-        voltage: Option<f64>,
+        #[command(flatten)]
+        a: analysis::Size,
         #[command(flatten)]
         p: ParamsSel,
         #[command(flatten)]
         out: OutputSel,
     },
+}
+
+impl Analyze {
+    /// The analysis, its parameter selection and its output selection.
+    pub fn parts(&self) -> (Analysis, &ParamsSel, &OutputSel) {
+        match self {
+            Analyze::FillLimit { a, p, out } => (Analysis::FillLimit(a.clone()), p, out),
+            Analyze::Force { a, p, out } => (Analysis::Force(a.clone()), p, out),
+            Analyze::VentTime { a, p, out } => (Analysis::VentTime(a.clone()), p, out),
+            Analyze::Efficiency { a, p, out } => (Analysis::Efficiency(a.clone()), p, out),
+            Analyze::Cabs { a, p, out } => (Analysis::Cabs(a.clone()), p, out),
+            Analyze::Size { a, p, out } => (Analysis::Size(a.clone()), p, out),
+        }
+    }
 }
 
 /// `vbs simulate`.

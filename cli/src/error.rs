@@ -1,9 +1,11 @@
 //! The command line's error: what went wrong, and whether it was the input (exit 2) or the
 //! work (exit 1).
 
-use crate::plot::PlotError;
+use vbs_figures::FigureError;
+use vbs_figures::plot::PlotError;
 use vbs_model::analysis::AnalysisError;
 use vbs_model::params::ParamError;
+use vbs_sweep::SweepError;
 
 /// An error to report on stderr.
 #[derive(Debug, thiserror::Error)]
@@ -49,5 +51,25 @@ impl From<AnalysisError> for CliError {
 impl From<PlotError> for CliError {
     fn from(e: PlotError) -> Self {
         CliError::Failed(e.to_string())
+    }
+}
+
+impl From<FigureError> for CliError {
+    fn from(e: FigureError) -> Self {
+        if e.is_bad_input() {
+            CliError::BadInput(e.to_string())
+        } else {
+            CliError::Failed(e.to_string())
+        }
+    }
+}
+
+impl From<SweepError> for CliError {
+    fn from(e: SweepError) -> Self {
+        if e.is_bad_input() {
+            CliError::BadInput(e.to_string())
+        } else {
+            CliError::Failed(e.to_string())
+        }
     }
 }

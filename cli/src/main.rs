@@ -5,13 +5,9 @@
 
 mod cli;
 mod commands;
-mod design;
 mod error;
-mod figures;
 mod out;
-mod plot;
 mod progress;
-mod sweep;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -24,7 +20,7 @@ fn main() -> ExitCode {
         cli::Command::Figures(f) => commands::figures::run(&f),
         cli::Command::Params(p) => commands::params::run(&p),
         cli::Command::Fit(f) => commands::fit::run(&f),
-        cli::Command::Sweep(s) => sweep::run(&s),
+        cli::Command::Sweep(s) => commands::sweep::run(&s),
     };
     match outcome {
         Ok(()) | Err(error::CliError::Closed) => ExitCode::SUCCESS,

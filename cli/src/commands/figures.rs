@@ -3,10 +3,10 @@
 use crate::cli::FiguresArgs;
 use crate::commands::load_params;
 use crate::error::CliError;
-use crate::figures::{ALL, Ctx, vehicle};
 use crate::out::outln;
-use crate::plot;
 use std::time::Instant;
+use vbs_figures::plot;
+use vbs_figures::thesis::{ALL, Ctx, vehicle};
 
 /// Run it.
 pub fn run(args: &FiguresArgs) -> Result<(), CliError> {

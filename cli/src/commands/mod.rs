@@ -5,6 +5,7 @@ pub mod figures;
 pub mod fit;
 pub mod params;
 pub mod simulate;
+pub mod sweep;
 
 use crate::cli::ParamsSel;
 use crate::error::CliError;
@@ -40,4 +41,15 @@ pub fn print_result<T: serde::Serialize>(value: &T, json: bool) -> Result<(), Cl
         }
     }
     Ok(())
+}
+
+/// `--plot PATH` could not be drawn: a bad name is the user's (exit 2), the rest the work's.
+pub fn plot_error(path: &std::path::Path, e: vbs_figures::plot::PlotError) -> CliError {
+    use vbs_figures::plot::PlotError;
+    match e {
+        PlotError::Extension { .. } | PlotError::Io { .. } => {
+            CliError::BadInput(format!("--plot {}: {e}", path.display()))
+        }
+        other => CliError::Failed(format!("--plot {}: {other}", path.display())),
+    }
 }

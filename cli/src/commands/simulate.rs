@@ -6,7 +6,6 @@ use crate::commands::load_params;
 use crate::error::CliError;
 use crate::out::outln;
 use crate::progress::Progress;
-use serde::Serialize;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -16,59 +15,12 @@ use vbs_model::maneuver::{self, Inputs, Q, RunResult, Sample, THETA, U, Vehicle,
 use vbs_model::ode::{Options, RTOL_RANGE};
 use vbs_model::params::{Params, Topology};
 use vbs_model::scenario::Scenario;
+use vbs_sweep::scenario::report;
 use vbs_telemetry::output_map::pwm;
 use vbs_telemetry::{
     Attitude, Command, Depth, Event, FileMetadata, InitialState, Level, LogWriter,
     META_INITIAL_STATE, META_PARAMS_TOML, META_SCENARIO_TOML, Pump, Topic,
 };
-
-/// The JSON of docs/interfaces.md §3.2 (its final state, energy and events are also
-/// `vbs sweep`'s scenario outputs).
-#[derive(Debug, Serialize)]
-pub(crate) struct Report {
-    scenario: String,
-    #[serde(rename = "final")]
-    pub(crate) final_: Final,
-    pub(crate) energy_j: f64,
-    pub(crate) events: Vec<EventJson>,
-    solver: Solver,
-    output: Option<String>,
-}
-
-#[derive(Debug, Serialize)]
-pub(crate) struct Final {
-    t_s: f64,
-    pub(crate) depth_m: f64,
-    pub(crate) pitch_deg: f64,
-    pub(crate) fill_fore: f64,
-    pub(crate) fill_aft: f64,
-    pub(crate) heave_velocity_m_s: f64,
-    x_m: f64,
-    u_m_s: f64,
-    w_m_s: f64,
-    q_rad_s: f64,
-}
-
-#[derive(Debug, Serialize)]
-pub(crate) struct EventJson {
-    pub(crate) t_s: f64,
-    pub(crate) kind: &'static str,
-    pub(crate) tank: Option<&'static str>,
-    level: &'static str,
-}
-
-#[derive(Debug, Serialize)]
-struct Solver {
-    name: &'static str,
-    rtol: f64,
-    steps: u64,
-    rejected_steps: u64,
-    rhs_evaluations: u64,
-    jacobians: u64,
-    wall_time_s: f64,
-    /// The outputs derived at the samples, after the integration (0 without `--out`).
-    output_time_s: f64,
-}
 
 /// Where the output goes, by extension.
 enum Sink {
@@ -240,51 +192,6 @@ fn load_scenario(args: &SimulateArgs) -> Result<(Params, Scenario), CliError> {
     let s = Scenario::parse(&text, &path.display().to_string(), &params)
         .map_err(|e| CliError::BadInput(e.to_string()))?;
     Ok((params, s))
-}
-
-pub(crate) fn report(s: &Scenario, r: &RunResult, rtol: f64, output: Option<String>) -> Report {
-    let y = &r.last.y;
-    Report {
-        scenario: s.name.clone(),
-        final_: Final {
-            t_s: r.last.t,
-            depth_m: y[Z],
-            pitch_deg: y[THETA].to_degrees(),
-            fill_fore: r.last.out.fill[0],
-            fill_aft: r.last.out.fill[1],
-            heave_velocity_m_s: r.last.out.heave_velocity,
-            x_m: y[X],
-            u_m_s: y[U],
-            w_m_s: y[W],
-            q_rad_s: y[Q],
-        },
-        energy_j: r.last.out.energy,
-        events: r
-            .events
-            .iter()
-            .map(|e| EventJson {
-                t_s: e.t,
-                kind: e.kind.name(),
-                tank: e.tank.map(|t| t.name()),
-                level: if e.kind.is_warning() {
-                    "warning"
-                } else {
-                    "info"
-                },
-            })
-            .collect(),
-        solver: Solver {
-            name: "Rodas5P (Rosenbrock-Wanner, order 5, stiffly accurate, dense output, state events)",
-            rtol,
-            steps: r.stats.steps,
-            rejected_steps: r.stats.rejected,
-            rhs_evaluations: r.stats.rhs_evaluations,
-            jacobians: r.stats.jacobians,
-            wall_time_s: r.wall_time_s,
-            output_time_s: r.output_time_s,
-        },
-        output,
-    }
 }
 
 const CSV_COLUMNS: [&str; 29] = [

@@ -1,8 +1,8 @@
 //! The sweep's rows as CSV (streamed: each batch is written and flushed as it completes), and
 //! the summary of a random design's outputs.
 
-use super::case::{Cell, Row};
-use super::design::number;
+use crate::case::{Cell, Row};
+use crate::value::number;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::Write;

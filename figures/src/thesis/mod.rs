@@ -2,13 +2,12 @@
 //! renders to PNG, SVG and CSV. Builders compute with `vbs-model` and nothing else.
 
 pub mod actuator;
-pub mod analysis_plots;
 pub mod cabs;
 pub mod pool;
 pub mod sizing;
 pub mod vehicle;
 
-use crate::error::CliError;
+use crate::FigureError;
 use crate::plot::Figure;
 use vbs_model::actuator::Actuator;
 use vbs_model::params::Params;
@@ -48,7 +47,7 @@ pub struct Spec {
     /// The file stem.
     pub name: &'static str,
     /// Builds it.
-    pub build: fn(&Ctx) -> Result<Figure, CliError>,
+    pub build: fn(&Ctx) -> Result<Figure, FigureError>,
 }
 
 /// Every figure this model can make, in the thesis' order.

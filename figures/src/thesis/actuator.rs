@@ -1,7 +1,7 @@
 //! Figures 2–7: one actuator (thesis §3).
 
 use super::{Ctx, VOLTAGES};
-use crate::error::CliError;
+use crate::FigureError;
 use crate::plot::{Dash, Figure, Legend, Panel, Series};
 use vbs_model::analysis::{efficiency, force, linspace, logspace, vent};
 
@@ -15,7 +15,7 @@ fn bar(p: f64) -> f64 {
 /// Fig. 2: maximum bidirectional force per litre of tank against the design depth limit, for
 /// tank pressure limits 5–25 bar in 4 bar steps (the pressure-limited case: Fmax/Vt holds for
 /// any tank volume).
-pub fn fig02(ctx: &Ctx) -> Result<Figure, CliError> {
+pub fn fig02(ctx: &Ctx) -> Result<Figure, FigureError> {
     let z = linspace(0.0, 100.0, 401);
     let mut panel = Panel::new(
         "Fmax = ρ g Vt (1 − Pg0/Pg,f) / 2, Pg0 = σ (Patm + ρ g Zmax)",
@@ -45,7 +45,7 @@ pub fn fig02(ctx: &Ctx) -> Result<Figure, CliError> {
 
 /// Fig. 3: stall fill-fraction limit (eq. 14) against depth for 12–28 V, at the three
 /// precharges 2.7 / 4.4 / 7.6 bar (design depths 15 / 30 / 60 m).
-pub fn fig03(ctx: &Ctx) -> Result<Figure, CliError> {
+pub fn fig03(ctx: &Ctx) -> Result<Figure, FigureError> {
     let delta_ml = ctx.act.pump_displacement * 1e6;
     let mut fig = Figure::new(
         "fig03_fill_limit_vs_depth",
@@ -78,7 +78,7 @@ pub fn fig03(ctx: &Ctx) -> Result<Figure, CliError> {
 /// Fig. 4: fill fraction against the pump torque normalised by the motor stall torque
 /// `Ke E / R`, for 12–28 V at 4.4 and 7.6 bar (surface, ω = 0): each curve ends at 1, the
 /// stall, where h = h_lim.
-pub fn fig04(ctx: &Ctx) -> Result<Figure, CliError> {
+pub fn fig04(ctx: &Ctx) -> Result<Figure, FigureError> {
     let mut fig = Figure::new(
         "fig04_fill_vs_torque",
         "Fig. 4: fill fraction against normalised pump torque",
@@ -115,7 +115,7 @@ pub fn fig04(ctx: &Ctx) -> Result<Figure, CliError> {
 
 /// Fig. 5: venting from h = 0.8 to empty at 4.4 bar (design depth 30 m), at the surface, for
 /// vent area ratios 5e-5 … 3e-4 in steps of 5e-5; (b) the venting time against the ratio.
-pub fn fig05(ctx: &Ctx) -> Result<Figure, CliError> {
+pub fn fig05(ctx: &Ctx) -> Result<Figure, FigureError> {
     let a = ctx.precharged_for(30.0);
     let mut curves = Panel::new(
         format!(
@@ -156,7 +156,7 @@ pub fn fig05(ctx: &Ctx) -> Result<Figure, CliError> {
 
 /// Fig. 6: instantaneous efficiency (eq. 15) along a fill from empty at constant voltage,
 /// 12–28 V, baseline displacement, 4.4 bar.
-pub fn fig06(ctx: &Ctx) -> Result<Figure, CliError> {
+pub fn fig06(ctx: &Ctx) -> Result<Figure, FigureError> {
     let a = ctx.precharged_for(30.0);
     let mut panel = Panel::new(
         format!(
@@ -183,7 +183,7 @@ pub fn fig06(ctx: &Ctx) -> Result<Figure, CliError> {
 
 /// Fig. 7: average efficiency (eq. 16) against pump displacement 0.005–0.7 ml/rev for
 /// 12–28 V: (a) over the whole fill 0 … h_end, (b) over fills 0.4–0.8 (where reachable).
-pub fn fig07(ctx: &Ctx) -> Result<Figure, CliError> {
+pub fn fig07(ctx: &Ctx) -> Result<Figure, FigureError> {
     let a = ctx.precharged_for(30.0);
     let deltas = logspace(0.005e-6, 0.7e-6, 36);
     let x_ml: Vec<f64> = deltas.iter().map(|d| d * 1e6).collect();

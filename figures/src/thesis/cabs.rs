@@ -1,7 +1,7 @@
 //! Figures 8–9: against a consumable compressed-air buoyancy system (thesis §4).
 
 use super::Ctx;
-use crate::error::CliError;
+use crate::FigureError;
 use crate::plot::{Dash, Figure, Legend, Panel, Series};
 use vbs_model::analysis::cabs::{CabsInput, LIPO_ENERGY_DENSITY, R_AIR, T_AIR, compare};
 use vbs_model::analysis::linspace;
@@ -24,7 +24,7 @@ fn input(ctx: &Ctx, depth: f64, fill: f64, p_cabs: f64, beta: f64) -> CabsInput 
 /// Fig. 8: ideal energy per cycle per m³ of water against the VBS fill-fraction limit H, at
 /// cycle depths 15, 30 and 60 m: the VBS's isothermal work (and its gauge-based figure,
 /// which meets the CABS as H → 0) against the CABS's `(Pg0 − Patm) Vw,max`.
-pub fn fig08(ctx: &Ctx) -> Result<Figure, CliError> {
+pub fn fig08(ctx: &Ctx) -> Result<Figure, FigureError> {
     let env = &ctx.params.environment;
     let fills = linspace(0.01, 0.95, 95);
     let mut panel = Panel::new(
@@ -72,7 +72,7 @@ pub fn fig08(ctx: &Ctx) -> Result<Figure, CliError> {
 /// Fig. 9: energy storage volume for N = 20 cycles per m³ of water against the design depth:
 /// (a) CABS at 207, 300 and 350 bar against a VBS with H = 0.8 at average efficiencies 15–72 %;
 /// (b) the break-even efficiency (equal volumes) for H = 0.8 and 0.9.
-pub fn fig09(ctx: &Ctx) -> Result<Figure, CliError> {
+pub fn fig09(ctx: &Ctx) -> Result<Figure, FigureError> {
     let env = &ctx.params.environment;
     let depths = linspace(1.0, 100.0, 100);
     let pressures = [207e5, 300e5, 350e5];

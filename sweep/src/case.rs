@@ -2,16 +2,15 @@
 //! overrides), its flags, and the run: `vbs analyze`'s own evaluation or `vbs simulate`'s
 //! integration and final state. A case that cannot run is a row with the reason.
 
-use super::design::{Target, Value, number};
-use super::spec::{Run, ScenarioRef, Spec};
-use super::{SCENARIO_OUTPUTS, TRACE_OUTPUTS};
-use crate::cli::Analyze;
-use crate::commands::{analyze, simulate};
-use clap::{CommandFactory, Parser};
-use vbs_model::maneuver::{self, Sample, THETA, Vehicle, Z};
+use crate::analysis;
+use crate::design::Target;
+use crate::one_line;
+use crate::scenario::{self, ScenarioRef};
+use crate::spec::{Run, Spec};
+use crate::value::{Value, number, texts};
+use vbs_model::maneuver::{self, Vehicle};
 use vbs_model::ode::{Options, RTOL_RANGE};
 use vbs_model::params::Params;
-use vbs_model::scenario::Scenario;
 
 /// A cell of a row.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,64 +38,6 @@ pub struct Row {
     /// Wall time of the scenario's integration alone [s] (`solver.wall_time_s`; 0 for an
     /// analysis).
     pub integration_s: f64,
-}
-
-/// `vbs analyze` parsed alone (the subcommand and its flags), as the sweep hands it its args.
-#[derive(Debug, Parser)]
-#[command(name = "analyze", no_binary_name = false)]
-struct AnalyzeLine {
-    #[command(subcommand)]
-    a: Analyze,
-}
-
-/// Flags of `vbs analyze` that are not the analysis' own.
-const NOT_ARGS: [&str; 5] = ["params", "set", "json", "plot", "help"];
-
-/// The long names of analysis `name`'s own flags.
-pub fn analysis_flags(name: &str) -> Vec<String> {
-    let cmd = AnalyzeLine::command();
-    cmd.find_subcommand(name)
-        .map(|s| {
-            s.get_arguments()
-                .filter_map(|a| a.get_long())
-                .filter(|l| !NOT_ARGS.contains(l))
-                .map(str::to_string)
-                .collect()
-        })
-        .unwrap_or_default()
-}
-
-/// Analysis `name` with flags `args`, exactly as `vbs analyze NAME --FLAG=VALUE …` parses it
-/// (defaults, ranges of integer flags, required flags and conflicts).
-pub fn parse_analysis(name: &str, args: &[(String, Value)]) -> Result<Analyze, String> {
-    let mut argv = vec!["analyze".to_string(), name.to_string()];
-    argv.extend(args.iter().map(|(f, v)| format!("--{f}={}", v.text())));
-    AnalyzeLine::try_parse_from(argv)
-        .map(|l| l.a)
-        .map_err(|e| one_line(&e.to_string()))
-}
-
-/// A message on one line (clap's errors span several, with usage).
-fn one_line(s: &str) -> String {
-    s.lines()
-        .map(str::trim)
-        .filter(|l| {
-            !l.is_empty() && !l.starts_with("Usage:") && !l.starts_with("For more information")
-        })
-        .map(|l| l.strip_prefix("error: ").unwrap_or(l))
-        .collect::<Vec<_>>()
-        .join("; ")
-}
-
-/// The scenario on parameter set `params`, as `vbs simulate --scenario` loads it.
-pub fn scenario(s: &ScenarioRef, params: &Params) -> Result<Scenario, String> {
-    match s {
-        ScenarioRef::Named(name) => Scenario::named(params, name)
-            .map_err(|e| format!("scenario {name}: {e} (or give a scenario file FILE.toml)")),
-        ScenarioRef::File { name, text } => {
-            Scenario::parse(text, name, params).map_err(|e| e.to_string())
-        }
-    }
 }
 
 impl Spec {
@@ -133,8 +74,8 @@ impl Spec {
         params.validate().map_err(|e| e.to_string())?;
         match &self.run {
             Run::Analysis(name) => {
-                let a = parse_analysis(name, &args)?;
-                let done = analyze::evaluate(&a, &params).map_err(|e| e.to_string())?;
+                let a = analysis::parse(name, &texts(&args))?;
+                let done = analysis::evaluate(&a, &params).map_err(|e| e.to_string())?;
                 let cells = self
                     .outputs
                     .iter()
@@ -174,7 +115,7 @@ impl Spec {
                 RTOL_RANGE.end()
             ));
         }
-        let mut scenario = scenario(s, params)?;
+        let mut scenario = scenario::load(s, params)?;
         if let Some(d) = flag("duration")? {
             scenario = scenario.with_duration(d).map_err(|e| e.to_string())?;
         }
@@ -188,7 +129,7 @@ impl Spec {
             |_| {},
         )
         .map_err(|e| format!("scenario {}: {e}", scenario.name))?;
-        let report = simulate::report(&scenario, &result, rtol, None);
+        let report = scenario::report(&scenario, &result, rtol, None);
         let f = &report.final_;
         let events = report
             .events
@@ -211,7 +152,7 @@ impl Spec {
         .map(Cell::Num)
         .chain([Cell::Text(events)])
         .collect();
-        debug_assert_eq!(out.len(), SCENARIO_OUTPUTS.len());
+        debug_assert_eq!(out.len(), scenario::OUTPUTS.len());
         if let Some(t) = &self.trace {
             for o in &t.outputs {
                 for (k, tk) in t.times().into_iter().enumerate() {
@@ -219,23 +160,10 @@ impl Spec {
                         .samples
                         .get(k)
                         .filter(|s| (s.t - tk).abs() <= 1e-9 * tk.max(1.0));
-                    out.push(s.map_or(Cell::Empty, |s| Cell::Num(traced(o, s))));
+                    out.push(s.map_or(Cell::Empty, |s| Cell::Num(scenario::traced(o, s))));
                 }
             }
         }
         Ok((out, result.wall_time_s))
-    }
-}
-
-/// Output `name` (one of [`TRACE_OUTPUTS`]) of a sample, as `vbs simulate`'s CSV has it.
-fn traced(name: &str, s: &Sample) -> f64 {
-    debug_assert!(TRACE_OUTPUTS.contains(&name));
-    match name {
-        "depth_m" => s.y[Z],
-        "pitch_deg" => s.y[THETA].to_degrees(),
-        "fill_fore" => s.out.fill[0],
-        "fill_aft" => s.out.fill[1],
-        "heave_velocity_m_s" => s.out.heave_velocity,
-        _ => s.out.energy,
     }
 }

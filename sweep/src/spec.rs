@@ -3,23 +3,15 @@
 //! time. Everything a case needs is read and checked here, once: a bad spec is exit 2 naming
 //! the problem before any case runs.
 
-use super::design::{Design, Key, Target, Value};
-use super::{SCENARIO_OUTPUTS, TRACE_OUTPUTS, analysis_columns};
-use crate::error::CliError;
+use crate::analysis::{self, ANALYSES};
+use crate::design::{Design, Key, Target};
+use crate::error::{SweepError, bad};
+use crate::scenario::{self, ScenarioRef, TRACE_OUTPUTS};
+use crate::value::{Value, texts, value_of};
 use std::path::{Path, PathBuf};
 use vbs_model::ode::RTOL_RANGE;
 use vbs_model::params::{BuiltIn, ParamError, Params};
 use vbs_model::scenario::Scenario;
-
-/// The analyses a sweep can run, by their `vbs analyze` subcommand names.
-pub const ANALYSES: [&str; 6] = [
-    "fill-limit",
-    "efficiency",
-    "force",
-    "vent-time",
-    "cabs",
-    "size",
-];
 
 /// The flags of `vbs simulate` a scenario sweep takes in `args`.
 const SCENARIO_FLAGS: [&str; 2] = ["duration", "rtol"];
@@ -31,20 +23,6 @@ pub enum Run {
     Analysis(&'static str),
     /// `scenario:NAME` (a scenario of the params) or `scenario:FILE.toml`.
     Scenario(ScenarioRef),
-}
-
-/// The scenario of a scenario sweep.
-#[derive(Debug, Clone)]
-pub enum ScenarioRef {
-    /// A `[scenario.NAME]` of the parameter set.
-    Named(String),
-    /// A scenario file, read once: its path (as named in messages) and text.
-    File {
-        /// The path, as `vbs simulate` would name it.
-        name: String,
-        /// Its text.
-        text: String,
-    },
 }
 
 /// A scenario's outputs sampled over time: extra columns `OUTPUT@T`.
@@ -95,23 +73,9 @@ pub struct Spec {
     pub outputs: Vec<String>,
 }
 
-fn bad(spec: &Path, what: impl std::fmt::Display) -> CliError {
-    CliError::BadInput(format!("{}: {what}", spec.display()))
-}
-
-/// A TOML value as a swept or flag value: a number or a string.
-pub fn value_of(v: &toml::Value) -> Option<Value> {
-    match v {
-        toml::Value::Float(x) => Some(Value::Num(*x)),
-        toml::Value::Integer(i) => Some(Value::Int(*i)),
-        toml::Value::String(s) => Some(Value::Text(s.clone())),
-        _ => None,
-    }
-}
-
 impl Spec {
     /// Read and check the spec at `path`; `warn`: say on stderr what is overridden.
-    pub fn load(path: &Path, warn: bool) -> Result<Spec, CliError> {
+    pub fn load(path: &Path, warn: bool) -> Result<Spec, SweepError> {
         let text =
             std::fs::read_to_string(path).map_err(|e| bad(path, format!("cannot read it: {e}")))?;
         let doc: toml::Table = text.parse().map_err(|e: toml::de::Error| {
@@ -236,12 +200,12 @@ impl Spec {
         };
         spec.check_run(path)?;
         spec.outputs = match &spec.run {
-            Run::Analysis(name) => analysis_columns(name)
+            Run::Analysis(name) => analysis::columns(name)
                 .iter()
                 .map(|c| c.to_string())
                 .collect(),
             Run::Scenario(_) => {
-                let mut c: Vec<String> = SCENARIO_OUTPUTS.iter().map(|c| c.to_string()).collect();
+                let mut c: Vec<String> = scenario::OUTPUTS.iter().map(|c| c.to_string()).collect();
                 if let Some(t) = &spec.trace {
                     c.extend(t.columns());
                 }
@@ -260,7 +224,7 @@ impl Spec {
     /// What can be checked of the run before any case: an analysis' required flags and
     /// conflicts (with the swept flags present); a scenario that loads on the base set; the
     /// trace fits the scenario's duration.
-    fn check_run(&mut self, path: &Path) -> Result<(), CliError> {
+    fn check_run(&mut self, path: &Path) -> Result<(), SweepError> {
         let swept: Vec<String> = self
             .design
             .keys()
@@ -278,7 +242,7 @@ impl Spec {
                     args.retain(|(g, _)| *g != f);
                     args.push((f, Value::Int(1)));
                 }
-                super::case::parse_analysis(name, &args).map_err(|e| {
+                analysis::parse(name, &texts(&args)).map_err(|e| {
                     bad(
                         path,
                         format!("run = \"analyze:{name}\" with these args: {e}"),
@@ -300,7 +264,7 @@ impl Spec {
                 }
             }
             Run::Scenario(s) => {
-                let scenario = super::case::scenario(s, &self.base).map_err(|e| {
+                let scenario = scenario::load(s, &self.base).map_err(|e| {
                     bad(
                         path,
                         format!("the scenario on the spec's own parameter set: {e}"),
@@ -347,7 +311,7 @@ impl Spec {
 }
 
 /// `run = "…"` → what runs, and the params file a scenario file names (relative to it).
-fn parse_run(path: &Path, dir: &Path, run: &str) -> Result<(Run, Option<PathBuf>), CliError> {
+fn parse_run(path: &Path, dir: &Path, run: &str) -> Result<(Run, Option<PathBuf>), SweepError> {
     let allowed = || {
         format!(
             "allowed: scenario:NAME, scenario:FILE.toml, analyze:{}",
@@ -393,13 +357,13 @@ fn parse_run(path: &Path, dir: &Path, run: &str) -> Result<(Run, Option<PathBuf>
 /// The flags `args` may hold for this run, by long name.
 fn allowed_flags(run: &Run) -> Vec<String> {
     match run {
-        Run::Analysis(name) => super::case::analysis_flags(name),
+        Run::Analysis(name) => analysis::flags(name),
         Run::Scenario(_) => SCENARIO_FLAGS.iter().map(|s| s.to_string()).collect(),
     }
 }
 
 /// `args.NAME` (or an `args` key): the flag's long name, `depth_limit` and `depth-limit` alike.
-fn flag_name(path: &Path, run: &Run, flags: &[String], name: &str) -> Result<String, CliError> {
+fn flag_name(path: &Path, run: &Run, flags: &[String], name: &str) -> Result<String, SweepError> {
     let flag = name.replace('_', "-");
     if flags.contains(&flag) {
         return Ok(flag);
@@ -428,7 +392,7 @@ fn check_key(
     run: &Run,
     flags: &[String],
     key: &mut Key,
-) -> Result<(), CliError> {
+) -> Result<(), SweepError> {
     if let Some(name) = key.written.strip_prefix("args.") {
         key.target = Target::Arg(flag_name(path, run, flags, name)?);
         return Ok(());
@@ -444,7 +408,7 @@ fn check_key(
     }
 }
 
-fn parse_trace(path: &Path, run: &Run, t: &toml::Value) -> Result<Trace, CliError> {
+fn parse_trace(path: &Path, run: &Run, t: &toml::Value) -> Result<Trace, SweepError> {
     if !matches!(run, Run::Scenario(_)) {
         return Err(bad(
             path,
@@ -462,7 +426,7 @@ fn parse_trace(path: &Path, run: &Run, t: &toml::Value) -> Result<Trace, CliErro
             ));
         }
     }
-    let num = |k: &str| -> Result<Option<f64>, CliError> {
+    let num = |k: &str| -> Result<Option<f64>, SweepError> {
         match t.get(k).map(|v| value_of(v).and_then(|v| v.as_f64())) {
             None => Ok(None),
             Some(Some(x)) if x.is_finite() && x > 0.0 => Ok(Some(x)),

@@ -4,7 +4,7 @@
 //! neutral at depth, ending afloat. Beside Fig. 14, with the free surface drawn.
 
 use super::Ctx;
-use crate::error::CliError;
+use crate::FigureError;
 use crate::plot::{Dash, Figure, Legend, Panel, Series};
 use vbs_model::maneuver::{self, THETA, Vehicle, Z};
 use vbs_model::ode::Options;
@@ -19,25 +19,25 @@ const MANEUVERS: [(&str, &str, usize, usize); 2] = [
 
 /// The parameter set the maneuvers come from: the figures' own when it has them, else the
 /// built-in demo platform (the notional vehicle has no pool maneuvers).
-fn params(ctx: &Ctx) -> Result<Params, CliError> {
+fn params(ctx: &Ctx) -> Result<Params, FigureError> {
     let has = |p: &Params| MANEUVERS.iter().all(|m| p.scenarios.contains_key(m.0));
     if has(&ctx.params) {
         return Ok(ctx.params.clone());
     }
-    let p = Params::demo_platform().map_err(|e| CliError::Failed(e.to_string()))?;
+    let p = Params::demo_platform().map_err(|e| FigureError::Failed(e.to_string()))?;
     if has(&p) {
         Ok(p)
     } else {
-        Err(CliError::Failed(
+        Err(FigureError::Failed(
             "the built-in demo platform lacks its pool maneuvers".into(),
         ))
     }
 }
 
 /// The figure: (a) depth with the surface, (b) pitch, (c) tank water, (d) pump current.
-pub fn fig18(ctx: &Ctx) -> Result<Figure, CliError> {
+pub fn fig18(ctx: &Ctx) -> Result<Figure, FigureError> {
     let p = params(ctx)?;
-    let vehicle = Vehicle::from_params(&p).map_err(|e| CliError::BadInput(e.to_string()))?;
+    let vehicle = Vehicle::from_params(&p).map_err(|e| FigureError::BadInput(e.to_string()))?;
     let ml = 1e6 * vehicle.act.tank_volume;
     let mut depth = Panel::new(
         "(a) Depth of the CB (the water surface at 0)",
@@ -65,7 +65,7 @@ pub fn fig18(ctx: &Ctx) -> Result<Figure, CliError> {
     .legend(Legend::UpperRight);
     let mut t_end = 0.0f64;
     for (name, label, c, light) in MANEUVERS {
-        let s = Scenario::named(&p, name).map_err(|e| CliError::BadInput(e.to_string()))?;
+        let s = Scenario::named(&p, name).map_err(|e| FigureError::BadInput(e.to_string()))?;
         let r = maneuver::run(
             vehicle.clone(),
             &s.plan,
@@ -73,7 +73,7 @@ pub fn fig18(ctx: &Ctx) -> Result<Figure, CliError> {
             Some(0.02),
             |_| {},
         )
-        .map_err(|e| CliError::Failed(format!("pool maneuver {name}: {e}")))?;
+        .map_err(|e| FigureError::Failed(format!("pool maneuver {name}: {e}")))?;
         let t: Vec<f64> = r.samples.iter().map(|s| s.t).collect();
         t_end = t_end.max(r.last.t);
         let col =

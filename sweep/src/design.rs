@@ -6,49 +6,13 @@
 //! mixed-radix counting, the random design by a ChaCha8 generator seeded with `seed` on stream
 //! `i`.
 
-use crate::error::CliError;
+use crate::error::{SweepError, bad};
+use crate::value::{Value, value_of};
 use nalgebra::{DMatrix, DVector};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, StandardNormal, StandardUniform};
 use std::path::Path;
-
-/// A swept value or a flag's value.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Value {
-    /// A number.
-    Num(f64),
-    /// A whole number, as written (an integer flag such as `--curve-points`).
-    Int(i64),
-    /// Text (e.g. `actuator.topology`'s `shared_pump`).
-    Text(String),
-}
-
-impl Value {
-    /// As written in the CSV and handed to `--set`/a flag: a number in the shortest form that
-    /// reads back to the same bits (as the JSON of `vbs` prints it).
-    pub fn text(&self) -> String {
-        match self {
-            Value::Num(x) => number(*x),
-            Value::Int(i) => i.to_string(),
-            Value::Text(s) => s.clone(),
-        }
-    }
-
-    /// As a number, if it is one.
-    pub fn as_f64(&self) -> Option<f64> {
-        match self {
-            Value::Num(x) => Some(*x),
-            Value::Int(i) => Some(*i as f64),
-            Value::Text(_) => None,
-        }
-    }
-}
-
-/// `x` in the shortest decimal form that reads back to the same bits; empty if not finite.
-pub fn number(x: f64) -> String {
-    serde_json::Number::from_f64(x).map_or_else(String::new, |n| n.to_string())
-}
 
 /// What a swept key sets.
 #[derive(Debug, Clone, PartialEq)]
@@ -112,10 +76,6 @@ pub enum Design {
     },
 }
 
-fn bad(spec: &Path, what: impl std::fmt::Display) -> CliError {
-    CliError::BadInput(format!("{}: {what}", spec.display()))
-}
-
 /// The leaves of a design table in the order written: a table whose keys are a value's
 /// (`from`/`to`/`steps`/`log`, `normal`/`uniform`) is a leaf, any other table a dotted key
 /// written unquoted (`actuator.initial_fill = …` without quotes nests in TOML).
@@ -175,8 +135,8 @@ fn ordered(
     out.into_iter().map(|(_, k, v)| (k, v)).collect()
 }
 
-fn finite(spec: &Path, what: &str, v: Option<&toml::Value>) -> Result<f64, CliError> {
-    match v.and_then(super::spec::value_of).and_then(|v| v.as_f64()) {
+fn finite(spec: &Path, what: &str, v: Option<&toml::Value>) -> Result<f64, SweepError> {
+    match v.and_then(value_of).and_then(|v| v.as_f64()) {
         Some(x) if x.is_finite() => Ok(x),
         _ => Err(bad(spec, format!("{what}: must be a finite number"))),
     }
@@ -189,7 +149,7 @@ impl Design {
         dir: &Path,
         text: &str,
         doc: &toml::Table,
-    ) -> Result<Design, CliError> {
+    ) -> Result<Design, SweepError> {
         match (doc.get("grid"), doc.get("random")) {
             (Some(_), Some(_)) => Err(bad(path, "both [grid] and [random]: give one design")),
             (None, None) => Err(bad(path, "no design: give a [grid] or a [random] table")),
@@ -199,7 +159,7 @@ impl Design {
         }
     }
 
-    fn grid(path: &Path, text: &str, doc: &toml::Table) -> Result<Design, CliError> {
+    fn grid(path: &Path, text: &str, doc: &toml::Table) -> Result<Design, SweepError> {
         let is_range = |t: &toml::Table| {
             t.keys()
                 .all(|k| ["from", "to", "steps", "log"].contains(&k.as_str()))
@@ -210,7 +170,7 @@ impl Design {
             let values = match &v {
                 toml::Value::Array(a) => a
                     .iter()
-                    .map(|x| super::spec::value_of(x).filter(finite))
+                    .map(|x| value_of(x).filter(finite))
                     .collect::<Option<Vec<_>>>()
                     .ok_or_else(|| {
                         bad(
@@ -248,7 +208,12 @@ impl Design {
         Ok(Design::Grid(axes))
     }
 
-    fn random(path: &Path, dir: &Path, text: &str, doc: &toml::Table) -> Result<Design, CliError> {
+    fn random(
+        path: &Path,
+        dir: &Path,
+        text: &str,
+        doc: &toml::Table,
+    ) -> Result<Design, SweepError> {
         let is_dist = |t: &toml::Table| {
             t.keys()
                 .all(|k| ["normal", "uniform"].contains(&k.as_str()))
@@ -379,6 +344,11 @@ impl Design {
         }
     }
 
+    /// Whether there are no cases (a design as loaded always has some).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
     /// Whether this is a random design.
     pub fn is_random(&self) -> bool {
         matches!(self, Design::Random { .. })
@@ -425,7 +395,7 @@ impl Design {
     }
 }
 
-fn pair(path: &Path, key: &str, what: &str, v: &toml::Value) -> Result<(f64, f64), CliError> {
+fn pair(path: &Path, key: &str, what: &str, v: &toml::Value) -> Result<(f64, f64), SweepError> {
     match v.as_array().map(Vec::as_slice) {
         Some([a, b]) => Ok((
             finite(path, &format!("[random] {key}: {what}[0]"), Some(a))?,
@@ -439,7 +409,7 @@ fn pair(path: &Path, key: &str, what: &str, v: &toml::Value) -> Result<(f64, f64
 }
 
 /// `{from, to, steps}` (evenly spaced, both ends included; `log = true`: geometrically).
-fn range(path: &Path, key: &str, t: &toml::Table) -> Result<Vec<Value>, CliError> {
+fn range(path: &Path, key: &str, t: &toml::Table) -> Result<Vec<Value>, SweepError> {
     let what = |f: &str| format!("[grid] {key}: {f}");
     let from = finite(path, &what("from"), t.get("from"))?;
     let to = finite(path, &what("to"), t.get("to"))?;
@@ -489,7 +459,7 @@ impl Mvn {
     /// The fitted values and covariance (`std_error`s and the correlation matrix) of the
     /// parameters of a `vbs fit --json` output, but those in `own` (drawn by their own
     /// distributions: the marginal of the rest is the sub-matrix).
-    fn from_fit(spec: &Path, file: &Path, own: &[&str]) -> Result<Mvn, CliError> {
+    fn from_fit(spec: &Path, file: &Path, own: &[&str]) -> Result<Mvn, SweepError> {
         let text = std::fs::read_to_string(file).map_err(|e| {
             bad(
                 spec,

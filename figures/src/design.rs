@@ -4,7 +4,7 @@
 //! Both the command (`commands::analyze`) and the figures (`figures::analysis_plots`) use this;
 //! it depends on neither.
 
-use crate::error::CliError;
+use crate::FigureError;
 use vbs_model::params::{Environment, Params, precharge_rule};
 
 /// The params with the precharge of eq. 3 at `depth_limit` and the given tank pressure limit.
@@ -16,16 +16,16 @@ pub fn force_params(
     depth_limit: f64,
     pressure_limit: f64,
     safety_factor: Option<f64>,
-) -> Result<Params, CliError> {
+) -> Result<Params, FigureError> {
     if !depth_limit.is_finite() || depth_limit < 0.0 {
-        return Err(CliError::BadInput(format!(
+        return Err(FigureError::BadInput(format!(
             "--depth-limit {depth_limit}: a design depth must be a finite number of metres (allowed: >= 0)"
         )));
     }
     let mut p = params.clone();
     p.actuator.pressure_limit = pressure_limit;
     p.with_depth_limit(depth_limit, safety_factor).map_err(|e| {
-        CliError::BadInput(format!(
+        FigureError::BadInput(format!(
             "--depth-limit {depth_limit} --pressure-limit {pressure_limit}: {e}"
         ))
     })
@@ -74,7 +74,7 @@ mod tests {
     #[test]
     fn a_bad_depth_limit_is_named() {
         let err = force_params(&notional(), -1.0, 25e5, Some(1.1)).unwrap_err();
-        assert_eq!(err.exit_code(), 2);
+        assert!(err.is_bad_input(), "{err}");
         assert!(err.to_string().contains("--depth-limit -1"), "{err}");
     }
 }

@@ -1,7 +1,7 @@
 //! Figure 14: the vehicle's step responses (thesis §7, docs/model.md §9).
 
 use super::Ctx;
-use crate::error::CliError;
+use crate::FigureError;
 use crate::plot::{Dash, Figure, Legend, Panel, Series};
 use vbs_model::maneuver::{self, THETA, Vehicle, Z};
 use vbs_model::ode::Options;
@@ -29,16 +29,16 @@ pub fn available(ctx: &Ctx) -> bool {
 
 /// Fig. 14: (a) pitch, (b) depth, (c) tank water volumes, (d) motor currents, for the three
 /// maneuvers of docs/model.md §9 from 5 m at the static pitch with both tanks at 0.4.
-pub fn fig14(ctx: &Ctx) -> Result<Figure, CliError> {
+pub fn fig14(ctx: &Ctx) -> Result<Figure, FigureError> {
     if !available(ctx) {
-        return Err(CliError::BadInput(format!(
+        return Err(FigureError::BadInput(format!(
             "Fig. 14 needs a vehicle ([hull], [vehicle]) and the scenarios {} in {}",
             BUILT_IN.join(", "),
             ctx.params.source
         )));
     }
     let vehicle =
-        Vehicle::from_params(&ctx.params).map_err(|e| CliError::BadInput(e.to_string()))?;
+        Vehicle::from_params(&ctx.params).map_err(|e| FigureError::BadInput(e.to_string()))?;
     let mut pitch = Panel::new("(a) Pitch", "Time [s]", "Pitch [deg]")
         .y_range(-100.0, 5.0)
         .legend(Legend::LowerRight);
@@ -59,7 +59,7 @@ pub fn fig14(ctx: &Ctx) -> Result<Figure, CliError> {
     .legend(Legend::UpperRight);
     for (k, name) in BUILT_IN.iter().enumerate() {
         let plan = Scenario::named(&ctx.params, name)
-            .map_err(|e| CliError::BadInput(e.to_string()))?
+            .map_err(|e| FigureError::BadInput(e.to_string()))?
             .plan;
         let r = maneuver::run(
             vehicle.clone(),
@@ -68,7 +68,7 @@ pub fn fig14(ctx: &Ctx) -> Result<Figure, CliError> {
             Some(0.05),
             |_| {},
         )
-        .map_err(|e| CliError::Failed(format!("Fig. 14, scenario {name}: {e}")))?;
+        .map_err(|e| FigureError::Failed(format!("Fig. 14, scenario {name}: {e}")))?;
         let t: Vec<f64> = r.samples.iter().map(|s| s.t).collect();
         let col =
             |f: &dyn Fn(&maneuver::Sample) -> f64| r.samples.iter().map(f).collect::<Vec<_>>();

@@ -1,14 +1,14 @@
 //! Figure 11: sizing the tank (thesis §5).
 
 use super::Ctx;
-use crate::error::CliError;
+use crate::FigureError;
 use crate::plot::{Figure, Legend, Panel, Series};
 use vbs_model::analysis::linspace;
 use vbs_model::analysis::size::{SizeInput, size};
 
 /// Fig. 11: for neutral volumes V0,NB of 0.1–0.5 L, (a) the maximum force and (b) the
 /// pressure ratio the tank must hold, against the tank volume, over `V0,NB < Vt < 2 V0,NB`.
-pub fn fig11(ctx: &Ctx) -> Result<Figure, CliError> {
+pub fn fig11(ctx: &Ctx) -> Result<Figure, FigureError> {
     let v = ctx.params.actuator.nominal_voltage;
     let mut force = Panel::new(
         "(a) Fmax = ρ g (Vt − V0,NB)",

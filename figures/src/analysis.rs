@@ -1,8 +1,8 @@
 //! The plots of `vbs analyze … --plot FILE`: the analysis' curve around the point asked for.
 //! Their curves depend on what is asked, so each legend goes where it hides the least.
 
+use crate::FigureError;
 use crate::design::{deepest_design_depth, force_params};
-use crate::error::CliError;
 use crate::plot::{Dash, Figure, Panel, Series};
 use vbs_model::actuator::Actuator;
 use vbs_model::analysis::cabs::{CabsInput, compare};
@@ -18,7 +18,7 @@ fn point(label: String, x: f64, y: f64) -> Series {
 }
 
 /// Eq. 14 against depth at the voltage asked for, with the point.
-pub fn fill_limit(act: &Actuator, voltage: f64, depth: f64) -> Result<Figure, CliError> {
+pub fn fill_limit(act: &Actuator, voltage: f64, depth: f64) -> Result<Figure, FigureError> {
     let z = linspace(0.0, (2.0 * depth).max(60.0), 241);
     let y = z
         .iter()
@@ -52,7 +52,7 @@ pub fn force(
     depth: f64,
     zmax: f64,
     plim: f64,
-) -> Result<Figure, CliError> {
+) -> Result<Figure, FigureError> {
     let sigma = params.actuator.safety_factor.unwrap_or(f64::NAN);
     let sweep_end = (2.0 * zmax).max(100.0);
     let deepest = deepest_design_depth(sigma, plim, &params.environment);
@@ -60,7 +60,7 @@ pub fn force(
     let (mut x, mut y) = (Vec::new(), Vec::new());
     for z in linspace(0.0, end, 201) {
         let p = force_params(params, z, plim, None).map_err(|e| {
-            CliError::Failed(format!("the force plot at a design depth of {z} m: {e}"))
+            FigureError::Failed(format!("the force plot at a design depth of {z} m: {e}"))
         })?;
         let f = force_analysis::max_force(&Actuator::from_params(&p), voltage, depth)?;
         x.push(z);
@@ -141,7 +141,7 @@ pub fn efficiency(act: &Actuator, voltage: f64, r: &Efficiency) -> Figure {
 }
 
 /// Storage volumes against the VBS efficiency, with the CABS's as a line and the break-even.
-pub fn cabs(env: &Environment, input: &CabsInput) -> Result<Figure, CliError> {
+pub fn cabs(env: &Environment, input: &CabsInput) -> Result<Figure, FigureError> {
     let betas = linspace(0.05, 1.0, 96);
     let mut vbs = Vec::new();
     let mut cabs = Vec::new();

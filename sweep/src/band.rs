@@ -1,12 +1,10 @@
 //! `vbs sweep --plot`: a random design's traced outputs over time, as the median and the
 //! 90 % band (5 % and 95 % quantiles at each sample time) of the cases that ran.
 
-use super::output::Spread;
-use super::spec::Trace;
-use crate::error::CliError;
-use crate::plot::{self, Dash, Figure, Panel, Series};
+use crate::output::Spread;
+use crate::spec::Trace;
 use std::collections::BTreeMap;
-use std::path::Path;
+use vbs_figures::plot::{Dash, Figure, Panel, Series};
 
 /// Axis label of each traced output.
 fn label(output: &str) -> &'static str {
@@ -31,22 +29,15 @@ fn deviation_unit(output: &str) -> (f64, &'static str) {
     }
 }
 
-/// Draw the band of each traced output to `path`.
-pub fn draw(
-    path: &Path,
-    spec_path: &Path,
+/// The band of each traced output: the figure `stem` of the sweep `name` (its spec's file
+/// name), from the summary of its `ok_cases` cases that ran.
+pub fn figure(
+    stem: &str,
+    name: &str,
     trace: &Trace,
     summary: &BTreeMap<String, Spread>,
     ok_cases: usize,
-) -> Result<(), CliError> {
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "sweep".into());
-    let name = spec_path
-        .file_name()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
+) -> Figure {
     let times = trace.times();
     let columns = trace.columns();
     let mut fig = Figure::new(
@@ -126,10 +117,5 @@ pub fn draw(
         );
         fig = fig.panel(panel).panel(spread);
     }
-    plot::render_to(&fig, path).map_err(|e| match e {
-        plot::PlotError::Extension { .. } | plot::PlotError::Io { .. } => {
-            CliError::BadInput(format!("--plot {}: {e}", path.display()))
-        }
-        other => CliError::Failed(format!("--plot {}: {other}", path.display())),
-    })
+    fig
 }
