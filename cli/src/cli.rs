@@ -159,6 +159,11 @@ pub struct SimulateArgs {
     /// Output interval [s].
     #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     pub output_interval: f64,
+    /// Also draw the run to this file (.png or .svg): depth with the free surface, pitch, the
+    /// tanks' fills and the pump currents against time, the events marked (sampled every
+    /// output interval).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
     /// MCAP log time of t = 0 [ns since the Unix epoch] (default: now).
     #[arg(long)]
     pub epoch_ns: Option<u64>,
@@ -272,10 +277,28 @@ pub struct SweepArgs {
     /// output's mean, standard deviation and 5/50/95 % quantiles.
     #[arg(long)]
     pub json: bool,
-    /// Draw a random design's traced outputs over time (median and 5-95 % band) to this file
-    /// (.png or .svg); needs a `[trace]`.
+    /// Draw the sweep to this file (.png or .svg): a random design's traced outputs over time
+    /// (median and 5-95 % band; needs a `[trace]`), or a grid's outputs over its one or two
+    /// swept keys (lines, or a heat map).
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
+    /// The outputs a grid's plot draws, one panel each (default: the first numeric output).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "OUTPUT,...",
+        requires = "plot"
+    )]
+    pub plot_output: Vec<String>,
+    /// How a grid over two keys is drawn: `lines` (the output against one key, a line per
+    /// value of the other) or `heatmap` (default: lines up to 8 values of the other key, else
+    /// a heat map).
+    #[arg(long, value_name = "lines|heatmap", value_parser = ["lines", "heatmap"], requires = "plot")]
+    pub plot_as: Option<String>,
+    /// Exit 1 if any case failed (default: only if every case failed; a sweep whose cases
+    /// partly ran exits 0, its failed rows saying why).
+    #[arg(long)]
+    pub fail_on_error: bool,
     /// No progress bar or warnings on stderr.
     #[arg(long)]
     pub quiet: bool,

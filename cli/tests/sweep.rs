@@ -349,6 +349,86 @@ args = { depth = 30, fill = 0.8, cabs_pressure = 3.5e7 }
     assert!(rows[1][col(&h, "vbs_storage_volume_m3")].is_empty());
 }
 
+/// Issue 20 item 4: a sweep whose every case fails did nothing: exit 1 with the first case's
+/// reason, the summary counting the failures (it exited 0 before). A sweep whose cases partly
+/// ran exits 0 (docs/interfaces.md §3.7), or 1 with `--fail-on-error`.
+#[test]
+fn a_sweep_whose_every_case_fails_exits_1_with_the_first_reason() {
+    let dir = tmpdir("all-failed");
+    // Four cases with a negative motor resistance: four rows that say so.
+    let spec = r#"
+run = "analyze:fill-limit"
+[grid]
+"actuator.motor_resistance" = [-1.0, -2.0, -3.0, -4.0]
+"#;
+    let o = sweep(&dir, "neg.toml", spec, "neg.csv", &["--json"]);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("every case failed") && err.contains("4 of 4"),
+        "{err}"
+    );
+    assert!(
+        err.contains("case 0") && err.contains("actuator.motor_resistance"),
+        "{err}"
+    );
+    // The summary is printed all the same, counting them, and the rows say why.
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        (j["cases"].as_u64(), j["failed"].as_u64()),
+        (Some(4), Some(4))
+    );
+    assert_eq!(j["first_failure"]["case"], 0);
+    let (h, rows) = read_csv(&dir.join("neg.csv"));
+    assert_eq!(rows.len(), 4);
+    for r in &rows {
+        assert!(r[col(&h, "status")].contains("motor_resistance"), "{r:?}");
+    }
+    // Without --json the stderr line counts them too.
+    let o = vbs(&[
+        "sweep",
+        dir.join("neg.toml").to_str().unwrap(),
+        "--out",
+        dir.join("neg2.csv").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("4 cases (4 failed)"));
+    // One case of three fails: the sweep ran, exit 0; with --fail-on-error, exit 1.
+    let spec = r#"
+run = "analyze:fill-limit"
+[grid]
+"actuator.motor_resistance" = [13.8, -1.0, 10.0]
+"#;
+    let o = sweep(&dir, "some.toml", spec, "some.csv", &["--json"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        (j["cases"].as_u64(), j["failed"].as_u64()),
+        (Some(3), Some(1))
+    );
+    assert_eq!(j["first_failure"]["case"], 1);
+    let o = sweep(&dir, "some.toml", spec, "some.csv", &["--fail-on-error"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("1 of 3 cases failed") && err.contains("--fail-on-error"),
+        "{err}"
+    );
+    assert!(err.contains("case 1"), "{err}");
+    let (_, rows) = read_csv(&dir.join("some.csv"));
+    assert_eq!(rows.len(), 3, "every row written all the same");
+}
+
 #[test]
 fn bad_specs_exit_2_naming_the_problem() {
     let dir = tmpdir("bad");

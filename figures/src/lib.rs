@@ -10,5 +10,6 @@ pub mod design;
 mod error;
 pub mod plot;
 pub mod thesis;
+pub mod trajectory;
 
 pub use error::FigureError;

@@ -19,6 +19,7 @@ pub mod band;
 pub mod case;
 pub mod design;
 mod error;
+pub mod grid;
 pub mod output;
 pub mod run;
 pub mod scenario;

@@ -1,4 +1,5 @@
-//! `vbs figures --out DIR`: every figure this model can make, each as PNG, SVG and CSV.
+//! `vbs figures --out DIR`: every figure this model can make, each as PNG, SVG and CSV; a
+//! figure that fails is reported and the others still written (then exit 1).
 
 use crate::cli::FiguresArgs;
 use crate::commands::load_params;
@@ -41,10 +42,22 @@ pub fn run(args: &FiguresArgs) -> Result<(), CliError> {
         }
     }
     let start = Instant::now();
+    let mut failed: Vec<(u32, CliError)> = Vec::new();
     for (i, spec) in chosen.iter().enumerate() {
         let t0 = Instant::now();
-        let fig = (spec.build)(&ctx)?;
-        let files = plot::render(&fig, &args.out)?;
+        // A figure that cannot be made is said at once and the others are still written.
+        let files = spec
+            .make(&ctx)
+            .map_err(CliError::from)
+            .and_then(|fig| plot::render(&fig, &args.out).map_err(CliError::from));
+        let files = match files {
+            Ok(files) => files,
+            Err(e) => {
+                eprintln!("vbs: Fig. {}: {e}", spec.number);
+                failed.push((spec.number, e));
+                continue;
+            }
+        };
         if !args.quiet {
             eprintln!(
                 "[{}/{}] Fig. {:>2} {:<30} {:>6.0} ms",
@@ -62,10 +75,26 @@ pub fn run(args: &FiguresArgs) -> Result<(), CliError> {
     if !args.quiet {
         eprintln!(
             "{} figures in {} ({:.2} s)",
-            chosen.len(),
+            chosen.len() - failed.len(),
             args.out.display(),
             start.elapsed().as_secs_f64()
         );
     }
-    Ok(())
+    let Some((first, reason)) = failed.first() else {
+        return Ok(());
+    };
+    // Exit 1 when a figure failed; 2 when every failure is the input's (a figure these
+    // parameters cannot make).
+    let numbers: Vec<String> = failed.iter().map(|(n, _)| n.to_string()).collect();
+    let message = format!(
+        "{} of {} figures failed (Fig. {}); the first, Fig. {first}: {reason}",
+        failed.len(),
+        chosen.len(),
+        numbers.join(", ")
+    );
+    if failed.iter().all(|(_, e)| e.exit_code() == 2) {
+        Err(CliError::BadInput(message))
+    } else {
+        Err(CliError::Failed(message))
+    }
 }

@@ -2,13 +2,15 @@
 //! of the pool recordings (docs/interfaces.md §3.2, §7).
 
 use crate::cli::SimulateArgs;
-use crate::commands::load_params;
+use crate::commands::{load_params, plot_error};
 use crate::error::CliError;
 use crate::out::outln;
 use crate::progress::Progress;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use vbs_figures::plot;
+use vbs_figures::trajectory::Trajectory;
 use vbs_link::Link;
 use vbs_model::actuator::EventKind;
 use vbs_model::maneuver::{self, Inputs, Q, RunResult, Sample, THETA, U, Vehicle, W, X, Z};
@@ -62,6 +64,10 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             RTOL_RANGE.end()
         )));
     }
+    // A plot file the command cannot write is refused before any work.
+    if let Some(path) = &args.plot {
+        plot::check_extension(path).map_err(|e| plot_error(path, e))?;
+    }
     let (params, scenario) = load_scenario(args)?;
     let scenario = match args.duration {
         Some(d) => scenario
@@ -76,7 +82,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         None => scenario,
     };
     let vehicle = Vehicle::from_params(&params).map_err(|e| CliError::BadInput(e.to_string()))?;
-    let wants_samples = sink.is_some();
+    let wants_samples = sink.is_some() || args.plot.is_some();
     let started = Instant::now();
     let mut bar: Option<indicatif::ProgressBar> = None;
     let duration = scenario.plan.duration;
@@ -121,6 +127,10 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             Some(p.display().to_string())
         }
     };
+    if let Some(path) = &args.plot {
+        let fig = vbs_figures::trajectory::figure(&stem(path), &trajectory(&scenario, &result));
+        plot::render_to(&fig, path).map_err(|e| plot_error(path, e))?;
+    }
     let report = report(&scenario, &result, args.rtol, written);
     if args.json {
         let text = serde_json::to_string_pretty(&report)
@@ -157,6 +167,40 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         )?;
     }
     Ok(())
+}
+
+/// A plot file's stem, the figure's name.
+fn stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "run".into())
+}
+
+/// The run as its plot shows it: the samples' depth, pitch, fills and currents, the events.
+fn trajectory(s: &Scenario, r: &RunResult) -> Trajectory {
+    let col = |f: &dyn Fn(&Sample) -> f64| r.samples.iter().map(f).collect::<Vec<f64>>();
+    Trajectory {
+        title: format!("Simulated run: scenario {}", s.name),
+        t: col(&|x| x.t),
+        depth: col(&|x| x.y[Z]),
+        pitch_deg: col(&|x| x.y[THETA].to_degrees()),
+        fill: Some([col(&|x| x.out.fill[0]), col(&|x| x.out.fill[1])]),
+        current: vec![
+            ("fore tank".into(), col(&|x| x.out.current[0])),
+            ("aft tank".into(), col(&|x| x.out.current[1])),
+        ],
+        events: r
+            .events
+            .iter()
+            .map(|e| {
+                let what = match e.tank {
+                    Some(t) => format!("{} ({})", e.kind.name(), t.name()),
+                    None => e.kind.name().to_string(),
+                };
+                (e.t, what)
+            })
+            .collect(),
+    }
 }
 
 /// The scenario by name (a `[scenario.NAME]` of the params) or from a file, and its params.

@@ -12,6 +12,7 @@ use std::io::BufWriter;
 use std::time::Instant;
 use vbs_figures::plot;
 use vbs_sweep::SweepError;
+use vbs_sweep::grid::Style;
 use vbs_sweep::output::Spread;
 use vbs_sweep::run::{self, Options, parse_shard, shard_range};
 use vbs_sweep::spec::Spec;
@@ -35,6 +36,14 @@ struct Summary {
     jobs: usize,
     out: String,
     plot: Option<String>,
+    /// The first case that failed, and why.
+    first_failure: Option<Failure>,
+}
+
+#[derive(Debug, Serialize)]
+struct Failure {
+    case: usize,
+    status: String,
 }
 
 /// Run `vbs sweep`.
@@ -72,16 +81,46 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::BadInput(format!("--plot {}: {e}", p.display())))?;
     }
     let spec = Spec::load(&args.spec, !args.quiet)?;
-    if args.plot.is_some() && (spec.trace.is_none() || !spec.design.is_random()) {
+    if args.plot.is_some() && spec.design.is_random() && spec.trace.is_none() {
         return Err(CliError::BadInput(format!(
-            "--plot: draws the band of a random design's outputs over time; {} has {} (allowed: a [random] design with a [trace])",
-            args.spec.display(),
-            if spec.design.is_random() {
-                "no [trace]"
-            } else {
-                "a [grid]"
-            }
+            "--plot: draws the band of a random design's outputs over time; {} has no [trace] (allowed: a [random] design with a [trace], or a [grid])",
+            args.spec.display()
         )));
+    }
+    let grid_plot = args.plot.is_some() && !spec.design.is_random();
+    if !grid_plot && (!args.plot_output.is_empty() || args.plot_as.is_some()) {
+        return Err(CliError::BadInput(
+            "--plot-output, --plot-as: choose what a grid's plot draws; a random design's plot is the band of its [trace]".into(),
+        ));
+    }
+    if grid_plot && args.shard.is_some() {
+        return Err(CliError::BadInput(
+            "--plot with --shard: a shard holds part of the grid (allowed: --plot on the whole sweep)".into(),
+        ));
+    }
+    let plot_outputs: Vec<String> = if args.plot_output.is_empty() {
+        vbs_sweep::grid::plottable(&spec)
+            .first()
+            .map(|c| vec![c.to_string()])
+            .unwrap_or_default()
+    } else {
+        args.plot_output.clone()
+    };
+    let style = match args.plot_as.as_deref() {
+        Some("heatmap") => Some(Style::HeatMap),
+        Some(_) => Some(Style::Lines),
+        None => None,
+    };
+    let spec_name = args
+        .spec
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    if grid_plot {
+        // What the plot would draw is checked before any case runs.
+        if let Some(p) = &args.plot {
+            vbs_sweep::grid::figure(&stem(p), &spec_name, &spec, &[], &plot_outputs, style)?;
+        }
     }
     let total = spec.design.len();
     let cases = shard.map_or(0..total, |(k, n)| shard_range(total, k, n));
@@ -96,9 +135,9 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         jobs,
         cases: cases.clone(),
         summary: spec.design.is_random() && (args.json || args.plot.is_some()),
-        keep_rows: false,
+        keep_rows: grid_plot,
     };
-    let outcome =
+    let mut outcome =
         run::run(&spec, BufWriter::new(file), &opts, &|| bar.inc(1)).map_err(|e| match e {
             SweepError::Write(reason) => CliError::Failed(format!(
                 "--out {}: cannot write it: {reason}",
@@ -108,19 +147,26 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         })?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
-    if let (Some(p), Some(t)) = (&args.plot, &spec.trace) {
-        let name = args
-            .spec
-            .file_name()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let fig = vbs_sweep::band::figure(
-            &stem(p),
-            &name,
-            t,
-            &outcome.summary,
-            outcome.cases - outcome.failed,
-        );
+    // Nothing to draw when no case ran.
+    let plotted = args.plot.as_ref().filter(|_| !outcome.all_failed());
+    if let Some(p) = plotted {
+        let fig = match &spec.trace {
+            Some(t) if spec.design.is_random() => vbs_sweep::band::figure(
+                &stem(p),
+                &spec_name,
+                t,
+                &outcome.summary,
+                outcome.cases - outcome.failed,
+            ),
+            _ => vbs_sweep::grid::figure(
+                &stem(p),
+                &spec_name,
+                &spec,
+                &outcome.rows,
+                &plot_outputs,
+                style,
+            )?,
+        };
         plot::render_to(&fig, p).map_err(|e| plot_error(p, e))?;
     }
     if args.json {
@@ -130,7 +176,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             wall_time_s: wall,
             cases_per_s: outcome.cases as f64 / wall.max(1e-9),
             integration_s: outcome.integration_s,
-            summary: outcome.summary,
+            summary: std::mem::take(&mut outcome.summary),
             design: if spec.design.is_random() {
                 "random"
             } else {
@@ -141,7 +187,14 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             shard: args.shard.clone(),
             jobs,
             out: args.out.display().to_string(),
-            plot: args.plot.as_ref().map(|p| p.display().to_string()),
+            plot: plotted.map(|p| p.display().to_string()),
+            first_failure: outcome
+                .first_failure
+                .as_ref()
+                .map(|(case, status)| Failure {
+                    case: *case,
+                    status: status.clone(),
+                }),
         };
         let text = serde_json::to_string_pretty(&s)
             .map_err(|e| CliError::Failed(format!("cannot encode the summary: {e}")))?;
@@ -154,7 +207,22 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             args.out.display()
         );
     }
-    Ok(())
+    // A sweep that did nothing is a failure; one whose cases partly ran is not, unless asked.
+    match &outcome.first_failure {
+        Some((case, why)) if outcome.all_failed() => Err(CliError::Failed(format!(
+            "every case failed ({} of {}; their rows in {} say why); the first, case {case}: {why}",
+            outcome.failed,
+            outcome.cases,
+            args.out.display()
+        ))),
+        Some((case, why)) if args.fail_on_error => Err(CliError::Failed(format!(
+            "{} of {} cases failed (--fail-on-error; their rows in {} say why); the first, case {case}: {why}",
+            outcome.failed,
+            outcome.cases,
+            args.out.display()
+        ))),
+        _ => Ok(()),
+    }
 }
 
 /// A plot file's stem, the figure's name.

@@ -1,9 +1,4 @@
-//! Axes: the range of each axis, its ticks and their labels, and its map to pixels.
-
-use std::ops::Range;
-
-use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
-use plotters::prelude::*;
+//! Axes: the range of each axis, its ticks and their labels.
 
 /// One axis, in axis space (log10 of the value on a log axis).
 #[derive(Clone, Debug, PartialEq)]
@@ -29,44 +24,9 @@ impl Axis {
         self.start.max(self.end)
     }
 
-    /// The label of the tick nearest to `v` (plotters asks for exact ticks).
-    pub(super) fn label_for(&self, v: f64) -> String {
-        let mut best: Option<(f64, &String)> = None;
-        for (t, l) in self.ticks.iter().zip(&self.labels) {
-            let d = (t - v).abs();
-            if best.is_none_or(|(bd, _)| d < bd) {
-                best = Some((d, l));
-            }
-        }
-        best.map(|(_, l)| l.clone()).unwrap_or_default()
-    }
-}
-
-/// The axis is its own plotters coordinate: a linear map of axis space with
-/// our ticks as bold key points and the minor grid as light key points.
-/// (plotters' `WithKeyPoints<RangedCoordf64>` cannot be used: it lacks the
-/// `ValueFormatter` that `configure_mesh` requires.)
-impl Ranged for Axis {
-    type FormatOption = DefaultFormatting;
-    type ValueType = f64;
-
-    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
-        let frac = (value - self.start) / (self.end - self.start);
-        let pixels = f64::from(limit.1 - limit.0) * frac;
-        // Drawn data is clipped to the axes; the clamp only guards the cast.
-        limit.0 + pixels.round().clamp(-1e6, 1e6) as i32
-    }
-
-    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
-        if hint.weight().allow_light_points() {
-            self.minor.clone()
-        } else {
-            self.ticks.clone()
-        }
-    }
-
-    fn range(&self) -> Range<f64> {
-        self.start..self.end
+    /// Where `v` (axis space) falls between the start (0) and the end (1).
+    pub(super) fn fraction(&self, v: f64) -> f64 {
+        (v - self.start) / (self.end - self.start)
     }
 }
 
@@ -81,9 +41,9 @@ pub(super) fn to_axis(v: f64, log: bool) -> f64 {
     }
 }
 
-/// Automatic range (axis space) of finite values: padded by 3 % per side,
+/// Automatic range (axis space) of finite values: padded by `pad` of their span per side,
 /// widened when degenerate, `(0, 1)` when there is no data.
-pub(super) fn auto_range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
+pub(super) fn auto_range(values: impl Iterator<Item = f64>, log: bool, pad: f64) -> (f64, f64) {
     let (mut lo, mut hi) = values
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
@@ -105,7 +65,7 @@ pub(super) fn auto_range(values: impl Iterator<Item = f64>, log: bool) -> (f64, 
         lo = v - half;
         hi = v + half;
     }
-    let pad = 0.03 * (hi - lo);
+    let pad = pad * (hi - lo);
     (lo - pad, hi + pad)
 }
 
@@ -291,14 +251,14 @@ mod tests {
 
     #[test]
     fn auto_ranges() {
-        assert_eq!(auto_range(std::iter::empty(), false), (0.0, 1.0));
-        let (lo, hi) = auto_range([0.0, 10.0].into_iter(), false);
+        assert_eq!(auto_range(std::iter::empty(), false, 0.03), (0.0, 1.0));
+        let (lo, hi) = auto_range([0.0, 10.0].into_iter(), false, 0.03);
         assert!((lo + 0.3).abs() < 1e-12 && (hi - 10.3).abs() < 1e-12);
-        let (lo, hi) = auto_range([5.0, 5.0, f64::NAN].into_iter(), false);
+        let (lo, hi) = auto_range([5.0, 5.0, f64::NAN].into_iter(), false, 0.03);
         assert!(lo < 5.0 && hi > 5.0 && hi - lo > 0.9);
-        let (lo, hi) = auto_range([0.0].into_iter(), false);
+        let (lo, hi) = auto_range([0.0].into_iter(), false, 0.03);
         assert!(lo < -0.9 && hi > 0.9);
-        let (lo, hi) = auto_range([2.0].into_iter(), true);
+        let (lo, hi) = auto_range([2.0].into_iter(), true, 0.03);
         assert!(lo < 1.6 && hi > 2.4);
     }
 

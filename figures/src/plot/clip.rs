@@ -1,8 +1,25 @@
 //! Clipping: the visible parts of polylines (Liang–Barsky) and polygons (Sutherland–Hodgman)
-//! inside a rectangle. Used twice: in axis space, when a panel is prepared, and in pixels, by
-//! the drawing surface (`canvas`), so that no stroke, dash or marker leaves its panel.
+//! inside a rectangle: a panel's curves cut to its axes (`prepare`), a marker on the border
+//! cut to the plotting area (`svg`); and the rectangle of pixels the layout places.
 
 use super::axes::Axis;
+
+/// A rectangle of pixels, bounds included (a pixel drawn at coordinate `x` covers `x ± 0.5`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct PixelRect {
+    pub(super) x0: i32,
+    pub(super) y0: i32,
+    pub(super) x1: i32,
+    pub(super) y1: i32,
+}
+
+impl PixelRect {
+    /// Whether pixel `(x, y)` is inside.
+    #[cfg(test)]
+    pub(super) fn contains(&self, (x, y): (i32, i32)) -> bool {
+        (self.x0..=self.x1).contains(&x) && (self.y0..=self.y1).contains(&y)
+    }
+}
 
 /// A clipped segment: start, end, and whether the start / the end was cut.
 type ClippedSegment = ((f64, f64), (f64, f64), bool, bool);
@@ -73,7 +90,21 @@ impl ClipRect {
                 }
             }
         }
-        let at = |t: f64| (p.0 + t * dx, p.1 + t * dy);
+        // A segment that only touches the rectangle, or whose window rounding closed (an
+        // end at ±1e300: its t for both edges rounds to the same value), shows nothing.
+        if t0 >= t1 && (dx != 0.0 || dy != 0.0) {
+            return None;
+        }
+        // From the nearer end (at t = 1 from q itself: p + 1 · (q − p) cancels to nothing when
+        // p is huge), then held inside against rounding.
+        let at = |t: f64| {
+            let v = if t <= 0.5 {
+                (p.0 + t * dx, p.1 + t * dy)
+            } else {
+                (q.0 - (1.0 - t) * dx, q.1 - (1.0 - t) * dy)
+            };
+            (v.0.clamp(self.x0, self.x1), v.1.clamp(self.y0, self.y1))
+        };
         let a = if t0 > 0.0 { at(t0) } else { p };
         let b = if t1 < 1.0 { at(t1) } else { q };
         Some((a, b, t0 > 0.0, t1 < 1.0))
@@ -160,6 +191,23 @@ mod tests {
         assert_eq!(out[0][0], (1.0, 0.5));
         assert_eq!(*out[1].last().unwrap(), (5.0, 0.5));
         assert!(clip_run(&[(20.0, 0.5), (30.0, 0.5)], &rect).is_empty());
+        // An end at -1e300: the visible part is where the segment crosses the rectangle, not
+        // a line to a point rounding made up (its t for both edges rounds to 1: nothing).
+        for run in [
+            [(0.59, -1e300), (0.62, 1.46)],
+            [(0.62, 1.46), (0.59, -1e300)],
+            [(0.59, 1e300), (0.62, -3.0)],
+        ] {
+            for path in clip_run(&run, &rect) {
+                assert!(path.iter().all(|&p| rect.contains(p)), "{run:?}: {path:?}");
+            }
+        }
+        let cut = clip_run(&[(1.0, 0.5), (2.0, -1e300)], &rect);
+        assert_eq!(cut.len(), 1);
+        assert!(
+            (cut[0][1].1 - 0.0).abs() < 1e-12 && (cut[0][1].0 - 1.0).abs() < 1e-12,
+            "{cut:?}"
+        );
     }
 
     #[test]

@@ -24,43 +24,45 @@
 //! an empty label stay out of the legend. The CSV holds the data behind the
 //! figure (its layout is documented at `output::csv`).
 //!
-//! Text is drawn with the DejaVu Sans font embedded in the binary (registered
-//! with plotters' `ab_glyph` support under the family name `"sans-serif"`),
-//! so rendering never depends on system fonts; titles too long for their
-//! width are set smaller.
+//! Each figure is drawn once, as SVG (`svg`); the PNG is that SVG rasterised by resvg
+//! (`png`), so the two are the same picture. Text is set in DejaVu Sans, embedded in the
+//! binary and handed to the rasteriser as its only font, so rendering never depends on system
+//! fonts (the SVG names `DejaVu Sans`, then `sans-serif`); titles too long for their width are
+//! set smaller.
 //!
 //! Drawing rules:
 //! * every panel cell is [`model::CELL_WIDTH`] × [`model::CELL_HEIGHT`] pixels, the figure
 //!   title is drawn on top of the grid;
 //! * non-finite points (and non-positive ones on a log axis) are gaps: the
 //!   line is split there;
-//! * every curve stays inside its panel's axes, in the PNG and the SVG, whatever
-//!   its data: the data are clipped to the axes, and the drawing surface cuts
-//!   every stroke, dash and marker to the plotting area (`canvas`); a reversed
-//!   explicit range (`lo > hi`) flips the axis;
+//! * every curve stays inside its panel's axes, in the PNG and the SVG, whatever its data:
+//!   the data are clipped to the axes (markers on the border cut to them), and each panel's
+//!   curves are drawn in a group clipped to its plotting area, which trims the strokes' width
+//!   there; a reversed explicit range (`lo > hi`) flips the axis;
 //! * automatic ranges come from the finite data of all series of the panel
 //!   (restricted to the other axis' explicit range, if any), padded by 3 %.
 //!
-//! The module's rooms: [`model`] (the figure as data and its builder), `output` (files, CSV,
-//! font, the extension check), `axes` (ranges, ticks, labels), `prepare` (validation, data
-//! to drawable runs), `clip` (the visible parts of lines and polygons), `draw` (onto a
-//! plotters backend, legends), `canvas` (the clipping surface under it), `raster` (thick
-//! lines and glyphs in pixels) and `svgclip` (the SVG's clip paths).
+//! The module's rooms, each depending only on those before it: [`model`] (the figure as data
+//! and its builder), `error`, `axes` (ranges, ticks, labels), `clip` (the visible parts of
+//! lines and polygons), `text` (the font and text widths), `prepare` (validation, data to
+//! drawable runs), `legend` and `svg` (the drawing), `png` (the rasteriser) and `output`
+//! (files, CSV, the extension check).
 
 mod axes;
-mod canvas;
 mod clip;
-mod draw;
+#[cfg(test)]
+mod clipping;
+mod error;
+mod legend;
 pub mod model;
 mod output;
+mod png;
 mod prepare;
-mod raster;
-mod svgclip;
+mod svg;
 #[cfg(test)]
 mod testutil;
+mod text;
 
-pub use model::{Dash, Figure, Legend, Panel, Series};
-pub use output::{PlotError, check_extension, render, render_to};
-
-/// The font family name under which the embedded DejaVu Sans is registered.
-const FONT: &str = "sans-serif";
+pub use error::PlotError;
+pub use model::{Dash, Figure, HeatMap, Legend, Panel, Series};
+pub use output::{Format, check_extension, render, render_to};

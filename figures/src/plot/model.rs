@@ -44,6 +44,9 @@ pub struct LineStyle {
     pub markers: bool,
     /// Draw the line through the points (default true; false with markers: points only).
     pub line: bool,
+    /// A rug: no line, each x marked by a cross on the bottom edge of the axes, whatever its y
+    /// (where another curve has no value: a failed case).
+    pub rug: bool,
 }
 
 impl Default for LineStyle {
@@ -54,6 +57,7 @@ impl Default for LineStyle {
             width: 2,
             markers: false,
             line: true,
+            rug: false,
         }
     }
 }
@@ -112,6 +116,48 @@ impl Series {
         self.style.line = false;
         self
     }
+
+    /// Draw a rug: a cross on the bottom edge of the axes at each x (y is not read, nor used
+    /// for the automatic range; the legend shows a cross).
+    pub fn rug(mut self) -> Self {
+        self.style.rug = true;
+        self.style.line = false;
+        self.style.markers = false;
+        self
+    }
+}
+
+/// The colours of a heat map, from low to high (viridis: perceptually uniform, readable in
+/// grey and by the colour-blind), at evenly spaced stops.
+pub const COLOR_MAP: [(u8, u8, u8); 9] = [
+    (68, 1, 84),
+    (71, 44, 122),
+    (59, 81, 139),
+    (44, 113, 142),
+    (33, 144, 141),
+    (39, 173, 129),
+    (92, 200, 99),
+    (170, 220, 50),
+    (253, 231, 37),
+];
+
+/// A value per cell of a grid, each cell coloured by [`COLOR_MAP`] along a labelled colour
+/// bar beside the panel. A cell without a value is left blank; a cell marked failed is drawn
+/// hatched grey, with its own legend entry.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeatMap {
+    /// The cells' centres along x, in data units (in order, increasing or decreasing).
+    pub x: Vec<f64>,
+    /// The cells' centres along y.
+    pub y: Vec<f64>,
+    /// The values, row by row: `z[j * x.len() + i]` at `(x[i], y[j])`; NaN: no value.
+    pub z: Vec<f64>,
+    /// The colour bar's label, with units.
+    pub label: String,
+    /// Which cells failed (row by row as `z`; empty: none).
+    pub failed: Vec<bool>,
+    /// The legend entry of the failed cells (e.g. `"failed case"`).
+    pub failed_label: String,
 }
 
 /// Where the legend box goes.
@@ -155,6 +201,10 @@ pub struct Panel {
     pub y_range: Option<(f64, f64)>,
     /// Legend position.
     pub legend: Legend,
+    /// An automatic y range runs downwards (a depth axis: the surface on top).
+    pub y_down: bool,
+    /// A heat map under the curves.
+    pub heat: Option<HeatMap>,
 }
 
 impl Panel {
@@ -175,6 +225,8 @@ impl Panel {
             x_range: None,
             y_range: None,
             legend: Legend::Best,
+            y_down: false,
+            heat: None,
         }
     }
 
@@ -205,6 +257,19 @@ impl Panel {
     /// Fix the y range (`lo > hi` flips the axis).
     pub fn y_range(mut self, lo: f64, hi: f64) -> Self {
         self.y_range = Some((lo, hi));
+        self
+    }
+
+    /// Let an automatic y range run downwards, as a depth does (an explicit range keeps its
+    /// own order).
+    pub fn y_down(mut self) -> Self {
+        self.y_down = true;
+        self
+    }
+
+    /// Draw a heat map (its cells set the automatic ranges, with the curves).
+    pub fn heat_map(mut self, heat: HeatMap) -> Self {
+        self.heat = Some(heat);
         self
     }
 

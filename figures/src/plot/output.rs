@@ -1,85 +1,13 @@
-//! Output: the files a figure is written to (PNG, SVG, CSV), the CSV text, the embedded font.
+//! Output: the files a figure is written to (PNG, SVG, CSV), the CSV text, the extension check.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 
-use plotters::prelude::*;
-
-use super::FONT;
-use super::canvas::{Canvas, Clip, Surface};
-use super::draw::draw_figure;
+use super::clip::PixelRect;
+use super::error::PlotError;
 use super::model::Figure;
 use super::prepare::{PreparedPanel, prepare};
-use super::raster::PixelRect;
-use super::svgclip;
-
-/// Errors of figure rendering.
-#[derive(Debug, thiserror::Error)]
-pub enum PlotError {
-    /// A file or directory could not be created or written.
-    #[error("cannot write {}: {source}", path.display())]
-    Io {
-        /// The file or directory concerned.
-        path: PathBuf,
-        /// The underlying error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// The plotting library failed while drawing.
-    #[error("drawing {} failed: {message}", path.display())]
-    Draw {
-        /// The file being drawn.
-        path: PathBuf,
-        /// The drawing library's error, as text.
-        message: String,
-    },
-    /// The embedded font could not be loaded.
-    #[error("the embedded DejaVu Sans font could not be registered")]
-    Font,
-    /// The figure has no panels.
-    #[error("figure {figure:?} has no panels")]
-    NoPanels {
-        /// The figure name.
-        figure: String,
-    },
-    /// A series has x and y vectors of different lengths.
-    #[error(
-        "figure {figure:?}, panel {panel} ({panel_title:?}): series {index} ({series:?}) has {x_len} x values but {y_len} y values"
-    )]
-    LengthMismatch {
-        /// The figure name.
-        figure: String,
-        /// Panel number, from 1.
-        panel: usize,
-        /// The panel title.
-        panel_title: String,
-        /// Series number within the panel, from 1.
-        index: usize,
-        /// The series label.
-        series: String,
-        /// Length of `x`.
-        x_len: usize,
-        /// Length of `y`.
-        y_len: usize,
-    },
-    /// Some other property of the figure is invalid (name, columns, ranges).
-    #[error("invalid figure {figure:?}: {reason}")]
-    Invalid {
-        /// The figure name.
-        figure: String,
-        /// What is wrong.
-        reason: String,
-    },
-    /// `render_to` was given a path whose extension is not `.png` or `.svg`.
-    #[error("cannot write plot {}: unsupported extension {extension:?} (use \".png\" or \".svg\")", path.display())]
-    Extension {
-        /// The requested output path.
-        path: PathBuf,
-        /// Its extension with the dot (e.g. `".jpg"`), or `""` if it has none.
-        extension: String,
-    },
-}
+use super::{png, svg};
 
 /// Write `DIR/NAME.png`, `DIR/NAME.svg` and `DIR/NAME.csv` (creating `dir`
 /// if needed); return the three paths in that order.
@@ -219,53 +147,28 @@ pub(super) fn write_png(
     panels: &[PreparedPanel<'_>],
     path: &Path,
 ) -> Result<Vec<PixelRect>, PlotError> {
-    ensure_font()?;
-    // The bitmap backend only opens the file when presenting, and reports
-    // failures in its own error type; create it first for a clear io error.
-    std::fs::File::create(path).map_err(|source| PlotError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let clip = Clip::default();
-    let backend = BitMapBackend::new(path, fig.size());
-    let root = Canvas::new(backend, clip.clone(), Surface::Raster).into_drawing_area();
-    draw_figure(root, fig, panels, &clip).map_err(|message| PlotError::Draw {
-        path: path.to_path_buf(),
-        message,
-    })
+    let (text, areas) = svg::document(fig, panels);
+    let size = fig.size();
+    let bytes = png::rasterise(&text, size)
+        .and_then(|rgb| png::encode(&rgb, size))
+        .map_err(|message| PlotError::Draw {
+            path: path.to_path_buf(),
+            message,
+        })?;
+    write_file(path, &bytes)?;
+    Ok(areas)
 }
 
-/// Write the SVG; return each panel's plotting area (in SVG user units).
+/// Write the SVG; return each panel's plotting area (in SVG user units, before the drawing's
+/// half-pixel shift).
 pub(super) fn write_svg(
     fig: &Figure,
     panels: &[PreparedPanel<'_>],
     path: &Path,
 ) -> Result<Vec<PixelRect>, PlotError> {
-    ensure_font()?;
-    let mut text = String::new();
-    let areas = {
-        let clip = Clip::default();
-        let backend = SVGBackend::with_string(&mut text, fig.size());
-        let root = Canvas::new(backend, clip.clone(), Surface::Vector).into_drawing_area();
-        draw_figure(root, fig, panels, &clip).map_err(|message| PlotError::Draw {
-            path: path.to_path_buf(),
-            message,
-        })?
-    };
-    write_file(path, svgclip::apply(&text).as_bytes())?;
+    let (text, areas) = svg::document(fig, panels);
+    write_file(path, text.as_bytes())?;
     Ok(areas)
-}
-
-/// Register the embedded DejaVu Sans (regular and bold) once.
-pub(super) fn ensure_font() -> Result<(), PlotError> {
-    static REGISTERED: OnceLock<bool> = OnceLock::new();
-    let ok = *REGISTERED.get_or_init(|| {
-        let regular =
-            plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
-        let bold = plotters::style::register_font(FONT, FontStyle::Bold, dejavu::sans::bold());
-        regular.is_ok() && bold.is_ok()
-    });
-    if ok { Ok(()) } else { Err(PlotError::Font) }
 }
 
 #[cfg(test)]

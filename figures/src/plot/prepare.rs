@@ -3,8 +3,8 @@
 
 use super::axes::{Axis, auto_range, make_axis, to_axis};
 use super::clip::{ClipRect, clip_run};
-use super::model::{Figure, Panel, Series};
-use super::output::PlotError;
+use super::error::PlotError;
+use super::model::{Figure, HeatMap, Panel, Series};
 
 /// A series ready to draw: clipped polylines and visible points, in axis space.
 pub(super) struct PreparedSeries<'a> {
@@ -18,6 +18,7 @@ pub(super) struct PreparedPanel<'a> {
     pub(super) x: Axis,
     pub(super) y: Axis,
     pub(super) series: Vec<PreparedSeries<'a>>,
+    pub(super) heat: Option<PreparedHeat>,
 }
 
 fn invalid(fig: &Figure, reason: String) -> PlotError {
@@ -56,6 +57,31 @@ fn validate(fig: &Figure) -> Result<(), PlotError> {
                 });
             }
         }
+        if let Some(h) = &p.heat {
+            let what = format!("panel {} ({:?}): heat map", i + 1, p.title);
+            let cells = h.x.len().checked_mul(h.y.len());
+            if cells != Some(h.z.len())
+                || h.z.is_empty()
+                || !(h.failed.is_empty() || h.failed.len() == h.z.len())
+            {
+                return Err(invalid(
+                    fig,
+                    format!(
+                        "{what} has {} values for {} x {} cells",
+                        h.z.len(),
+                        h.x.len(),
+                        h.y.len()
+                    ),
+                ));
+            }
+            let bad = |c: &[f64], log: bool| c.iter().any(|v| !to_axis(*v, log).is_finite());
+            if bad(&h.x, p.x_log) || bad(&h.y, p.y_log) {
+                return Err(invalid(
+                    fig,
+                    format!("{what}: a cell centre is not finite (or not positive on a log axis)"),
+                ));
+            }
+        }
         for (axis, range, log) in [("x", p.x_range, p.x_log), ("y", p.y_range, p.y_log)] {
             if let Some((a, b)) = range {
                 let what = format!("panel {} ({:?}): {axis} range ({a}, {b})", i + 1, p.title);
@@ -83,22 +109,54 @@ pub(super) fn prepare(fig: &Figure) -> Result<Vec<PreparedPanel<'_>>, PlotError>
 }
 
 fn prepare_panel(panel: &Panel) -> PreparedPanel<'_> {
+    // A rug's y is not read: its points stand on the axis (placed below, once it is known).
     let runs: Vec<Vec<Vec<(f64, f64)>>> = panel
         .series
         .iter()
-        .map(|s| finite_runs(&s.x, &s.y, panel.x_log, panel.y_log))
+        .map(|s| {
+            if s.style.rug {
+                let zeros = vec![0.0; s.x.len()];
+                finite_runs(&s.x, &zeros, panel.x_log, false)
+            } else {
+                finite_runs(&s.x, &s.y, panel.x_log, panel.y_log)
+            }
+        })
         .collect();
+    let heat = panel.heat.as_ref().map(|h| heat_cells(h, panel));
     let user =
         |r: Option<(f64, f64)>, log: bool| r.map(|(a, b)| (to_axis(a, log), to_axis(b, log)));
     let ux = user(panel.x_range, panel.x_log);
     let uy = user(panel.y_range, panel.y_log);
     let within =
         |v: f64, r: Option<(f64, f64)>| r.is_none_or(|(a, b)| v >= a.min(b) && v <= a.max(b));
-    let all = || runs.iter().flatten().flatten().copied();
-    let (x0, x1) = ux
-        .unwrap_or_else(|| auto_range(all().filter(|p| within(p.1, uy)).map(|p| p.0), panel.x_log));
-    let (y0, y1) = uy
-        .unwrap_or_else(|| auto_range(all().filter(|p| within(p.0, ux)).map(|p| p.1), panel.y_log));
+    let corners = heat
+        .iter()
+        .flat_map(|(cells, _)| cells.iter().flat_map(|c| [(c.x0, c.y0), (c.x1, c.y1)]));
+    let all = || {
+        panel
+            .series
+            .iter()
+            .zip(&runs)
+            .filter(|(s, _)| !s.style.rug)
+            .flat_map(|(_, r)| r.iter().flatten().copied())
+            .chain(corners.clone())
+    };
+    let pad = if heat.is_some() { 0.0 } else { PAD };
+    let (x0, x1) = ux.unwrap_or_else(|| {
+        auto_range(
+            all().filter(|p| within(p.1, uy)).map(|p| p.0),
+            panel.x_log,
+            pad,
+        )
+    });
+    let (y0, y1) = uy.unwrap_or_else(|| {
+        let (lo, hi) = auto_range(
+            all().filter(|p| within(p.0, ux)).map(|p| p.1),
+            panel.y_log,
+            pad,
+        );
+        if panel.y_down { (hi, lo) } else { (lo, hi) }
+    });
     let x = make_axis(x0, x1, panel.x_log);
     let y = make_axis(y0, y1, panel.y_log);
     let rect = ClipRect::new(&x, &y);
@@ -106,22 +164,142 @@ fn prepare_panel(panel: &Panel) -> PreparedPanel<'_> {
         .series
         .iter()
         .zip(runs)
-        .map(|(s, runs)| PreparedSeries {
-            series: s,
-            points: runs
-                .iter()
-                .flatten()
-                .copied()
-                .filter(|&p| rect.contains(p))
-                .collect(),
-            paths: runs.iter().flat_map(|r| clip_run(r, &rect)).collect(),
+        .map(|(s, runs)| {
+            let points = runs.iter().flatten().copied();
+            let points = if s.style.rug {
+                points
+                    .map(|(px, _)| (px, y.start))
+                    .filter(|&p| rect.contains(p))
+                    .collect()
+            } else {
+                points.filter(|&p| rect.contains(p)).collect()
+            };
+            PreparedSeries {
+                series: s,
+                points,
+                paths: if s.style.rug {
+                    Vec::new()
+                } else {
+                    runs.iter().flat_map(|r| clip_run(r, &rect)).collect()
+                },
+            }
         })
         .collect();
+    let heat = heat.map(|(cells, scale)| PreparedHeat {
+        cells: cells.into_iter().filter_map(|c| c.cut(&rect)).collect(),
+        scale,
+    });
     PreparedPanel {
         panel,
         x,
         y,
         series,
+        heat,
+    }
+}
+
+/// The padding of an automatic range, on each side, as a fraction of the data's span.
+const PAD: f64 = 0.03;
+
+/// A heat map's cell in axis space, its value (NaN: none) and whether it failed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct HeatCell {
+    pub(super) x0: f64,
+    pub(super) x1: f64,
+    pub(super) y0: f64,
+    pub(super) y1: f64,
+    pub(super) z: f64,
+    pub(super) failed: bool,
+}
+
+impl HeatCell {
+    /// The part of the cell inside `rect`, if any.
+    fn cut(self, rect: &ClipRect) -> Option<HeatCell> {
+        let (x0, x1) = (
+            self.x0.min(self.x1).max(rect.x0),
+            self.x0.max(self.x1).min(rect.x1),
+        );
+        let (y0, y1) = (
+            self.y0.min(self.y1).max(rect.y0),
+            self.y0.max(self.y1).min(rect.y1),
+        );
+        (x0 < x1 && y0 < y1).then_some(HeatCell {
+            x0,
+            x1,
+            y0,
+            y1,
+            ..self
+        })
+    }
+}
+
+/// A heat map ready to draw: its cells cut to the axes, and its colour bar's axis (the
+/// finite values' range, ticked).
+pub(super) struct PreparedHeat {
+    pub(super) cells: Vec<HeatCell>,
+    pub(super) scale: Axis,
+}
+
+/// The cells of a heat map (edges half way between the centres, in axis space; the outer
+/// ones as far out as the inner neighbours) and the axis of its values.
+fn heat_cells(h: &HeatMap, panel: &Panel) -> (Vec<HeatCell>, Axis) {
+    let xe = edges(&h.x, panel.x_log);
+    let ye = edges(&h.y, panel.y_log);
+    let mut cells = Vec::new();
+    for j in 0..h.y.len() {
+        for i in 0..h.x.len() {
+            let k = j * h.x.len() + i;
+            let z = h.z.get(k).copied().unwrap_or(f64::NAN);
+            let failed = h.failed.get(k).copied().unwrap_or(false);
+            let (x0, x1, y0, y1) = (xe[i], xe[i + 1], ye[j], ye[j + 1]);
+            if [x0, x1, y0, y1].iter().all(|v| v.is_finite()) {
+                cells.push(HeatCell {
+                    x0,
+                    x1,
+                    y0,
+                    y1,
+                    z,
+                    failed,
+                });
+            }
+        }
+    }
+    let (lo, hi) =
+        h.z.iter()
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
+    let (lo, hi) = if lo > hi {
+        (0.0, 1.0)
+    } else if hi - lo <= 1e-12 * lo.abs().max(hi.abs()) {
+        auto_range([lo].into_iter(), false, 0.0)
+    } else {
+        (lo, hi)
+    };
+    (cells, make_axis(lo, hi, false))
+}
+
+/// The `n + 1` edges of `n` cells centred at `centres` (axis space).
+fn edges(centres: &[f64], log: bool) -> Vec<f64> {
+    let c: Vec<f64> = centres.iter().map(|&v| to_axis(v, log)).collect();
+    match c.len() {
+        0 => Vec::new(),
+        1 => {
+            let half = if log || c[0] == 0.0 {
+                0.5
+            } else {
+                0.1 * c[0].abs()
+            };
+            vec![c[0] - half, c[0] + half]
+        }
+        n => {
+            let mut e = Vec::with_capacity(n + 1);
+            e.push(c[0] - (c[1] - c[0]) / 2.0);
+            e.extend(c.windows(2).map(|w| (w[0] + w[1]) / 2.0));
+            e.push(c[n - 1] + (c[n - 1] - c[n - 2]) / 2.0);
+            e
+        }
     }
 }
 

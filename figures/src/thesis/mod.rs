@@ -18,13 +18,27 @@ pub struct Ctx {
     pub params: Params,
     /// Its actuator.
     pub act: Actuator,
+    /// Whether the set is the thesis' (the built-in notional vehicle, value for value): its
+    /// figures keep the thesis' fixed axes; another vehicle's axes follow its data.
+    pub thesis: bool,
 }
 
 impl Ctx {
     /// The context of a parameter set.
     pub fn new(params: Params) -> Self {
         let act = Actuator::from_params(&params);
-        Self { params, act }
+        let values = |p: &Params| {
+            let mut p = p.clone();
+            p.provenance.clear();
+            p.source.clear();
+            p
+        };
+        let thesis = Params::notional().is_ok_and(|n| values(&n) == values(&params));
+        Self {
+            params,
+            act,
+            thesis,
+        }
     }
 
     /// The safety factor of eq. 3 (the params', else the model's default, the thesis' 1.1).
@@ -48,6 +62,52 @@ pub struct Spec {
     pub name: &'static str,
     /// Builds it.
     pub build: fn(&Ctx) -> Result<Figure, FigureError>,
+}
+
+impl Spec {
+    /// Build the figure on `ctx`: the thesis' axes for the thesis' vehicle; for another,
+    /// each fixed range its data leave is dropped for one that fits them ([`fit_axes`]).
+    pub fn make(&self, ctx: &Ctx) -> Result<Figure, FigureError> {
+        let mut fig = (self.build)(ctx)?;
+        if !ctx.thesis {
+            fit_axes(&mut fig);
+        }
+        Ok(fig)
+    }
+}
+
+/// Drop every fixed axis range that some of its panel's data leave (the range then follows
+/// the data; a downward range stays downward): a range chosen for the thesis' vehicle cuts
+/// another vehicle's curves off. Ranges that hold all their data are kept.
+pub fn fit_axes(fig: &mut Figure) {
+    let inside = |v: f64, (a, b): (f64, f64)| {
+        let tol = 1e-9 * (b - a).abs();
+        v >= a.min(b) - tol && v <= a.max(b) + tol
+    };
+    let drawable = |v: f64, log: bool| v.is_finite() && (!log || v > 0.0);
+    for p in &mut fig.panels {
+        let points: Vec<(f64, f64)> = p
+            .series
+            .iter()
+            .flat_map(|s| s.x.iter().copied().zip(s.y.iter().copied()))
+            .filter(|&(x, y)| drawable(x, p.x_log) && drawable(y, p.y_log))
+            .collect();
+        if let Some(r) = p.x_range
+            && points.iter().any(|&(x, _)| !inside(x, r))
+        {
+            p.x_range = None;
+        }
+        let x_range = p.x_range;
+        if let Some(r) = p.y_range
+            && points
+                .iter()
+                .filter(|&&(x, _)| x_range.is_none_or(|xr| inside(x, xr)))
+                .any(|&(_, y)| !inside(y, r))
+        {
+            p.y_range = None;
+            p.y_down |= r.0 > r.1;
+        }
+    }
 }
 
 /// Every figure this model can make, in the thesis' order.
