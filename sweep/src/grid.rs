@@ -54,12 +54,15 @@ impl Axis<'_> {
         let Some(v) = self.numbers() else {
             return false;
         };
-        v.len() >= 3 && v.iter().all(|&x| x > 0.0) && v.windows(2).all(|w| w[1] > w[0]) && {
-            let r0 = v[1] / v[0];
-            r0 > 1.5
-                && v.windows(2)
-                    .all(|w| ((w[1] / w[0]) / r0 - 1.0).abs() < 1e-6)
-        }
+        let geometric = |r0: f64| {
+            v.windows(2)
+                .all(|w| ((w[1] / w[0]) / r0 - 1.0).abs() < 1e-6)
+        };
+        v.len() >= 3
+            && v.iter().all(|&x| x > 0.0)
+            && v.windows(2).all(|w| w[1] > w[0])
+            && v[v.len() - 1] / v[0] >= 10.0
+            && geometric(v[1] / v[0])
     }
 }
 
@@ -255,4 +258,142 @@ pub fn figure(
         fig = fig.panel(panel);
     }
     Ok(fig)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// The spec `text` loaded (written to a temporary file) and every case run.
+    fn swept(name: &str, text: &str) -> (Spec, Vec<Row>) {
+        let dir = std::env::temp_dir().join(format!("vbs-grid-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        let spec = Spec::load(&path, false).unwrap();
+        let rows = (0..spec.design.len()).map(|i| spec.row(i)).collect();
+        (spec, rows)
+    }
+
+    const FAILING: &str = r#"
+run = "analyze:fill-limit"
+[grid]
+"actuator.motor_resistance" = [-1.0, 5.0, 13.8]
+"actuator.nominal_voltage" = [12.0, 18.0]
+"#;
+
+    #[test]
+    fn failed_cases_are_shown_failed_never_as_values() {
+        let (spec, rows) = swept("failing.toml", FAILING);
+        assert_eq!(rows.iter().filter(|r| r.status != "ok").count(), 2);
+        let out = vec!["fill_fraction_limit".to_string()];
+        // Lines: x is the key with more values, one line per voltage.
+        let fig = figure("f", "failing.toml", &spec, &rows, &out, None).unwrap();
+        let p = &fig.panels[0];
+        assert_eq!(p.x_label, "actuator.motor_resistance");
+        let lines: Vec<&Series> = p.series.iter().filter(|s| !s.style.rug).collect();
+        let rugs: Vec<&Series> = p.series.iter().filter(|s| s.style.rug).collect();
+        assert_eq!(lines.len(), 2);
+        assert_eq!(lines[0].label, "actuator.nominal_voltage = 12.0");
+        for (line, rug) in lines.iter().zip(&rugs) {
+            // The failed case is a gap (not a zero) and a cross at its x, in its line's colour.
+            assert_eq!(line.x, vec![-1.0, 5.0, 13.8]);
+            assert!(line.y[0].is_nan() && line.y[1].is_finite() && line.y[2].is_finite());
+            assert_eq!(rug.x, vec![-1.0]);
+            assert_eq!(rug.style.color, line.style.color);
+            assert!(rug.label.ends_with(": failed"), "{}", rug.label);
+        }
+        // The values are the rows' own.
+        let at = |r: f64, v: f64| {
+            let row = rows
+                .iter()
+                .find(|row| row.values == [Value::Num(r), Value::Num(v)])
+                .unwrap();
+            match row.outputs[0] {
+                Cell::Num(x) => x,
+                _ => f64::NAN,
+            }
+        };
+        assert_eq!(lines[1].y[2].to_bits(), at(13.8, 18.0).to_bits());
+        // A heat map: the failed cells marked failed, with no value; the others the rows'.
+        let fig = figure(
+            "f",
+            "failing.toml",
+            &spec,
+            &rows,
+            &out,
+            Some(Style::HeatMap),
+        )
+        .unwrap();
+        let h = fig.panels[0].heat.as_ref().unwrap();
+        assert_eq!((h.x.len(), h.y.len()), (3, 2));
+        assert_eq!(h.failed, vec![true, false, false, true, false, false]);
+        assert!(h.z[0].is_nan() && h.z[3].is_nan());
+        assert_eq!(h.z[5].to_bits(), at(13.8, 18.0).to_bits());
+        assert_eq!(h.label, "fill_fraction_limit");
+    }
+
+    #[test]
+    fn what_cannot_be_drawn_is_refused_naming_why() {
+        let (spec, rows) = swept("failing2.toml", FAILING);
+        let bad = |out: &str, style| {
+            figure("f", "s.toml", &spec, &rows, &[out.to_string()], style)
+                .unwrap_err()
+                .to_string()
+        };
+        let e = bad("nope", None);
+        assert!(
+            e.contains("--plot-output nope") && e.contains("fill_fraction_limit"),
+            "{e}"
+        );
+        let (three, rows3) = swept(
+            "three.toml",
+            "run = \"analyze:fill-limit\"\n[grid]\n\"actuator.motor_resistance\" = [5.0]\n\"actuator.nominal_voltage\" = [12.0]\n\"args.depth\" = [0.0]\n",
+        );
+        let e = figure(
+            "f",
+            "three.toml",
+            &three,
+            &rows3,
+            &["fill_fraction_limit".into()],
+            None,
+        )
+        .unwrap_err();
+        assert!(
+            e.is_bad_input() && e.to_string().contains("sweeps 3"),
+            "{e}"
+        );
+        let (one, rows1) = swept(
+            "one.toml",
+            "run = \"analyze:fill-limit\"\n[grid]\n\"actuator.nominal_voltage\" = { from = 1.0, to = 100.0, steps = 5, log = true }\n",
+        );
+        let e = figure(
+            "f",
+            "one.toml",
+            &one,
+            &rows1,
+            &["precharge_pa".into()],
+            Some(Style::HeatMap),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("two swept keys"), "{e}");
+        // A geometric range is drawn on a log axis.
+        let fig = figure(
+            "f",
+            "one.toml",
+            &one,
+            &rows1,
+            &["stall_pressure_pa".into()],
+            None,
+        )
+        .unwrap();
+        assert!(fig.panels[0].x_log);
+        assert!(
+            !figure("f", "s.toml", &spec, &rows, &["precharge_pa".into()], None)
+                .unwrap()
+                .panels[0]
+                .x_log
+        );
+    }
 }

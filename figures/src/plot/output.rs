@@ -66,6 +66,27 @@ pub fn render_to(fig: &Figure, path: &Path) -> Result<(), PlotError> {
     }
 }
 
+/// The axes each panel of `fig` is drawn with, automatic ranges resolved: `(x, y)`, each
+/// `(start, end)` in data units (a flipped axis has `start > end`).
+pub fn axes(fig: &Figure) -> Result<Vec<((f64, f64), (f64, f64))>, PlotError> {
+    let value = |v: f64, log: bool| if log { 10f64.powf(v) } else { v };
+    Ok(prepare(fig)?
+        .iter()
+        .map(|p| {
+            (
+                (
+                    value(p.x.start, p.panel.x_log),
+                    value(p.x.end, p.panel.x_log),
+                ),
+                (
+                    value(p.y.start, p.panel.y_log),
+                    value(p.y.end, p.panel.y_log),
+                ),
+            )
+        })
+        .collect())
+}
+
 /// The CSV text of a figure (what [`render`] writes): `# ` comment lines with
 /// the figure title and, per panel, `# panel N: TITLE; x = X_LABEL; y = Y_LABEL`,
 /// then the header `panel,series,x,y` and one row per point (panel from 1,

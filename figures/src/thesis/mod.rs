@@ -253,4 +253,72 @@ mod tests {
             .fold(0.0, f64::max);
         assert!(most < 1.0, "fore and aft differ by {most} ml");
     }
+
+    /// Issue 20 item 8: another vehicle's curves stay inside their panels (the axes follow
+    /// its data where the thesis' fixed ones would cut them off), and the thesis' vehicle
+    /// keeps the thesis' axes.
+    #[test]
+    fn another_vehicles_curves_stay_inside_their_axes() {
+        let thesis = Ctx::new(Params::notional().unwrap());
+        assert!(thesis.thesis);
+        let fig14 = |ctx: &Ctx| {
+            ALL.iter()
+                .find(|s| s.number == 14)
+                .unwrap()
+                .make(ctx)
+                .unwrap()
+        };
+        assert_eq!(fig14(&thesis).panels[2].y_range, Some((-6.0, 300.0)));
+        // The same vehicle with tanks twice as large: 400 ml of water, beyond Fig. 14 (c)'s
+        // 300 ml.
+        let mut p = Params::notional().unwrap();
+        p.actuator.tank_volume *= 2.0;
+        let other = Ctx::new(p);
+        assert!(!other.thesis);
+        let water = &(ALL[9].build)(&other).unwrap().panels[2];
+        let most = water
+            .series
+            .iter()
+            .flat_map(|s| s.y.iter().copied())
+            .fold(0.0, f64::max);
+        assert!(
+            most > 300.0,
+            "the test vehicle must leave the thesis' axes: {most} ml"
+        );
+        for spec in &ALL {
+            let fig = spec.make(&other).unwrap();
+            for (panel, ((x0, x1), (y0, y1))) in
+                fig.panels.iter().zip(crate::plot::axes(&fig).unwrap())
+            {
+                let drawable = |v: f64, log: bool| v.is_finite() && (!log || v > 0.0);
+                let inside = |v: f64, a: f64, b: f64| {
+                    let tol = 1e-9 * (b - a).abs();
+                    v >= a.min(b) - tol && v <= a.max(b) + tol
+                };
+                for s in &panel.series {
+                    for (&x, &y) in s.x.iter().zip(&s.y) {
+                        if !(drawable(x, panel.x_log) && drawable(y, panel.y_log)) {
+                            continue; // a gap
+                        }
+                        assert!(
+                            inside(x, x0, x1) && inside(y, y0, y1),
+                            "{} {:?}: {:?} at ({x}, {y}) outside x {x0}..{x1}, y {y0}..{y1}",
+                            fig.name,
+                            panel.title,
+                            s.label
+                        );
+                    }
+                }
+            }
+        }
+        // The depth of Fig. 18 (a), a downward axis, stays downward.
+        let pool = ALL
+            .iter()
+            .find(|s| s.number == 18)
+            .unwrap()
+            .make(&other)
+            .unwrap();
+        let depth = crate::plot::axes(&pool).unwrap()[0].1;
+        assert!(depth.0 > depth.1, "{depth:?}");
+    }
 }
