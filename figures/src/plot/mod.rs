@@ -65,4 +65,4 @@ mod text;
 
 pub use error::PlotError;
 pub use model::{Dash, Figure, HeatMap, Legend, Panel, Series};
-pub use output::{Format, axes, check_extension, render, render_to};
+pub use output::{Format, PanelAxes, axes, check_extension, render, render_to};

@@ -66,23 +66,30 @@ pub fn render_to(fig: &Figure, path: &Path) -> Result<(), PlotError> {
     }
 }
 
-/// The axes each panel of `fig` is drawn with, automatic ranges resolved: `(x, y)`, each
-/// `(start, end)` in data units (a flipped axis has `start > end`).
-pub fn axes(fig: &Figure) -> Result<Vec<((f64, f64), (f64, f64))>, PlotError> {
+/// The axes a panel is drawn with, automatic ranges resolved: each `(start, end)` in data
+/// units (a flipped axis has `start > end`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PanelAxes {
+    /// The x axis, left to right.
+    pub x: (f64, f64),
+    /// The y axis, bottom to top.
+    pub y: (f64, f64),
+}
+
+/// The axes each panel of `fig` is drawn with.
+pub fn axes(fig: &Figure) -> Result<Vec<PanelAxes>, PlotError> {
     let value = |v: f64, log: bool| if log { 10f64.powf(v) } else { v };
     Ok(prepare(fig)?
         .iter()
-        .map(|p| {
-            (
-                (
-                    value(p.x.start, p.panel.x_log),
-                    value(p.x.end, p.panel.x_log),
-                ),
-                (
-                    value(p.y.start, p.panel.y_log),
-                    value(p.y.end, p.panel.y_log),
-                ),
-            )
+        .map(|p| PanelAxes {
+            x: (
+                value(p.x.start, p.panel.x_log),
+                value(p.x.end, p.panel.x_log),
+            ),
+            y: (
+                value(p.y.start, p.panel.y_log),
+                value(p.y.end, p.panel.y_log),
+            ),
         })
         .collect())
 }

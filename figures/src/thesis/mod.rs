@@ -287,8 +287,13 @@ mod tests {
         );
         for spec in &ALL {
             let fig = spec.make(&other).unwrap();
-            for (panel, ((x0, x1), (y0, y1))) in
-                fig.panels.iter().zip(crate::plot::axes(&fig).unwrap())
+            for (
+                panel,
+                crate::plot::PanelAxes {
+                    x: (x0, x1),
+                    y: (y0, y1),
+                },
+            ) in fig.panels.iter().zip(crate::plot::axes(&fig).unwrap())
             {
                 let drawable = |v: f64, log: bool| v.is_finite() && (!log || v > 0.0);
                 let inside = |v: f64, a: f64, b: f64| {
@@ -318,7 +323,7 @@ mod tests {
             .unwrap()
             .make(&other)
             .unwrap();
-        let depth = crate::plot::axes(&pool).unwrap()[0].1;
+        let depth = crate::plot::axes(&pool).unwrap()[0].y;
         assert!(depth.0 > depth.1, "{depth:?}");
     }
 }
