@@ -3,7 +3,7 @@
 //! ranges, required flags and conflicts), its evaluation on a parameter set into the JSON the
 //! command prints and the row a sweep writes, and its plot around the point asked for.
 
-use crate::SweepError as Error;
+use crate::error::SweepError as Error;
 use clap::{Args, CommandFactory, Parser, Subcommand};
 use vbs_figures::analysis as plots;
 use vbs_figures::design::force_params;
@@ -247,7 +247,7 @@ pub fn parse(name: &str, args: &[(String, String)]) -> Result<Analysis, String> 
     argv.extend(args.iter().map(|(f, v)| format!("--{f}={v}")));
     AnalysisLine::try_parse_from(argv)
         .map(|l| l.a)
-        .map_err(|e| crate::one_line(&e.to_string()))
+        .map_err(|e| crate::error::one_line(&e.to_string()))
 }
 
 /// An analysis evaluated: the JSON `vbs analyze … --json` prints, and its plot (drawn on

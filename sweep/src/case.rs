@@ -4,7 +4,7 @@
 
 use crate::analysis;
 use crate::design::Target;
-use crate::one_line;
+use crate::error::one_line;
 use crate::scenario::{self, ScenarioRef};
 use crate::spec::{Run, Spec};
 use crate::value::{Value, number, texts};

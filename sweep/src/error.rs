@@ -56,3 +56,15 @@ pub(crate) fn bad(spec: &Path, what: impl std::fmt::Display) -> SweepError {
         reason: what.to_string(),
     }
 }
+
+/// A message on one line (clap's errors span several, with usage).
+pub(crate) fn one_line(s: &str) -> String {
+    s.lines()
+        .map(str::trim)
+        .filter(|l| {
+            !l.is_empty() && !l.starts_with("Usage:") && !l.starts_with("For more information")
+        })
+        .map(|l| l.strip_prefix("error: ").unwrap_or(l))
+        .collect::<Vec<_>>()
+        .join("; ")
+}

@@ -4,9 +4,9 @@
 //! heat map over both with a labelled colour bar. A case that failed is shown as failed, never
 //! as a value: a gap in its line and a cross on the axis below it, a hatched cell.
 
-use crate::SweepError;
 use crate::case::{Cell, Row};
 use crate::design::Design;
+use crate::error::SweepError;
 use crate::spec::Spec;
 use crate::value::Value;
 use vbs_figures::plot::{Figure, HeatMap, Panel, Series};

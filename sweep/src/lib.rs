@@ -27,15 +27,3 @@ pub mod spec;
 pub mod value;
 
 pub use error::SweepError;
-
-/// A message on one line (clap's errors span several, with usage).
-pub(crate) fn one_line(s: &str) -> String {
-    s.lines()
-        .map(str::trim)
-        .filter(|l| {
-            !l.is_empty() && !l.starts_with("Usage:") && !l.starts_with("For more information")
-        })
-        .map(|l| l.strip_prefix("error: ").unwrap_or(l))
-        .collect::<Vec<_>>()
-        .join("; ")
-}

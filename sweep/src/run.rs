@@ -4,8 +4,8 @@
 //! design's summary keeps one number per output and case). A case that cannot run is a row
 //! whose `status` says why; a panic in a case (a bug) is caught as its row's reason.
 
-use crate::SweepError;
 use crate::case::{Cell, Row};
+use crate::error::SweepError;
 use crate::output::{Collector, Rows, Spread};
 use crate::spec::Spec;
 use rayon::prelude::*;

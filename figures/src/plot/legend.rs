@@ -3,11 +3,11 @@
 //! [`Legend::Best`], the corner where the box hides the fewest segments and markers.
 
 use super::clip::{ClipRect, PixelRect};
-use super::model::Legend;
-use super::prepare::PreparedPanel;
-use super::svg::{
+use super::doc::{
     Frame, HAlign, Svg, Text, VAlign, cross, hex, marker_radius, missing_cell, stroke_of,
 };
+use super::model::Legend;
+use super::prepare::PreparedPanel;
 use super::text;
 
 /// The labels' font size, the distance between rows, the swatch column (a 34 px line and

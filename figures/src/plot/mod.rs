@@ -45,13 +45,14 @@
 //! The module's rooms, each depending only on those before it: [`model`] (the figure as data
 //! and its builder), `error`, `axes` (ranges, ticks, labels), `clip` (the visible parts of
 //! lines and polygons), `text` (the font and text widths), `prepare` (validation, data to
-//! drawable runs), `legend` and `svg` (the drawing), `png` (the rasteriser) and `output`
+//! drawable runs), `doc` (the SVG document and its primitives), `legend` and `svg` (the drawing), `png` (the rasteriser) and `output`
 //! (files, CSV, the extension check).
 
 mod axes;
 mod clip;
 #[cfg(test)]
 mod clipping;
+mod doc;
 mod error;
 mod legend;
 pub mod model;
