@@ -40,10 +40,9 @@ fn at_time(t: &[f64], v: &[f64], at: f64) -> f64 {
     }
 }
 
-/// The figure `name` of a run: (a) depth, (b) pitch, (c) fills (when known), (d) pump
-/// current; the events as markers on the depth curve, one colour per kind, and as a rug of
-/// their times under the other panels.
-pub fn figure(name: &str, run: &Trajectory) -> Figure {
+/// The depth against time, the free surface at 0, depth growing downwards; each kind of event
+/// a series of markers on the curve, in a colour of its own.
+fn depth_panel(run: &Trajectory, t0: f64, t1: f64) -> Panel {
     let t = &run.t;
     let mut kinds: Vec<&str> = Vec::new();
     for (_, k) in &run.events {
@@ -52,10 +51,6 @@ pub fn figure(name: &str, run: &Trajectory) -> Figure {
         }
     }
     let colour = |k: usize| EVENT_COLOURS[k % EVENT_COLOURS.len()];
-    let (t0, t1) = (
-        t.first().copied().unwrap_or(0.0),
-        t.last().copied().unwrap_or(0.0),
-    );
     let mut depth = Panel::new("(a) Depth", "Time t [s]", "Depth Z [m]")
         .y_down()
         .series(
@@ -79,6 +74,19 @@ pub fn figure(name: &str, run: &Trajectory) -> Figure {
                 .markers_only(),
         );
     }
+    depth
+}
+
+/// The figure `name` of a run: (a) depth, (b) pitch, (c) fills (when known), (d) pump
+/// current; the events as markers on the depth curve, one colour per kind, and as a rug of
+/// their times under the other panels.
+pub fn figure(name: &str, run: &Trajectory) -> Figure {
+    let t = &run.t;
+    let (t0, t1) = (
+        t.first().copied().unwrap_or(0.0),
+        t.last().copied().unwrap_or(0.0),
+    );
+    let depth = depth_panel(run, t0, t1);
     let times: Vec<f64> = run.events.iter().map(|(at, _)| *at).collect();
     let rug = |panel: Panel| {
         if times.is_empty() {

@@ -70,34 +70,22 @@ fn bad(what: String) -> SweepError {
     SweepError::BadInput(format!("--plot: {what}"))
 }
 
-/// The figure `stem` of the grid sweep `name` (its spec's file name): `outputs` (numeric
-/// output columns of the spec) over the swept keys, from `rows` (every case, in case order).
-pub fn figure(
-    stem: &str,
+/// What a case gave for output column `k`: `Some(value)` (NaN where it ran and left the output
+/// empty), `None` if it failed.
+fn value_of(row: &Row, k: usize) -> Option<f64> {
+    match (row.status.as_str(), row.outputs.get(k)) {
+        ("ok", Some(Cell::Num(x))) => Some(*x),
+        ("ok", _) => Some(f64::NAN),
+        _ => None,
+    }
+}
+
+/// The output columns `outputs` name, each with its index among the spec's outputs.
+fn columns<'a>(
     name: &str,
     spec: &Spec,
-    rows: &[Row],
-    outputs: &[String],
-    style: Option<Style>,
-) -> Result<Figure, SweepError> {
-    let Design::Grid(axes) = &spec.design else {
-        return Err(bad("a grid's plot needs a [grid] design".into()));
-    };
-    let axes: Vec<Axis<'_>> = axes
-        .iter()
-        .map(|(k, v)| Axis {
-            name: k.written.as_str(),
-            values: v,
-        })
-        .collect();
-    if axes.len() > 2 {
-        let names: Vec<&str> = axes.iter().map(|a| a.name).collect();
-        return Err(bad(format!(
-            "a grid is drawn over one or two swept keys; {name} sweeps {} ({})",
-            axes.len(),
-            names.join(", ")
-        )));
-    }
+    outputs: &'a [String],
+) -> Result<Vec<(usize, &'a str)>, SweepError> {
     let allowed = plottable(spec);
     let mut columns = Vec::new();
     for o in outputs {
@@ -114,60 +102,146 @@ pub fn figure(
     if columns.is_empty() {
         return Err(bad(format!("{name} has no numeric output to draw")));
     }
-    let value_of = |row: &Row, k: usize| match (row.status.as_str(), row.outputs.get(k)) {
-        ("ok", Some(Cell::Num(x))) => Some(*x),
-        ("ok", _) => Some(f64::NAN),
-        _ => None, // failed
-    };
-    let failed = rows.iter().filter(|r| r.status != "ok").count();
-    let title = format!(
-        "Sweep {name}: {} cases{}",
-        rows.len(),
-        if failed > 0 {
-            format!(" ({failed} failed)")
-        } else {
-            String::new()
-        }
-    );
-    let mut fig = Figure::new(stem, title).columns(columns.len().min(2));
-    // The case of grid index (i0, i1): the last key counts fastest.
-    let n1 = axes.get(1).map_or(1, |a| a.values.len());
-    let case = |i0: usize, i1: usize| rows.iter().find(|r| r.case == i0 * n1 + i1);
-    let (x_axis, line_axis) = match axes.as_slice() {
-        [_] => (0, None),
-        [a, b] => {
-            // x: the key with more values (numbers); the other makes the lines or the rows.
-            let (a_num, b_num) = (a.numbers().is_some(), b.numbers().is_some());
-            let x = if b_num && (b.values.len() >= a.values.len() || !a_num) {
-                1
-            } else {
-                0
-            };
-            (x, Some(1 - x))
-        }
-        _ => return Err(bad(format!("{name} sweeps no key"))),
-    };
-    let xa = &axes[x_axis];
-    let Some(xs) = xa.numbers() else {
-        return Err(bad(format!(
-            "`{}` takes text values: it cannot be an axis (sweep a number against it)",
-            xa.name
-        )));
-    };
-    let style = match (line_axis, style) {
-        (None, Some(Style::HeatMap)) => {
+    Ok(columns)
+}
+
+/// The plot of a grid, resolved and checked: its keys, which is the x axis and which makes
+/// the lines (or the heat map's rows), the style, the output columns.
+struct Layout<'a> {
+    axes: Vec<Axis<'a>>,
+    x_axis: usize,
+    other: Option<usize>,
+    xs: Vec<f64>,
+    style: Style,
+    columns: Vec<(usize, &'a str)>,
+}
+
+impl<'a> Layout<'a> {
+    fn new(
+        name: &str,
+        spec: &'a Spec,
+        outputs: &'a [String],
+        style: Option<Style>,
+    ) -> Result<Self, SweepError> {
+        let Design::Grid(axes) = &spec.design else {
+            return Err(bad("a grid's plot needs a [grid] design".into()));
+        };
+        let axes: Vec<Axis<'a>> = axes
+            .iter()
+            .map(|(k, v)| Axis {
+                name: k.written.as_str(),
+                values: v,
+            })
+            .collect();
+        let (x_axis, other) = match axes.as_slice() {
+            [_] => (0, None),
+            [a, b] => {
+                // x: the key with more values (numbers); the other makes the lines or the rows.
+                let (a_num, b_num) = (a.numbers().is_some(), b.numbers().is_some());
+                let x = usize::from(b_num && (b.values.len() >= a.values.len() || !a_num));
+                (x, Some(1 - x))
+            }
+            [] => return Err(bad(format!("{name} sweeps no key"))),
+            _ => {
+                let names: Vec<&str> = axes.iter().map(|a| a.name).collect();
+                return Err(bad(format!(
+                    "a grid is drawn over one or two swept keys; {name} sweeps {} ({})",
+                    axes.len(),
+                    names.join(", ")
+                )));
+            }
+        };
+        let xa = &axes[x_axis];
+        let Some(xs) = xa.numbers() else {
             return Err(bad(format!(
-                "a heat map needs two swept keys; {name} sweeps one ({})",
+                "`{}` takes text values: it cannot be an axis (sweep a number against it)",
                 xa.name
             )));
+        };
+        let style = match (other, style) {
+            (None, Some(Style::HeatMap)) => {
+                return Err(bad(format!(
+                    "a heat map needs two swept keys; {name} sweeps one ({})",
+                    xa.name
+                )));
+            }
+            (None, _) => Style::Lines,
+            (Some(l), None) if axes[l].values.len() > MAX_LINES => Style::HeatMap,
+            (Some(_), None) => Style::Lines,
+            (Some(_), Some(s)) => s,
+        };
+        if let (Style::HeatMap, Some(l)) = (style, other)
+            && axes[l].numbers().is_none()
+        {
+            return Err(bad(format!(
+                "`{}` takes text values: a heat map needs numbers on both keys (draw lines: --plot-as lines)",
+                axes[l].name
+            )));
         }
-        (None, _) => Style::Lines,
-        (Some(l), None) if axes[l].values.len() > MAX_LINES => Style::HeatMap,
-        (Some(_), None) => Style::Lines,
-        (Some(_), Some(s)) => s,
-    };
-    let index = |i: usize, j: usize| if x_axis == 0 { (i, j) } else { (j, i) };
-    for (k, output) in columns {
+        let columns = columns(name, spec, outputs)?;
+        Ok(Layout {
+            axes,
+            x_axis,
+            other,
+            xs,
+            style,
+            columns,
+        })
+    }
+
+    /// The row of the case at value `i` of the x key and value `j` of the other (the grid's
+    /// last key counts fastest).
+    fn case<'r>(&self, rows: &'r [Row], i: usize, j: usize) -> Option<&'r Row> {
+        let (i0, i1) = if self.x_axis == 0 { (i, j) } else { (j, i) };
+        let n1 = self.axes.get(1).map_or(1, |a| a.values.len());
+        let index = i0 * n1 + i1;
+        // Rows come in case order from the first case run: look there first.
+        let at = rows.first().map_or(0, |r| index.wrapping_sub(r.case));
+        match rows.get(at) {
+            Some(r) if r.case == index => Some(r),
+            _ => rows.iter().find(|r| r.case == index),
+        }
+    }
+
+    /// Output column `k` (`output`) as a heat map over both keys.
+    fn heat_panel(&self, rows: &[Row], k: usize, output: &str) -> Panel {
+        let (xa, la) = (&self.axes[self.x_axis], &self.axes[self.other.unwrap_or(0)]);
+        let ys = la.numbers().unwrap_or_default();
+        let mut z = Vec::with_capacity(self.xs.len() * ys.len());
+        let mut failed = Vec::with_capacity(z.capacity());
+        for j in 0..ys.len() {
+            for i in 0..self.xs.len() {
+                let v = self.case(rows, i, j).map(|r| value_of(r, k));
+                z.push(v.flatten().unwrap_or(f64::NAN));
+                failed.push(matches!(v, Some(None)));
+            }
+        }
+        let mut panel = Panel::new(
+            format!("{output} over {} and {}", xa.name, la.name),
+            xa.name.to_string(),
+            la.name.to_string(),
+        )
+        .heat_map(HeatMap {
+            x: self.xs.clone(),
+            y: ys,
+            z,
+            label: output.to_string(),
+            failed,
+            failed_label: "failed case".into(),
+        });
+        if xa.geometric() {
+            panel = panel.log_x();
+        }
+        if la.geometric() {
+            panel = panel.log_y();
+        }
+        panel
+    }
+
+    /// Output column `k` (`output`) against the x key, a line per value of the other; each
+    /// line's failed cases a rug of crosses in its colour.
+    fn line_panel(&self, rows: &[Row], k: usize, output: &str) -> Panel {
+        let xa = &self.axes[self.x_axis];
         let mut panel = Panel::new(
             format!("{output} against {}", xa.name),
             xa.name.to_string(),
@@ -176,86 +250,70 @@ pub fn figure(
         if xa.geometric() {
             panel = panel.log_x();
         }
-        match (style, line_axis) {
-            (Style::HeatMap, Some(l)) => {
-                let la = &axes[l];
-                let Some(ys) = la.numbers() else {
-                    return Err(bad(format!(
-                        "`{}` takes text values: a heat map needs numbers on both keys (draw lines: --plot-as lines)",
-                        la.name
-                    )));
-                };
-                let mut z = Vec::with_capacity(xs.len() * ys.len());
-                let mut failed = Vec::with_capacity(z.capacity());
-                for j in 0..ys.len() {
-                    for i in 0..xs.len() {
-                        let (i0, i1) = index(i, j);
-                        let v = case(i0, i1).map(|r| value_of(r, k));
-                        z.push(v.flatten().unwrap_or(f64::NAN));
-                        failed.push(matches!(v, Some(None)));
+        let lines: Vec<Option<&Value>> = match self.other {
+            None => vec![None],
+            Some(l) => self.axes[l].values.iter().map(Some).collect(),
+        };
+        for (j, line) in lines.iter().enumerate() {
+            let colour = LINE_COLOURS[j % LINE_COLOURS.len()];
+            let mut y = Vec::with_capacity(self.xs.len());
+            let mut failed_x = Vec::new();
+            for (i, &x) in self.xs.iter().enumerate() {
+                match self.case(rows, i, j).map(|r| value_of(r, k)) {
+                    Some(Some(v)) => y.push(v),
+                    Some(None) => {
+                        y.push(f64::NAN);
+                        failed_x.push(x);
                     }
-                }
-                panel = Panel::new(
-                    format!("{output} over {} and {}", xa.name, la.name),
-                    xa.name.to_string(),
-                    la.name.to_string(),
-                )
-                .heat_map(HeatMap {
-                    x: xs.clone(),
-                    y: ys.clone(),
-                    z,
-                    label: output.to_string(),
-                    failed,
-                    failed_label: "failed case".into(),
-                });
-                if xa.geometric() {
-                    panel = panel.log_x();
-                }
-                if la.geometric() {
-                    panel = panel.log_y();
+                    None => y.push(f64::NAN),
                 }
             }
-            _ => {
-                let lines: Vec<Option<(usize, &Value)>> = match line_axis {
-                    None => vec![None],
-                    Some(l) => axes[l].values.iter().enumerate().map(Some).collect(),
-                };
-                for (n, line) in lines.iter().enumerate() {
-                    let colour = LINE_COLOURS[n % LINE_COLOURS.len()];
-                    let mut y = Vec::with_capacity(xs.len());
-                    let mut failed_x = Vec::new();
-                    for (i, &x) in xs.iter().enumerate() {
-                        let (i0, i1) = index(i, line.map_or(0, |(j, _)| j));
-                        match case(i0, i1).map(|r| value_of(r, k)) {
-                            Some(Some(v)) => y.push(v),
-                            Some(None) => {
-                                y.push(f64::NAN);
-                                failed_x.push(x);
-                            }
-                            None => y.push(f64::NAN),
-                        }
-                    }
-                    let label = match (line, line_axis) {
-                        (Some((_, v)), Some(l)) => format!("{} = {}", axes[l].name, v.text()),
-                        _ => output.to_string(),
-                    };
-                    let mut s = Series::new(&label, xs.clone(), y).color(colour);
-                    if xs.len() <= 40 {
-                        s = s.markers();
-                    }
-                    panel = panel.series(s);
-                    if !failed_x.is_empty() {
-                        let n = failed_x.len();
-                        panel = panel.series(
-                            Series::new(format!("{label}: failed"), failed_x, vec![f64::NAN; n])
-                                .color(colour)
-                                .rug(),
-                        );
-                    }
-                }
+            let label = match (line, self.other) {
+                (Some(v), Some(l)) => format!("{} = {}", self.axes[l].name, v.text()),
+                _ => output.to_string(),
+            };
+            let mut s = Series::new(&label, self.xs.clone(), y).color(colour);
+            if self.xs.len() <= 40 {
+                s = s.markers();
+            }
+            panel = panel.series(s);
+            if !failed_x.is_empty() {
+                let n = failed_x.len();
+                panel = panel.series(
+                    Series::new(format!("{label}: failed"), failed_x, vec![f64::NAN; n])
+                        .color(colour)
+                        .rug(),
+                );
             }
         }
-        fig = fig.panel(panel);
+        panel
+    }
+}
+
+/// The figure `stem` of the grid sweep `name` (its spec's file name): `outputs` (numeric
+/// output columns of the spec) over the swept keys, from `rows` (in case order). Called with
+/// no rows, it checks what the plot would draw (an error is the input's).
+pub fn figure(
+    stem: &str,
+    name: &str,
+    spec: &Spec,
+    rows: &[Row],
+    outputs: &[String],
+    style: Option<Style>,
+) -> Result<Figure, SweepError> {
+    let layout = Layout::new(name, spec, outputs, style)?;
+    let failed = rows.iter().filter(|r| r.status != "ok").count();
+    let title = if failed > 0 {
+        format!("Sweep {name}: {} cases ({failed} failed)", rows.len())
+    } else {
+        format!("Sweep {name}: {} cases", rows.len())
+    };
+    let mut fig = Figure::new(stem, title).columns(layout.columns.len().min(2));
+    for &(k, output) in &layout.columns {
+        fig = fig.panel(match layout.style {
+            Style::HeatMap => layout.heat_panel(rows, k, output),
+            Style::Lines => layout.line_panel(rows, k, output),
+        });
     }
     Ok(fig)
 }

@@ -80,16 +80,19 @@ pub fn run(args: &FiguresArgs) -> Result<(), CliError> {
             start.elapsed().as_secs_f64()
         );
     }
+    verdict(&failed, chosen.len())
+}
+
+/// Exit 1 when a figure failed, naming them and the first one's reason; 2 when every
+/// failure is the input's (a figure these parameters cannot make).
+fn verdict(failed: &[(u32, CliError)], chosen: usize) -> Result<(), CliError> {
     let Some((first, reason)) = failed.first() else {
         return Ok(());
     };
-    // Exit 1 when a figure failed; 2 when every failure is the input's (a figure these
-    // parameters cannot make).
     let numbers: Vec<String> = failed.iter().map(|(n, _)| n.to_string()).collect();
     let message = format!(
-        "{} of {} figures failed (Fig. {}); the first, Fig. {first}: {reason}",
+        "{} of {chosen} figures failed (Fig. {}); the first, Fig. {first}: {reason}",
         failed.len(),
-        chosen.len(),
         numbers.join(", ")
     );
     if failed.iter().all(|(_, e)| e.exit_code() == 2) {

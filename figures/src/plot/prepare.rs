@@ -164,26 +164,7 @@ fn prepare_panel(panel: &Panel) -> PreparedPanel<'_> {
         .series
         .iter()
         .zip(runs)
-        .map(|(s, runs)| {
-            let points = runs.iter().flatten().copied();
-            let points = if s.style.rug {
-                points
-                    .map(|(px, _)| (px, y.start))
-                    .filter(|&p| rect.contains(p))
-                    .collect()
-            } else {
-                points.filter(|&p| rect.contains(p)).collect()
-            };
-            PreparedSeries {
-                series: s,
-                points,
-                paths: if s.style.rug {
-                    Vec::new()
-                } else {
-                    runs.iter().flat_map(|r| clip_run(r, &rect)).collect()
-                },
-            }
-        })
+        .map(|(s, runs)| prepare_series(s, &runs, &rect, y.start))
         .collect();
     let heat = heat.map(|(cells, scale)| PreparedHeat {
         cells: cells.into_iter().filter_map(|c| c.cut(&rect)).collect(),
@@ -195,6 +176,32 @@ fn prepare_panel(panel: &Panel) -> PreparedPanel<'_> {
         y,
         series,
         heat,
+    }
+}
+
+/// A series' runs (axis space) cut to `rect`: its paths and visible points; a rug's points
+/// stand on the bottom of the axes (`bottom`, the y axis' start).
+fn prepare_series<'a>(
+    s: &'a Series,
+    runs: &[Vec<(f64, f64)>],
+    rect: &ClipRect,
+    bottom: f64,
+) -> PreparedSeries<'a> {
+    let points = runs.iter().flatten().copied();
+    if s.style.rug {
+        return PreparedSeries {
+            series: s,
+            points: points
+                .map(|(px, _)| (px, bottom))
+                .filter(|&p| rect.contains(p))
+                .collect(),
+            paths: Vec::new(),
+        };
+    }
+    PreparedSeries {
+        series: s,
+        points: points.filter(|&p| rect.contains(p)).collect(),
+        paths: runs.iter().flat_map(|r| clip_run(r, rect)).collect(),
     }
 }
 
