@@ -38,13 +38,20 @@ impl From<ParamError> for CliError {
     }
 }
 
-impl From<AnalysisError> for CliError {
-    fn from(e: AnalysisError) -> Self {
-        if e.is_bad_input() {
+impl CliError {
+    /// The input's fault (exit 2) or the work's (exit 1), as the error says.
+    fn by_fault(bad_input: bool, e: &dyn std::fmt::Display) -> Self {
+        if bad_input {
             CliError::BadInput(e.to_string())
         } else {
             CliError::Failed(e.to_string())
         }
+    }
+}
+
+impl From<AnalysisError> for CliError {
+    fn from(e: AnalysisError) -> Self {
+        CliError::by_fault(e.is_bad_input(), &e)
     }
 }
 
@@ -56,20 +63,12 @@ impl From<PlotError> for CliError {
 
 impl From<FigureError> for CliError {
     fn from(e: FigureError) -> Self {
-        if e.is_bad_input() {
-            CliError::BadInput(e.to_string())
-        } else {
-            CliError::Failed(e.to_string())
-        }
+        CliError::by_fault(e.is_bad_input(), &e)
     }
 }
 
 impl From<SweepError> for CliError {
     fn from(e: SweepError) -> Self {
-        if e.is_bad_input() {
-            CliError::BadInput(e.to_string())
-        } else {
-            CliError::Failed(e.to_string())
-        }
+        CliError::by_fault(e.is_bad_input(), &e)
     }
 }

@@ -149,30 +149,27 @@ pub(super) fn draw(svg: &mut Svg, p: &PreparedPanel<'_>, frame: &Frame<'_>) {
                 &color,
             );
         }
-        svg.text(&Text {
-            text: &s.label,
-            at: (bx + MARGIN + SWATCH, top),
-            size: SIZE,
-            bold: false,
-            h: HAlign::Start,
-            v: VAlign::Top,
-            vertical: false,
-        });
+        label(svg, &s.label, (bx + MARGIN + SWATCH, top));
         row += 1.0;
     }
-    if let Some(label) = missing(p) {
+    if let Some(text) = missing(p) {
         let top = by + MARGIN + row * ROW;
         missing_cell(svg, (bx + MARGIN + 7.0, top, 20.0, SIZE));
-        svg.text(&Text {
-            text: label,
-            at: (bx + MARGIN + SWATCH, top),
-            size: SIZE,
-            bold: false,
-            h: HAlign::Start,
-            v: VAlign::Top,
-            vertical: false,
-        });
+        label(svg, text, (bx + MARGIN + SWATCH, top));
     }
+}
+
+/// A row's label, its top left at `at`.
+fn label(svg: &mut Svg, text: &str, at: (f64, f64)) {
+    svg.text(&Text {
+        text,
+        at,
+        size: SIZE,
+        bold: false,
+        h: HAlign::Start,
+        v: VAlign::Top,
+        vertical: false,
+    });
 }
 
 #[cfg(test)]
