@@ -2,75 +2,37 @@
 //! of the pool recordings (docs/interfaces.md §3.2, §7).
 
 use crate::cli::SimulateArgs;
-use crate::commands::load_params;
+use crate::commands::{load_params, plot_error};
 use crate::error::CliError;
 use crate::out::outln;
 use crate::progress::Progress;
-use serde::Serialize;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use vbs_figures::plot;
+use vbs_figures::trajectory::Trajectory;
 use vbs_link::Link;
 use vbs_model::actuator::EventKind;
 use vbs_model::maneuver::{self, Inputs, Q, RunResult, Sample, THETA, U, Vehicle, W, X, Z};
 use vbs_model::ode::{Options, RTOL_RANGE};
 use vbs_model::params::{Params, Topology};
 use vbs_model::scenario::Scenario;
+use vbs_sweep::scenario::report;
 use vbs_telemetry::output_map::pwm;
 use vbs_telemetry::{
     Attitude, Command, Depth, Event, FileMetadata, InitialState, Level, LogWriter,
     META_INITIAL_STATE, META_PARAMS_TOML, META_SCENARIO_TOML, Pump, Topic,
 };
 
-/// The JSON of docs/interfaces.md §3.2 (its final state, energy and events are also
-/// `vbs sweep`'s scenario outputs).
-#[derive(Debug, Serialize)]
-pub(crate) struct Report {
-    scenario: String,
-    #[serde(rename = "final")]
-    pub(crate) final_: Final,
-    pub(crate) energy_j: f64,
-    pub(crate) events: Vec<EventJson>,
-    solver: Solver,
-    output: Option<String>,
+/// The JSON of docs/interfaces.md §3.2 (the run's report, `vbs sweep`'s scenario outputs),
+/// with a closed-loop run's figures per setpoint.
+#[derive(Debug, serde::Serialize)]
+struct SimReport {
+    #[serde(flatten)]
+    run: vbs_sweep::scenario::Report,
     /// A closed-loop run's figures per setpoint (scenarios with setpoints).
     #[serde(skip_serializing_if = "Option::is_none")]
     hold: Option<vbs_control::hold::HoldReport>,
-}
-
-#[derive(Debug, Serialize)]
-pub(crate) struct Final {
-    t_s: f64,
-    pub(crate) depth_m: f64,
-    pub(crate) pitch_deg: f64,
-    pub(crate) fill_fore: f64,
-    pub(crate) fill_aft: f64,
-    pub(crate) heave_velocity_m_s: f64,
-    x_m: f64,
-    u_m_s: f64,
-    w_m_s: f64,
-    q_rad_s: f64,
-}
-
-#[derive(Debug, Serialize)]
-pub(crate) struct EventJson {
-    pub(crate) t_s: f64,
-    pub(crate) kind: &'static str,
-    pub(crate) tank: Option<&'static str>,
-    level: &'static str,
-}
-
-#[derive(Debug, Serialize)]
-struct Solver {
-    name: &'static str,
-    rtol: f64,
-    steps: u64,
-    rejected_steps: u64,
-    rhs_evaluations: u64,
-    jacobians: u64,
-    wall_time_s: f64,
-    /// The outputs derived at the samples, after the integration (0 without `--out`).
-    output_time_s: f64,
 }
 
 /// Where the output goes, by extension.
@@ -113,6 +75,10 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             RTOL_RANGE.end()
         )));
     }
+    // A plot file the command cannot write is refused before any work.
+    if let Some(path) = &args.plot {
+        plot::check_extension(path).map_err(|e| plot_error(path, e))?;
+    }
     let (params, scenario, hold) = load_scenario(args)?;
     if let Some(hs) = hold {
         return run_hold(args, sink, &params, hs);
@@ -130,7 +96,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         None => scenario,
     };
     let vehicle = Vehicle::from_params(&params).map_err(|e| CliError::BadInput(e.to_string()))?;
-    let wants_samples = sink.is_some();
+    let wants_samples = sink.is_some() || args.plot.is_some();
     let started = Instant::now();
     let mut bar: Option<indicatif::ProgressBar> = None;
     let duration = scenario.plan.duration;
@@ -189,26 +155,32 @@ fn finish(
             Some(p.display().to_string())
         }
     };
-    let mut report = report(scenario, result, args.rtol, written);
-    report.hold = hold.map(|h| h.0);
+    if let Some(path) = &args.plot {
+        let fig = vbs_figures::trajectory::figure(&stem(path), &trajectory(scenario, result));
+        plot::render_to(&fig, path).map_err(|e| plot_error(path, e))?;
+    }
+    let report = SimReport {
+        run: report(scenario, result, args.rtol, written),
+        hold: hold.map(|h| h.0),
+    };
     if args.json {
         let text = serde_json::to_string_pretty(&report)
             .map_err(|e| CliError::Failed(format!("cannot encode: {e}")))?;
         outln!("{text}")?;
     } else {
-        let f = &report.final_;
+        let f = &report.run.final_;
         outln!(
             "{}: t = {} s, depth {:.4} m, pitch {:.3} deg, fills {:.4} / {:.4}, heave {:.4} m/s, energy {:.2} J",
-            report.scenario,
+            report.run.scenario,
             f.t_s,
             f.depth_m,
             f.pitch_deg,
             f.fill_fore,
             f.fill_aft,
             f.heave_velocity_m_s,
-            report.energy_j
+            report.run.energy_j
         )?;
-        for e in &report.events {
+        for e in &report.run.events {
             outln!(
                 "  {:>10.4} s  {:<20} {}",
                 e.t_s,
@@ -218,11 +190,11 @@ fn finish(
         }
         outln!(
             "  solver {} rtol {:e}: {} steps, {} rhs evaluations, {:.2} ms",
-            report.solver.name,
-            report.solver.rtol,
-            report.solver.steps,
-            report.solver.rhs_evaluations,
-            report.solver.wall_time_s * 1e3
+            report.run.solver.name,
+            report.run.solver.rtol,
+            report.run.solver.steps,
+            report.run.solver.rhs_evaluations,
+            report.run.solver.wall_time_s * 1e3
         )?;
         for g in report.hold.iter().flat_map(|h| &h.segments) {
             outln!(
@@ -293,6 +265,40 @@ fn run_hold(
     )
 }
 
+/// A plot file's stem, the figure's name.
+fn stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "run".into())
+}
+
+/// The run as its plot shows it: the samples' depth, pitch, fills and currents, the events.
+fn trajectory(s: &Scenario, r: &RunResult) -> Trajectory {
+    let col = |f: &dyn Fn(&Sample) -> f64| r.samples.iter().map(f).collect::<Vec<f64>>();
+    Trajectory {
+        title: format!("Simulated run: scenario {}", s.name),
+        t: col(&|x| x.t),
+        depth: col(&|x| x.y[Z]),
+        pitch_deg: col(&|x| x.y[THETA].to_degrees()),
+        fill: Some([col(&|x| x.out.fill[0]), col(&|x| x.out.fill[1])]),
+        current: vec![
+            ("fore tank".into(), col(&|x| x.out.current[0])),
+            ("aft tank".into(), col(&|x| x.out.current[1])),
+        ],
+        events: r
+            .events
+            .iter()
+            .map(|e| {
+                let what = match e.tank {
+                    Some(t) => format!("{} ({})", e.kind.name(), t.name()),
+                    None => e.kind.name().to_string(),
+                };
+                (e.t, what)
+            })
+            .collect(),
+    }
+}
+
 /// The scenario by name (a `[scenario.NAME]` of the params) or from a file, and its params.
 fn load_scenario(
     args: &SimulateArgs,
@@ -334,52 +340,6 @@ fn load_scenario(
     let s =
         Scenario::parse(&text, &name, &params).map_err(|e| CliError::BadInput(e.to_string()))?;
     Ok((params, s, None))
-}
-
-pub(crate) fn report(s: &Scenario, r: &RunResult, rtol: f64, output: Option<String>) -> Report {
-    let y = &r.last.y;
-    Report {
-        scenario: s.name.clone(),
-        final_: Final {
-            t_s: r.last.t,
-            depth_m: y[Z],
-            pitch_deg: y[THETA].to_degrees(),
-            fill_fore: r.last.out.fill[0],
-            fill_aft: r.last.out.fill[1],
-            heave_velocity_m_s: r.last.out.heave_velocity,
-            x_m: y[X],
-            u_m_s: y[U],
-            w_m_s: y[W],
-            q_rad_s: y[Q],
-        },
-        energy_j: r.last.out.energy,
-        events: r
-            .events
-            .iter()
-            .map(|e| EventJson {
-                t_s: e.t,
-                kind: e.kind.name(),
-                tank: e.tank.map(|t| t.name()),
-                level: if e.kind.is_warning() {
-                    "warning"
-                } else {
-                    "info"
-                },
-            })
-            .collect(),
-        solver: Solver {
-            name: "Rodas5P (Rosenbrock-Wanner, order 5, stiffly accurate, dense output, state events)",
-            rtol,
-            steps: r.stats.steps,
-            rejected_steps: r.stats.rejected,
-            rhs_evaluations: r.stats.rhs_evaluations,
-            jacobians: r.stats.jacobians,
-            wall_time_s: r.wall_time_s,
-            output_time_s: r.output_time_s,
-        },
-        output,
-        hold: None,
-    }
 }
 
 const CSV_COLUMNS: [&str; 29] = [
