@@ -120,7 +120,8 @@ def record_one(r, bridge, d):
         except json.JSONDecodeError:
             summary = {}
         row["frames"] = summary.get("frames")
-        row["drops"] = (summary.get("crc_errors") or 0) + (summary.get("out_of_order_messages") or 0)
+        row["drops"] = ((summary.get("frames_lost") or 0) + (summary.get("crc_errors") or 0)
+                        + (summary.get("out_of_order_messages") or 0))
         row["acked"] = (summary.get("commands") or {}).get("acked")
     finally:
         sim.terminate()

@@ -306,6 +306,7 @@ fn record(a: &cli::RecordArgs) -> Result<(), Failure> {
         "pump_battery_id": a.pump_battery_id,
         "pump_current_hz": summary.achieved.as_ref().map(|a| (a.pump_hz * 100.0).round() / 100.0),
         "stale_frames": summary.stale_frames,
+        "frames_lost": summary.frames_lost,
         "vehicle_reboots": summary.timing.reboots,
         "out_of_order_messages": summary.timing.out_of_order,
         "untimed_messages": summary.timing.untimed,

@@ -59,10 +59,16 @@ pub struct Counters {
     pub verified: u64,
     /// Valid frames whose payload did not decode.
     pub undecodable: u64,
+    /// Frames the vehicle sent that never arrived: the gaps in each sender's MAVLink sequence
+    /// numbers (a gap of 128 or more is taken for a restart of the sender, not counted).
+    pub lost: u64,
+    /// Each sender's last sequence number, by (system, component).
+    last_seq: std::collections::BTreeMap<(u8, u8), u8>,
     status_counts: Counts,
     status_s: f64,
     last_report_s: f64,
     reported: (u64, u64),
+    reported_lost: u64,
 }
 
 impl Counters {
@@ -110,8 +116,28 @@ impl Counters {
                 self.bad_signatures
             ));
         }
+        if self.lost > self.reported_lost || always && self.lost > 0 {
+            out.push(format!(
+                "{} frames lost since the last report ({} in all, {:.2} % of what the vehicle sent: gaps in its MAVLink sequence numbers): the link does not keep up; a log with gaps is fitted on what it holds, but a lost input echo or command shifts the inputs — lower the virtual prototype's --speed, raise the baud rate or lower the --rate requests",
+                self.lost - self.reported_lost,
+                self.lost,
+                100.0 * self.lost as f64 / (self.lost + self.counts.frames).max(1) as f64
+            ));
+        }
         self.reported = (s.crc_errors, self.bad_signatures);
+        self.reported_lost = self.lost;
         out
+    }
+
+    /// A frame of sender `id` with sequence number `seq` arrived: the frames lost since the
+    /// sender's previous one are counted.
+    pub fn sequence(&mut self, id: (u8, u8), seq: u8) {
+        if let Some(prev) = self.last_seq.insert(id, seq) {
+            let gap = seq.wrapping_sub(prev).wrapping_sub(1);
+            if gap < 128 {
+                self.lost += u64::from(gap);
+            }
+        }
     }
 }
 
@@ -190,5 +216,30 @@ impl Status {
             }
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sequence_gaps_count_the_frames_lost_per_sender_across_the_wrap() {
+        let mut c = Counters::default();
+        for seq in [250u8, 251, 253, 0, 1] {
+            c.sequence((1, 1), seq);
+        }
+        // 252 and 254, 255 lost; another sender's numbers are its own.
+        assert_eq!(c.lost, 3);
+        c.sequence((1, 2), 10);
+        c.sequence((1, 2), 11);
+        assert_eq!(c.lost, 3);
+        // A duplicate (gap 255) or a sender restarting (a jump of 128 or more) is no loss.
+        c.sequence((1, 1), 1);
+        c.sequence((1, 1), 140);
+        assert_eq!(c.lost, 3);
+        let s = ParseStats::default();
+        let r = c.report(1.0, &s, true);
+        assert!(r.iter().any(|t| t.starts_with("3 frames lost")), "{r:?}");
     }
 }

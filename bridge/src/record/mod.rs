@@ -112,6 +112,8 @@ pub struct Summary {
     pub achieved: Option<Achieved>,
     /// Frames recorded raw only, as a stale backlog.
     pub stale_frames: u64,
+    /// Frames the vehicle sent that never arrived (gaps in its sequence numbers).
+    pub frames_lost: u64,
     /// Reboots, and messages kept out of the decoded topics to keep each in time order.
     pub timing: Timing,
     /// The vehicle time the recording spans: from its first message to its last [s].

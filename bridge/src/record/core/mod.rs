@@ -224,6 +224,7 @@ impl<W: Write + Seek> Recorder<W> {
             return; // our own frames echoed back
         }
         self.counters.counts.frames += 1;
+        self.counters.sequence((f.system_id, f.component_id), f.sequence);
         if !self.setup.started() {
             self.setup.start((f.system_id, f.component_id));
         }
@@ -638,7 +639,7 @@ impl<W: Write + Seek> Recorder<W> {
         let s = self.parser.stats;
         let vehicle_span_s = self.span();
         let text = format!(
-            "recording ended after {:.1} s of host time{}: {} frames ({} MAVLink 1), {} CRC errors, {} bytes not in any valid frame, {} undecodable, {} bad signatures, {} port reopens, {} stale frames discarded, {} vehicle reboots, {} messages out of order and {} before the vehicle's first time (recorded raw only), {} plan commands failed",
+            "recording ended after {:.1} s of host time{}: {} frames ({} MAVLink 1), {} CRC errors, {} bytes not in any valid frame, {} undecodable, {} bad signatures, {} port reopens, {} stale frames discarded, {} frames lost (sequence gaps), {} vehicle reboots, {} messages out of order and {} before the vehicle's first time (recorded raw only), {} plan commands failed",
             t,
             vehicle_span_s
                 .map(|(a, b)| format!(" ({:.1} s of vehicle time, {a:.1}-{b:.1} s)", b - a))
@@ -651,6 +652,7 @@ impl<W: Write + Seek> Recorder<W> {
             self.counters.bad_signatures,
             self.health.reopens,
             self.intake.stale_frames,
+            self.counters.lost,
             self.timing.reboots,
             self.timing.out_of_order,
             self.timing.untimed,
@@ -670,6 +672,7 @@ impl<W: Write + Seek> Recorder<W> {
                 rates: self.setup.rates.clone(),
                 achieved: self.meter.total(),
                 stale_frames: self.intake.stale_frames,
+                frames_lost: self.counters.lost,
                 timing: self.timing,
                 vehicle_span_s,
             },
