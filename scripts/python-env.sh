@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Creates (or refreshes) the project's Python venv in .venv with tests/requirements.txt, and
-# installs the Debian packages the tests need: socat (pty peers) and libclang-dev (the Rust
-# `fmi` importer's bindings are generated at build time). Idempotent; quiet when everything is
+# installs the Debian packages the tests need: socat (pty peers), libclang-dev (the Rust `fmi`
+# importer's and `sundials-sys`'s bindings are generated at build time) and libsundials-dev
+# (SUNDIALS CVODE, the yardstick of tests/bench/cvode). Idempotent; quiet when everything is
 # already there. Prints the venv's python path on stdout.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,6 +20,7 @@ fi
 missing=()
 command -v socat >/dev/null 2>&1 || missing+=(socat)
 ls /usr/lib/llvm-*/lib/libclang.so >/dev/null 2>&1 || missing+=(libclang-dev)
+[ -f /usr/include/cvode/cvode.h ] || missing+=(libsundials-dev)
 if [ ${#missing[@]} -gt 0 ]; then
   echo "installing ${missing[*]}..." >&2
   if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi

@@ -153,6 +153,12 @@ pub struct Stats {
     pub rhs_evaluations: u64,
     /// Jacobian evaluations.
     pub jacobians: u64,
+    /// LU decompositions of the step's matrix `W = I/(γh) − J`: one per attempt (rejected
+    /// and redone steps included); each attempt then solves with it 8 times.
+    pub factorizations: u64,
+    /// Evaluations of the event functions (all slots at once): at both ends of every step,
+    /// and in the location of a root and its refining steps.
+    pub event_evaluations: u64,
     /// Events located.
     pub events: u64,
 }
@@ -231,6 +237,8 @@ impl Words for Stats {
             self.rejected,
             self.rhs_evaluations,
             self.jacobians,
+            self.factorizations,
+            self.event_evaluations,
             self.events,
         ] {
             out.push(n as f64);
@@ -242,6 +250,8 @@ impl Words for Stats {
             rejected: r.count()?,
             rhs_evaluations: r.count()?,
             jacobians: r.count()?,
+            factorizations: r.count()?,
+            event_evaluations: r.count()?,
             events: r.count()?,
         })
     }

@@ -327,6 +327,7 @@ impl<const N: usize> Rodas<N> {
             lu,
         } = data;
         let fac = 1.0 / (GAMMA * h);
+        self.stats.factorizations += 1;
         if !lu.refactor_shifted(jac, fac, sys.feedback_states()) {
             return None;
         }
@@ -441,7 +442,10 @@ impl<const N: usize> Rodas<N> {
         };
 
         let mut g_start = [0.0; M];
-        sys.event_functions(&self.y, &mut g_start);
+        if M > 0 {
+            sys.event_functions(&self.y, &mut g_start);
+            self.stats.event_evaluations += 1;
+        }
 
         if self.fresh || self.h_next <= 0.0 {
             let h0 = self.initial_step(sys, &f0);
@@ -525,12 +529,13 @@ impl<const N: usize> Rodas<N> {
         }
         let mut g_end = [0.0; M];
         sys.event_functions(&self.y, &mut g_end);
+        let mut evaluations = 1;
         let mut first: Option<(usize, f64)> = None;
         // The next root of another slot in this step: the event's step must not pass it.
         let mut second = 1.0_f64;
         for k in 0..M {
             if g_start[k] >= 0.0 && g_end[k] < 0.0 {
-                let s = self.find_root(sys, k, g_start[k], g_end[k], 0.0);
+                let s = self.find_root(sys, k, g_start[k], g_end[k], 0.0, &mut evaluations);
                 match first {
                     Some((_, s0)) if s >= s0 => second = second.min(s),
                     Some((_, s0)) => {
@@ -541,6 +546,7 @@ impl<const N: usize> Rodas<N> {
                 }
             }
         }
+        self.stats.event_evaluations += evaluations;
         let Some((slot, s)) = first else {
             return StepResult::Step;
         };
@@ -572,18 +578,23 @@ impl<const N: usize> Rodas<N> {
                 break;
             };
             sys.event_functions(&a.y_new, &mut g);
+            self.stats.event_evaluations += 1;
             let g_step = g[slot];
             done = Some((h_event, a));
             if iteration == EVENT_REFINEMENTS {
                 break;
             }
             sys.event_functions(&full.interpolate_s(h_event / h_full), &mut g);
+            self.stats.event_evaluations += 1;
             let e = g_step - g[slot];
             let (lo, hi) = (g_start[slot] + e, g_end[slot] + e);
             if !(lo >= 0.0 && hi < 0.0 && e.is_finite()) {
                 break;
             }
-            let next = (full.find_root(sys, slot, lo, hi, e) * h_full).min(second * h_full);
+            let mut evaluations = 0;
+            let next = (full.find_root(sys, slot, lo, hi, e, &mut evaluations) * h_full)
+                .min(second * h_full);
+            self.stats.event_evaluations += evaluations;
             if next <= 0.0 || (next - h_event).abs() <= 4.0 * f64::EPSILON * t0.abs().max(h_full) {
                 break;
             }
@@ -604,7 +615,8 @@ impl<const N: usize> Rodas<N> {
 
     /// Root of slot `k` (its function plus `offset`, `g_lo` and `g_hi` at the step's ends) on
     /// the dense output of the last step, as a fraction `s` of the step, returned on the side
-    /// where the slot has fired (`g < 0`), to within a few ulps of `t`.
+    /// where the slot has fired (`g < 0`), to within a few ulps of `t`; `evaluations` counts
+    /// the event-function sets evaluated.
     fn find_root<D: Dynamics<N, M>, const M: usize>(
         &self,
         sys: &D,
@@ -612,10 +624,12 @@ impl<const N: usize> Rodas<N> {
         g_lo: f64,
         g_hi: f64,
         offset: f64,
+        evaluations: &mut u64,
     ) -> f64 {
         let h = self.t - self.t_prev;
         let mut g = [0.0; M];
         let mut eval = |s: f64| -> f64 {
+            *evaluations += 1;
             sys.event_functions(&self.interpolate_s(s), &mut g);
             g[k] + offset
         };
