@@ -131,7 +131,9 @@ impl<const N: usize> Prepared<N> {
 /// to the body through a few entries only), the elimination and the substitutions run over
 /// each column's nonzero entries alone (its bit mask, with the fill-in added as it appears).
 /// Skipping zeros is exact: the same products are formed, only those that would subtract
-/// zero are not.
+/// zero are not. A leading block of at most [`SMALL`] states (the actuator's 3) is relabelled
+/// once factored and solved whole, its unknowns in registers: there the masks' bookkeeping
+/// and the indirect, store-bound substitutions cost more than the few products they skip.
 /// Hand-written because nalgebra's generic `lu()` on `Const<N>` needs type-level bounds that
 /// would leak into every signature here, and it uses none of that structure.
 #[derive(Clone, Copy, Debug)]
@@ -150,7 +152,14 @@ pub struct Lu<const N: usize> {
     /// column may be nonzero (U, and the trailing rows' substitution).
     upper: [u64; N],
     nf: usize,
+    /// The leading block is small ([`SMALL`]) and stored relabelled
+    /// ([`Lu::relabel_small`]): solved in registers, without the masks.
+    small: bool,
 }
+
+/// The largest leading block solved in registers: a dense block this small is solved faster
+/// whole than through its pattern (a fifth of a 3-state system's step, measured).
+const SMALL: usize = 4;
 
 impl<const N: usize> Lu<N> {
     /// Factor `a`; `None` if it is singular (a zero or non-finite pivot) or not finite.
@@ -188,6 +197,7 @@ impl<const N: usize> Lu<N> {
             lower: [0; N],
             upper: [0; N],
             nf: 0,
+            small: false,
         }
     }
 
@@ -276,12 +286,83 @@ impl<const N: usize> Lu<N> {
             }
             col[i] = 1.0 / d;
         }
+        self.small = nf <= SMALL;
+        if self.small {
+            self.relabel_small();
+        }
         true
+    }
+
+    /// Relabel the factors of a small leading block for [`Lu::solve_small`]: the pivot row of
+    /// step `m` becomes row `m` and the column eliminated at step `j` column `j`, so that
+    /// `cols[j][m]` holds L (`j < m`), the reciprocal pivot (`j = m`) and U (`j > m`) of the
+    /// block, and `cols[j][i]` for a trailing row `i` its entry in that column. The solve then
+    /// forms the same products in the same order as the masked one, and also the products with
+    /// the block's zeros, which change no value (at most the sign of a zero).
+    fn relabel_small(&mut self) {
+        let nf = self.nf;
+        let old = self.cols;
+        for j in 0..nf {
+            let src = &old[self.order[j]];
+            let dst = &mut self.cols[j];
+            for m in 0..nf {
+                dst[m] = src[self.pivot[m]];
+            }
+            dst[nf..].copy_from_slice(&src[nf..]);
+        }
+    }
+
+    /// [`Lu::solve`] for a small leading block (relabelled): its unknowns in registers, loops
+    /// of constant length.
+    #[inline(always)]
+    fn solve_small(&self, b: &[f64; N]) -> Vector<N> {
+        let nf = self.nf;
+        let c = &self.cols;
+        let mut y = [0.0; SMALL];
+        for m in 0..SMALL.min(N) {
+            if m < nf {
+                let mut s = b[self.pivot[m]];
+                for j in 0..m {
+                    s -= c[j][m] * y[j];
+                }
+                y[m] = s;
+            }
+        }
+        for m in (0..SMALL.min(N)).rev() {
+            if m < nf {
+                let mut s = y[m];
+                for j in (m + 1..SMALL.min(N)).rev() {
+                    if j < nf {
+                        s -= c[j][m] * y[j];
+                    }
+                }
+                y[m] = s * c[m][m];
+            }
+        }
+        let mut x = [0.0; N];
+        for m in 0..SMALL.min(N) {
+            if m < nf {
+                x[self.order[m]] = y[m];
+            }
+        }
+        for i in nf..N {
+            let mut s = b[i];
+            for j in (0..SMALL.min(N)).rev() {
+                if j < nf {
+                    s -= c[j][i] * y[j];
+                }
+            }
+            x[i] = s * c[i][i];
+        }
+        Vector::<N>::from(x)
     }
 
     /// Solve `A x = b`.
     #[inline(always)]
     pub fn solve(&self, b: Vector<N>) -> Vector<N> {
+        if self.small {
+            return self.solve_small(arr(&b));
+        }
         let nf = self.nf;
         // z: by rows, the right-hand side as it is eliminated.
         let mut z = *arr(&b);
@@ -298,8 +379,8 @@ impl<const N: usize> Lu<N> {
             x[c] = xc;
             each::<N>(self.upper[k], |i| z[i] -= col[i] * xc);
         }
-        for (i, (xi, zi)) in x.iter_mut().zip(&z).enumerate().skip(nf) {
-            *xi = zi * self.cols[i][i];
+        for i in nf..N {
+            x[i] = z[i] * self.cols[i][i];
         }
         Vector::<N>::from(x)
     }

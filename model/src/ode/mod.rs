@@ -631,72 +631,112 @@ mod tests {
         assert!(Lu::factor_block(bad, 5).is_none());
     }
 
-    /// Random sparse 9 × 9 matrices (three trailing quadratures, entries spread over four
-    /// decades so that pivoting picks off-diagonal rows, zero diagonals among them), each in a
-    /// random elimination order of its leading block: the same solution as nalgebra's dense
-    /// LU with partial pivoting, to rounding; and the decomposition refactored in place at
-    /// several shifts (as the integrator does) solves `shift · I − J` as a fresh one does.
-    #[test]
-    fn sparse_lu_agrees_with_a_dense_lu_on_random_systems() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+    /// Random sparse `N × N` matrices with `N − nf` trailing quadratures (entries spread over
+    /// four decades, so that pivoting picks off-diagonal rows, zero diagonals among them), each
+    /// in a random elimination order of its leading block: the same solution as nalgebra's
+    /// dense LU with partial pivoting, to rounding; and the decomposition refactored in place
+    /// at several shifts (as the integrator does) solves `shift · I − J` as a fresh one does.
+    /// Returns how many of `trials` were compared (the singular and the ill-conditioned are
+    /// skipped).
+    fn compare_with_dense_lu<const N: usize>(nf: usize, trials: usize, mut seed: u64) -> usize {
         let mut next = move || {
             seed = seed
                 .wrapping_mul(6_364_136_223_846_793_005)
                 .wrapping_add(1_442_695_040_888_963_407);
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
-        const NF: usize = 6;
         let mut solved = 0;
-        let mut buffer = Lu::<9>::empty();
-        for _ in 0..400 {
-            let mut a = Matrix::<9>::zeros();
-            for j in 0..9 {
-                for i in 0..9 {
-                    let structural = if j < NF { next() < 0.45 } else { i == j };
+        let mut buffer = Lu::<N>::empty();
+        for _ in 0..trials {
+            let mut a = Matrix::<N>::zeros();
+            for j in 0..N {
+                for i in 0..N {
+                    let structural = if j < nf { next() < 0.45 } else { i == j };
                     if structural || (i == j && next() < 0.8) {
                         let v = (next() - 0.5) * 10f64.powf(4.0 * next() - 2.0);
                         a[(i, j)] = v;
                     }
                 }
             }
-            let mut order = [0, 1, 2, 3, 4, 5, 6, 7, 8];
-            for k in (1..NF).rev() {
+            let mut order = [0; N];
+            for (i, o) in order.iter_mut().enumerate() {
+                *o = i;
+            }
+            for k in (1..nf).rev() {
                 order.swap(k, (next() * (k + 1) as f64) as usize % (k + 1));
             }
-            let x = Vector::<9>::from_fn(|i, _| (i as f64 - 3.5) * 0.7 + next());
+            let x = Vector::<N>::from_fn(|i, _| (i as f64 - 3.5) * 0.7 + next());
             let b = a * x;
-            let dense = a.lu();
-            let Some(want) = dense.solve(&b) else {
-                assert!(Lu::factor_ordered(a, NF, &order).is_none());
+            // nalgebra's LU on the dynamic copy (its fixed-size `lu()` is not generic in N).
+            let dense = |m: &Matrix<N>| -> (Option<Vector<N>>, f64) {
+                let d = nalgebra::DMatrix::from_column_slice(N, N, m.as_slice());
+                let rhs = nalgebra::DVector::from_column_slice(b.as_slice());
+                let x = d
+                    .clone()
+                    .lu()
+                    .solve(&rhs)
+                    .map(|x| Vector::<N>::from_column_slice(x.as_slice()));
+                let cond = d.norm() * d.try_inverse().map_or(f64::INFINITY, |i| i.norm());
+                (x, cond)
+            };
+            let (Some(want), cond) = dense(&a) else {
+                // Singular: an exactly singular matrix may leave a pivot of rounding size in
+                // one elimination order and an exact zero in another, so either answer is
+                // right; only regular ones are compared.
                 continue;
             };
-            if a.norm() * a.try_inverse().map_or(f64::INFINITY, |i| i.norm()) > 1e8 {
+            if cond > 1e8 {
                 continue; // too ill-conditioned for a comparison to rounding
             }
-            let got = Lu::factor_ordered(a, NF, &order)
+            let got = Lu::factor_ordered(a, nf, &order)
                 .expect("a regular matrix factors")
                 .solve(b);
             assert_relative_eq!(got, want, epsilon = 1e-9, max_relative = 1e-7);
-            let jac = Prepared::new(&a, NF, Some(order));
+            let jac = Prepared::new(&a, nf, Some(order));
             for shift in [0.0, 1.0, 1e3] {
-                let w = Matrix::<9>::identity() * shift - a;
-                let fresh = Lu::factor_shifted(&jac, shift, NF).map(|lu| lu.solve(b));
+                let w = Matrix::<N>::identity() * shift - a;
+                let fresh = Lu::factor_shifted(&jac, shift, nf).map(|lu| lu.solve(b));
                 let again = buffer
-                    .refactor_shifted(&jac, shift, NF)
+                    .refactor_shifted(&jac, shift, nf)
                     .then(|| buffer.solve(b));
                 assert_eq!(
                     fresh, again,
                     "refactoring in place is a fresh factorization"
                 );
-                let conditioned =
-                    w.norm() * w.try_inverse().map_or(f64::INFINITY, |i| i.norm()) < 1e8;
-                if let (Some(got), Some(want), true) = (fresh, w.lu().solve(&b), conditioned) {
+                let (want, cond) = dense(&w);
+                if let (Some(got), Some(want), true) = (fresh, want, cond < 1e8) {
                     assert_relative_eq!(got, want, epsilon = 1e-9, max_relative = 1e-7);
                 }
             }
             solved += 1;
         }
+        solved
+    }
+
+    /// The sparse path (a leading block of 6 in a 9 × 9).
+    #[test]
+    fn sparse_lu_agrees_with_a_dense_lu_on_random_systems() {
+        let solved = compare_with_dense_lu::<9>(6, 400, 0x9e37_79b9_7f4a_7c15);
         assert!(solved > 200, "only {solved} of 400 random systems compared");
+    }
+
+    /// The path of small leading blocks (1 to 4 states, solved in registers after relabelling
+    /// the factors; the actuator's 3), alone and with trailing quadratures.
+    #[test]
+    fn small_blocks_solve_as_a_dense_lu_does() {
+        for nf in 1..=4 {
+            let alone = match nf {
+                1 => compare_with_dense_lu::<1>(1, 100, 7),
+                2 => compare_with_dense_lu::<2>(2, 200, 7),
+                3 => compare_with_dense_lu::<3>(3, 200, 7),
+                _ => compare_with_dense_lu::<4>(4, 200, 7),
+            };
+            let with_quadratures = compare_with_dense_lu::<8>(nf, 200, 11 + nf as u64);
+            assert!(
+                alone > 50 && with_quadratures > 100,
+                "leading block {nf}: only {alone} and {with_quadratures} systems compared"
+            );
+        }
     }
 
     #[test]

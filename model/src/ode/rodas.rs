@@ -165,8 +165,11 @@ fn stage_load<const N: usize, const S: usize>(
     for (o, kv) in sum.iter_mut().zip(&k[0]) {
         *o = kv * c[0];
     }
-    for (kj, cj) in k.iter().zip(&c).skip(1) {
-        for (o, kv) in sum.iter_mut().zip(kj) {
+    // By index: `zip(..).skip(1)` costs a call to `Zip::nth` a stage (measured: a tenth of a
+    // 3-state system's step).
+    for j in 1..S {
+        let cj = c[j];
+        for (o, kv) in sum.iter_mut().zip(&k[j]) {
             *o += kv * cj;
         }
     }
