@@ -131,7 +131,7 @@ impl<const N: usize> Prepared<N> {
 /// to the body through a few entries only), the elimination and the substitutions run over
 /// each column's nonzero entries alone (its bit mask, with the fill-in added as it appears).
 /// Skipping zeros is exact: the same products are formed, only those that would subtract
-/// zero are not. A leading block of at most [`SMALL`] states (the actuator's 3) is relabelled
+/// zero are not. A leading block of at most 4 states (`SMALL`; the actuator's 3) is relabelled
 /// once factored and solved whole, its unknowns in registers: there the masks' bookkeeping
 /// and the indirect, store-bound substitutions cost more than the few products they skip.
 /// Hand-written because nalgebra's generic `lu()` on `Const<N>` needs type-level bounds that
