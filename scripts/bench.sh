@@ -7,6 +7,10 @@
 #    throughput;
 #  - vbs simulate against SciPy's Radau on the same equations (tests/bench/compare.py: each
 #    maneuver at equal accuracy, and both at rtol 1e-8), timed side by side in this run;
+#  - vbs against SUNDIALS CVODE (BDF, dense direct solver) driving the model's own right-hand
+#    side, Jacobian and event functions (tests/bench/cvode: the speed bench's five runs, each at
+#    equal accuracy, both tolerances chosen from one grid; the counters, the ratio, and the
+#    floor of the parts each step needs against the time measured), interleaved in one process;
 #  - the wall time of every `vbs analyze` call and of `vbs figures`, median of N runs of the
 #    whole process (start-up included), measured with `date +%s%N` around each run.
 # Numbers on shared machines are noisy: compare medians within one run of this script.
@@ -37,7 +41,7 @@ if [ -n "${BASELINE:-}" ]; then
 %s
 ' "== the rest, this build"
 fi
-cargo build --release -p vbs-cli >/dev/null 2>&1
+cargo build --release -p vbs-cli -p vbs-cvode-bench >/dev/null 2>&1
 cargo bench -p vbs-model --bench actuator -- --noplot 2>/dev/null | grep -E "^fill|time:"
 cargo bench -p vbs-model --bench maneuvers -- --noplot 2>&1 | grep -E "steps,|^maneuver|^surface|time:"
 cargo xtask fmu >/dev/null
@@ -48,6 +52,8 @@ cargo bench -p vbs-bridge --bench record 2>/dev/null | grep -E "^record|thrpt:" 
 vbs=./target/release/vbs
 printf '\n%s\n' "vbs simulate against SciPy's Radau (solve_ivp) on the same equations, this machine, this run"
 "$(./scripts/python-env.sh)" tests/bench/compare.py "$vbs" "$(./scripts/python-env.sh)" --n "${N_VBS:-21}"
+printf '\n%s\n' "vbs against SUNDIALS CVODE on the same right-hand side, Jacobian and event functions, this machine, this run"
+./target/release/cvode-bench --n "${N_CVODE:-21}"
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 median_ms() {
   local times=()

@@ -60,6 +60,9 @@ pub struct Finish<S, const N: usize> {
     pub system: S,
     /// CVODE's work for this run.
     pub counters: Counters,
+    /// The roots CVODE returned (each an event located, reported or not: the tanks' surface
+    /// crossings and the spheres' wet/dry kinks are located but not reported).
+    pub roots: u64,
     /// An event handler stopped the run ([`Flow::Stop`]) before the end.
     pub stopped: bool,
 }
@@ -72,6 +75,7 @@ struct Drive<'a, S: Hybrid<N, M>, const N: usize, const M: usize> {
     y: Vector<N>,
     same_instant: usize,
     last_event_t: f64,
+    roots: u64,
 }
 
 impl<S: Hybrid<N, M>, const N: usize, const M: usize> Drive<'_, S, N, M> {
@@ -85,6 +89,7 @@ impl<S: Hybrid<N, M>, const N: usize, const M: usize> Drive<'_, S, N, M> {
                     self.y = self.cvode.state();
                 }
                 Outcome::Root(t) => {
+                    self.roots += 1;
                     self.t = t;
                     self.y = self.cvode.state();
                     if t == self.last_event_t {
@@ -139,6 +144,7 @@ pub fn run_plan<S: Hybrid<N, M>, const N: usize, const M: usize>(
         y,
         same_instant: 0,
         last_event_t: f64::NAN,
+        roots: 0,
     };
     let mut going = true;
     for (t, inputs) in changes {
@@ -163,6 +169,7 @@ pub fn run_plan<S: Hybrid<N, M>, const N: usize, const M: usize>(
         y: d.y,
         system: d.system,
         counters,
+        roots: d.roots,
         stopped: !going,
     })
 }

@@ -339,7 +339,7 @@ fn work_json(w: &Work) -> Value {
     json!({
         "steps": w.steps, "failed_attempts": w.failed, "rhs_evaluations": w.rhs_evaluations,
         "jacobians": w.jacobians, "factorizations": w.factorizations, "solves": w.solves,
-        "event_evaluations": w.event_evaluations,
+        "event_evaluations": w.event_evaluations, "events_located": w.events_located,
     })
 }
 
@@ -380,6 +380,7 @@ fn report_json(all: &[Measured], n: usize) -> Value {
                 "name": m.case.name,
                 "duration_s": m.case.plan.duration,
                 "events": m.reference.events.len(),
+                "events_located": m.reference.work.events_located,
                 "reference_rtol": REFERENCE_RTOL,
                 "reference_check": {"rtol": CHECK_RTOL, "vbs_error": m.check[0], "cvode_error": m.check[1]},
                 "parts": m.parts.json(),
@@ -402,10 +403,11 @@ fn print_text(all: &[Measured], n: usize, with_grid: bool) {
     let ms = |s: f64| s * 1e3;
     for m in all {
         println!(
-            "\n{}: {} s, {} events; reference vbs at rtol {REFERENCE_RTOL:.0e} (at rtol {CHECK_RTOL:.0e} vbs is {:.1e} from it, CVODE {:.1e})",
+            "\n{}: {} s, {} events reported, {} located; reference vbs at rtol {REFERENCE_RTOL:.0e} (at rtol {CHECK_RTOL:.0e} vbs is {:.1e} from it, CVODE {:.1e})",
             m.case.name,
             m.case.plan.duration,
             m.reference.events.len(),
+            m.reference.work.events_located,
             m.check[0],
             m.check[1],
         );
@@ -443,7 +445,7 @@ fn print_text(all: &[Measured], n: usize, with_grid: bool) {
             "\nequal accuracy {target:.0e} (final state and event times against the reference; each at the loosest rtol of the grid from which on every tighter one is as accurate; median of {n} runs)"
         );
         println!(
-            "  {:12} {:6} {:>8} {:>8} {:>8} {:>6} {:>6} {:>6} {:>5} {:>5} {:>6} {:>7} {:>7}",
+            "  {:12} {:6} {:>8} {:>8} {:>8} {:>6} {:>6} {:>6} {:>5} {:>5} {:>6} {:>7} {:>6} {:>7}",
             "run",
             "",
             "rtol",
@@ -456,6 +458,7 @@ fn print_text(all: &[Measured], n: usize, with_grid: bool) {
             "LU",
             "solves",
             "g evals",
+            "events",
             "ratio"
         );
         for m in all {
@@ -472,7 +475,7 @@ fn print_text(all: &[Measured], n: usize, with_grid: bool) {
                     _ => String::new(),
                 };
                 println!(
-                    "  {name:12} {label:6} {:8.1e} {:8.1e} {:8.3} {:6} {:6} {:6} {:5} {:5} {:6} {:7} {ratio:>7}",
+                    "  {name:12} {label:6} {:8.1e} {:8.1e} {:8.3} {:6} {:6} {:6} {:5} {:5} {:6} {:7} {:6} {ratio:>7}",
                     p.rtol,
                     p.error(),
                     ms(p.time),
@@ -483,6 +486,7 @@ fn print_text(all: &[Measured], n: usize, with_grid: bool) {
                     w.factorizations,
                     w.solves,
                     w.event_evaluations,
+                    w.events_located,
                 );
             }
         }

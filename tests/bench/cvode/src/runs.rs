@@ -76,6 +76,9 @@ pub struct Work {
     /// Evaluations of the event functions, all slots at once (both ends of the steps and the
     /// location of the roots).
     pub event_evaluations: u64,
+    /// Events located (reported or not: a tank's surface crossing and a sphere's wet/dry kink
+    /// are located but not reported).
+    pub events_located: u64,
 }
 
 /// How far a solution is from the reference: the SciPy comparison's measure of the final state
@@ -150,6 +153,7 @@ impl Case {
                 factorizations: s.factorizations,
                 solves: 8 * s.factorizations,
                 event_evaluations: s.event_evaluations,
+                events_located: s.events,
             },
         })
     }
@@ -182,6 +186,7 @@ impl Case {
                 factorizations: c.factorizations,
                 solves: c.solves,
                 event_evaluations: c.event_evaluations,
+                events_located: f.roots,
             },
         })
     }
