@@ -14,8 +14,9 @@
 //! - the floor: the cost of one call of each part both integrators use (the right-hand side,
 //!   the Jacobian, the event functions) and of each one's linear algebra (vbs: the Jacobian's
 //!   preparation, the sparse LU of `W` and a solve; CVODE: the dense LU of `I − γJ` with its
-//!   copy, and a solve), averaged over states along the run; times the counts of the run, it is
-//!   what the integration cannot cost less than, against the time measured.
+//!   copy, and a solve), at 16 states along the run (each the least of 5 bursts of calls),
+//!   averaged; times the counts of the run, it is what the integration cannot cost less than,
+//!   against the time measured.
 //!
 //!     cvode-bench [--n N] [--run NAME] [--grid] [--json]
 #![allow(clippy::expect_used)] // a benchmark whose built-in runs fail should stop loudly
@@ -160,13 +161,19 @@ impl Parts {
     }
 }
 
-/// Seconds a call of `f`, over `n` calls.
+/// Seconds a call of `f`: the least over 5 bursts of `n / 5` calls each (a burst that the
+/// shared machine interrupted counts for nothing).
 fn per_call(n: u32, mut f: impl FnMut()) -> f64 {
-    let t0 = Instant::now();
-    for _ in 0..n {
-        f();
-    }
-    t0.elapsed().as_secs_f64() / f64::from(n)
+    let burst = (n / 5).max(1);
+    (0..5)
+        .map(|_| {
+            let t0 = Instant::now();
+            for _ in 0..burst {
+                f();
+            }
+            t0.elapsed().as_secs_f64() / f64::from(burst)
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The parts' costs at 16 states spread over the run (each step's end, every k-th, with the
@@ -493,7 +500,7 @@ fn print_text(all: &[Measured], n: usize, with_grid: bool) {
     }
     let target = TARGETS[0];
     println!(
-        "\nthe floor at equal accuracy {target:.0e}: the counts above times the cost of one call of each part (ns, averaged over 16 states along the run), against the time measured"
+        "\nthe floor at equal accuracy {target:.0e}: the counts above times the cost of one call of each part (ns, the least of 5 bursts at each of 16 states along the run, averaged), against the time measured"
     );
     println!(
         "  {:12} {:>5} {:>5} {:>5} | {:>5} {:>5} {:>5} | {:>6} {:>6} | {:6} {:>8} {:>8} {:>9} {:>9}",
