@@ -22,6 +22,9 @@ pub enum EventKind {
     InflowThroughPump,
     /// The CB crossed the water surface (Z = 0), either way.
     Surface,
+    /// The hull touched the floor, or lifted off it (docs/model.md §7.9): the first of its
+    /// corners went into the floor, or the last one left it.
+    Floor,
 }
 
 impl EventKind {
@@ -36,6 +39,7 @@ impl EventKind {
             EventKind::PressureLimit => "pressure_limit",
             EventKind::InflowThroughPump => "inflow_through_pump",
             EventKind::Surface => "surface",
+            EventKind::Floor => "floor",
         }
     }
 

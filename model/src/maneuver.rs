@@ -66,11 +66,13 @@ const ELIMINATION_ORDER: [usize; STATES] = [
 ];
 
 /// Event slots: pumps (2 × 2), tanks (2 × 3), surface crossings of the fore tank, the aft
-/// tank and the CB, and the spheres' wet/dry kinks (2 × [`MAX_SPHERES`]).
-pub const SLOTS: usize = 2 * PUMP_SLOTS + 2 * TANK_SLOTS + 3 + 2 * MAX_SPHERES;
+/// tank and the CB, the spheres' wet/dry kinks (2 × [`MAX_SPHERES`]) and the hull's fore and
+/// aft corners meeting the floor (docs/model.md §7.9).
+pub const SLOTS: usize = 2 * PUMP_SLOTS + 2 * TANK_SLOTS + 3 + 2 * MAX_SPHERES + 2;
 const TANK_SLOT0: usize = 2 * PUMP_SLOTS;
 const SURFACE_SLOT0: usize = TANK_SLOT0 + 2 * TANK_SLOTS;
 const KINK_SLOT0: usize = SURFACE_SLOT0 + 3;
+const FLOOR_SLOT0: usize = KINK_SLOT0 + 2 * MAX_SPHERES;
 /// The surface slot of the CB (its crossings are the `surface` events; the tanks' are kinks of
 /// their ambient pressure, located but not reported).
 const CB: usize = 2;
@@ -120,6 +122,8 @@ pub struct Modes {
     pub above: [bool; 3],
     /// Each sphere's `[top, bottom]` under water (the free surface's kinks).
     pub wet: [[bool; 2]; MAX_SPHERES],
+    /// The hull's `[fore, aft]` corner in the floor (its normal force acts).
+    pub floor: [bool; 2],
 }
 
 /// The coupled system: body, actuators, topology, inputs and modes.
@@ -168,6 +172,8 @@ pub struct VehicleOutputs {
     pub zg: f64,
     /// Electrical energy drawn by all pumps [J].
     pub energy: f64,
+    /// The floor's normal force on the hull, both corners [N] (0 off the floor).
+    pub floor_force: f64,
 }
 
 impl Vehicle {
@@ -306,6 +312,7 @@ impl Vehicle {
             xg: 0.0,
             zg: 0.0,
             energy: y[ENERGY0] + y[ENERGY0 + 1],
+            floor_force: 0.0,
         };
         let vw = Self::water(y);
         for k in 0..2 {
@@ -331,7 +338,27 @@ impl Vehicle {
         let mp = self.body.mass_properties(vw);
         out.xg = mp.xg;
         out.zg = mp.zg;
+        if let Some(f) = &self.body.floor {
+            let (s, c) = y[THETA].sin_cos();
+            let n = f.normal_forces(y[Z], s, c, [y[U], y[W], y[Q]], self.modes.floor);
+            out.floor_force = n[0] + n[1];
+        }
         out
+    }
+
+    /// Whether the hull rests on (touches) the floor: a corner is in it.
+    pub fn on_floor(&self) -> bool {
+        self.modes.floor[0] || self.modes.floor[1]
+    }
+
+    /// How far the hull's lowest corner is above the floor at the start `start` [m]
+    /// (negative: into it); None in open water.
+    pub fn floor_clearance(&self, start: &Start) -> Option<f64> {
+        let f = self.body.floor.as_ref()?;
+        let y = self.start_state(start);
+        let (s, c) = y[THETA].sin_cos();
+        let d = f.penetrations(y[Z], s, c);
+        Some(-d[0].max(d[1]))
     }
 }
 
@@ -360,7 +387,9 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
         }
         let nu = [y[U], y[W], y[Q]];
         let mp = self.body.mass_properties(Self::water(y));
-        let acc = self.body.accelerations_at(&mp, y[Z], s, c, nu);
+        let acc = self
+            .body
+            .accelerations_in_contact(&mp, y[Z], s, c, nu, self.modes.floor);
         let kin = Body::kinematics_at(s, c, nu);
         dy[X] = kin[0];
         dy[Z] = kin[1];
@@ -438,8 +467,17 @@ impl Dynamics<STATES, SLOTS> for Vehicle {
             y[Z],
             s,
             c,
-            &mut g[KINK_SLOT0..],
+            &mut g[KINK_SLOT0..FLOOR_SLOT0],
         );
+        match &self.body.floor {
+            Some(f) => {
+                let d = f.penetrations(y[Z], s, c);
+                for j in 0..2 {
+                    g[FLOOR_SLOT0 + j] = if self.modes.floor[j] { d[j] } else { -d[j] };
+                }
+            }
+            None => g[FLOOR_SLOT0..].fill(1.0),
+        }
     }
 }
 
@@ -513,6 +551,10 @@ impl Hybrid<STATES, SLOTS> for Vehicle {
             }
             let (s, c) = y[THETA].sin_cos();
             self.modes.wet = surface::wetness(&self.body.spheres, y[Z], s, c);
+            self.modes.floor = match &self.body.floor {
+                Some(f) => f.penetrations(y[Z], s, c).map(|d| d > 0.0),
+                None => [false; 2],
+            };
         }
     }
 
@@ -580,9 +622,33 @@ impl Hybrid<STATES, SLOTS> for Vehicle {
                     tank: None,
                 });
             }
-        } else {
+        } else if slot < FLOOR_SLOT0 {
             let (n, side) = ((slot - KINK_SLOT0) / 2, (slot - KINK_SLOT0) % 2);
             self.modes.wet[n][side] = !self.modes.wet[n][side];
+        } else {
+            // A corner meets or leaves the floor; the hull touches down when the first goes
+            // in and lifts off when the last comes out.
+            let before = self.on_floor();
+            let j = slot - FLOOR_SLOT0;
+            self.modes.floor[j] = !self.modes.floor[j];
+            // The other corner may cross at the same instant (a level hull touching down):
+            // the integrator locates one slot at a time and would not see the other's
+            // crossing from a restart where its function has already changed sign.
+            if let Some(f) = &self.body.floor {
+                let (s, c) = y[THETA].sin_cos();
+                let d = f.penetrations(y[Z], s, c)[1 - j];
+                let g = if self.modes.floor[1 - j] { d } else { -d };
+                if g < 0.0 {
+                    self.modes.floor[1 - j] = !self.modes.floor[1 - j];
+                }
+            }
+            if self.on_floor() != before {
+                self.events.push(EventRecord {
+                    t,
+                    kind: EventKind::Floor,
+                    tank: None,
+                });
+            }
         }
         Flow::Continue
     }
@@ -594,6 +660,7 @@ impl Words for Modes {
         self.tanks.put(out);
         self.above.put(out);
         self.wet.put(out);
+        self.floor.put(out);
     }
     fn take(r: &mut Reader<'_>) -> Option<Self> {
         Some(Self {
@@ -601,6 +668,7 @@ impl Words for Modes {
             tanks: Words::take(r)?,
             above: Words::take(r)?,
             wet: Words::take(r)?,
+            floor: Words::take(r)?,
         })
     }
 }
@@ -712,11 +780,13 @@ mod stepper_tests {
 
     /// docs/model.md §7.8: a neutral vehicle made 0.1 N heavier at t = 1 s by the external
     /// buoyancy sinks at the terminal velocity of the heave drag, `√(F / (½ ρ Cdn π l d/4))`,
-    /// and not before the change.
+    /// and not before the change. In open water: its 59 s at 5.8 cm/s would take it 3.4 m
+    /// down, through the pool prototype's floor.
     #[test]
     fn an_external_buoyancy_step_sinks_a_neutral_vehicle_at_its_terminal_velocity() {
         let p = Params::demo_platform().unwrap();
-        let v = Vehicle::from_params(&p).unwrap();
+        let mut v = Vehicle::from_params(&p).unwrap();
+        v.body.floor = None;
         let h = v.body.neutral_water_volume() / (v.tank_volumes()[0] + v.tank_volumes()[1]);
         let start = Start {
             depth: 1.5,

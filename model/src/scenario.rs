@@ -92,6 +92,24 @@ pub fn check_initial_depth(params: &Params, z: f64) -> Result<(), String> {
     }
 }
 
+/// Check that a start `start` of the vehicle of `params` has its hull clear of the floor
+/// (`environment.floor_depth`, docs/model.md §7.9; none: always). The message names the
+/// floor and the deepest start at that pitch.
+pub fn check_floor(params: &Params, start: &Start) -> Result<(), String> {
+    let Ok(v) = Vehicle::from_params(params) else {
+        return Ok(());
+    };
+    match (v.floor_clearance(start), params.environment.floor_depth) {
+        (Some(clear), Some(floor)) if clear < 0.0 => Err(format!(
+            "{} m puts the hull {:.4} m into the floor at {floor} m (environment.floor_depth) (allowed: the centre of buoyancy at most {:.4} m deep at this start's pitch and fills, where the hull's lowest corner touches the floor)",
+            start.depth,
+            -clear,
+            start.depth + clear
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// The floating start of the vehicle of `params` with fills `fill`, or why there is none.
 fn floating_start(cx: &Ctx<'_>, params: &Params, fill: [f64; 2]) -> Result<Start, ScenarioError> {
     let v = Vehicle::from_params(params).map_err(|e| cx.err("initial_depth", e.to_string()))?;
@@ -470,6 +488,7 @@ impl Scenario {
                 fill,
             }
         };
+        check_floor(params, &start).map_err(|m| cx.err("initial_depth", m))?;
         Ok(Self {
             name: name.to_string(),
             floating,
@@ -562,6 +581,11 @@ impl Scenario {
                 }
                 self.plan.start.depth = z;
                 self.floating = false;
+                check_floor(params, &self.plan.start).map_err(|message| ScenarioError {
+                    scenario: self.name.clone(),
+                    key: "--initial-depth".to_string(),
+                    message,
+                })?;
             }
             InitialDepth::Float => {
                 let cx = Ctx {

@@ -12,7 +12,9 @@ use crate::surface::{self, Immersion, MAX_SPHERES, Sphere};
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 
+mod floor;
 mod slopes;
+pub use floor::{ContactSlopes, FLOOR_PENETRATION_M, Floor};
 pub use slopes::{AccelerationSlopes, strip_integrals_with_slopes};
 
 /// Added mass of a prolate ellipsoid of length `l` and width `d` in water of density `rho`
@@ -115,6 +117,8 @@ pub struct Body {
     /// net buoyancy from outside the model (trapped air, a dropped payload; docs/model.md
     /// §7.8). 0 by default.
     pub external_buoyancy: f64,
+    /// The floor the hull rests on (docs/model.md §7.9); None: open water.
+    pub floor: Option<Floor>,
     // Sums over the dry points, precomputed.
     dry_mass: f64,
     dry_mx: f64,
@@ -184,7 +188,7 @@ impl Body {
                 max: MAX_SPHERES,
             });
         }
-        Ok(Self::new(
+        let mut body = Self::new(
             &p.components,
             (fore.x, fore.z),
             (aft.x, aft.z),
@@ -195,7 +199,22 @@ impl Body {
             hull.centre_x,
             hull.axial_drag_coefficient,
             hull.crossflow_drag_coefficient,
-        ))
+        );
+        if let Some(depth) = p.environment.floor_depth {
+            // The heaviest the tanks can make it: both full.
+            let full = body.mass_properties([p.actuator.tank_volume; 2]);
+            body.floor = Some(Floor::new(
+                depth,
+                hull.length,
+                hull.width,
+                body.hull_centre,
+                -body.cb.1,
+                full.weight - body.buoyancy,
+                body.buoyancy,
+                full.mass - body.added.z_wdot,
+            ));
+        }
+        Ok(body)
     }
 
     /// A body from components in file coordinates (from the aft end, down from the hull axis).
@@ -254,6 +273,7 @@ impl Body {
             damping: true,
             added_mass: true,
             external_buoyancy: 0.0,
+            floor: None,
             dry_mass,
             dry_mx,
             dry_mz,
@@ -393,6 +413,40 @@ impl Body {
         co: f64,
         nu: [f64; 3],
     ) -> [f64; 3] {
+        self.accelerations_forced(mp, depth, s, co, nu, None)
+    }
+
+    /// [`Body::accelerations_at`] with the hull's corners `contact` (`[fore, aft]`) in the
+    /// floor (docs/model.md §7.9): their normal forces join the restoring forces. With no
+    /// corner in contact, or no floor, it is [`Body::accelerations_at`] exactly.
+    #[inline]
+    pub fn accelerations_in_contact(
+        &self,
+        mp: &MassProperties,
+        depth: f64,
+        s: f64,
+        co: f64,
+        nu: [f64; 3],
+        contact: [bool; 2],
+    ) -> [f64; 3] {
+        let force = match &self.floor {
+            Some(f) if contact[0] || contact[1] => Some(f.force(depth, s, co, nu, contact)),
+            _ => None,
+        };
+        self.accelerations_forced(mp, depth, s, co, nu, force)
+    }
+
+    /// The accelerations with a further generalised force `extra` (body axes) on the body.
+    #[inline]
+    fn accelerations_forced(
+        &self,
+        mp: &MassProperties,
+        depth: f64,
+        s: f64,
+        co: f64,
+        nu: [f64; 3],
+        extra: Option<[f64; 3]>,
+    ) -> [f64; 3] {
         let [u, w, q] = nu;
         let (m, xg, zg) = (mp.mass, mp.xg, mp.zg);
         let im = surface::immersion(&self.spheres, self.buoyancy, depth, s, co);
@@ -420,11 +474,14 @@ impl Body {
             }
         }
         let gr = self.restoring(mp, &im, s, co);
-        let rhs = -Vector3::new(
+        let mut rhs = -Vector3::new(
             c[0] + dmp[0] + gr[0],
             c[1] + dmp[1] + gr[1],
             c[2] + dmp[2] + gr[2],
         );
+        if let Some(f) = extra {
+            rhs += Vector3::from(f);
+        }
         solve3(&mass, &rhs)
     }
 
@@ -462,12 +519,18 @@ impl Body {
     /// Potential energy of weight and buoyancy [J] (its gradient through the kinematics is
     /// G): `−(W − B) Z + W xg sin θ − W zg cos θ` submerged; across the surface each sphere's
     /// buoyancy contributes `B_n r_n F(Z_n / r_n)`, F the integral of the immersed fraction;
-    /// the external buoyancy `F_e Z`.
+    /// the external buoyancy `F_e Z`; the floor's springs `½ k δ²` at the corners in it.
     pub fn potential_energy(&self, vw: [f64; 2], depth: f64, theta: f64) -> f64 {
         let mp = self.mass_properties(vw);
         let (s, c) = theta.sin_cos();
-        let weight = -mp.weight * depth + mp.weight * mp.xg * s - mp.weight * mp.zg * c
+        let mut weight = -mp.weight * depth + mp.weight * mp.xg * s - mp.weight * mp.zg * c
             + self.external_buoyancy * depth;
+        if let Some(f) = &self.floor {
+            let contact = f.potential(depth, s, c);
+            if contact > 0.0 {
+                weight += contact;
+            }
+        }
         if self.immersion(depth, theta).submerged {
             return weight + self.buoyancy * depth;
         }

@@ -137,6 +137,7 @@ mod tests {
             rho: 1000.0,
             g: 9.81,
             p_atm: 101_325.0,
+            floor_depth: None,
         }
     }
 

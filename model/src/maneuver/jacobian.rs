@@ -73,7 +73,9 @@ impl Vehicle {
         let (u, w) = (y[U], y[W]);
         let nu = [u, w, y[Q]];
         let acc = [f0[U], f0[W], f0[Q]];
-        let b = self.body.acceleration_slopes(vw, y[Z], y[THETA], nu, acc);
+        let b = self
+            .body
+            .acceleration_slopes(vw, y[Z], y[THETA], nu, acc, self.modes.floor);
         for i in 0..3 {
             jac[(U + i, Z)] = b.depth[i];
             jac[(U + i, THETA)] = b.pitch[i];
@@ -280,6 +282,77 @@ mod tests {
         // Every combination drawn: submerged and cut by the surface, a tank empty or not.
         assert!(counted.iter().all(|n| *n > 200), "{counted:?}");
         eprintln!("worst difference: {worst:e} of a row (plus 1 /s)");
+    }
+
+    /// On the floor (docs/model.md §7.9): the analytic Jacobian against central differences
+    /// at 2000 random states of the pool prototype with its hull's corners within a few
+    /// millimetres of the 3.35 m floor, either corner in contact or not (the modes fixed, as
+    /// between events), moving and pitched, the pumps and vents as above, with the floor's
+    /// damper and friction and without them.
+    #[test]
+    fn on_the_floor_the_analytic_jacobian_matches_central_differences() {
+        let mut draw = Draw(0x2545_f491_4f6c_dd1d);
+        let mut counted = [0usize; 4];
+        for (name, base) in vehicles().into_iter().skip(1) {
+            let floor = base.body.floor.expect("the demo platform has a floor");
+            let mut tested = 0;
+            while tested < 1000 {
+                let mut v = base.clone();
+                for p in 0..2 {
+                    v.inputs.voltage[p] = if draw.next() < 0.5 {
+                        draw.range(1.0, 11.1)
+                    } else {
+                        0.0
+                    };
+                    v.modes.pumps[p] = PumpModes {
+                        rotor: if draw.next() < 0.5 {
+                            Rotor::Free
+                        } else {
+                            Rotor::Held
+                        },
+                        ..PumpModes::default()
+                    };
+                }
+                for k in 0..2 {
+                    v.inputs.vent_ratio[k] = if draw.next() < 0.5 {
+                        0.0
+                    } else {
+                        draw.range(1e-5, 3e-4)
+                    };
+                }
+                v.modes.floor = [draw.next() < 0.7, draw.next() < 0.7];
+                if draw.next() < 0.2 {
+                    let f = v.body.floor.as_mut().unwrap();
+                    f.damping = 0.0;
+                    f.friction = 0.0;
+                }
+                v.body.damping = draw.next() < 0.8;
+                let mut y = Vector::<STATES>::zeros();
+                y[X] = draw.range(-2.0, 2.0);
+                y[THETA] = draw.range(-0.8, 0.8);
+                // The CB where the lower corner is within ±5 mm of the floor.
+                let (s, c) = y[THETA].sin_cos();
+                let d = floor.penetrations(0.0, s, c);
+                y[Z] = -d[0].max(d[1]) + draw.range(-5e-3, 5e-3);
+                y[U] = draw.range(-0.3, 0.3);
+                y[W] = draw.range(-0.3, 0.3);
+                y[Q] = draw.range(-0.5, 0.5);
+                for p in 0..2 {
+                    y[OMEGA0 + 3 * p] = draw.range(0.0, 2000.0);
+                    y[CURRENT0 + 3 * p] = draw.range(-1.0, 3.0);
+                }
+                for k in 0..2 {
+                    y[VOLUME0 + 3 * k] = draw.range(0.1, 0.9) * v.actuator(k).tank_volume;
+                }
+                if !clear_of_kinks(&v, &y, 1e-3) {
+                    continue;
+                }
+                counted[usize::from(v.modes.floor[0]) * 2 + usize::from(v.modes.floor[1])] += 1;
+                assert_matches(&v, &y, name);
+                tested += 1;
+            }
+        }
+        assert!(counted.iter().all(|n| *n > 100), "{counted:?}");
     }
 
     /// The vehicle with the default Jacobian (forward differences), as before.

@@ -305,6 +305,7 @@ impl Found {
             rho: self.req("environment.rho")?,
             g: self.req("environment.g")?,
             p_atm: self.req("environment.p_atm")?,
+            floor_depth: self.opt("environment.floor_depth"),
         };
         let actuator = ActuatorParams {
             topology: self.topology,

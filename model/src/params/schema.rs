@@ -114,7 +114,7 @@ macro_rules! key {
 }
 
 /// Every numeric parameter of the `[environment]`, `[actuator]` and `[hull]` sections.
-pub static KEYS: [KeySpec; 29] = [
+pub static KEYS: [KeySpec; 30] = [
     key!(
         Environment,
         "rho",
@@ -141,6 +141,15 @@ pub static KEYS: [KeySpec; 29] = [
         req,
         "Atmospheric pressure at the surface",
         environment.p_atm
+    ),
+    key!(
+        Environment,
+        "floor_depth",
+        "m",
+        Positive,
+        opt,
+        "Depth of the floor the hull rests on (absent: open water)",
+        environment.floor_depth
     ),
     key!(
         Actuator,

@@ -40,6 +40,8 @@ pub struct Environment {
     pub g: f64,
     /// Atmospheric pressure at the surface [Pa].
     pub p_atm: f64,
+    /// Depth of the floor [m] (a pool's; None: open water), docs/model.md §7.9.
+    pub floor_depth: Option<f64>,
 }
 
 /// One ballast tank actuator (identical fore and aft).

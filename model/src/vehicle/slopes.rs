@@ -72,8 +72,9 @@ impl Body {
         ]
     }
 
-    /// The derivatives of [`Body::accelerations`] at water `vw`, depth `depth`, pitch `theta`
-    /// and velocities `nu`, where the accelerations are `acc`.
+    /// The derivatives of [`Body::accelerations_in_contact`] at water `vw`, depth `depth`,
+    /// pitch `theta`, velocities `nu` and the hull's corners `contact` in the floor, where the
+    /// accelerations are `acc`.
     pub fn acceleration_slopes(
         &self,
         vw: [f64; 2],
@@ -81,6 +82,7 @@ impl Body {
         theta: f64,
         nu: [f64; 3],
         acc: [f64; 3],
+        contact: [bool; 2],
     ) -> AccelerationSlopes {
         let [u, w, q] = nu;
         let mp = self.mass_properties(vw);
@@ -120,8 +122,19 @@ impl Body {
             wb * s + c * sl.buoyancy_pitch,
             g * (mz * c - mx * s) - sl.moment_pitch,
         );
-        let depth_col = column(dg_dz + (dc_dphi + damping) * dphi_dz, dm_dphi * dphi_dz);
-        let pitch_col = column(dg_dth + (dc_dphi + damping) * dphi_dth, dm_dphi * dphi_dth);
+        // The floor's contact force f enters r as +f: its slopes count against ∂(C + φ D + G).
+        let cs = match &self.floor {
+            Some(f) if contact[0] || contact[1] => f.slopes(depth, s, c, nu, contact),
+            _ => Default::default(),
+        };
+        let depth_col = column(
+            dg_dz + (dc_dphi + damping) * dphi_dz - Vector3::from(cs.depth),
+            dm_dphi * dphi_dz,
+        );
+        let pitch_col = column(
+            dg_dth + (dc_dphi + damping) * dphi_dth - Vector3::from(cs.pitch),
+            dm_dphi * dphi_dth,
+        );
         // The velocities: C and φ D.
         let [dd_du, dd_dw, dd_dq] = self.damping_slopes(nu);
         let phi = im.phi;
@@ -136,7 +149,10 @@ impl Body {
         ];
         let mut velocity = [[0.0; 3]; 3];
         for (k, dd) in [dd_du, dd_dw, dd_dq].into_iter().enumerate() {
-            velocity[k] = column(dc[k] + Vector3::from(dd) * phi, Matrix3::zeros());
+            velocity[k] = column(
+                dc[k] + Vector3::from(dd) * phi - Vector3::from(cs.velocity[k]),
+                Matrix3::zeros(),
+            );
         }
         // The water: m, m xg, m zg and Iy in M, C and G.
         let mut water = [[0.0; 3]; 2];
