@@ -159,6 +159,10 @@ pub struct SimArgs {
     /// actuator.initial_fill floating, neutral at a depth).
     #[arg(long, value_name = "neutral|H|HF,HA")]
     pub initial_fill: Option<String>,
+    /// The pool's depth [m]: the hull comes to rest on its floor (default: the params'
+    /// environment.floor_depth, else 3.35, the thesis' 11 ft pool).
+    #[arg(long, value_name = "M", allow_negative_numbers = true, value_parser = metres)]
+    pub pool_depth: Option<f64>,
     /// Set one of the vehicle's ArduSub parameters at boot, `NAME=VALUE` (repeatable), e.g.
     /// `SERVO10_FUNCTION=7` (stock ArduSub's camera mount on output 10), `BATT2_MONITOR=0`
     /// (no pump monitor), `BATT_CAPACITY=0` (capacity unknown).
@@ -194,6 +198,11 @@ pub fn pascals(s: &str) -> Result<f64, String> {
 /// A rate [Hz].
 pub fn hertz(s: &str) -> Result<f64, String> {
     number_of(s, "hertz")
+}
+
+/// A length or depth [m].
+pub fn metres(s: &str) -> Result<f64, String> {
+    number_of(s, "metres")
 }
 
 /// A dimensionless factor.

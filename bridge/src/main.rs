@@ -373,6 +373,10 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
         None => None,
     };
     let mut cfg = SimConfig::new(params);
+    if let Some(d) = a.pool_depth {
+        positive("--pool-depth", d, "a depth of its floor in m, > 0", d > 0.0)?;
+        cfg.pool_depth = d;
+    }
     cfg.seed = a.seed;
     cfg.noise = Noise::scaled(a.noise);
     cfg.initial_depth = initial_depth;
@@ -394,12 +398,13 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
     let mut v = VirtualVehicle::new(&cfg).map_err(usage)?;
     let y0 = v.state();
     let start = format!(
-        "{} at CB depth {:.4} m, pitch {:.2}°, fills {:.3} fore {:.3} aft",
+        "{} at CB depth {:.4} m, pitch {:.2}°, fills {:.3} fore {:.3} aft, in a pool {} m deep",
         if floating { "floating" } else { "at rest" },
         y0[vbs_model::maneuver::Z],
         y0[vbs_model::maneuver::THETA].to_degrees(),
         v.fills()[0],
-        v.fills()[1]
+        v.fills()[1],
+        v.pool_depth()
     );
     let stop = stop_flag()?;
     let set_timeout = |p: &mut serialport::TTYPort, d| {
@@ -449,7 +454,7 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
     if !quiet {
         let s = v.stats;
         eprintln!(
-            "vbs-bridge sim-vehicle: stopped at t = {:.1} s: {} frames sent, {} commands accepted, {} refused, {} ignored (unsigned), {} GCS heartbeats, {} failsafes, {} parameters set, {} refused, {} MAVFTP requests refused",
+            "vbs-bridge sim-vehicle: stopped at t = {:.1} s: {} frames sent, {} commands accepted, {} refused, {} ignored (unsigned), {} GCS heartbeats, {} failsafes, {} parameters set, {} refused, {} MAVFTP requests refused, {} touchdowns on the pool floor",
             v.time(),
             s.sent,
             s.accepted,
@@ -459,7 +464,8 @@ fn sim_vehicle(a: &cli::SimArgs) -> Result<(), Failure> {
             s.failsafes,
             s.params_set,
             s.params_refused,
-            s.ftp_naks
+            s.ftp_naks,
+            s.floor_contacts
         );
     }
     Ok(())

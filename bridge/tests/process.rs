@@ -699,6 +699,38 @@ fn the_virtual_prototype_starts_floating_unless_given_a_depth_and_refuses_to_flo
 }
 
 #[test]
+fn the_virtual_prototype_refuses_a_pool_shallower_than_its_start() {
+    // A pool (its floor, issue 20 item 7) shallower than the start: refused, saying how deep
+    // it must be; the default pool is the params' 3.35 m.
+    fails_with_2(
+        &["sim-vehicle", "--pty", "--initial-depth", "3.32"],
+        &[
+            "--pool-depth 3.35 m is shallower than the start",
+            "a pool deeper than 3.374 m, or a start at most 3.296 m deep",
+        ],
+    );
+    fails_with_2(
+        &[
+            "sim-vehicle",
+            "--pty",
+            "--initial-depth",
+            "1.0",
+            "--pool-depth",
+            "1",
+        ],
+        &["--pool-depth 1 m is shallower than the start"],
+    );
+    fails_with_2(
+        &["sim-vehicle", "--pty", "--pool-depth", "0"],
+        &["--pool-depth 0: out of range (allowed: a depth of its floor in m, > 0)"],
+    );
+    fails_with_2(
+        &["sim-vehicle", "--pty", "--pool-depth", "3m"],
+        &["expected metres, a plain number"],
+    );
+}
+
+#[test]
 fn a_recording_says_how_it_was_made_in_both_clocks_and_a_closed_stdout_is_a_quiet_exit() {
     let dir = tempdir("selfdescribing");
     let plan = dir.join("plan.toml");

@@ -7,6 +7,10 @@ use vbs_model::params::Params;
 /// GCS failsafe timeout [s of vehicle time].
 pub const FAILSAFE_TIMEOUT_S: f64 = 3.0;
 
+/// The pool's depth where the parameters give no floor [m]: the thesis' pool, 11 ft deep
+/// (thesis §8; the demo platform's `environment.floor_depth`).
+pub const DEFAULT_POOL_DEPTH_M: f64 = 3.35;
+
 /// Sensor noise (standard deviations), at `--noise 1`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Noise {
@@ -85,6 +89,9 @@ pub struct SimConfig {
     pub floating: bool,
     /// Initial fills.
     pub initial_fill: InitialFill,
+    /// The pool's depth, where its floor is [m] (`--pool-depth`): the model's
+    /// `environment.floor_depth` for this run (docs/model.md §7.9).
+    pub pool_depth: f64,
     /// Signing key: sign telemetry, obey only signed and verified frames.
     pub signing: Option<SigningKey>,
     /// GCS failsafe timeout [s of vehicle time].
@@ -98,10 +105,16 @@ pub struct SimConfig {
 }
 
 impl SimConfig {
-    /// The defaults for `params`: 1 m deep, neutral fills, seed 0, the default noise (the
-    /// command's default is a floating start: `floating`, fills from the params).
+    /// The defaults for `params`: 1 m deep, neutral fills, seed 0, the default noise, the
+    /// pool as deep as the params' floor or else [`DEFAULT_POOL_DEPTH_M`] (the command's
+    /// default is a floating start: `floating`, fills from the params).
     pub fn new(params: Params) -> Self {
+        let pool_depth = params
+            .environment
+            .floor_depth
+            .unwrap_or(DEFAULT_POOL_DEPTH_M);
         Self {
+            pool_depth,
             params,
             seed: 0,
             noise: Noise::scaled(1.0),
@@ -152,6 +165,9 @@ pub enum SimVehicleError {
     /// A parameter set at boot is not one, or not settable, or out of range.
     #[error("{0}")]
     Param(String),
+    /// The pool is not one the vehicle can start in.
+    #[error("{0}")]
+    Pool(String),
 }
 
 /// Counters of the virtual vehicle.
@@ -175,4 +191,6 @@ pub struct SimStats {
     pub params_refused: u64,
     /// MAVFTP requests answered with a NAK.
     pub ftp_naks: u64,
+    /// Times the hull touched down on the pool's floor.
+    pub floor_contacts: u64,
 }

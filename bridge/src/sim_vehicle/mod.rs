@@ -4,7 +4,9 @@
 //! SERVO_OUTPUT_RAW (5 Hz, and at once whenever the outputs change, so that a log holds each
 //! input change at its vehicle time) with seeded sensor noise, obeys COMMAND_LONG
 //! DO_SET_SERVO with a COMMAND_ACK, and stops the pump and closes the vents when the GCS heartbeat has been
-//! missing for 3 s (the GCS failsafe), until heartbeats return.
+//! missing for 3 s (the GCS failsafe), until heartbeats return. It is a pool: its floor is the
+//! model's (`--pool-depth`, docs/model.md §7.9), and it says by STATUSTEXT when the hull
+//! touches down on it and when it lifts off.
 //!
 //! [`VirtualVehicle`] does no I/O and keeps vehicle time (seconds since boot) given by its
 //! caller; [`run`] drives it in real time, or `speed` times faster, over a port. Every clock
@@ -21,7 +23,10 @@ pub mod streams;
 mod telemetry;
 
 pub use crate::ardupilot::{function_name, servo_free};
-pub use config::{FAILSAFE_TIMEOUT_S, InitialFill, Noise, SimConfig, SimStats, SimVehicleError};
+pub use config::{
+    DEFAULT_POOL_DEPTH_M, FAILSAFE_TIMEOUT_S, InitialFill, Noise, SimConfig, SimStats,
+    SimVehicleError,
+};
 pub use params::ParamTable;
 pub use run::{PausingClock, run};
 pub use streams::{Schedule, Stream};
@@ -33,6 +38,7 @@ use mavlink::dialects::ardupilotmega::{MavMessage, MavSeverity, MavType, STATUST
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
+use vbs_model::events::EventKind;
 use vbs_model::maneuver::{Inputs, Start, Stepper, Vehicle};
 use vbs_model::ode::Options;
 use vbs_telemetry::output_map::PWM_MIN;
@@ -69,6 +75,11 @@ pub struct VirtualVehicle {
     failsafe: bool,
     failsafe_timeout_s: f64,
     out: Vec<u8>,
+    /// The model's events looked at for the floor so far (those up to the vehicle's time
+    /// are final: nothing is applied before it).
+    events_seen: usize,
+    /// Whether the hull rests on the floor, as last announced.
+    on_floor: bool,
     /// Counters.
     pub stats: SimStats,
 }
@@ -77,8 +88,16 @@ impl VirtualVehicle {
     /// Boot at vehicle time 0, at rest at the initial depth and fills, at the static pitch,
     /// every output at 1100 µs (pump off, selector aft, vents closed).
     pub fn new(cfg: &SimConfig) -> Result<Self, SimVehicleError> {
-        let vehicle = Vehicle::from_params(&cfg.params)
-            .map_err(|e| SimVehicleError::Vehicle(e.to_string()))?;
+        if !(cfg.pool_depth.is_finite() && cfg.pool_depth > 0.0) {
+            return Err(SimVehicleError::Pool(format!(
+                "--pool-depth {}: not a pool (allowed: a depth of its floor in m, > 0)",
+                cfg.pool_depth
+            )));
+        }
+        let mut params = cfg.params.clone();
+        params.environment.floor_depth = Some(cfg.pool_depth);
+        let vehicle =
+            Vehicle::from_params(&params).map_err(|e| SimVehicleError::Vehicle(e.to_string()))?;
         let fill = match cfg.initial_fill {
             InitialFill::Neutral => {
                 let tanks = vehicle.act.tank_volume + vehicle.act_aft.tank_volume;
@@ -109,6 +128,17 @@ impl VirtualVehicle {
                 fill,
             }
         };
+        if let Some(clear) = vehicle.floor_clearance(&start)
+            && clear < 0.0
+        {
+            let lowest = cfg.pool_depth - clear;
+            return Err(SimVehicleError::Pool(format!(
+                "--pool-depth {} m is shallower than the start: the hull's lowest corner is at {lowest:.3} m with its centre of buoyancy at {:.3} m (allowed: a pool deeper than {lowest:.3} m, or a start at most {:.3} m deep)",
+                cfg.pool_depth,
+                start.depth,
+                start.depth + clear
+            )));
+        }
         let stepper = Stepper::new(vehicle, start, Inputs::default(), Options::with_rtol(1e-8))
             .map_err(|e| SimVehicleError::Model {
                 t: 0.0,
@@ -137,15 +167,18 @@ impl VirtualVehicle {
             schedule: Schedule::default(),
             // The first BATTERY_STATUS is the main battery's (id 0).
             battery_turn: 1,
-            params: ParamTable::new(&cfg.params, &cfg.servo_functions, cfg.battery_capacity_mah),
+            params: ParamTable::new(&params, &cfg.servo_functions, cfg.battery_capacity_mah),
             text_id: 0,
             t: 0.0,
             last_gcs_s: None,
             failsafe: false,
             failsafe_timeout_s: cfg.failsafe_timeout_s,
             out: Vec::new(),
+            events_seen: 0,
+            on_floor: false,
             stats: SimStats::default(),
         };
+        v.on_floor = v.stepper.system.on_floor();
         for (name, value) in &cfg.ardupilot_params {
             let i = v.params.find(name).ok_or_else(|| {
                 SimVehicleError::Param(format!(
@@ -203,6 +236,45 @@ impl VirtualVehicle {
     /// The failsafe is in force.
     pub fn in_failsafe(&self) -> bool {
         self.failsafe
+    }
+
+    /// The hull rests on the pool's floor (as announced, up to the vehicle's time).
+    pub fn on_floor(&self) -> bool {
+        self.on_floor
+    }
+
+    /// The depth of the pool's floor [m].
+    pub fn pool_depth(&self) -> f64 {
+        self.stepper
+            .system
+            .body
+            .floor
+            .map_or(f64::INFINITY, |f| f.depth)
+    }
+
+    /// Announce the model's floor events up to vehicle time `t` (each touchdown and lift-off,
+    /// as a pool team's operator wants to know), in order: a STATUSTEXT at that time.
+    fn announce_floor(&mut self, t: f64) {
+        let depth = self.pool_depth();
+        while let Some(e) = self.stepper.system.events.get(self.events_seen).copied() {
+            if e.t > t {
+                break;
+            }
+            self.events_seen += 1;
+            if e.kind != EventKind::Floor {
+                continue;
+            }
+            self.on_floor = !self.on_floor;
+            if self.on_floor {
+                self.stats.floor_contacts += 1;
+                self.text(
+                    MavSeverity::MAV_SEVERITY_INFO,
+                    &format!("On the pool floor at {depth:.2} m"),
+                );
+            } else {
+                self.text(MavSeverity::MAV_SEVERITY_INFO, "Off the pool floor");
+            }
+        }
     }
 
     /// The pulse width of servo `n` now [µs] (0: never set).
@@ -291,9 +363,13 @@ impl VirtualVehicle {
             if due > t {
                 break;
             }
+            self.cover(due)?;
+            self.announce_floor(due);
             self.emit(stream, due)?;
             self.schedule.sent(stream);
         }
+        self.cover(t)?;
+        self.announce_floor(t);
         self.t = self.t.max(t);
         Ok(())
     }

@@ -670,3 +670,115 @@ fn the_vehicle_s_clock_never_runs_back_over_a_stall() {
     c.tick();
     assert!(c.now() >= after);
 }
+
+/// Issue 20 item 7: the virtual prototype is a pool. Started at rest at 1 m at its neutral
+/// fills (`--initial-depth 1`) and flown the identification plan over the in-memory link, its
+/// pump's first 12 s at full throttle make it 0.94 N heavy: it sinks at 0.18 m/s and comes to
+/// rest on the 3.35 m floor — its CB the hull's 54.4 mm (half its width and the CB's 4.4 mm
+/// above the axis) less the floor's half millimetre above it — saying so by STATUSTEXT; the
+/// plan's vent and pump pulses on the floor leave it heavy, and when both vents open at
+/// 44.5 s it lifts off (a STATUSTEXT again) and rises. Before the floor it sank to 8 m.
+#[test]
+fn from_1_m_the_identification_plan_rests_on_the_pool_floor_and_rises_when_the_vents_open() {
+    let params = Params::demo_platform().unwrap();
+    let mut cfg = SimConfig::new(params.clone());
+    cfg.noise = Noise::scaled(1.0);
+    assert_eq!(cfg.pool_depth, 3.35);
+    let mut v = VirtualVehicle::new(&cfg).unwrap();
+    assert!(!v.on_floor());
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../data/identification_plan.toml"
+    ))
+    .unwrap();
+    let model = crate::decode::LinkModel::from_params(&params, None);
+    let plan = crate::plan::Plan::parse(&text, "identification_plan.toml", &model).unwrap();
+    let mut gcs = Encoder::new(GCS_SYSTEM_ID, GCS_COMPONENT_ID, None);
+    // What the link carried, in order: (vehicle time of the latest depth, depth) and texts.
+    let mut depths: Vec<(f64, f64)> = Vec::new();
+    let mut texts: Vec<(f64, String)> = Vec::new();
+    let mut take = |v: &mut VirtualVehicle| {
+        for m in decode_all(&v.take_output()) {
+            match m {
+                MavMessage::SCALED_PRESSURE2(p) => {
+                    let z = (f64::from(p.press_abs) * 100.0 - 101_325.0) / (1000.0 * 9.81);
+                    depths.push((f64::from(p.time_boot_ms) / 1000.0, z));
+                }
+                MavMessage::STATUSTEXT(t) => {
+                    let s = String::from_utf8_lossy(t.text.as_slice())
+                        .trim_end_matches('\0')
+                        .to_string();
+                    texts.push((depths.last().map_or(0.0, |d| d.0), s));
+                }
+                _ => {}
+            }
+        }
+    };
+    for c in &plan.commands {
+        v.receive(
+            c.t_s,
+            &gcs.encode(&set_servo(c.servo as f32, c.pwm_us as f32)),
+        )
+        .unwrap();
+        take(&mut v);
+    }
+    v.advance(80.0).unwrap();
+    take(&mut v);
+    let floor: Vec<&(f64, String)> = texts.iter().filter(|t| t.1.contains("floor")).collect();
+    assert!(floor.len() >= 2, "{texts:?}");
+    assert_eq!(floor[0].1, "On the pool floor at 3.35 m", "{texts:?}");
+    assert_eq!(floor.last().unwrap().1, "Off the pool floor", "{texts:?}");
+    let (touch, lift) = (floor[0].0, floor.last().unwrap().0);
+    assert!(touch > 12.0 && touch < 20.0, "touchdown at {touch} s");
+    assert!(
+        lift > 44.5 && lift < 52.5,
+        "lift-off at {lift} s, after the vents open"
+    );
+    assert_eq!(v.stats.floor_contacts as usize, floor.len().div_ceil(2));
+    // Never below the floor: the CB rests 54.4 mm above it (less the half-millimetre
+    // penetration), read through 2 mm of sensor noise.
+    let deepest = depths.iter().map(|d| d.1).fold(f64::MIN, f64::max);
+    let rest = 3.35 - 0.0544;
+    assert!(
+        deepest < rest + 0.01 && deepest > rest - 0.01,
+        "deepest {deepest} m"
+    );
+    let resting: Vec<f64> = depths
+        .iter()
+        .filter(|d| d.0 > touch + 2.0 && d.0 < 44.0)
+        .map(|d| d.1)
+        .collect();
+    let mean = resting.iter().sum::<f64>() / resting.len() as f64;
+    assert!((mean - (rest + 4e-4)).abs() < 1e-3, "at rest at {mean} m");
+    // And it rises: 80 s in, well off the floor and going up.
+    let last = depths.last().unwrap().1;
+    assert!(last < rest - 0.5, "at {last} m at 80 s");
+    assert!(!v.on_floor());
+}
+
+/// A pool shallower than the start is refused, saying how deep it must be.
+#[test]
+fn a_pool_shallower_than_the_start_is_refused() {
+    let mut cfg = SimConfig::new(Params::demo_platform().unwrap());
+    cfg.initial_depth = 2.0;
+    cfg.pool_depth = 2.0;
+    let err = VirtualVehicle::new(&cfg).err().unwrap().to_string();
+    assert!(
+        err.contains("--pool-depth 2 m is shallower than the start")
+            && err.contains("2.054 m")
+            && err.contains("at most 1.946 m deep"),
+        "{err}"
+    );
+    cfg.pool_depth = 2.06;
+    assert!(VirtualVehicle::new(&cfg).is_ok());
+    cfg.pool_depth = -1.0;
+    let err = VirtualVehicle::new(&cfg).err().unwrap().to_string();
+    assert!(err.contains("--pool-depth -1: not a pool"), "{err}");
+    // Floating: the pool must be deeper than the floating hull.
+    let mut cfg = SimConfig::new(Params::demo_platform().unwrap());
+    cfg.floating = true;
+    cfg.initial_fill = InitialFill::FromParams;
+    cfg.pool_depth = 0.05;
+    let err = VirtualVehicle::new(&cfg).err().unwrap().to_string();
+    assert!(err.contains("shallower than the start"), "{err}");
+}
