@@ -222,6 +222,12 @@ fn nose_heavy_it_rests_on_its_fore_corner_at_the_moment_balance() {
     assert!(d[0] > 0.0 && d[0] < 1e-3 && d[1] < -0.1, "{d:?}");
     // Nose down, less than in open water (where it would hang at its static pitch).
     let free = v.body.static_pitch(vw);
+    eprintln!(
+        "on the fore corner: {:.2}° (free in the water {:.2}°), {:.4} mm in, {excess:.4} N",
+        th.to_degrees(),
+        free.to_degrees(),
+        d[0] * 1e3
+    );
     assert!(
         th < 0.0 && th > free,
         "{}° vs {}°",
@@ -331,7 +337,7 @@ fn it_lifts_off_when_the_vents_make_it_light() {
 }
 
 /// The heaviest dive the tanks make from 1 m at the neutral fills (the pump at full throttle
-/// 6 s into either tank: both at their 0.995 stall fill, 0.94 N heavy): it reaches the floor
+/// 6 s into either tank: both at their 0.995 stall fill, 0.93 N heavy): it reaches the floor
 /// at its terminal velocity, 0.18 m/s, and stops there without a bounce — one `floor` event,
 /// the penetration rising once to its peak (a few millimetres) and then falling monotonically
 /// to the static millimetre, never back to 0; its pitch settles without a swing.

@@ -673,7 +673,7 @@ fn the_vehicle_s_clock_never_runs_back_over_a_stall() {
 
 /// Issue 20 item 7: the virtual prototype is a pool. Started at rest at 1 m at its neutral
 /// fills (`--initial-depth 1`) and flown the identification plan over the in-memory link, its
-/// pump's first 12 s at full throttle make it 0.94 N heavy: it sinks at 0.18 m/s and comes to
+/// pump's first 12 s at full throttle make it 0.93 N heavy: it sinks at 0.18 m/s and comes to
 /// rest on the 3.35 m floor — its CB the hull's 54.4 mm (half its width and the CB's 4.4 mm
 /// above the axis) less the floor's half millimetre above it — saying so by STATUSTEXT; the
 /// plan's vent and pump pulses on the floor leave it heavy, and when both vents open at
