@@ -474,6 +474,8 @@ fn a_pump_per_tank_vehicle_reports_each_pump() {
     let clock = FakeClock::default();
     let mut scfg = SimConfig::new(p.clone());
     scfg.initial_depth = 5.0;
+    // A pool deeper than the 5 m start (the virtual prototype's default is the 3.35 m pool).
+    scfg.pool_depth = 10.0;
     let link = SimLink {
         v: VirtualVehicle::new(&scfg).unwrap(),
         clock: clock.clone(),
