@@ -331,6 +331,7 @@ impl Found {
                 rho: f64::NAN,
                 g: f64::NAN,
                 p_atm: f64::NAN,
+                floor_depth: None,
             },
             actuator: ActuatorParams {
                 topology: self.topology,

@@ -111,6 +111,8 @@ pub enum Key {
     G,
     /// Atmospheric pressure at the surface.
     PAtm,
+    /// Depth of the floor (a pool's).
+    FloorDepth,
     /// Tank volume Vt.
     TankVolume,
     /// Tank cross-section At.
@@ -351,13 +353,15 @@ const TOPOLOGY: KeySpec = KeySpec {
 /// of [`Key`]. The precharge rule's safety factor and depth limit are no FMU parameters (the
 /// FMUs take the precharge itself).
 #[rustfmt::skip]
-pub static KEYS: [KeySpec; 29] = table! {
+pub static KEYS: [KeySpec; 30] = table! {
     Rho = Environment "rho" "kg/m^3" Positive req => environment.rho;
         ["rho" "kg/m3"] "ENV_RHO" Always "Water density";
     G = Environment "g" "m/s^2" Positive req => environment.g;
         ["g" "m/s2"] "ENV_G" Always "Gravitational acceleration";
     PAtm = Environment "p_atm" "Pa" Positive req => environment.p_atm;
         ["p_atm" "Pa" "bar"] "ENV_P_ATM" Always "Atmospheric pressure at the surface";
+    FloorDepth = Environment "floor_depth" "m" Positive opt => environment.floor_depth;
+        [-] "ENV_FLOOR_DEPTH" Always "Depth of the floor the hull rests on (absent: open water)";
     TankVolume = Actuator "tank_volume" "m^3" Positive req => actuator.tank_volume;
         ["tank_volume" "m3" "ml"] "ACT_TANK_VOL" Always "Tank volume Vt";
     TankArea = Actuator "tank_area" "m^2" Positive req => actuator.tank_area;

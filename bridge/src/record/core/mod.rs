@@ -224,7 +224,8 @@ impl<W: Write + Seek> Recorder<W> {
             return; // our own frames echoed back
         }
         self.counters.counts.frames += 1;
-        self.counters.sequence((f.system_id, f.component_id), f.sequence);
+        self.counters
+            .sequence((f.system_id, f.component_id), f.sequence);
         if !self.setup.started() {
             self.setup.start((f.system_id, f.component_id));
         }
