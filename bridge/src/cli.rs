@@ -125,12 +125,9 @@ pub struct SimArgs {
     /// Baud rate with --port.
     #[arg(long, default_value_t = 57600)]
     pub baud: u32,
-    /// Parameter file (default: the built-in demo platform).
-    #[arg(long, value_name = "FILE")]
-    pub params: Option<PathBuf>,
-    /// Override one parameter, `section.key=value` (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub sets: Vec<String>,
+    /// The vehicle.
+    #[command(flatten)]
+    pub vehicle: VehicleArgs,
     /// Run the model and every clock this many times faster than real time.
     #[arg(
         long,
@@ -140,6 +137,29 @@ pub struct SimArgs {
         value_parser = factor
     )]
     pub speed: f64,
+    /// Set one of the vehicle's ArduSub parameters at boot, `NAME=VALUE` (repeatable), e.g.
+    /// `SERVO10_FUNCTION=7` (stock ArduSub's camera mount on output 10), `BATT2_MONITOR=0`
+    /// (no pump monitor), `BATT_CAPACITY=0` (capacity unknown).
+    #[arg(long = "param", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub ardupilot_params: Vec<String>,
+    /// MAVLink 2 signing key file: sign telemetry, obey only signed commands.
+    #[arg(long, value_name = "FILE")]
+    pub signing_key: Option<PathBuf>,
+    /// No status on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The vehicle's options, shared by the commands that run a vehicle: same names, same
+/// meanings.
+#[derive(Debug, Args)]
+pub struct VehicleArgs {
+    /// Parameter file (default: the built-in demo platform).
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Override one parameter, `section.key=value` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 0, value_name = "N")]
     pub seed: u64,
@@ -159,17 +179,6 @@ pub struct SimArgs {
     /// actuator.initial_fill floating, neutral at a depth).
     #[arg(long, value_name = "neutral|H|HF,HA")]
     pub initial_fill: Option<String>,
-    /// Set one of the vehicle's ArduSub parameters at boot, `NAME=VALUE` (repeatable), e.g.
-    /// `SERVO10_FUNCTION=7` (stock ArduSub's camera mount on output 10), `BATT2_MONITOR=0`
-    /// (no pump monitor), `BATT_CAPACITY=0` (capacity unknown).
-    #[arg(long = "param", value_name = "NAME=VALUE", allow_hyphen_values = true)]
-    pub ardupilot_params: Vec<String>,
-    /// MAVLink 2 signing key file: sign telemetry, obey only signed commands.
-    #[arg(long, value_name = "FILE")]
-    pub signing_key: Option<PathBuf>,
-    /// No status on stderr.
-    #[arg(long)]
-    pub quiet: bool,
 }
 
 /// A number with its unit in the refusal: `60s` is refused as "expected seconds, a number".

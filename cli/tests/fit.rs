@@ -261,7 +261,7 @@ fn synthetic_log(
         baud: "0".into(),
         output_map: "{}".into(),
         params: "built-in demo platform (data/demo_platform.toml)".into(),
-        extra: Default::default(),
+        ..FileMetadata::default()
     };
     let mut w = LogWriter::new(Cursor::new(Vec::new()), &meta).unwrap();
     let epoch = 1_700_000_000_000_000_000u64;

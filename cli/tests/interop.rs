@@ -95,16 +95,7 @@ fn python_rewrite(src: &Path, out: &Path, compression: &str) {
 /// Re-write `src` with our writer: every message's bytes and times, the metadata.
 fn our_rewrite(src: &Path, out: &Path, compression: Compression) {
     let log = read_log(&std::fs::read(src).unwrap()).unwrap();
-    let mut m = log.metadata["vbs"].clone();
-    let mut take = |k: &str| m.remove(k).unwrap();
-    let meta = FileMetadata {
-        version: take("version"),
-        port: take("port"),
-        baud: take("baud"),
-        output_map: take("output_map"),
-        params: take("params"),
-        extra: m,
-    };
+    let meta = FileMetadata::from_record(&log.metadata["vbs"]);
     let mut w = LogWriter::with_compression(Cursor::new(Vec::new()), &meta, compression).unwrap();
     for (k, r) in log.records.iter().enumerate() {
         match r.topic.as_str() {

@@ -116,20 +116,7 @@ fn a_log_of_another_vehicle_than_its_metadata_says_is_exit_1_naming_the_signal()
     let file = simulate(&dir, "file.mcap", &[]);
     let records = read_log(&std::fs::read(&truth).unwrap()).unwrap();
     let claimed = read_log(&std::fs::read(&file).unwrap()).unwrap();
-    let m = &claimed.metadata["vbs"];
-    let known = ["version", "port", "baud", "output_map", "params"];
-    let meta = FileMetadata {
-        version: m["version"].clone(),
-        port: m["port"].clone(),
-        baud: m["baud"].clone(),
-        output_map: m["output_map"].clone(),
-        params: m["params"].clone(),
-        extra: m
-            .iter()
-            .filter(|(k, _)| !known.contains(&k.as_str()))
-            .map(|(k, v)| (k.clone(), v.clone()))
-            .collect(),
-    };
+    let meta = FileMetadata::from_record(&claimed.metadata["vbs"]);
     let mixed = dir.join("mixed.mcap");
     let mut w = LogWriter::new(std::fs::File::create(&mixed).unwrap(), &meta).unwrap();
     for r in &records.records {

@@ -143,6 +143,13 @@ impl Log {
     pub fn topic<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a Record> + 'a {
         self.records.iter().filter(move |r| r.topic == name)
     }
+
+    /// The `vbs` file metadata record, typed (None: the log has none).
+    pub fn file_metadata(&self) -> Option<crate::FileMetadata> {
+        self.metadata
+            .get(crate::METADATA_NAME)
+            .map(crate::FileMetadata::from_record)
+    }
 }
 
 /// MCAP records start with an opcode (1 byte) and the body's length (8 bytes, little-endian).
@@ -497,8 +504,9 @@ fn check_data_crc(bytes: &[u8], pos: usize, body: &[u8]) -> Result<(), ReadError
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::FileMetadata;
     use crate::topics::{Depth, Event, Level, Topic};
-    use crate::writer::{FileMetadata, LogWriter};
+    use crate::writer::LogWriter;
     use std::cell::RefCell;
     use std::io::{Cursor, Seek, SeekFrom, Write};
     use std::rc::Rc;

@@ -3,6 +3,7 @@
 //! before it. Chunks are uncompressed unless asked otherwise ([`Compression`]): then even the
 //! chunk being written when a recording is killed keeps the messages that reached the disk.
 
+use crate::FileMetadata;
 use crate::topics::{RAW_RX, RAW_TX, Topic};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{WriteOptions, Writer};
@@ -80,23 +81,6 @@ impl std::str::FromStr for Compression {
     }
 }
 
-/// The file metadata record `vbs` (all strings, as MCAP metadata is).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct FileMetadata {
-    /// Software version.
-    pub version: String,
-    /// Serial port (or "simulation").
-    pub port: String,
-    /// Baud rate.
-    pub baud: String,
-    /// The output map, as JSON text.
-    pub output_map: String,
-    /// The parameter set (its source and overrides, or its text).
-    pub params: String,
-    /// More keys.
-    pub extra: BTreeMap<String, String>,
-}
-
 /// A log being written.
 pub struct LogWriter<W: Write + Seek> {
     inner: Writer<W>,
@@ -124,15 +108,9 @@ impl<W: Write + Seek> LogWriter<W> {
             .profile("")
             .chunk_size(Some(256 * 1024));
         let mut inner = opts.create(w)?;
-        let mut m: BTreeMap<String, String> = meta.extra.clone();
-        m.insert("version".into(), meta.version.clone());
-        m.insert("port".into(), meta.port.clone());
-        m.insert("baud".into(), meta.baud.clone());
-        m.insert("output_map".into(), meta.output_map.clone());
-        m.insert("params".into(), meta.params.clone());
         inner.write_metadata(&Metadata {
             name: crate::METADATA_NAME.to_string(),
-            metadata: m,
+            metadata: meta.to_record(),
         })?;
         Ok(Self {
             inner,

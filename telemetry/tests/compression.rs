@@ -37,7 +37,7 @@ fn sample(c: Compression, n: u64, flush_every: u64) -> (Vec<u8>, Vec<(usize, usi
         baud: "57600".into(),
         output_map: "{}".into(),
         params: "none".into(),
-        extra: BTreeMap::new(),
+        ..FileMetadata::default()
     };
     let file = Shared::default();
     let mut w = LogWriter::with_compression(file.clone(), &meta, c).unwrap();

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use vbs_fit::{Estimate, FitOptions, FitResult, InitialFill, LogData, default_free, extract, fit};
 use vbs_model::params::{DEMO_PLATFORM_TOML, NOTIONAL_VEHICLE_TOML, Params};
-use vbs_telemetry::{InitialState, META_INITIAL_STATE, META_PARAMS_TOML};
+use vbs_telemetry::InitialState;
 
 /// The JSON of a fit.
 #[derive(Debug, Serialize)]
@@ -86,12 +86,9 @@ fn params_for(args: &FitArgs, log: &vbs_telemetry::Log) -> Result<(Params, bool)
     if args.p.params.is_some() {
         return Ok((load_params(&args.p)?, false));
     }
-    let meta = log.metadata.get(vbs_telemetry::METADATA_NAME);
-    let named = meta
-        .and_then(|m| m.get("params"))
-        .cloned()
-        .unwrap_or_default();
-    if let Some(text) = meta.and_then(|m| m.get(META_PARAMS_TOML)) {
+    let meta = log.file_metadata().unwrap_or_default();
+    let named = &meta.params;
+    if let Some(text) = &meta.params_toml {
         let source = format!("the log's metadata (the set as used: {named})");
         let p = Params::parse_with_overrides(text, &source, &args.p.set).map_err(|e| {
             CliError::BadInput(format!(
@@ -102,12 +99,7 @@ fn params_for(args: &FitArgs, log: &vbs_telemetry::Log) -> Result<(Params, bool)
         return Ok((p, true));
     }
     // "data/x.toml with --set a=b": the file is the part before the overrides.
-    let file = named
-        .split(" with --set ")
-        .next()
-        .unwrap_or_default()
-        .trim()
-        .to_string();
+    let file = meta.params_source().to_string();
     if !file.is_empty() && Path::new(&file).is_file() {
         let text = std::fs::read_to_string(&file).map_err(|e| {
             CliError::BadInput(format!(
@@ -138,10 +130,7 @@ fn params_for(args: &FitArgs, log: &vbs_telemetry::Log) -> Result<(Params, bool)
 
 /// How the log's metadata says the run started, if it does.
 fn logged_initial_state(log: &vbs_telemetry::Log) -> Option<InitialState> {
-    log.metadata
-        .get(vbs_telemetry::METADATA_NAME)?
-        .get(META_INITIAL_STATE)
-        .and_then(|t| InitialState::from_json(t))
+    log.file_metadata()?.initial_state
 }
 
 fn initial_fill(text: &str) -> Result<InitialFill, CliError> {

@@ -18,8 +18,7 @@ use vbs_model::params::{Params, Topology};
 use vbs_model::scenario::Scenario;
 use vbs_telemetry::output_map::pwm;
 use vbs_telemetry::{
-    Attitude, Command, Depth, Event, FileMetadata, InitialState, Level, LogWriter,
-    META_INITIAL_STATE, META_PARAMS_TOML, META_SCENARIO_TOML, Pump, Topic,
+    Attitude, Command, Depth, Event, FileMetadata, InitialState, Level, LogWriter, Pump, Topic,
 };
 
 /// The JSON of docs/interfaces.md §3.2 (its final state, energy and events are also
@@ -531,31 +530,21 @@ fn write_mcap(
         params: params.source.clone(),
         // The log says how it was made: the parameters as used, the plan and its start (a
         // fit reads them back).
-        extra: [
-            ("scenario".to_string(), s.name.clone()),
-            (
-                "topology".to_string(),
-                params.actuator.topology.name().to_string(),
-            ),
-            (META_PARAMS_TOML.to_string(), params.to_toml()),
-            (META_SCENARIO_TOML.to_string(), s.to_toml(params)),
-            (
-                META_INITIAL_STATE.to_string(),
-                InitialState {
-                    depth_m: r.samples.first().map_or(s.plan.start.depth, |x| x.y[Z]),
-                    pitch_rad: r
-                        .samples
-                        .first()
-                        .map_or(s.plan.start.pitch.unwrap_or(0.0), |x| x.y[THETA]),
-                    fill_fore: s.plan.start.fill[0],
-                    fill_aft: s.plan.start.fill[1],
-                    floating: s.floating,
-                }
-                .to_json(),
-            ),
-        ]
-        .into_iter()
-        .collect(),
+        scenario: Some(s.name.clone()),
+        topology: Some(params.actuator.topology.name().to_string()),
+        params_toml: Some(params.to_toml()),
+        scenario_toml: Some(s.to_toml(params)),
+        initial_state: Some(InitialState {
+            depth_m: r.samples.first().map_or(s.plan.start.depth, |x| x.y[Z]),
+            pitch_rad: r
+                .samples
+                .first()
+                .map_or(s.plan.start.pitch.unwrap_or(0.0), |x| x.y[THETA]),
+            fill_fore: s.plan.start.fill[0],
+            fill_aft: s.plan.start.fill[1],
+            floating: s.floating,
+        }),
+        ..FileMetadata::default()
     };
     let mut w = LogWriter::new(BufWriter::new(file), &meta).map_err(|e| io_err(path, e))?;
     let env = &params.environment;
