@@ -717,7 +717,7 @@ fn the_virtual_prototype_starts_floating_unless_given_a_depth_and_refuses_to_flo
     );
     fails_with_2(
         &["sim-vehicle", "--pty", "--initial-depth", "deep"],
-        &["--initial-depth \"deep\"", "a depth in m or \"float\""],
+        &["--initial-depth deep", "neither `float` nor a number"],
     );
     // Deeper than the model's 1000 m limit (vbs_model::scenario::MAX_INITIAL_DEPTH_M): the
     // same rule and message as `vbs simulate`.
