@@ -711,3 +711,49 @@ fn a_start_above_the_water_and_a_duration_with_a_unit_are_refused() {
         "expected seconds",
     );
 }
+
+/// Issue 20 item 5: a parameter file's refusal names the file (and the `--set`s that went
+/// with it), then the key and what is wrong, for every command that loads one.
+#[test]
+fn a_refusal_in_a_params_file_names_the_file() {
+    let dir = tmpdir("bad-params");
+    let bad = dir.join("my_vehicle.toml");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../data/demo_platform.toml"
+    ))
+    .expect("the shipped demo platform");
+    // The demo platform with one entry's value written as a string.
+    let broken = text.replacen(
+        "motor_resistance      = [0.35,",
+        "motor_resistance      = [\"x\",",
+        1,
+    );
+    assert_ne!(
+        broken, text,
+        "the demo platform has actuator.motor_resistance"
+    );
+    std::fs::write(&bad, broken).expect("write the broken file");
+    let path = bad.to_str().expect("a UTF-8 temp path");
+    for cmd in [
+        &["params", "--params", path][..],
+        &["simulate", "--scenario", "depth", "--params", path],
+    ] {
+        fails_with(cmd, 2, &format!("{path}: actuator.motor_resistance"));
+    }
+    // A value that a --set puts out of range: the file and the --set named.
+    fails_with(
+        &[
+            "params",
+            "--params",
+            path.replace("my_vehicle", "none").as_str(),
+        ],
+        2,
+        "cannot read it",
+    );
+    fails_with(
+        &["params", "--set", "actuator.motor_resistance=-1"],
+        2,
+        "with --set actuator.motor_resistance=-1: actuator.motor_resistance = -1 ohm",
+    );
+}

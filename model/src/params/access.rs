@@ -408,7 +408,7 @@ mod tests {
 mod timing {
     use super::super::*;
     #[test]
-    #[ignore]
+    #[ignore = "a timing measurement, not a check: run it with --ignored --nocapture"]
     fn typed_against_text() {
         let mut p = Params::notional().unwrap();
         let keys = [

@@ -83,4 +83,22 @@ pub enum ParamError {
         /// What is wrong with it.
         message: String,
     },
+    /// An error in the content of a parameter file (or of its `--set`s), with the file named.
+    #[error("{source_name}: {error}")]
+    In {
+        /// The file (`--params FILE`, or the built-in set's name), with its `--set`s if any.
+        source_name: String,
+        /// What is wrong in it.
+        error: Box<ParamError>,
+    },
+}
+
+impl ParamError {
+    /// The error itself, without the file it was found in.
+    pub fn root(&self) -> &ParamError {
+        match self {
+            ParamError::In { error, .. } => error.root(),
+            e => e,
+        }
+    }
 }

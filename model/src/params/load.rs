@@ -87,7 +87,20 @@ impl Params {
                 default.source_name().to_string(),
             ),
         };
-        let params = Self::parse_with_overrides(&text, &source, overrides)?;
+        // Every refusal names where it was found: the file (the TOML parser's and the
+        // reader's already do), with the `--set`s where there are any.
+        let params =
+            Self::parse_with_overrides(&text, &source, overrides).map_err(|e| match e {
+                ParamError::Toml { .. } | ParamError::BadOverride { .. } => e,
+                e => ParamError::In {
+                    source_name: if overrides.is_empty() {
+                        source.clone()
+                    } else {
+                        format!("{source} with --set {}", overrides.join(" --set "))
+                    },
+                    error: Box::new(e),
+                },
+            })?;
         Ok((params, text))
     }
 
