@@ -210,6 +210,117 @@ impl Rng {
     }
 }
 
+/// The vehicle's sensors as the loop samples them: each at its rate (a multiple of the
+/// control period), with seeded noise, seen by the controller `lag` control steps late.
+struct SensorModel {
+    depth_every: u64,
+    attitude_every: u64,
+    lag: usize,
+    noise: Noise,
+    rng: Rng,
+    /// ρ and g: the depth sensor reads pressure.
+    rho: f64,
+    g: f64,
+    pending: VecDeque<Measurement>,
+}
+
+impl SensorModel {
+    fn new(sensors: &Sensors, period_s: f64, params: &Params) -> Self {
+        let every = |hz: f64| ((1.0 / (hz * period_s)).round() as u64).max(1);
+        Self {
+            depth_every: every(sensors.depth_hz),
+            attitude_every: every(sensors.attitude_hz),
+            lag: (sensors.latency_s / period_s).round().max(0.0) as usize,
+            noise: sensors.noise,
+            rng: Rng {
+                rng: ChaCha8Rng::seed_from_u64(sensors.seed),
+            },
+            rho: params.environment.rho,
+            g: params.environment.g,
+            pending: VecDeque::new(),
+        }
+    }
+
+    /// The sensors read at control step `k` (state `y`, total pump current `current`), and
+    /// what the controller sees now: the reading of `lag` steps ago (nothing before that).
+    fn read(&mut self, k: u64, y: &[f64], current: f64) -> Measurement {
+        let noise = self.noise;
+        let mut m = Measurement::default();
+        if k.is_multiple_of(self.depth_every) {
+            // The sensor at the CB reads the atmosphere above the surface.
+            let (rho, g) = (self.rho, self.g);
+            let p = rho * g * y[Z].max(0.0) + self.rng.gauss(noise.depth_m) * rho * g;
+            m.depth_m = Some((p / (rho * g)).max(0.0));
+        }
+        if k.is_multiple_of(self.attitude_every) {
+            m.pitch_rad = Some(y[THETA] + self.rng.gauss(noise.pitch_rad));
+            m.pitch_rate_rad_s = Some(y[Q] + self.rng.gauss(noise.rate_rad_s));
+        }
+        m.pump_current_a = Some(current + self.rng.gauss(noise.current_a));
+        self.pending.push_back(m);
+        if self.pending.len() > self.lag {
+            self.pending.pop_front().unwrap_or_default()
+        } else {
+            Measurement::default()
+        }
+    }
+}
+
+/// The run's record as it grows: the samples on the output grid with their setpoints, every
+/// control step, every change of inputs.
+struct Record {
+    samples: Vec<Sample>,
+    sample_setpoints: Vec<Setpoint>,
+    ticks: Vec<Tick>,
+    changes: Vec<Change>,
+    /// The next sample's index on the output grid.
+    next_out: u64,
+}
+
+fn sample_at(st: &Stepper, t: f64) -> Sample {
+    st.at(t, |v, y| Sample {
+        t,
+        y: *y,
+        inputs: v.inputs,
+        out: v.outputs(y),
+    })
+}
+
+/// Cover the samples of the output grid and the disturbances up to the control step at `t`,
+/// in time order (a sample at a disturbance's instant shows the vehicle before it; nothing at
+/// `t` has changed yet).
+fn cover_to_step<'a>(
+    st: &mut Stepper,
+    t: f64,
+    dt: f64,
+    plan: &HoldPlan,
+    out_dt: Option<f64>,
+    disturbances: &mut std::iter::Peekable<std::slice::Iter<'a, Disturbance>>,
+    rec: &mut Record,
+) -> Result<(), LoopError> {
+    loop {
+        let to = out_dt
+            .map(|h| rec.next_out as f64 * h)
+            .filter(|&to| to <= t + 1e-9 * dt);
+        let td = disturbances.peek().map(|d| d.t_s).filter(|&td| td <= t);
+        match (to, td) {
+            (Some(to), td) if td.is_none_or(|td| to <= td) => {
+                st.cover(to)?;
+                rec.samples.push(sample_at(st, to));
+                rec.sample_setpoints.push(plan.setpoint_at(to));
+                rec.next_out += 1;
+            }
+            (_, Some(td)) => {
+                if let Some(d) = disturbances.next() {
+                    st.cover(td)?;
+                    st.change_system(td, |v| v.body.external_buoyancy += d.buoyancy_n)?;
+                }
+            }
+            _ => return Ok(()),
+        }
+    }
+}
+
 /// Run the vehicle of `plant_params` (the truth) from `plan.start` through `plan` with the
 /// controller of `controller_params` and `design` in the loop; `progress(t)` now and then.
 pub fn run(
@@ -232,86 +343,31 @@ pub fn run(
         Inputs::default(),
         Options::with_rtol(opts.rtol),
     )?;
-    let sensors = &opts.sensors;
-    let every = |hz: f64| ((1.0 / (hz * dt)).round() as u64).max(1);
-    let (depth_every, att_every) = (every(sensors.depth_hz), every(sensors.attitude_hz));
-    let lag = (sensors.latency_s / dt).round().max(0.0) as usize;
-    let mut rng = Rng {
-        rng: ChaCha8Rng::seed_from_u64(sensors.seed),
+    let mut sensors = SensorModel::new(&opts.sensors, dt, plant_params);
+    let mut rec = Record {
+        samples: Vec::new(),
+        sample_setpoints: Vec::new(),
+        ticks: Vec::new(),
+        changes: Vec::new(),
+        next_out: 0,
     };
-    let noise = sensors.noise;
-    let env = &plant_params.environment;
-    let mut pending: VecDeque<Measurement> = VecDeque::new();
-    let mut samples: Vec<Sample> = Vec::new();
-    let mut sample_setpoints = Vec::new();
-    let mut ticks = Vec::new();
-    let mut changes = Vec::new();
     let mut disturbances = plan.disturbances.iter().peekable();
     let out_dt = opts.output_interval;
-    let mut next_out: u64 = 0;
     let n_ticks = (plan.duration / dt).floor() as u64;
     let mut last_inputs = Inputs::default();
     let clock = std::time::Instant::now();
     let mut last_progress = clock;
-    let sample_at = |st: &Stepper, t: f64| -> Sample {
-        st.at(t, |v, y| Sample {
-            t,
-            y: *y,
-            inputs: v.inputs,
-            out: v.outputs(y),
-        })
-    };
     for k in 0..=n_ticks {
         let t = (k as f64 * dt).min(plan.duration);
-        // The output grid and the disturbances up to this step, in time order (a sample at
-        // a disturbance's instant shows the vehicle before it; nothing at t has changed yet).
-        loop {
-            let to = out_dt
-                .map(|h| next_out as f64 * h)
-                .filter(|&to| to <= t + 1e-9 * dt);
-            let td = disturbances.peek().map(|d| d.t_s).filter(|&td| td <= t);
-            match (to, td) {
-                (Some(to), td) if td.is_none_or(|td| to <= td) => {
-                    st.cover(to)?;
-                    samples.push(sample_at(&st, to));
-                    sample_setpoints.push(plan.setpoint_at(to));
-                    next_out += 1;
-                }
-                (_, Some(td)) => {
-                    if let Some(d) = disturbances.next() {
-                        st.cover(td)?;
-                        st.change_system(td, |v| v.body.external_buoyancy += d.buoyancy_n)?;
-                    }
-                }
-                _ => break,
-            }
-        }
+        cover_to_step(&mut st, t, dt, plan, out_dt, &mut disturbances, &mut rec)?;
         st.cover(t)?;
-        // The sensors at t.
         let (y, out) = st.at(t, |v, y| (*y, v.outputs(y)));
-        let depth = y[Z];
-        let mut m = Measurement::default();
-        if k % depth_every == 0 {
-            // The sensor at the CB reads the atmosphere above the surface.
-            let p = env.rho * env.g * depth.max(0.0) + rng.gauss(noise.depth_m) * env.rho * env.g;
-            m.depth_m = Some((p / (env.rho * env.g)).max(0.0));
-        }
-        if k % att_every == 0 {
-            m.pitch_rad = Some(y[THETA] + rng.gauss(noise.pitch_rad));
-            m.pitch_rate_rad_s = Some(y[Q] + rng.gauss(noise.rate_rad_s));
-        }
-        m.pump_current_a = Some(out.current[0] + out.current[1] + rng.gauss(noise.current_a));
-        pending.push_back(m);
-        let seen = if pending.len() > lag {
-            pending.pop_front().unwrap_or_default()
-        } else {
-            Measurement::default()
-        };
+        let seen = sensors.read(k, y.as_slice(), out.current[0] + out.current[1]);
         let sp = plan.setpoint_at(t);
         let cmd = ctrl.step(&seen, &sp);
-        ticks.push(Tick {
+        rec.ticks.push(Tick {
             t,
-            depth_m: depth,
+            depth_m: y[Z],
             pitch_rad: y[THETA],
             setpoint: sp,
             energy_j: out.energy,
@@ -325,7 +381,7 @@ pub fn run(
         if u != last_inputs {
             st.set_inputs(t, u)?;
             if t > 0.0 {
-                changes.push(Change { t, inputs: u });
+                rec.changes.push(Change { t, inputs: u });
             }
             last_inputs = u;
         }
@@ -338,9 +394,9 @@ pub fn run(
     let wall_time_s = clock.elapsed().as_secs_f64();
     st.cover(plan.duration)?;
     let last = sample_at(&st, plan.duration);
-    if out_dt.is_some() && samples.last().is_none_or(|s| s.t < last.t) {
-        samples.push(last);
-        sample_setpoints.push(plan.setpoint_at(last.t));
+    if out_dt.is_some() && rec.samples.last().is_none_or(|s| s.t < last.t) {
+        rec.samples.push(last);
+        rec.sample_setpoints.push(plan.setpoint_at(last.t));
     }
     progress(plan.duration);
     let stats = st.stats();
@@ -353,16 +409,16 @@ pub fn run(
         .collect();
     Ok(LoopResult {
         run: RunResult {
-            samples,
+            samples: rec.samples,
             last,
             events,
             stats,
             wall_time_s,
             output_time_s: 0.0,
         },
-        sample_setpoints,
-        ticks,
-        changes,
+        sample_setpoints: rec.sample_setpoints,
+        ticks: rec.ticks,
+        changes: rec.changes,
         period_s: dt,
     })
 }
