@@ -135,24 +135,59 @@ impl Servo {
         self.since_switch_s += dt;
         let was_on = self.pumping.iter().any(|&p| p);
         let water = obs.water;
-        let zt = plant.tank_depths(obs.heave[0], obs.pitch[0]);
-        let err = [target[0] - water[0], target[1] - water[1]];
-        let vmax = tuning.max_voltage_v.min(plant.supply_v);
-        let kappa_step = plant.vent_ratio_max / 800.0;
+        let now = Situation {
+            water,
+            tank_depth: plant.tank_depths(obs.heave[0], obs.pitch[0]),
+            err: [target[0] - water[0], target[1] - water[1]],
+            vmax: tuning.max_voltage_v.min(plant.supply_v),
+        };
         let mut cmd = Command::off(self.selector);
-        let mut at_limit = false;
-        // Venting (free: the captive air pushes the water out).
+        self.vent(plant, tuning, &now, &mut cmd);
+        let wants = self.pump_wants(plant, tuning, &now);
+        let switching = match plant.topology {
+            Topology::PumpPerTank => {
+                for (k, tank) in TANKS.iter().enumerate() {
+                    self.pumping[k] = wants.want[k];
+                    if wants.want[k] {
+                        cmd.voltage[k] = wants.volts[k];
+                        self.selector = *tank;
+                    }
+                }
+                cmd.selector = self.selector;
+                false
+            }
+            Topology::SharedPump => {
+                self.share_pump(plant, tuning, &now, wants, was_on, dt, &mut cmd)
+            }
+        };
+        let pumping = cmd.pumping();
+        let venting = cmd.vent_ratio.iter().any(|&k| k > 0.0);
+        let why = match (pumping, venting) {
+            (true, true) => Why::PumpingAndVenting,
+            (true, false) => Why::Pumping,
+            (false, true) => Why::Venting,
+            _ if switching => Why::Switching,
+            _ if wants.at_limit => Why::AtFillLimit,
+            _ => Why::Holding,
+        };
+        (cmd, why)
+    }
+
+    /// Venting (free: the captive air pushes the water out) of each tank with too much water,
+    /// at the vent ratio that empties the error in the tuning's vent time.
+    fn vent(&mut self, plant: &Plant, tuning: &ServoTuning, now: &Situation, cmd: &mut Command) {
+        let kappa_step = plant.vent_ratio_max / 800.0;
         for k in 0..2 {
-            let e = err[k];
+            let e = now.err[k];
             self.venting[k] = if self.venting[k] {
                 e < -tuning.stop_fraction * tuning.vent_dead_band_m3
             } else {
                 e < -tuning.vent_dead_band_m3
-            } && water[k] > 0.0;
+            } && now.water[k] > 0.0;
             if self.venting[k] {
                 self.pumping[k] = false;
-                let pg = plant.act.gas_pressure(water[k]);
-                let pz = plant.act.ambient_pressure(zt[k]);
+                let pg = plant.act.gas_pressure(now.water[k]);
+                let pz = plant.act.ambient_pressure(now.tank_depth[k]);
                 let kappa = plant.vent_ratio_for_flow(-e / tuning.vent_time_s, pg, pz);
                 cmd.vent_ratio[k] = if kappa > 0.0 {
                     kappa.clamp(kappa_step, plant.vent_ratio_max)
@@ -161,11 +196,18 @@ impl Servo {
                 };
             }
         }
-        // Pumping: which tanks want it, at what voltage.
-        let mut want = [false; 2];
-        let mut volts = [0.0; 2];
+    }
+
+    /// Which tanks want the pump, and at what voltage: the one that fills the error in the
+    /// tuning's pump time, at least what starts the pump, never past the fill limit.
+    fn pump_wants(&self, plant: &Plant, tuning: &ServoTuning, now: &Situation) -> PumpWants {
+        let mut w = PumpWants {
+            want: [false; 2],
+            volts: [0.0; 2],
+            at_limit: false,
+        };
         for k in 0..2 {
-            let e = err[k];
+            let e = now.err[k];
             let short = if self.pumping[k] {
                 e > tuning.stop_fraction * tuning.pump_dead_band_m3
             } else {
@@ -174,98 +216,114 @@ impl Servo {
             if !short || self.venting[k] {
                 continue;
             }
-            let limit = plant.fill_limit(vmax, zt[k]) - tuning.fill_margin;
-            if water[k] >= limit * plant.tank_volume {
-                at_limit = true;
+            let limit = plant.fill_limit(now.vmax, now.tank_depth[k]) - tuning.fill_margin;
+            if now.water[k] >= limit * plant.tank_volume {
+                w.at_limit = true;
                 continue;
             }
-            let pg = plant.act.gas_pressure(water[k]);
-            let pz = plant.act.ambient_pressure(zt[k]);
-            let e_min = (tuning.min_start_factor * plant.start_voltage(pg, pz))
-                .max(tuning.min_voltage_v)
-                .min(vmax);
+            let pg = plant.act.gas_pressure(now.water[k]);
+            let pz = plant.act.ambient_pressure(now.tank_depth[k]);
             let e_flow = plant.voltage_for_flow(e / tuning.pump_time_s, pg, pz);
-            want[k] = true;
-            volts[k] = e_flow.clamp(e_min, vmax);
+            w.want[k] = true;
+            w.volts[k] = e_flow.clamp(min_voltage(plant, tuning, now.vmax, pg, pz), now.vmax);
         }
-        let mut switching = false;
-        match plant.topology {
-            Topology::PumpPerTank => {
-                for k in 0..2 {
-                    self.pumping[k] = want[k];
-                    if want[k] {
-                        cmd.voltage[k] = volts[k];
-                        self.selector = TANKS[k];
-                    }
-                }
-                cmd.selector = self.selector;
+        w
+    }
+
+    /// The shared pump: one tank at a time, a dwell before switching to the other, the pump
+    /// stopped while the selector moves and settles. Whether it is switching.
+    #[allow(clippy::too_many_arguments)]
+    fn share_pump(
+        &mut self,
+        plant: &Plant,
+        tuning: &ServoTuning,
+        now: &Situation,
+        wants: PumpWants,
+        was_on: bool,
+        dt: f64,
+        cmd: &mut Command,
+    ) -> bool {
+        let PumpWants {
+            want, mut volts, ..
+        } = wants;
+        let err = now.err;
+        let cur = index(self.selector);
+        let other = 1 - cur;
+        let margin = tuning
+            .switch_margin_m3
+            .max(tuning.switch_fraction * err[0].min(err[1]));
+        if want[0] && want[1] {
+            // Both short: no more than the margin per dwell into either.
+            let cap = margin / tuning.min_dwell_s.max(dt);
+            for (k, v) in volts.iter_mut().enumerate() {
+                let pg = plant.act.gas_pressure(now.water[k]);
+                let pz = plant.act.ambient_pressure(now.tank_depth[k]);
+                let e_cap = plant.voltage_for_flow(cap, pg, pz);
+                *v = v
+                    .min(e_cap)
+                    .max(min_voltage(plant, tuning, now.vmax, pg, pz));
             }
-            Topology::SharedPump => {
-                let cur = index(self.selector);
-                let other = 1 - cur;
-                let margin = tuning
-                    .switch_margin_m3
-                    .max(tuning.switch_fraction * err[0].min(err[1]));
-                if want[0] && want[1] {
-                    // Both short: no more than the margin per dwell into either.
-                    let cap = margin / tuning.min_dwell_s.max(dt);
-                    for k in 0..2 {
-                        let pg = plant.act.gas_pressure(water[k]);
-                        let pz = plant.act.ambient_pressure(zt[k]);
-                        let e_cap = plant.voltage_for_flow(cap, pg, pz);
-                        let e_min = (tuning.min_start_factor * plant.start_voltage(pg, pz))
-                            .max(tuning.min_voltage_v)
-                            .min(vmax);
-                        volts[k] = volts[k].min(e_cap).max(e_min);
-                    }
-                }
-                let choice = if want[cur]
-                    && !(want[other]
-                        && err[other] > err[cur] + margin
-                        && self.dwell_s >= tuning.min_dwell_s)
-                {
-                    Some(cur)
-                } else if want[other] {
-                    Some(other)
-                } else {
-                    None
-                };
-                self.pumping = [false; 2];
-                if let Some(k) = choice.filter(|&k| k != cur && was_on) {
-                    // Stop the pump first; the selector moves at the next step.
-                    let _ = k;
-                    switching = true;
-                } else if let Some(k) = choice {
-                    if k != cur {
-                        self.selector = TANKS[k];
-                        self.since_switch_s = 0.0;
-                        self.dwell_s = 0.0;
-                    }
-                    if self.since_switch_s >= tuning.selector_settle_s {
-                        self.pumping[k] = true;
-                        cmd.voltage[k] = volts[k];
-                        self.dwell_s += dt;
-                    } else {
-                        switching = true;
-                    }
-                } else {
+        }
+        let choice = if want[cur]
+            && !(want[other]
+                && err[other] > err[cur] + margin
+                && self.dwell_s >= tuning.min_dwell_s)
+        {
+            Some(cur)
+        } else if want[other] {
+            Some(other)
+        } else {
+            None
+        };
+        self.pumping = [false; 2];
+        let mut switching = false;
+        match choice {
+            // Stop the pump first; the selector moves at the next step.
+            Some(k) if k != cur && was_on => switching = true,
+            Some(k) => {
+                if k != cur {
+                    self.selector = TANKS[k];
+                    self.since_switch_s = 0.0;
                     self.dwell_s = 0.0;
                 }
-                cmd.selector = self.selector;
+                if self.since_switch_s >= tuning.selector_settle_s {
+                    self.pumping[k] = true;
+                    cmd.voltage[k] = volts[k];
+                    self.dwell_s += dt;
+                } else {
+                    switching = true;
+                }
             }
+            None => self.dwell_s = 0.0,
         }
-        let pumping = cmd.pumping();
-        let venting = cmd.vent_ratio.iter().any(|&k| k > 0.0);
-        let why = match (pumping, venting) {
-            (true, true) => Why::PumpingAndVenting,
-            (true, false) => Why::Pumping,
-            (false, true) => Why::Venting,
-            _ if switching => Why::Switching,
-            _ if at_limit => Why::AtFillLimit,
-            _ => Why::Holding,
-        };
-        (cmd, why)
+        cmd.selector = self.selector;
+        switching
     }
+}
+
+/// What a step of the servo works from: the estimated water, the tanks' depths, the errors
+/// against the targets [m³], the highest voltage allowed.
+struct Situation {
+    water: [f64; 2],
+    tank_depth: [f64; 2],
+    err: [f64; 2],
+    vmax: f64,
+}
+
+/// The tanks that want the pump, at what voltage, and whether one is held at its fill limit.
+#[derive(Clone, Copy)]
+struct PumpWants {
+    want: [bool; 2],
+    volts: [f64; 2],
+    at_limit: bool,
+}
+
+/// The lowest voltage worth commanding: what starts the pump against the tank (with the
+/// tuning's factor), at least the tuning's minimum, at most `vmax`.
+fn min_voltage(plant: &Plant, tuning: &ServoTuning, vmax: f64, pg: f64, pz: f64) -> f64 {
+    (tuning.min_start_factor * plant.start_voltage(pg, pz))
+        .max(tuning.min_voltage_v)
+        .min(vmax)
 }
 
 /// `[fore, aft]` index of a tank.
