@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="VbsActuator" guid="{cb935b67-7a52-3495-a350-d2981277dec8}" description="One VBS ballast tank: DC motor, pump, captive air and vent valve (MacLeod 2015; the VBS repository&apos;s docs/model.md, section 2). Input the tank&apos;s depth from a vehicle simulator; outputs include the water mass and the buoyancy change." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="VbsActuator" guid="{04458461-6cb2-9e7c-a4fa-a8d07869aa0b}" description="One VBS ballast tank: DC motor, pump, captive air and vent valve (MacLeod 2015; the VBS repository&apos;s docs/model.md, section 2). Input the tank&apos;s depth from a vehicle simulator; outputs include the water mass and the buoyancy change." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="VbsActuator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -19,6 +19,9 @@
     <Unit name="m3/rev">
       <BaseUnit m="3" rad="-1" factor="0.15915494309189535"/>
       <DisplayUnit name="ml/rev" factor="1000000.0"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
     </Unit>
     <Unit name="m/s2">
       <BaseUnit m="1" s="-2"/>
@@ -183,6 +186,9 @@
     </ScalarVariable>
     <ScalarVariable name="supply_voltage" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="Pump supply voltage at full throttle">
       <Real unit="V" min="5e-324" start="18.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="time" valueReference="35" causality="independent" variability="continuous" description="Simulation time (the FMU&apos;s time: the end of the last step)">
+      <Real unit="s"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

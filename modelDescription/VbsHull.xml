@@ -1,9 +1,12 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="VbsHull" guid="{23e3a371-7591-90ba-3ed3-e0bba5760e07}" description="The notional VBS vehicle&apos;s body alone: longitudinal 3-DOF dynamics (the VBS repository&apos;s docs/model.md, section 7) with the two tanks&apos; water masses as inputs and each tank&apos;s depth as outputs." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="VbsHull" guid="{c028b1e6-2c55-45b1-6698-75e3bf7069ca}" description="The notional VBS vehicle&apos;s body alone: longitudinal 3-DOF dynamics (the VBS repository&apos;s docs/model.md, section 7) with the two tanks&apos; water masses as inputs and each tank&apos;s depth as outputs." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="VbsHull" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
       <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
     </Unit>
     <Unit name="m/s">
       <BaseUnit m="1" s="-1"/>
@@ -186,6 +189,9 @@
     </ScalarVariable>
     <ScalarVariable name="vehicle.keel.z" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="Component keel: position down from the hull axis">
       <Real unit="m" start="0.04"/>
+    </ScalarVariable>
+    <ScalarVariable name="time" valueReference="50" causality="independent" variability="continuous" description="Simulation time (the FMU&apos;s time: the end of the last step)">
+      <Real unit="s"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

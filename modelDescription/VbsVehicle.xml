@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="VbsVehicle" guid="{38ae67d8-2296-fffa-efab-3d177f1c0aaf}" description="The notional VBS vehicle: fore and aft actuators and the 3-DOF longitudinal dynamics, integrated monolithically (the VBS repository&apos;s docs/model.md, sections 2 and 7)." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="VbsVehicle" guid="{5d950101-9214-7df1-0c1e-8fd8095e6272}" description="The notional VBS vehicle: fore and aft actuators and the 3-DOF longitudinal dynamics, integrated monolithically (the VBS repository&apos;s docs/model.md, sections 2 and 7)." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="VbsVehicle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -19,6 +19,9 @@
     <Unit name="m3/rev">
       <BaseUnit m="3" rad="-1" factor="0.15915494309189535"/>
       <DisplayUnit name="ml/rev" factor="1000000.0"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
     </Unit>
     <Unit name="m/s">
       <BaseUnit m="1" s="-1"/>
@@ -412,6 +415,9 @@
     </ScalarVariable>
     <ScalarVariable name="vehicle.keel.z" valueReference="108" causality="parameter" variability="fixed" initial="exact" description="Component keel: position down from the hull axis">
       <Real unit="m" start="0.04"/>
+    </ScalarVariable>
+    <ScalarVariable name="time" valueReference="109" causality="independent" variability="continuous" description="Simulation time (the FMU&apos;s time: the end of the last step)">
+      <Real unit="s"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

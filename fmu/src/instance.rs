@@ -1,10 +1,12 @@
-//! One FMU instance, in safe Rust: each call checked against the state machine (the masks of
-//! [`crate::state`]), the variable values checked against the table, the model driven through
-//! initialisation and steps, messages sent through its [`Logger`], its live state kept in a
-//! [`Snapshot`] (so that fmi2GetFMUstate and fmi2SetFMUstate are a clone). The `extern "C"`
-//! shims in [`crate::ffi`] only check pointers and call the methods here.
+//! One FMU instance, in safe Rust, for FMI 2.0 and FMI 3.0 alike: each call checked against
+//! the state machine (the masks of [`crate::state`]), the variable values checked against the
+//! table, the model driven through initialisation and steps, messages sent through its
+//! [`Logger`], its live state kept in a [`Snapshot`] (so that getting and setting an FMU state
+//! is a clone). The `extern "C"` shims in [`crate::ffi`] (FMI 2.0) and [`crate::ffi::fmi3`]
+//! (FMI 3.0) only check pointers and call the methods here; what differs between the two
+//! standards is the instance's [`Api`]: the names its messages use, Event Mode, early return.
 //!
-//! Status only escalates within a call; a call that fails with fmi2Error logs a message
+//! Status only escalates within a call; a call that fails with an error logs a message
 //! naming the function and the problem and moves the instance to Terminated (from where
 //! Reset, FreeInstance, the getters and the FMU-state functions remain).
 
@@ -17,10 +19,48 @@ use crate::state::{State, Status};
 use crate::vars::{Causality, Type, Var};
 use std::collections::BTreeSet;
 
+/// Which standard an instance was created through, with the FMI 3.0 instantiation flags.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Api {
+    /// fmi2Instantiate.
+    Fmi2,
+    /// fmi3InstantiateCoSimulation.
+    Fmi3 {
+        /// The importer uses Event Mode: a step that returns early at an event asks for it
+        /// (eventHandlingNeeded), and fmi3ExitInitializationMode enters it.
+        event_mode_used: bool,
+        /// The importer allows fmi3DoStep to return early at the model's events.
+        early_return_allowed: bool,
+    },
+}
+
+impl Api {
+    /// 2 or 3.
+    pub fn version(self) -> u8 {
+        match self {
+            Api::Fmi2 => 2,
+            Api::Fmi3 { .. } => 3,
+        }
+    }
+}
+
+/// How an FMI 3.0 step ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepEnd {
+    /// The step returned early, at an event of the model (earlyReturn).
+    pub early_return: bool,
+    /// The importer should enter Event Mode (eventHandlingNeeded): it returned early and
+    /// Event Mode is used.
+    pub event_handling_needed: bool,
+    /// The time the FMU stands at (lastSuccessfulTime).
+    pub last_successful_time: f64,
+}
+
 /// An FMU instance.
 pub struct Instance {
     /// The instance name.
     pub name: String,
+    api: Api,
     vars: Vec<Var>,
     logger: Logger,
     /// Everything an FMU state saves.
@@ -28,13 +68,25 @@ pub struct Instance {
     /// Whether a parameter or input changed since the outputs in the values were computed
     /// (they are computed on demand in Initialization Mode only).
     outputs_stale: bool,
-    /// The inputs whose saturation has been said (once each, until fmi2Reset).
+    /// The inputs whose saturation has been said (once each, until Reset).
     said: BTreeSet<String>,
 }
 
 impl Instance {
-    /// A new instance of the model whose GUID is `guid`.
+    /// A new FMI 2.0 instance of the model whose GUID is `guid`.
     pub fn new(
+        name: &str,
+        guid: &str,
+        logging_on: bool,
+        log: Option<LogSink>,
+    ) -> Result<Self, String> {
+        Self::with_api(Api::Fmi2, name, guid, logging_on, log)
+    }
+
+    /// A new instance through `api` of the model whose GUID (FMI 3.0: instantiationToken)
+    /// is `guid`.
+    pub fn with_api(
+        api: Api,
         name: &str,
         guid: &str,
         logging_on: bool,
@@ -47,6 +99,7 @@ impl Instance {
                 let vars = kind.variables()?;
                 return Ok(Self {
                     name: name.to_string(),
+                    api,
                     run: Snapshot::start(kind, &vars),
                     vars,
                     logger: Logger::new(log, logging_on),
@@ -56,10 +109,35 @@ impl Instance {
             }
             known.push(format!("{} {g}", kind.info().name));
         }
+        let (function, what) = match api {
+            Api::Fmi2 => ("fmi2Instantiate", "GUID"),
+            Api::Fmi3 { .. } => ("fmi3InstantiateCoSimulation", "instantiationToken"),
+        };
         Err(format!(
-            "fmi2Instantiate: unknown GUID {guid} (this binary has: {})",
+            "{function}: unknown {what} {guid} (this binary has: {})",
             known.join(", ")
         ))
+    }
+
+    /// The standard and flags it was created with.
+    pub fn api(&self) -> Api {
+        self.api
+    }
+
+    /// The name of a type in this instance's standard (`Real` or `Float64`, …).
+    fn type_name(&self, ty: Type) -> &'static str {
+        match self.api {
+            Api::Fmi2 => ty.fmi2_name(),
+            Api::Fmi3 { .. } => ty.fmi3_name(),
+        }
+    }
+
+    /// The name of a function in this instance's standard: `two` in FMI 2.0, `three` in 3.0.
+    fn f(&self, two: &'static str, three: &'static str) -> &'static str {
+        match self.api {
+            Api::Fmi2 => two,
+            Api::Fmi3 { .. } => three,
+        }
     }
 
     /// Which model.
@@ -95,10 +173,8 @@ impl Instance {
             self.log(Status::Ok, LogCategory::All, function);
             Ok(())
         } else {
-            Err(self.fail(
-                function,
-                &format!("not allowed in state {:?}", self.run.state),
-            ))
+            let state = self.run.state.name(self.api.version());
+            Err(self.fail(function, &format!("not allowed in state {state}")))
         }
     }
 
@@ -106,30 +182,31 @@ impl Instance {
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Status {
         match self.logger.set_debug_logging(on, categories) {
             Ok(()) => Status::Ok,
-            Err(e) => self.fail("fmi2SetDebugLogging", &e),
+            Err(e) => {
+                let f = self.f("fmi2SetDebugLogging", "fmi3SetDebugLogging");
+                self.fail(f, &e)
+            }
         }
     }
 
-    /// fmi2SetupExperiment.
+    /// fmi2SetupExperiment (FMI 3.0: the experiment of fmi3EnterInitializationMode).
     pub fn setup_experiment(
         &mut self,
         tolerance: Option<f64>,
         start: f64,
         stop: Option<f64>,
     ) -> Status {
+        let f = self.f("fmi2SetupExperiment", "fmi3EnterInitializationMode");
         if !start.is_finite() || stop.is_some_and(|s| !s.is_finite() || s < start) {
             return self.fail(
-                "fmi2SetupExperiment",
+                f,
                 &format!("startTime {start}, stopTime {stop:?}: times must be finite with stopTime >= startTime"),
             );
         }
         if let Some(tol) = tolerance
             && !(tol.is_finite() && tol > 0.0)
         {
-            return self.fail(
-                "fmi2SetupExperiment",
-                &format!("tolerance {tol}: must be a positive number"),
-            );
+            return self.fail(f, &format!("tolerance {tol}: must be a positive number"));
         }
         self.run.start_time = start;
         self.run.stop_time = stop;
@@ -143,20 +220,63 @@ impl Instance {
         Status::Ok
     }
 
-    /// fmi2ExitInitializationMode: build the model from the parameters and inputs.
+    /// fmi2ExitInitializationMode: build the model from the parameters and inputs; on to
+    /// Step Mode, or (FMI 3.0, eventModeUsed) to Event Mode.
     pub fn exit_initialization_mode(&mut self) -> Status {
         match self.build() {
             Ok(m) => {
                 m.outputs(0.0, &mut self.run.values);
                 let saturated = m.saturated(&self.run.values);
                 self.run.model = Some(m);
-                self.run.state = State::StepComplete;
+                self.run.state = match self.api {
+                    Api::Fmi3 {
+                        event_mode_used: true,
+                        ..
+                    } => State::EventMode,
+                    _ => State::StepComplete,
+                };
                 self.run.inputs_dirty = false;
                 self.say_saturated(saturated);
                 Status::Ok
             }
-            Err(e) => self.fail("fmi2ExitInitializationMode", &e),
+            Err(e) => {
+                let f = self.f("fmi2ExitInitializationMode", "fmi3ExitInitializationMode");
+                self.fail(f, &e)
+            }
         }
+    }
+
+    /// fmi3EnterEventMode: only for an importer that said it uses Event Mode.
+    pub fn enter_event_mode(&mut self) -> Status {
+        match self.api {
+            Api::Fmi3 {
+                event_mode_used: true,
+                ..
+            } => {
+                self.run.state = State::EventMode;
+                Status::Ok
+            }
+            _ => self.fail(
+                "fmi3EnterEventMode",
+                "the instance was created with eventModeUsed = false (Event Mode is then never entered)",
+            ),
+        }
+    }
+
+    /// fmi3EnterStepMode.
+    pub fn enter_step_mode(&mut self) -> Status {
+        self.run.state = State::StepComplete;
+        Status::Ok
+    }
+
+    /// fmi3UpdateDiscreteStates: the model's own discrete changes at its events (a stalled
+    /// pump, an empty tank, the free surface) happen inside the step that reaches them, so
+    /// there is nothing left to update: `(discreteStatesNeedUpdate, terminateSimulation,
+    /// nominalsOfContinuousStatesChanged, valuesOfContinuousStatesChanged,
+    /// nextEventTimeDefined, nextEventTime)` are all false (0). Inputs set in Event Mode act
+    /// from this instant on.
+    pub fn update_discrete_states(&mut self) -> [bool; 5] {
+        [false; 5]
     }
 
     /// Say once for each input that it is beyond the hardware (a warning in logEvents): the
@@ -170,13 +290,13 @@ impl Instance {
         }
     }
 
-    /// fmi2Terminate.
+    /// Terminate.
     pub fn terminate(&mut self) -> Status {
         self.run.state = State::Terminated;
         Status::Ok
     }
 
-    /// fmi2Reset: back to the state after fmi2Instantiate, start values restored.
+    /// Reset: back to the state after instantiation, start values restored.
     pub fn reset(&mut self) -> Status {
         self.run = Snapshot::start(self.run.kind, &self.vars);
         self.outputs_stale = true;
@@ -219,6 +339,29 @@ impl Instance {
         }
     }
 
+    /// Between steps, the outputs of a model with direct feedthrough follow inputs set since
+    /// the last step (a controller's command is computed from the measurement it is given).
+    fn refresh_feedthrough(&mut self, function: &str) -> Result<(), Status> {
+        if !(self.run.inputs_dirty
+            && matches!(self.run.state, State::StepComplete | State::EventMode))
+        {
+            return Ok(());
+        }
+        let t = self.run.time - self.run.start_time;
+        let Some(model) = self.run.model.as_mut() else {
+            return Ok(());
+        };
+        if !model.feedthrough() {
+            return Ok(());
+        }
+        if let Err(e) = model.set_inputs(t, &self.run.values) {
+            return Err(self.fail(function, &e));
+        }
+        model.outputs(t, &mut self.run.values);
+        self.run.inputs_dirty = false;
+        Ok(())
+    }
+
     /// fmi2GetReal / fmi2GetBoolean (as 0/1) into `out`.
     pub fn get(&mut self, function: &str, ty: Type, vrs: &[u32], out: &mut [f64]) -> Status {
         self.get_each(function, ty, vrs, |k, x| out[k] = x)
@@ -237,9 +380,13 @@ impl Instance {
             self.vars
                 .get(vr as usize)
                 .is_some_and(|v| v.causality == Causality::Output)
-        }) && let Err(s) = self.refresh_outputs_in_init(function)
-        {
-            return s;
+        }) {
+            if let Err(s) = self.refresh_outputs_in_init(function) {
+                return s;
+            }
+            if let Err(s) = self.refresh_feedthrough(function) {
+                return s;
+            }
         }
         for &vr in vrs {
             let i = match self.var(function, vr) {
@@ -248,17 +395,20 @@ impl Instance {
             };
             if self.vars[i].ty != ty {
                 let name = self.vars[i].name.clone();
-                return self.fail(
-                    function,
-                    &format!(
-                        "value reference {vr} ({name}) is a {:?}, not a {ty:?}",
-                        self.vars[i].ty
-                    ),
+                let msg = format!(
+                    "value reference {vr} ({name}) is a {}, not a {}",
+                    self.type_name(self.vars[i].ty),
+                    self.type_name(ty)
                 );
+                return self.fail(function, &msg);
             }
         }
         for (k, &vr) in vrs.iter().enumerate() {
-            put(k, self.run.values[vr as usize]);
+            let i = vr as usize;
+            match self.vars[i].causality {
+                Causality::Independent => put(k, self.run.time),
+                _ => put(k, self.run.values[i]),
+            }
         }
         Status::Ok
     }
@@ -274,14 +424,20 @@ impl Instance {
             let v = &self.vars[i];
             if v.ty != ty {
                 let msg = format!(
-                    "value reference {vr} ({}) is a {:?}, not a {ty:?}",
-                    v.name, v.ty
+                    "value reference {vr} ({}) is a {}, not a {}",
+                    v.name,
+                    self.type_name(v.ty),
+                    self.type_name(ty)
                 );
                 return self.fail(function, &msg);
             }
             match v.causality {
                 Causality::Output => {
                     let msg = format!("{} is an output and cannot be set", v.name);
+                    return self.fail(function, &msg);
+                }
+                Causality::Independent => {
+                    let msg = format!("{} is the independent variable and cannot be set", v.name);
                     return self.fail(function, &msg);
                 }
                 Causality::Parameter
@@ -291,8 +447,12 @@ impl Instance {
                     ) =>
                 {
                     let msg = format!(
-                        "{} is a fixed parameter: it can only be set before fmi2ExitInitializationMode",
-                        v.name
+                        "{} is a fixed parameter: it can only be set before {}",
+                        v.name,
+                        match self.api {
+                            Api::Fmi2 => "fmi2ExitInitializationMode",
+                            Api::Fmi3 { .. } => "fmi3ExitInitializationMode",
+                        }
                     );
                     return self.fail(function, &msg);
                 }
@@ -318,43 +478,88 @@ impl Instance {
 
     /// fmi2DoStep.
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        const F: &str = "fmi2DoStep";
+        match self.step("fmi2DoStep", t, h, false) {
+            Ok(_) => Status::Ok,
+            Err(s) => s,
+        }
+    }
+
+    /// fmi3DoStep: as fmi2DoStep, but when the importer allowed it the step returns early at
+    /// the first event of the model inside it ([`crate::models::model::returns_early`]), the
+    /// FMU then standing at the event.
+    pub fn do_step3(&mut self, t: f64, h: f64) -> (Status, StepEnd) {
+        let (early_allowed, event_mode) = match self.api {
+            Api::Fmi3 {
+                early_return_allowed,
+                event_mode_used,
+            } => (early_return_allowed, event_mode_used),
+            Api::Fmi2 => (false, false),
+        };
+        let outcome = self.step("fmi3DoStep", t, h, early_allowed);
+        let early = matches!(outcome, Ok(Some(_)));
+        let end = StepEnd {
+            early_return: early,
+            event_handling_needed: early && event_mode,
+            last_successful_time: self.run.time,
+        };
+        match outcome {
+            Ok(_) => (Status::Ok, end),
+            Err(s) => (s, end),
+        }
+    }
+
+    /// A step from `t` over `h`: Ok(Some(time)) when it stopped early at an event (only when
+    /// `early` allows it), Ok(None) when it reached `t + h`.
+    fn step(&mut self, f: &str, t: f64, h: f64, early: bool) -> Result<Option<f64>, Status> {
         if !(h.is_finite() && h > 0.0) {
-            return self.fail(F, &format!("communicationStepSize {h}: must be positive"));
+            return Err(self.fail(f, &format!("communicationStepSize {h}: must be positive")));
         }
         let tol = 1e-9 * self.run.time.abs().max(1.0);
         if !t.is_finite() || (t - self.run.time).abs() > tol {
-            return self.fail(
-                F,
+            return Err(self.fail(
+                f,
                 &format!("currentCommunicationPoint {t} differs from the FMU's time {} (steps must follow each other)", self.run.time),
-            );
+            ));
         }
         let t_end = t + h;
         if let Some(stop) = self.run.stop_time
             && t_end > stop + 1e-9 * stop.abs().max(1.0)
         {
-            return self.fail(
-                F,
-                &format!("a step to {t_end} passes the stopTime {stop} of fmi2SetupExperiment"),
-            );
+            return Err(self.fail(
+                f,
+                &format!(
+                    "a step to {t_end} passes the stopTime {stop} of {}",
+                    self.f("fmi2SetupExperiment", "fmi3EnterInitializationMode")
+                ),
+            ));
         }
-        let (t0, t1) = (t - self.run.start_time, t_end - self.run.start_time);
+        let start = self.run.start_time;
+        let (t0, t1) = (t - start, t_end - start);
         let Some(model) = self.run.model.as_mut() else {
-            return self.fail(F, "the model is not initialised");
+            return Err(self.fail(f, "the model is not initialised"));
         };
         let mut saturated = Vec::new();
         if self.run.inputs_dirty {
             if let Err(e) = model.set_inputs(t0, &self.run.values) {
-                return self.fail(F, &e);
+                return Err(self.fail(f, &e));
             }
             saturated = model.saturated(&self.run.values);
             self.run.inputs_dirty = false;
         }
-        match model.advance(t1) {
-            Ok(events) => {
-                model.outputs(t1, &mut self.run.values);
+        let advanced = if early {
+            model.advance_until_event(t0, t1)
+        } else {
+            model.advance(t1).map(|events| (events, None))
+        };
+        match advanced {
+            Ok((events, stopped)) => {
+                let at = stopped.unwrap_or(t1);
+                model.outputs(at, &mut self.run.values);
                 self.say_saturated(saturated);
-                self.run.time = t_end;
+                self.run.time = match stopped {
+                    Some(te) => te + start,
+                    None => t_end,
+                };
                 for e in events {
                     let (status, text) = (
                         if e.warning {
@@ -362,17 +567,24 @@ impl Instance {
                         } else {
                             Status::Ok
                         },
-                        format!("t = {:.9} s: {}", e.t + self.run.start_time, e.text),
+                        format!("t = {:.9} s: {}", e.t + start, e.text),
                     );
                     self.log(status, LogCategory::Events, &text);
                 }
-                Status::Ok
+                if let Some(te) = stopped {
+                    let text = format!(
+                        "t = {:.9} s: the step from {t} to {t_end} returned early at this event",
+                        te + start
+                    );
+                    self.log(Status::Ok, LogCategory::Events, &text);
+                }
+                Ok(stopped.map(|te| te + start))
             }
-            Err(e) => self.fail(F, &format!("integration failed at t = {t}: {e}")),
+            Err(e) => Err(self.fail(f, &format!("integration failed at t = {t}: {e}"))),
         }
     }
 
-    /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
+    /// fmi2GetRealStatus(fmi2LastSuccessfulTime): the FMU's time.
     pub fn last_successful_time(&self) -> f64 {
         self.run.time
     }
@@ -382,22 +594,37 @@ impl Instance {
         self.run.clone()
     }
 
-    /// fmi2SetFMUstate.
+    /// fmi2SetFMUstate / fmi3SetFMUState.
     pub fn restore(&mut self, s: &Snapshot) -> Status {
+        let f = self.f("fmi2SetFMUstate", "fmi3SetFMUState");
         if s.kind != self.run.kind {
             let msg = format!(
                 "the state belongs to a {} instance, not a {}",
                 s.kind.info().name,
                 self.run.kind.info().name
             );
-            return self.fail("fmi2SetFMUstate", &msg);
+            return self.fail(f, &msg);
+        }
+        if s.state == State::EventMode
+            && !matches!(
+                self.api,
+                Api::Fmi3 {
+                    event_mode_used: true,
+                    ..
+                }
+            )
+        {
+            return self.fail(
+                f,
+                "the state was saved in Event Mode, which this instance never enters (FMI 2.0, or eventModeUsed = false)",
+            );
         }
         self.run = s.clone();
         self.outputs_stale = true;
         Status::Ok
     }
 
-    /// fmi2DeSerializeFMUstate: a state of this instance's model from bytes (see
+    /// fmi2DeSerializeFMUstate / fmi3DeserializeFMUState: a state of this instance's model from bytes (see
     /// [`Snapshot::from_bytes`]).
     pub fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot, String> {
         Snapshot::from_bytes(self.run.kind, &self.vars, bytes)

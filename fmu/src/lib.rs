@@ -21,6 +21,7 @@ pub mod info;
 pub mod instance;
 pub mod logging;
 pub mod md;
+pub mod md3;
 pub mod models;
 pub mod snapshot;
 pub mod state;
@@ -32,22 +33,100 @@ pub use models::Kind;
 mod tests {
     use super::*;
 
-    /// The committed modelDescription.xml files are the ones the binary describes.
+    /// The committed modelDescription.xml files, FMI 2.0 (`modelDescription/NAME.xml`) and
+    /// FMI 3.0 (`modelDescription/fmi3/NAME.xml`), are the ones the binary describes.
     #[test]
     fn committed_model_descriptions_are_current() {
         for kind in Kind::ALL {
             let name = kind.info().name;
-            let path = format!(
-                "{}/../modelDescription/{name}.xml",
-                env!("CARGO_MANIFEST_DIR")
-            );
-            let committed = std::fs::read_to_string(&path)
-                .unwrap_or_else(|e| panic!("{path}: {e} (run `cargo xtask fmu`)"));
-            assert!(
-                committed == kind.model_description().unwrap(),
-                "{path} differs from what the binary exports: run `cargo xtask fmu` and commit"
-            );
+            for (dir, md) in [
+                ("", kind.model_description().unwrap()),
+                ("fmi3/", kind.model_description3().unwrap()),
+            ] {
+                let path = format!(
+                    "{}/../modelDescription/{dir}{name}.xml",
+                    env!("CARGO_MANIFEST_DIR")
+                );
+                let committed = std::fs::read_to_string(&path)
+                    .unwrap_or_else(|e| panic!("{path}: {e} (run `cargo xtask fmu`)"));
+                assert!(
+                    committed == md,
+                    "{path} differs from what the binary exports: run `cargo xtask fmu` and commit"
+                );
+            }
         }
+    }
+
+    /// One table, two descriptions: every variable of the FMI 2.0 description is in the FMI
+    /// 3.0 one under the same name and value reference, with the same causality,
+    /// variability, unit, start, min and max, as the FMI 3.0 type of its FMI 2.0 type.
+    #[test]
+    fn the_two_model_descriptions_describe_the_same_variables() {
+        /// `(type, attributes)` of each variable, by value reference, parsed from the XML.
+        fn parse(md: &str, fmi3: bool) -> Vec<(String, Vec<(String, String)>)> {
+            let mut out = Vec::new();
+            let lines: Vec<&str> = md.lines().collect();
+            for (i, l) in lines.iter().enumerate() {
+                let l = l.trim();
+                let (ty, mut text) = if fmi3 {
+                    let Some(ty) = ["Float64", "Boolean", "Int32"]
+                        .into_iter()
+                        .find(|t| l.starts_with(&format!("<{t} name=")))
+                    else {
+                        continue;
+                    };
+                    (ty.to_string(), l.to_string())
+                } else {
+                    if !l.starts_with("<ScalarVariable ") {
+                        continue;
+                    }
+                    let inner = lines[i + 1].trim();
+                    let ty = inner[1..].split([' ', '/']).next().unwrap().to_string();
+                    (ty, format!("{l} {inner}"))
+                };
+                text = text.replace("<ScalarVariable", "");
+                let mut attrs: Vec<(String, String)> = text
+                    .split('"')
+                    .collect::<Vec<_>>()
+                    .chunks(2)
+                    .filter_map(|c| {
+                        let key = c[0].trim().trim_start_matches(['<', '>', '/']);
+                        let key = key.rsplit(' ').next()?.trim_end_matches('=');
+                        (c.len() == 2 && !key.is_empty())
+                            .then(|| (key.to_string(), c[1].to_string()))
+                    })
+                    .collect();
+                attrs.sort();
+                out.push((ty, attrs));
+            }
+            out
+        }
+        for kind in Kind::ALL {
+            let two = parse(&kind.model_description().unwrap(), false);
+            let three = parse(&kind.model_description3().unwrap(), true);
+            assert_eq!(two.len(), kind.variables().unwrap().len(), "{kind:?}");
+            assert_eq!(two.len(), three.len(), "{kind:?}");
+            for ((t2, a2), (t3, a3)) in two.iter().zip(&three) {
+                let as3 = match t2.as_str() {
+                    "Real" => "Float64",
+                    "Integer" => "Int32",
+                    other => other,
+                };
+                assert_eq!(as3, t3, "{kind:?} {a2:?}");
+                assert_eq!(a2, a3, "{kind:?}: the same attributes");
+            }
+        }
+        // The FMI 3.0 names and header.
+        let md = Kind::Vehicle.model_description3().unwrap();
+        assert!(md.contains(r#"fmiVersion="3.0""#));
+        assert!(md.contains(&format!(
+            r#"instantiationToken="{}""#,
+            Kind::Vehicle.guid().unwrap()
+        )));
+        assert!(md.contains(r#"<Float64 name="fore.voltage" valueReference="0" causality="input" variability="continuous""#));
+        assert!(md.contains(r#"<Boolean name="fore.stalled""#));
+        assert!(md.contains(r#"mightReturnEarlyFromDoStep="true""#));
+        assert!(md.contains(r#"hasEventMode="true""#));
     }
 
     /// The declared min and max say the truth: each is accepted when set, and the double

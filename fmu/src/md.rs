@@ -5,7 +5,7 @@ use crate::info::{LogCategory, ModelInfo};
 use crate::vars::{Causality, Type, UNITS, Var};
 use std::fmt::Write as _;
 
-fn escape(s: &str) -> String {
+pub(crate) fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -13,29 +13,41 @@ fn escape(s: &str) -> String {
         .replace('\'', "&apos;")
 }
 
-fn real(v: f64) -> String {
+pub(crate) fn real(v: f64) -> String {
     // Shortest text that parses back to the same f64.
     let s = format!("{v:?}");
     s
 }
 
-/// The XML text.
-pub fn model_description(info: &ModelInfo, vars: &[Var], guid: &str) -> String {
-    let mut x = String::new();
-    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
-    let _ = writeln!(
-        x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" generationTool="vbs-fmu {}" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
-        info.name,
-        guid,
-        escape(info.description),
-        env!("CARGO_PKG_VERSION")
-    );
-    let _ = writeln!(
-        x,
-        r#"  <CoSimulation modelIdentifier="{}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#,
-        info.name
-    );
+/// A variable's variability: parameters fixed, Real inputs and outputs continuous, the
+/// others discrete.
+pub(crate) fn variability(v: &Var) -> &'static str {
+    match (v.causality, v.ty) {
+        (Causality::Parameter, _) => "fixed",
+        (Causality::Independent, _) | (_, Type::Real) => "continuous",
+        (_, Type::Boolean | Type::Integer) => "discrete",
+    }
+}
+
+/// A variable's `initial` attribute: parameters exact, no attribute otherwise (inputs exact
+/// and outputs calculated by default).
+pub(crate) fn initial(v: &Var) -> Option<&'static str> {
+    (v.causality == Causality::Parameter).then_some("exact")
+}
+
+/// The `min`, `max` and `start` attributes of an Integer variable.
+pub(crate) fn integer_attributes(v: &Var) -> String {
+    let mut a = String::new();
+    for (name, value) in [("min", v.min), ("max", v.max), ("start", v.start)] {
+        if let Some(x) = value {
+            let _ = write!(a, r#" {name}="{}""#, x as i64);
+        }
+    }
+    a
+}
+
+/// The units the variables use, in the order of [`UNITS`], as `<UnitDefinitions>`.
+pub(crate) fn unit_definitions(x: &mut String, vars: &[Var]) {
     let used: Vec<&str> = UNITS
         .iter()
         .map(|u| u.name)
@@ -65,6 +77,10 @@ pub fn model_description(info: &ModelInfo, vars: &[Var], guid: &str) -> String {
         let _ = writeln!(x, "    </Unit>");
     }
     let _ = writeln!(x, "  </UnitDefinitions>");
+}
+
+/// `<LogCategories>` and `<DefaultExperiment>`.
+pub(crate) fn categories_and_experiment(x: &mut String, info: &ModelInfo) {
     let _ = writeln!(x, "  <LogCategories>");
     for c in LogCategory::DECLARED {
         let _ = writeln!(
@@ -81,14 +97,30 @@ pub fn model_description(info: &ModelInfo, vars: &[Var], guid: &str) -> String {
         real(info.stop_time),
         real(info.step_size)
     );
+}
+
+/// The FMI 2.0 XML text.
+pub fn model_description(info: &ModelInfo, vars: &[Var], guid: &str) -> String {
+    let mut x = String::new();
+    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(
+        x,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" generationTool="vbs-fmu {}" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
+        info.name,
+        guid,
+        escape(info.description),
+        env!("CARGO_PKG_VERSION")
+    );
+    let _ = writeln!(
+        x,
+        r#"  <CoSimulation modelIdentifier="{}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#,
+        info.name
+    );
+    unit_definitions(&mut x, vars);
+    categories_and_experiment(&mut x, info);
     let _ = writeln!(x, "  <ModelVariables>");
     for (vr, v) in vars.iter().enumerate() {
-        let (variability, initial) = match (v.causality, v.ty) {
-            (Causality::Parameter, _) => ("fixed", Some("exact")),
-            (Causality::Input, _) => ("continuous", None),
-            (Causality::Output, Type::Boolean) => ("discrete", None),
-            (Causality::Output, Type::Real) => ("continuous", None),
-        };
+        let (variability, initial) = (variability(v), initial(v));
         let mut attrs = format!(
             r#"name="{}" valueReference="{vr}" causality="{}" variability="{variability}""#,
             escape(&v.name),
@@ -125,6 +157,9 @@ pub fn model_description(info: &ModelInfo, vars: &[Var], guid: &str) -> String {
                     .map(|s| format!(r#" start="{}""#, s != 0.0))
                     .unwrap_or_default();
                 let _ = writeln!(x, "      <Boolean{start}/>");
+            }
+            Type::Integer => {
+                let _ = writeln!(x, "      <Integer{}/>", integer_attributes(v));
             }
         }
         let _ = writeln!(x, "    </ScalarVariable>");

@@ -13,6 +13,8 @@ pub enum Causality {
     Input,
     /// An output.
     Output,
+    /// The independent variable, time (FMI 3.0 requires it; FMI 2.0 allows it).
+    Independent,
 }
 
 impl Causality {
@@ -22,17 +24,40 @@ impl Causality {
             Causality::Parameter => "parameter",
             Causality::Input => "input",
             Causality::Output => "output",
+            Causality::Independent => "independent",
         }
     }
 }
 
-/// FMI type of a variable.
+/// FMI type of a variable (FMI 2.0 name; FMI 3.0: [`Type::fmi3_name`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Type {
-    /// fmi2Real.
+    /// fmi2Real, fmi3Float64.
     Real,
-    /// fmi2Boolean.
+    /// fmi2Boolean, fmi3Boolean.
     Boolean,
+    /// fmi2Integer, fmi3Int32.
+    Integer,
+}
+
+impl Type {
+    /// The element name in an FMI 2.0 modelDescription (`Real`, `Boolean`, `Integer`).
+    pub fn fmi2_name(self) -> &'static str {
+        match self {
+            Type::Real => "Real",
+            Type::Boolean => "Boolean",
+            Type::Integer => "Integer",
+        }
+    }
+
+    /// The element name in an FMI 3.0 modelDescription (`Float64`, `Boolean`, `Int32`).
+    pub fn fmi3_name(self) -> &'static str {
+        match self {
+            Type::Real => "Float64",
+            Type::Boolean => "Boolean",
+            Type::Integer => "Int32",
+        }
+    }
 }
 
 /// One variable. Its value reference is its index in the table.
@@ -119,6 +144,19 @@ impl Var {
         }
     }
 
+    /// The independent variable `time` [s]: its value is the FMU's time; it cannot be set.
+    pub fn time() -> Self {
+        Self {
+            unit: Some("s"),
+            ..Self::new(
+                "time",
+                Type::Real,
+                Causality::Independent,
+                "Simulation time (the FMU's time: the end of the last step)",
+            )
+        }
+    }
+
     /// A Boolean output.
     pub fn bool_output(name: impl Into<String>, description: impl Into<String>) -> Self {
         Self::new(name, Type::Boolean, Causality::Output, description)
@@ -135,6 +173,49 @@ impl Var {
             unit,
             start: Some(start),
             ..Self::new(name, Type::Real, Causality::Parameter, description)
+        }
+    }
+
+    /// An Integer (FMI 3: Int32) input between `min` and `max`, starting at `start`.
+    pub fn int_input(
+        name: impl Into<String>,
+        (min, max): (i32, i32),
+        start: i32,
+        description: impl Into<String>,
+    ) -> Self {
+        Self {
+            start: Some(f64::from(start)),
+            min: Some(f64::from(min)),
+            max: Some(f64::from(max)),
+            ..Self::new(name, Type::Integer, Causality::Input, description)
+        }
+    }
+
+    /// An Integer (FMI 3: Int32) output between `min` and `max`.
+    pub fn int_output(
+        name: impl Into<String>,
+        (min, max): (i32, i32),
+        description: impl Into<String>,
+    ) -> Self {
+        Self {
+            min: Some(f64::from(min)),
+            max: Some(f64::from(max)),
+            ..Self::new(name, Type::Integer, Causality::Output, description)
+        }
+    }
+
+    /// An Integer (FMI 3: Int32) parameter between `min` and `max`.
+    pub fn int_parameter(
+        name: impl Into<String>,
+        (min, max): (i32, i32),
+        start: i32,
+        description: impl Into<String>,
+    ) -> Self {
+        Self {
+            start: Some(f64::from(start)),
+            min: Some(f64::from(min)),
+            max: Some(f64::from(max)),
+            ..Self::new(name, Type::Integer, Causality::Parameter, description)
         }
     }
 
@@ -178,6 +259,9 @@ impl Var {
     pub fn check(&self, v: f64) -> Result<(), String> {
         if !v.is_finite() {
             return Err(format!("{} = {v}: not a finite number", self.name));
+        }
+        if self.ty != Type::Real && v.fract() != 0.0 {
+            return Err(format!("{} = {v}: not an integer", self.name));
         }
         if let Some(rule) = self.rule
             && rule.check(v).is_err()
@@ -248,6 +332,7 @@ pub const UNITS: &[UnitDef] = &[
         factor: 1.0 / (2.0 * std::f64::consts::PI),
         ..unit("m3/rev", [0, 3, 0, 0, -1], &[("ml/rev", 1e6)])
     },
+    unit("s", [0, 0, 1, 0, 0], &[]),
     unit("m/s", [0, 1, -1, 0, 0], &[]),
     unit("m/s2", [0, 1, -2, 0, 0], &[]),
     unit("rad", [0, 0, 0, 0, 1], &[("deg", 57.295_779_513_082_32)]),

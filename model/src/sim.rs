@@ -119,12 +119,14 @@ pub enum SimError {
 }
 
 /// How a drive ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Ended {
     /// It reached the time asked for.
     Reached,
     /// An event handler asked to stop.
     Stopped,
+    /// Halted after an event at this time, as the caller asked ([`Stepper::cover_until`]).
+    Halted(f64),
 }
 
 /// Largest number of steps in one drive.
@@ -226,6 +228,7 @@ impl<S: Hybrid<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
         until: f64,
         limit: f64,
         mut observe: impl FnMut(&Rodas<N>, &S),
+        mut halt: impl FnMut(&[EventRecord]) -> bool,
     ) -> Result<Ended, SimError> {
         let start_steps = self.integ.stats.steps;
         let mut same_instant = 0usize;
@@ -257,10 +260,14 @@ impl<S: Hybrid<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
                     last_event_t = t;
                 }
                 let mut y = *self.integ.y();
+                let recorded = self.system.events().len();
                 let flow = self.system.on_event(slot, t, &mut y);
                 self.integ.restart(y);
                 if flow == Flow::Stop {
                     return Ok(Ended::Stopped);
+                }
+                if halt(&self.system.events()[recorded.min(self.system.events().len())..]) {
+                    return Ok(Ended::Halted(t));
                 }
             }
             if self.integ.stats.steps - start_steps > MAX_STEPS {
@@ -280,7 +287,7 @@ impl<S: Hybrid<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
         t_stop: f64,
         observe: impl FnMut(&Rodas<N>, &S),
     ) -> Result<Ended, SimError> {
-        self.drive(t_stop, t_stop, observe)
+        self.drive(t_stop, t_stop, observe, |_| false)
     }
 
     /// A batch run: the inputs `changes` (time, inputs; in time order) applied at their times,
@@ -309,7 +316,22 @@ impl<S: Hybrid<N, M>, const N: usize, const M: usize> Stepper<S, N, M> {
     /// [`Stepper::at`]).
     pub fn cover(&mut self, t: f64) -> Result<Ended, SimError> {
         let limit = t.max(self.integ.t()) + 86_400.0;
-        self.drive(t, limit, |_, _| {})
+        self.drive(t, limit, |_, _| {}, |_| false)
+    }
+
+    /// As [`Stepper::cover`], but halt right after an event whose handler recorded an event
+    /// for which `halt` is true (the handler run, the integrator restarted there): then
+    /// [`Ended::Halted`] with the event's time, the integrator standing at it. The steps taken
+    /// are those of [`Stepper::cover`]: covering on from there gives, bit for bit, what one
+    /// call would have given (an FMI 3 early return).
+    pub fn cover_until(
+        &mut self,
+        t: f64,
+        halt: impl FnMut(&EventRecord) -> bool,
+    ) -> Result<Ended, SimError> {
+        let limit = t.max(self.integ.t()) + 86_400.0;
+        let mut halt = halt;
+        self.drive(t, limit, |_, _| {}, |new| new.iter().any(&mut halt))
     }
 
     /// The state at `t`, which must lie in the last step (`cover(t)` first).

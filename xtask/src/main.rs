@@ -1,6 +1,8 @@
-//! `cargo xtask fmu`: build the FMU binary (release), write `modelDescription/NAME.xml` from
-//! the variable tables, and pack `target/fmu/NAME.fmu` for VbsActuator, VbsHull and VbsVehicle.
-//! Exit codes: 0 built, 1 the build or packing failed, 2 bad usage.
+//! `cargo xtask fmu`: build the FMU binary (release), write `modelDescription/NAME.xml` (FMI
+//! 2.0) and `modelDescription/fmi3/NAME.xml` (FMI 3.0) from the variable tables, and pack
+//! `target/fmu/NAME.fmu` (FMI 2.0 Co-Simulation) and `target/fmu/fmi3/NAME.fmu` (FMI 3.0
+//! Co-Simulation) of every model: one binary, which exports both standards' functions, in
+//! both. Exit codes: 0 built, 1 the build or packing failed, 2 bad usage.
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -24,7 +26,8 @@ fn main() -> ExitCode {
         },
         _ => {
             eprintln!(
-                "usage: cargo xtask fmu   (builds target/fmu/{{VbsActuator,VbsHull,VbsVehicle}}.fmu)"
+                "usage: cargo xtask fmu   (builds target/fmu/NAME.fmu, FMI 2.0, and target/fmu/fmi3/NAME.fmu, FMI 3.0, of {})",
+                Kind::ALL.map(|k| k.info().name).join(", ")
             );
             ExitCode::from(2)
         }
@@ -51,27 +54,44 @@ fn fmu() -> Result<Vec<PathBuf>, String> {
         .unwrap_or_else(|_| root.join("target"));
     let so = target.join("release").join("libvbs_fmu.so");
     let binary = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
-    let out_dir = target.join("fmu");
-    std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
-    let md_dir = root.join("modelDescription");
-    std::fs::create_dir_all(&md_dir).map_err(|e| format!("{}: {e}", md_dir.display()))?;
     let mut written = Vec::new();
-    for kind in Kind::ALL {
-        let info = kind.info();
-        let md = kind.model_description()?;
-        let md_path = md_dir.join(format!("{}.xml", info.name));
-        if std::fs::read_to_string(&md_path).ok().as_deref() != Some(md.as_str()) {
-            std::fs::write(&md_path, &md).map_err(|e| format!("{}: {e}", md_path.display()))?;
-            eprintln!("wrote {}", md_path.display());
+    // (FMU and description directory under target/fmu and modelDescription/, the platform's
+    // binary directory in the archive, the description).
+    type Describe = fn(Kind) -> Result<String, String>;
+    let versions: [(&str, &str, Describe); 2] = [
+        ("", "linux64", Kind::model_description),
+        ("fmi3", "x86_64-linux", Kind::model_description3),
+    ];
+    for (sub, platform, describe) in versions {
+        let out_dir = target.join("fmu").join(sub);
+        std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+        let md_dir = root.join("modelDescription").join(sub);
+        std::fs::create_dir_all(&md_dir).map_err(|e| format!("{}: {e}", md_dir.display()))?;
+        for kind in Kind::ALL {
+            let info = kind.info();
+            let md = describe(kind)?;
+            let md_path = md_dir.join(format!("{}.xml", info.name));
+            if std::fs::read_to_string(&md_path).ok().as_deref() != Some(md.as_str()) {
+                std::fs::write(&md_path, &md).map_err(|e| format!("{}: {e}", md_path.display()))?;
+                eprintln!("wrote {}", md_path.display());
+            }
+            let fmu_path = out_dir.join(format!("{}.fmu", info.name));
+            let so = format!("binaries/{platform}/{}.so", info.name);
+            pack(&fmu_path, info.name, &md, &so, &binary, info.description)?;
+            written.push(fmu_path);
         }
-        let fmu_path = out_dir.join(format!("{}.fmu", info.name));
-        pack(&fmu_path, info.name, &md, &binary, info.description)?;
-        written.push(fmu_path);
     }
     Ok(written)
 }
 
-fn pack(path: &Path, name: &str, md: &str, binary: &[u8], description: &str) -> Result<(), String> {
+fn pack(
+    path: &Path,
+    name: &str,
+    md: &str,
+    so: &str,
+    binary: &[u8],
+    description: &str,
+) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
     let file = std::fs::File::create(path).map_err(|e| err(&e))?;
     let mut zip = zip::ZipWriter::new(file);
@@ -82,7 +102,7 @@ fn pack(path: &Path, name: &str, md: &str, binary: &[u8], description: &str) -> 
         zip.write_all(data).map_err(|e| err(&e))
     };
     add("modelDescription.xml", md.as_bytes())?;
-    add(&format!("binaries/linux64/{name}.so"), binary)?;
+    add(so, binary)?;
     let doc = format!(
         "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>{name}</title></head><body><h1>{name}</h1><p>{}</p><p>See the project's README and docs/model.md for the equations; variables are described in modelDescription.xml.</p></body></html>\n",
         description.replace('<', "&lt;")

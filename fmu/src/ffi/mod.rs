@@ -1,4 +1,5 @@
-//! The FMI 2.0 C interface: all 34 common and Co-Simulation `fmi2*` functions.
+//! The FMI 2.0 C interface: all 34 common and Co-Simulation `fmi2*` functions; the FMI 3.0
+//! one in [`fmi3`], over the same instance and sharing this shim.
 //!
 //! This is the crate's only `unsafe` code, and it is thin: each function checks its pointers
 //! (a NULL instance or a NULL array with n > 0 is fmi2Error; a NULL array with n = 0 reads or
@@ -13,9 +14,10 @@
 //! `values.rs`, `states.rs` and `step.rs`.
 #![allow(unsafe_code)]
 
+pub mod fmi3;
 mod lifecycle;
 mod shim;
-mod states;
+pub(crate) mod states;
 mod step;
 pub mod types;
 mod values;

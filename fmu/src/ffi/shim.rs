@@ -13,7 +13,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 ///
 /// # Safety
 /// `p` is NULL or points to a NUL-terminated string valid for the call.
-pub(super) unsafe fn str_arg<'a>(p: Fmi2String) -> Option<&'a str> {
+pub(crate) unsafe fn str_arg<'a>(p: Fmi2String) -> Option<&'a str> {
     if p.is_null() {
         return None;
     }
@@ -25,7 +25,7 @@ pub(super) unsafe fn str_arg<'a>(p: Fmi2String) -> Option<&'a str> {
 ///
 /// # Safety
 /// `p` is NULL or points to `n` valid elements for the duration of the call.
-pub(super) unsafe fn arr<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+pub(crate) unsafe fn arr<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         return Some(&[]);
     }
@@ -40,7 +40,7 @@ pub(super) unsafe fn arr<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
 ///
 /// # Safety
 /// `p` is NULL or points to `n` writable elements for the duration of the call.
-pub(super) unsafe fn arr_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+pub(crate) unsafe fn arr_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         return Some(&mut []);
     }
@@ -58,7 +58,7 @@ pub(super) unsafe fn arr_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> 
 /// `c` is NULL or a pointer returned by [`fmi2Instantiate`] and not yet freed, used by one
 /// thread at a time (FMI 2.0 §2.1.5).
 #[inline]
-pub(super) unsafe fn call(
+pub(crate) unsafe fn call(
     c: Fmi2Component,
     function: &str,
     allowed: u32,

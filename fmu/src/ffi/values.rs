@@ -1,4 +1,4 @@
-//! fmi2Get* and fmi2Set* of values (Real and Boolean; the FMUs have no Integer or String
+//! fmi2Get* and fmi2Set* of values (Real, Integer and Boolean; the FMUs have no String
 //! variables).
 
 use super::shim::{arr, arr_mut, call};
@@ -115,11 +115,25 @@ accessor!(
     |i, f, vrs, out| { get_into(i, f, Type::Boolean, vrs, out, |x| c_int::from(x != 0.0)) }
 );
 accessor!(
+    fmi2GetInteger,
+    *mut Fmi2Integer,
+    mask::GET,
+    arr_mut,
+    |i, f, vrs, out| { get_into(i, f, Type::Integer, vrs, out, |x| x as Fmi2Integer) }
+);
+accessor!(
     fmi2SetReal,
     *const Fmi2Real,
     mask::SET,
     arr,
     |i, f, vrs, vals| { set_from(i, f, Type::Real, vrs, vals, |x| x) }
+);
+accessor!(
+    fmi2SetInteger,
+    *const Fmi2Integer,
+    mask::SET,
+    arr,
+    |i, f, vrs, vals| { set_from(i, f, Type::Integer, vrs, vals, f64::from) }
 );
 accessor!(
     fmi2SetBoolean,
@@ -168,10 +182,9 @@ macro_rules! absent_accessors {
     };
 }
 
-absent_accessors!(fmi2GetInteger, fmi2SetInteger, Fmi2Integer);
 absent_accessors!(fmi2GetString, fmi2SetString, Fmi2String);
 
-/// Integer and String accessors: every reference is unknown (n = 0 is a no-op).
+/// String accessors: every reference is unknown (n = 0 is a no-op).
 ///
 /// # Safety
 /// As the accessors.

@@ -75,6 +75,8 @@ impl Kind {
         for v in &mut vars {
             v.start = v.start.map(crate::vars::as_written);
         }
+        // Last, so that the value references of the others stay.
+        vars.push(Var::time());
         Ok(vars)
     }
 
@@ -92,10 +94,21 @@ impl Kind {
         })
     }
 
-    /// The modelDescription.xml text.
+    /// The modelDescription.xml text of the FMI 2.0 FMU.
     pub fn model_description(self) -> Result<String, String> {
         let vars = self.variables()?;
         Ok(crate::md::model_description(
+            &self.info(),
+            &vars,
+            &crate::vars::guid(self.info().name, &vars),
+        ))
+    }
+
+    /// The modelDescription.xml text of the FMI 3.0 FMU: the same table, its instantiation
+    /// token the FMI 2.0 GUID.
+    pub fn model_description3(self) -> Result<String, String> {
+        let vars = self.variables()?;
+        Ok(crate::md3::model_description(
             &self.info(),
             &vars,
             &crate::vars::guid(self.info().name, &vars),

@@ -68,6 +68,26 @@ pub trait FmuModel: std::fmt::Debug {
     /// Integrate to model time `t`; the events up to it.
     fn advance(&mut self, t: f64) -> Result<Vec<LoggedEvent>, String>;
 
+    /// Integrate to model time `t` as [`FmuModel::advance`] does, but stop at the first event
+    /// after `after` and before `t` at which an FMI 3.0 step may return early
+    /// ([`returns_early`]): the events up to where it stopped, and the time it stopped at
+    /// (None: it reached `t`). Continuing from there gives what [`FmuModel::advance`] to `t`
+    /// would have given. A model without such events just advances.
+    fn advance_until_event(
+        &mut self,
+        _after: f64,
+        t: f64,
+    ) -> Result<(Vec<LoggedEvent>, Option<f64>), String> {
+        Ok((self.advance(t)?, None))
+    }
+
+    /// Whether outputs depend on inputs at the same instant (a sampled controller computes its
+    /// command from the measurement it is given): then they are recomputed when inputs are
+    /// set between steps.
+    fn feedthrough(&self) -> bool {
+        false
+    }
+
     /// Write the outputs at model time `t` into `values`.
     fn outputs(&self, t: f64, values: &mut [f64]);
 
@@ -97,6 +117,34 @@ macro_rules! stepper_methods {
             Ok(drain_events(&mut self.stepper.system.events, t))
         }
 
+        fn advance_until_event(
+            &mut self,
+            after: f64,
+            t: f64,
+        ) -> Result<(Vec<LoggedEvent>, Option<f64>), String> {
+            let early = |e: &vbs_model::events::EventRecord| {
+                e.t > after && e.t < t && super::model::returns_early(e.kind)
+            };
+            // Located already, at the end of the last step taken beyond the last time asked.
+            let located = self
+                .stepper
+                .system
+                .events
+                .iter()
+                .find(|e| early(e))
+                .map(|e| e.t);
+            let stop = match located {
+                Some(te) => Some(te),
+                None => match self.stepper.cover_until(t, early) {
+                    Ok(vbs_model::sim::Ended::Halted(te)) => Some(te),
+                    Ok(_) => None,
+                    Err(e) => return Err(e.to_string()),
+                },
+            };
+            let until = stop.unwrap_or(t);
+            Ok((drain_events(&mut self.stepper.system.events, until), stop))
+        }
+
         fn put_words(&self, out: &mut Vec<f64>) {
             self.stepper.put_words(out);
         }
@@ -111,6 +159,18 @@ macro_rules! stepper_methods {
     };
 }
 pub(crate) use stepper_methods;
+
+/// Whether an event of this kind ends an FMI 3.0 step early (when the importer allowed it):
+/// the surface crossed, a stall, a tank empty or at its rating (full), the voltage cut — the
+/// moments a master may want to act at. A pump starting or stopping follows the master's own
+/// input and the model's validity warnings change nothing: they do not.
+pub fn returns_early(kind: vbs_model::events::EventKind) -> bool {
+    use vbs_model::events::EventKind as K;
+    matches!(
+        kind,
+        K::Surface | K::Stall | K::Empty | K::PressureLimit | K::VoltageCut
+    )
+}
 
 /// A built model of any kind.
 pub type Model = Box<dyn FmuModel>;

@@ -1,0 +1,271 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="VbsVehicle" instantiationToken="{5d950101-9214-7df1-0c1e-8fd8095e6272}" description="The notional VBS vehicle: fore and aft actuators and the 3-DOF longitudinal dynamics, integrated monolithically (the VBS repository&apos;s docs/model.md, sections 2 and 7)." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured">
+  <CoSimulation modelIdentifier="VbsVehicle" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="true" providesEvaluateDiscreteStates="false"/>
+  <UnitDefinitions>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m2">
+      <BaseUnit m="2"/>
+    </Unit>
+    <Unit name="m3">
+      <BaseUnit m="3"/>
+      <DisplayUnit name="ml" factor="1000000.0"/>
+    </Unit>
+    <Unit name="m3/s">
+      <BaseUnit m="3" s="-1"/>
+      <DisplayUnit name="ml/s" factor="1000000.0"/>
+    </Unit>
+    <Unit name="m3/rev">
+      <BaseUnit m="3" rad="-1" factor="0.15915494309189535"/>
+      <DisplayUnit name="ml/rev" factor="1000000.0"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="deg/s" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg/m3">
+      <BaseUnit kg="1" m="-3"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="Pa">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+      <DisplayUnit name="bar" factor="1e-5"/>
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="W">
+      <BaseUnit kg="1" m="2" s="-3"/>
+    </Unit>
+    <Unit name="A">
+      <BaseUnit A="1"/>
+    </Unit>
+    <Unit name="V">
+      <BaseUnit kg="1" m="2" s="-3" A="-1"/>
+    </Unit>
+    <Unit name="Ohm">
+      <BaseUnit kg="1" m="2" s="-3" A="-2"/>
+    </Unit>
+    <Unit name="H">
+      <BaseUnit kg="1" m="2" s="-2" A="-2"/>
+    </Unit>
+    <Unit name="N.m/A">
+      <BaseUnit kg="1" m="2" s="-2" A="-1"/>
+    </Unit>
+    <Unit name="V.s/rad">
+      <BaseUnit kg="1" m="2" s="-2" A="-1" rad="-1"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Model events: pump start and stop, stall, empty tank, warnings of the model&apos;s validity"/>
+    <Category name="logStatusWarning" description="Calls that return fmi2Warning"/>
+    <Category name="logStatusError" description="Calls that return fmi2Error (always passed to the logger)"/>
+    <Category name="logAll" description="Everything, including each call"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="60.0" stepSize="0.01"/>
+  <ModelVariables>
+    <Float64 name="fore.voltage" valueReference="0" causality="input" variability="continuous" description="Motor voltage of the fore pump (&gt;= 0; above fore.supply_voltage the motor gets the supply&apos;s full voltage: taken as fore.supply_voltage)" unit="V" min="0.0" start="0.0"/>
+    <Float64 name="fore.vent_ratio" valueReference="1" causality="input" variability="continuous" description="Vent area ratio of the fore tank (0 closed; above fore.vent_ratio_max the valve is fully open: taken as fore.vent_ratio_max)" min="0.0" max="1.0" start="0.0"/>
+    <Float64 name="aft.voltage" valueReference="2" causality="input" variability="continuous" description="Motor voltage of the aft pump (&gt;= 0; above aft.supply_voltage the motor gets the supply&apos;s full voltage: taken as aft.supply_voltage)" unit="V" min="0.0" start="0.0"/>
+    <Float64 name="aft.vent_ratio" valueReference="3" causality="input" variability="continuous" description="Vent area ratio of the aft tank (0 closed; above aft.vent_ratio_max the valve is fully open: taken as aft.vent_ratio_max)" min="0.0" max="1.0" start="0.0"/>
+    <Float64 name="x" valueReference="4" causality="output" variability="continuous" description="Horizontal position X (earth frame)" unit="m"/>
+    <Float64 name="depth" valueReference="5" causality="output" variability="continuous" description="Depth Z of the centre of buoyancy (earth frame, down)" unit="m"/>
+    <Float64 name="pitch" valueReference="6" causality="output" variability="continuous" description="Pitch angle theta, nose up &gt; 0" unit="rad" displayUnit="deg"/>
+    <Float64 name="u" valueReference="7" causality="output" variability="continuous" description="Surge velocity (body frame)" unit="m/s"/>
+    <Float64 name="w" valueReference="8" causality="output" variability="continuous" description="Heave velocity (body frame, down)" unit="m/s"/>
+    <Float64 name="q" valueReference="9" causality="output" variability="continuous" description="Pitch rate" unit="rad/s" displayUnit="deg/s"/>
+    <Float64 name="xg" valueReference="10" causality="output" variability="continuous" description="Centre of gravity forward of the centre of buoyancy" unit="m"/>
+    <Float64 name="zg" valueReference="11" causality="output" variability="continuous" description="Centre of gravity below the centre of buoyancy" unit="m"/>
+    <Float64 name="heave_velocity" valueReference="12" causality="output" variability="continuous" description="dZ/dt in the earth frame" unit="m/s"/>
+    <Float64 name="fore.water_volume" valueReference="13" causality="output" variability="continuous" description="Water volume in the tank Vw" unit="m3" displayUnit="ml" min="0.0"/>
+    <Float64 name="fore.fill_fraction" valueReference="14" causality="output" variability="continuous" description="Fill fraction Vw/Vt" min="0.0" max="1.0"/>
+    <Float64 name="fore.flow_rate" valueReference="15" causality="output" variability="continuous" description="Net water flow into the tank dVw/dt" unit="m3/s" displayUnit="ml/s"/>
+    <Float64 name="fore.tank_pressure" valueReference="16" causality="output" variability="continuous" description="Captive-air pressure Pg (absolute)" unit="Pa" displayUnit="bar" min="0.0"/>
+    <Float64 name="fore.current" valueReference="17" causality="output" variability="continuous" description="Motor current i" unit="A"/>
+    <Float64 name="fore.pump_speed" valueReference="18" causality="output" variability="continuous" description="Pump shaft speed omega (&gt;= 0)" unit="rad/s" min="0.0"/>
+    <Float64 name="fore.buoyancy_change" valueReference="19" causality="output" variability="continuous" description="Buoyancy change -rho g (Vw - Vw0), positive up" unit="N"/>
+    <Float64 name="fore.water_mass" valueReference="20" causality="output" variability="continuous" description="Water mass rho Vw" unit="kg" min="0.0"/>
+    <Float64 name="fore.power" valueReference="21" causality="output" variability="continuous" description="Electrical power E i" unit="W"/>
+    <Float64 name="fore.energy" valueReference="22" causality="output" variability="continuous" description="Electrical energy drawn, integral of E i" unit="J"/>
+    <Boolean name="fore.stalled" valueReference="23" causality="output" variability="discrete" description="The pump is stalled (held while powered, or below 1 % of its no-load speed after having run)"/>
+    <Float64 name="fore.depth" valueReference="24" causality="output" variability="continuous" description="Depth of the fore tank" unit="m"/>
+    <Float64 name="aft.water_volume" valueReference="25" causality="output" variability="continuous" description="Water volume in the tank Vw" unit="m3" displayUnit="ml" min="0.0"/>
+    <Float64 name="aft.fill_fraction" valueReference="26" causality="output" variability="continuous" description="Fill fraction Vw/Vt" min="0.0" max="1.0"/>
+    <Float64 name="aft.flow_rate" valueReference="27" causality="output" variability="continuous" description="Net water flow into the tank dVw/dt" unit="m3/s" displayUnit="ml/s"/>
+    <Float64 name="aft.tank_pressure" valueReference="28" causality="output" variability="continuous" description="Captive-air pressure Pg (absolute)" unit="Pa" displayUnit="bar" min="0.0"/>
+    <Float64 name="aft.current" valueReference="29" causality="output" variability="continuous" description="Motor current i" unit="A"/>
+    <Float64 name="aft.pump_speed" valueReference="30" causality="output" variability="continuous" description="Pump shaft speed omega (&gt;= 0)" unit="rad/s" min="0.0"/>
+    <Float64 name="aft.buoyancy_change" valueReference="31" causality="output" variability="continuous" description="Buoyancy change -rho g (Vw - Vw0), positive up" unit="N"/>
+    <Float64 name="aft.water_mass" valueReference="32" causality="output" variability="continuous" description="Water mass rho Vw" unit="kg" min="0.0"/>
+    <Float64 name="aft.power" valueReference="33" causality="output" variability="continuous" description="Electrical power E i" unit="W"/>
+    <Float64 name="aft.energy" valueReference="34" causality="output" variability="continuous" description="Electrical energy drawn, integral of E i" unit="J"/>
+    <Boolean name="aft.stalled" valueReference="35" causality="output" variability="discrete" description="The pump is stalled (held while powered, or below 1 % of its no-load speed after having run)"/>
+    <Float64 name="aft.depth" valueReference="36" causality="output" variability="continuous" description="Depth of the aft tank" unit="m"/>
+    <Float64 name="initial_depth" valueReference="37" causality="parameter" variability="fixed" initial="exact" description="Initial depth of the centre of buoyancy" unit="m" start="5.0"/>
+    <Float64 name="initial_pitch" valueReference="38" causality="parameter" variability="fixed" initial="exact" description="Initial pitch (ignored while trim_initial_pitch is true)" unit="rad" displayUnit="deg" start="0.0"/>
+    <Boolean name="trim_initial_pitch" valueReference="39" causality="parameter" variability="fixed" initial="exact" description="Start at the static pitch of the initial water (initial_pitch ignored)" start="true"/>
+    <Boolean name="initial_floating" valueReference="40" causality="parameter" variability="fixed" initial="exact" description="Start at rest floating at the surface, at the stable floating equilibrium of the initial water (initial_depth, initial_pitch and trim_initial_pitch ignored)" start="false"/>
+    <Float64 name="fore.tank_volume" valueReference="41" causality="parameter" variability="fixed" initial="exact" description="Tank volume Vt" unit="m3" displayUnit="ml" min="5e-324" start="0.00025"/>
+    <Float64 name="fore.tank_area" valueReference="42" causality="parameter" variability="fixed" initial="exact" description="Tank cross-section At (vent nozzle inlet)" unit="m2" min="5e-324" start="0.00302"/>
+    <Float64 name="fore.precharge" valueReference="43" causality="parameter" variability="fixed" initial="exact" description="Captive-air precharge Pg0 (absolute); wins over eq. 3" unit="Pa" displayUnit="bar" min="5e-324" start="435187.5"/>
+    <Float64 name="fore.pressure_limit" valueReference="44" causality="parameter" variability="fixed" initial="exact" description="Tank pressure rating Pg,f (absolute)" unit="Pa" displayUnit="bar" min="5e-324" start="2500000.0"/>
+    <Float64 name="fore.initial_fill" valueReference="45" causality="parameter" variability="fixed" initial="exact" description="Initial fill fraction Vw/Vt" min="0.0" max="0.9999999999999999" start="0.4"/>
+    <Float64 name="fore.nominal_voltage" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="Nominal motor voltage (default of the analyses)" unit="V" min="5e-324" start="18.0"/>
+    <Float64 name="fore.tubing_area" valueReference="47" causality="parameter" variability="fixed" initial="exact" description="Tubing cross-section Ap (pump outlet)" unit="m2" min="5e-324" start="5.7e-6"/>
+    <Float64 name="fore.nozzle_efficiency" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="Vent nozzle efficiency eta" min="5e-324" max="1.0" start="0.9"/>
+    <Float64 name="fore.vent_ratio_max" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="Vent area ratio Av/At of the fully open valve" min="0.0" max="0.9999999999999999" start="0.0003"/>
+    <Float64 name="fore.pump_displacement" valueReference="50" causality="parameter" variability="fixed" initial="exact" description="Pump displacement delta per revolution" unit="m3/rev" displayUnit="ml/rev" min="5e-324" start="7e-8"/>
+    <Float64 name="fore.volumetric_efficiency" valueReference="51" causality="parameter" variability="fixed" initial="exact" description="Pump volumetric efficiency mu" min="5e-324" max="1.0" start="1.0"/>
+    <Float64 name="fore.motor_torque_constant" valueReference="52" causality="parameter" variability="fixed" initial="exact" description="Motor torque constant Ke" unit="N.m/A" min="5e-324" start="0.01772"/>
+    <Float64 name="fore.motor_speed_constant" valueReference="53" causality="parameter" variability="fixed" initial="exact" description="Motor speed (back-EMF) constant Kb" unit="V.s/rad" min="5e-324" start="0.01772"/>
+    <Float64 name="fore.motor_resistance" valueReference="54" causality="parameter" variability="fixed" initial="exact" description="Motor resistance R" unit="Ohm" min="5e-324" start="13.8"/>
+    <Float64 name="fore.motor_inductance" valueReference="55" causality="parameter" variability="fixed" initial="exact" description="Motor inductance L" unit="H" min="5e-324" start="0.00089"/>
+    <Float64 name="fore.inertia" valueReference="56" causality="parameter" variability="fixed" initial="exact" description="Motor and pump inertia J" unit="kg.m2" min="5e-324" start="8.4e-7"/>
+    <Float64 name="fore.viscous_damping" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="Motor viscous damping Bv" unit="N.m.s/rad" min="0.0" start="1.75e-7"/>
+    <Float64 name="aft.tank_volume" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="Tank volume Vt" unit="m3" displayUnit="ml" min="5e-324" start="0.00025"/>
+    <Float64 name="aft.tank_area" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="Tank cross-section At (vent nozzle inlet)" unit="m2" min="5e-324" start="0.00302"/>
+    <Float64 name="aft.precharge" valueReference="60" causality="parameter" variability="fixed" initial="exact" description="Captive-air precharge Pg0 (absolute); wins over eq. 3" unit="Pa" displayUnit="bar" min="5e-324" start="435187.5"/>
+    <Float64 name="aft.pressure_limit" valueReference="61" causality="parameter" variability="fixed" initial="exact" description="Tank pressure rating Pg,f (absolute)" unit="Pa" displayUnit="bar" min="5e-324" start="2500000.0"/>
+    <Float64 name="aft.initial_fill" valueReference="62" causality="parameter" variability="fixed" initial="exact" description="Initial fill fraction Vw/Vt" min="0.0" max="0.9999999999999999" start="0.4"/>
+    <Float64 name="aft.nominal_voltage" valueReference="63" causality="parameter" variability="fixed" initial="exact" description="Nominal motor voltage (default of the analyses)" unit="V" min="5e-324" start="18.0"/>
+    <Float64 name="aft.tubing_area" valueReference="64" causality="parameter" variability="fixed" initial="exact" description="Tubing cross-section Ap (pump outlet)" unit="m2" min="5e-324" start="5.7e-6"/>
+    <Float64 name="aft.nozzle_efficiency" valueReference="65" causality="parameter" variability="fixed" initial="exact" description="Vent nozzle efficiency eta" min="5e-324" max="1.0" start="0.9"/>
+    <Float64 name="aft.vent_ratio_max" valueReference="66" causality="parameter" variability="fixed" initial="exact" description="Vent area ratio Av/At of the fully open valve" min="0.0" max="0.9999999999999999" start="0.0003"/>
+    <Float64 name="aft.pump_displacement" valueReference="67" causality="parameter" variability="fixed" initial="exact" description="Pump displacement delta per revolution" unit="m3/rev" displayUnit="ml/rev" min="5e-324" start="7e-8"/>
+    <Float64 name="aft.volumetric_efficiency" valueReference="68" causality="parameter" variability="fixed" initial="exact" description="Pump volumetric efficiency mu" min="5e-324" max="1.0" start="1.0"/>
+    <Float64 name="aft.motor_torque_constant" valueReference="69" causality="parameter" variability="fixed" initial="exact" description="Motor torque constant Ke" unit="N.m/A" min="5e-324" start="0.01772"/>
+    <Float64 name="aft.motor_speed_constant" valueReference="70" causality="parameter" variability="fixed" initial="exact" description="Motor speed (back-EMF) constant Kb" unit="V.s/rad" min="5e-324" start="0.01772"/>
+    <Float64 name="aft.motor_resistance" valueReference="71" causality="parameter" variability="fixed" initial="exact" description="Motor resistance R" unit="Ohm" min="5e-324" start="13.8"/>
+    <Float64 name="aft.motor_inductance" valueReference="72" causality="parameter" variability="fixed" initial="exact" description="Motor inductance L" unit="H" min="5e-324" start="0.00089"/>
+    <Float64 name="aft.inertia" valueReference="73" causality="parameter" variability="fixed" initial="exact" description="Motor and pump inertia J" unit="kg.m2" min="5e-324" start="8.4e-7"/>
+    <Float64 name="aft.viscous_damping" valueReference="74" causality="parameter" variability="fixed" initial="exact" description="Motor viscous damping Bv" unit="N.m.s/rad" min="0.0" start="1.75e-7"/>
+    <Float64 name="rho" valueReference="75" causality="parameter" variability="fixed" initial="exact" description="Water density" unit="kg/m3" min="5e-324" start="1000.0"/>
+    <Float64 name="g" valueReference="76" causality="parameter" variability="fixed" initial="exact" description="Gravitational acceleration" unit="m/s2" min="5e-324" start="9.81"/>
+    <Float64 name="p_atm" valueReference="77" causality="parameter" variability="fixed" initial="exact" description="Atmospheric pressure at the surface" unit="Pa" displayUnit="bar" min="5e-324" start="101325.0"/>
+    <Float64 name="fore.supply_voltage" valueReference="78" causality="parameter" variability="fixed" initial="exact" description="Pump supply voltage at full throttle" unit="V" min="5e-324" start="18.0"/>
+    <Float64 name="aft.supply_voltage" valueReference="79" causality="parameter" variability="fixed" initial="exact" description="Pump supply voltage at full throttle" unit="V" min="5e-324" start="18.0"/>
+    <Float64 name="hull.length" valueReference="80" causality="parameter" variability="fixed" initial="exact" description="Hull length l" unit="m" min="5e-324" start="0.68"/>
+    <Float64 name="hull.width" valueReference="81" causality="parameter" variability="fixed" initial="exact" description="Hull width d" unit="m" min="5e-324" start="0.1"/>
+    <Float64 name="hull.centre_x" valueReference="82" causality="parameter" variability="fixed" initial="exact" description="Hull centre from the aft end" unit="m" start="0.34"/>
+    <Float64 name="hull.axial_drag_coefficient" valueReference="83" causality="parameter" variability="fixed" initial="exact" description="Axial drag coefficient CA0" min="0.0" start="0.25"/>
+    <Float64 name="hull.crossflow_drag_coefficient" valueReference="84" causality="parameter" variability="fixed" initial="exact" description="Crossflow drag coefficient Cdn = CDq" min="0.0" start="1.2"/>
+    <Float64 name="vehicle.tank_fore.mass" valueReference="85" causality="parameter" variability="fixed" initial="exact" description="Component tank_fore (the fore tank, without its water): dry mass" unit="kg" min="0.0" start="0.065"/>
+    <Float64 name="vehicle.tank_fore.buoyancy" valueReference="86" causality="parameter" variability="fixed" initial="exact" description="Component tank_fore (the fore tank, without its water): buoyancy" unit="N" min="0.0" start="2.45"/>
+    <Float64 name="vehicle.tank_fore.x" valueReference="87" causality="parameter" variability="fixed" initial="exact" description="Component tank_fore (the fore tank, without its water): position forward from the aft end of the hull" unit="m" start="0.595"/>
+    <Float64 name="vehicle.tank_fore.z" valueReference="88" causality="parameter" variability="fixed" initial="exact" description="Component tank_fore (the fore tank, without its water): position down from the hull axis" unit="m" start="0.0"/>
+    <Float64 name="vehicle.tank_aft.mass" valueReference="89" causality="parameter" variability="fixed" initial="exact" description="Component tank_aft (the aft tank, without its water): dry mass" unit="kg" min="0.0" start="0.065"/>
+    <Float64 name="vehicle.tank_aft.buoyancy" valueReference="90" causality="parameter" variability="fixed" initial="exact" description="Component tank_aft (the aft tank, without its water): buoyancy" unit="N" min="0.0" start="2.45"/>
+    <Float64 name="vehicle.tank_aft.x" valueReference="91" causality="parameter" variability="fixed" initial="exact" description="Component tank_aft (the aft tank, without its water): position forward from the aft end of the hull" unit="m" start="0.085"/>
+    <Float64 name="vehicle.tank_aft.z" valueReference="92" causality="parameter" variability="fixed" initial="exact" description="Component tank_aft (the aft tank, without its water): position down from the hull axis" unit="m" start="0.0"/>
+    <Float64 name="vehicle.pump_fore.mass" valueReference="93" causality="parameter" variability="fixed" initial="exact" description="Component pump_fore: dry mass" unit="kg" min="0.0" start="0.38"/>
+    <Float64 name="vehicle.pump_fore.buoyancy" valueReference="94" causality="parameter" variability="fixed" initial="exact" description="Component pump_fore: buoyancy" unit="N" min="0.0" start="1.02"/>
+    <Float64 name="vehicle.pump_fore.x" valueReference="95" causality="parameter" variability="fixed" initial="exact" description="Component pump_fore: position forward from the aft end of the hull" unit="m" start="0.49"/>
+    <Float64 name="vehicle.pump_fore.z" valueReference="96" causality="parameter" variability="fixed" initial="exact" description="Component pump_fore: position down from the hull axis" unit="m" start="0.015"/>
+    <Float64 name="vehicle.pump_aft.mass" valueReference="97" causality="parameter" variability="fixed" initial="exact" description="Component pump_aft: dry mass" unit="kg" min="0.0" start="0.38"/>
+    <Float64 name="vehicle.pump_aft.buoyancy" valueReference="98" causality="parameter" variability="fixed" initial="exact" description="Component pump_aft: buoyancy" unit="N" min="0.0" start="1.02"/>
+    <Float64 name="vehicle.pump_aft.x" valueReference="99" causality="parameter" variability="fixed" initial="exact" description="Component pump_aft: position forward from the aft end of the hull" unit="m" start="0.19"/>
+    <Float64 name="vehicle.pump_aft.z" valueReference="100" causality="parameter" variability="fixed" initial="exact" description="Component pump_aft: position down from the hull axis" unit="m" start="0.015"/>
+    <Float64 name="vehicle.electronics.mass" valueReference="101" causality="parameter" variability="fixed" initial="exact" description="Component electronics: dry mass" unit="kg" min="0.0" start="0.65"/>
+    <Float64 name="vehicle.electronics.buoyancy" valueReference="102" causality="parameter" variability="fixed" initial="exact" description="Component electronics: buoyancy" unit="N" min="0.0" start="10.3"/>
+    <Float64 name="vehicle.electronics.x" valueReference="103" causality="parameter" variability="fixed" initial="exact" description="Component electronics: position forward from the aft end of the hull" unit="m" start="0.34"/>
+    <Float64 name="vehicle.electronics.z" valueReference="104" causality="parameter" variability="fixed" initial="exact" description="Component electronics: position down from the hull axis" unit="m" start="-0.015"/>
+    <Float64 name="vehicle.keel.mass" valueReference="105" causality="parameter" variability="fixed" initial="exact" description="Component keel: dry mass" unit="kg" min="0.0" start="0.01907"/>
+    <Float64 name="vehicle.keel.buoyancy" valueReference="106" causality="parameter" variability="fixed" initial="exact" description="Component keel: buoyancy" unit="N" min="0.0" start="0.0165"/>
+    <Float64 name="vehicle.keel.x" valueReference="107" causality="parameter" variability="fixed" initial="exact" description="Component keel: position forward from the aft end of the hull" unit="m" start="0.4549"/>
+    <Float64 name="vehicle.keel.z" valueReference="108" causality="parameter" variability="fixed" initial="exact" description="Component keel: position down from the hull axis" unit="m" start="0.04"/>
+    <Float64 name="time" valueReference="109" causality="independent" variability="continuous" description="Simulation time (the FMU&apos;s time: the end of the last step)" unit="s"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="4"/>
+    <Output valueReference="5"/>
+    <Output valueReference="6"/>
+    <Output valueReference="7"/>
+    <Output valueReference="8"/>
+    <Output valueReference="9"/>
+    <Output valueReference="10"/>
+    <Output valueReference="11"/>
+    <Output valueReference="12"/>
+    <Output valueReference="13"/>
+    <Output valueReference="14"/>
+    <Output valueReference="15"/>
+    <Output valueReference="16"/>
+    <Output valueReference="17"/>
+    <Output valueReference="18"/>
+    <Output valueReference="19"/>
+    <Output valueReference="20"/>
+    <Output valueReference="21"/>
+    <Output valueReference="22"/>
+    <Output valueReference="23"/>
+    <Output valueReference="24"/>
+    <Output valueReference="25"/>
+    <Output valueReference="26"/>
+    <Output valueReference="27"/>
+    <Output valueReference="28"/>
+    <Output valueReference="29"/>
+    <Output valueReference="30"/>
+    <Output valueReference="31"/>
+    <Output valueReference="32"/>
+    <Output valueReference="33"/>
+    <Output valueReference="34"/>
+    <Output valueReference="35"/>
+    <Output valueReference="36"/>
+    <InitialUnknown valueReference="4"/>
+    <InitialUnknown valueReference="5"/>
+    <InitialUnknown valueReference="6"/>
+    <InitialUnknown valueReference="7"/>
+    <InitialUnknown valueReference="8"/>
+    <InitialUnknown valueReference="9"/>
+    <InitialUnknown valueReference="10"/>
+    <InitialUnknown valueReference="11"/>
+    <InitialUnknown valueReference="12"/>
+    <InitialUnknown valueReference="13"/>
+    <InitialUnknown valueReference="14"/>
+    <InitialUnknown valueReference="15"/>
+    <InitialUnknown valueReference="16"/>
+    <InitialUnknown valueReference="17"/>
+    <InitialUnknown valueReference="18"/>
+    <InitialUnknown valueReference="19"/>
+    <InitialUnknown valueReference="20"/>
+    <InitialUnknown valueReference="21"/>
+    <InitialUnknown valueReference="22"/>
+    <InitialUnknown valueReference="23"/>
+    <InitialUnknown valueReference="24"/>
+    <InitialUnknown valueReference="25"/>
+    <InitialUnknown valueReference="26"/>
+    <InitialUnknown valueReference="27"/>
+    <InitialUnknown valueReference="28"/>
+    <InitialUnknown valueReference="29"/>
+    <InitialUnknown valueReference="30"/>
+    <InitialUnknown valueReference="31"/>
+    <InitialUnknown valueReference="32"/>
+    <InitialUnknown valueReference="33"/>
+    <InitialUnknown valueReference="34"/>
+    <InitialUnknown valueReference="35"/>
+    <InitialUnknown valueReference="36"/>
+  </ModelStructure>
+</fmiModelDescription>
