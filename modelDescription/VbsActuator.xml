@@ -187,9 +187,6 @@
     <ScalarVariable name="supply_voltage" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="Pump supply voltage at full throttle">
       <Real unit="V" min="5e-324" start="18.0"/>
     </ScalarVariable>
-    <ScalarVariable name="time" valueReference="35" causality="independent" variability="continuous" description="Simulation time (the FMU&apos;s time: the end of the last step)">
-      <Real unit="s"/>
-    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

@@ -190,9 +190,6 @@
     <ScalarVariable name="vehicle.keel.z" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="Component keel: position down from the hull axis">
       <Real unit="m" start="0.04"/>
     </ScalarVariable>
-    <ScalarVariable name="time" valueReference="50" causality="independent" variability="continuous" description="Simulation time (the FMU&apos;s time: the end of the last step)">
-      <Real unit="s"/>
-    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

@@ -24,6 +24,7 @@ pub mod md;
 pub mod md3;
 pub mod models;
 pub mod snapshot;
+pub mod start;
 pub mod state;
 pub mod vars;
 
@@ -104,8 +105,14 @@ mod tests {
         for kind in Kind::ALL {
             let two = parse(&kind.model_description().unwrap(), false);
             let three = parse(&kind.model_description3().unwrap(), true);
-            assert_eq!(two.len(), kind.variables().unwrap().len(), "{kind:?}");
-            assert_eq!(two.len(), three.len(), "{kind:?}");
+            // FMI 3.0's independent variable, last in the table, is not in FMI 2.0's.
+            assert_eq!(two.len() + 1, kind.variables().unwrap().len(), "{kind:?}");
+            assert_eq!(two.len() + 1, three.len(), "{kind:?}");
+            let time = &three[three.len() - 1].1;
+            assert!(
+                time.contains(&("causality".into(), "independent".into())),
+                "{time:?}"
+            );
             for ((t2, a2), (t3, a3)) in two.iter().zip(&three) {
                 let as3 = match t2.as_str() {
                     "Real" => "Float64",

@@ -119,7 +119,13 @@ pub fn model_description(info: &ModelInfo, vars: &[Var], guid: &str) -> String {
     unit_definitions(&mut x, vars);
     categories_and_experiment(&mut x, info);
     let _ = writeln!(x, "  <ModelVariables>");
-    for (vr, v) in vars.iter().enumerate() {
+    // The independent variable is FMI 3.0's requirement; FMI 2.0 Co-Simulation does without
+    // it, and the FMI Library (libcosim, OMSimulator) refuses one without a start value.
+    for (vr, v) in vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality != Causality::Independent)
+    {
         let (variability, initial) = (variability(v), initial(v));
         let mut attrs = format!(
             r#"name="{}" valueReference="{vr}" causality="{}" variability="{variability}""#,

@@ -139,6 +139,8 @@ fn rollback_reproduces_a_step_bit_for_bit() {
         let input = match kind {
             Kind::Actuator => Some(vr(kind, "voltage")),
             Kind::Vehicle => Some(vr(kind, "fore.voltage")),
+            // The controller starts its observers at the first depth: a deep one to hold.
+            Kind::Controller => Some(vr(kind, "depth")),
             Kind::Hull => None,
         };
         if let Some(i) = input {

@@ -1,6 +1,10 @@
 //! The FMUs in the Python masters of the test venv: fmpy (validate, simulate_fmu against
-//! `vbs simulate`, serialized states; the declared limits) and libcosimpy (libcosim: VbsVehicle alone, and
-//! 2 × VbsActuator + VbsHull converging to it). The scripts are tests/fmu/check_*.py.
+//! `vbs simulate`, serialized states; the declared limits; FMI 3.0 against FMI 2.0, early
+//! return, states across processes; VbsController wired to VbsVehicle against `vbs
+//! simulate`'s closed loop) and libcosimpy (libcosim: VbsVehicle alone, 2 × VbsActuator +
+//! VbsHull converging to it, and the closed loop). The scripts are tests/fmu/check_*.py; each
+//! gets the FMU directory, the `vbs` binary, a work directory and a directory with the start
+//! values that make VbsVehicle and VbsController the demo platform (`vbs_fmu::start`).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::PathBuf;
@@ -36,9 +40,16 @@ fn run(script: &str) {
         vbs.display()
     );
     let work = std::env::temp_dir().join(format!("vbs-fmu-{script}-{}", std::process::id()));
+    let start = work.join("start");
+    std::fs::create_dir_all(&start).unwrap();
+    let demo = vbs_model::params::Params::demo_platform().unwrap();
+    for kind in [vbs_fmu::Kind::Vehicle, vbs_fmu::Kind::Controller] {
+        let json = vbs_fmu::start::start_values_json(kind, &demo).unwrap();
+        std::fs::write(start.join(format!("{}.json", kind.info().name)), json).unwrap();
+    }
     let out = Command::new(python())
         .arg(root.join("tests/fmu").join(script))
-        .args([&fmus, &vbs, &work])
+        .args([&fmus, &vbs, &work, &start])
         .output()
         .expect("python runs");
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -68,4 +79,9 @@ fn fmpy_sees_the_declared_limits_and_the_hardware_saturates() {
 #[test]
 fn libcosim_runs_the_vehicle_and_the_coupled_system() {
     run("check_libcosim.py");
+}
+
+#[test]
+fn the_controller_fmu_wired_to_the_vehicle_fmu_is_vbs_simulates_closed_loop() {
+    run("check_controller.py");
 }

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="VbsVehicle" instantiationToken="{5d950101-9214-7df1-0c1e-8fd8095e6272}" description="The notional VBS vehicle: fore and aft actuators and the 3-DOF longitudinal dynamics, integrated monolithically (the VBS repository&apos;s docs/model.md, sections 2 and 7)." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="VbsVehicle" instantiationToken="{3769cdf4-33ef-3426-1cc9-b508add2226b}" description="The notional VBS vehicle: fore and aft actuators and the 3-DOF longitudinal dynamics, integrated monolithically (the VBS repository&apos;s docs/model.md, sections 2 and 7)." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="VbsVehicle" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="true" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -198,7 +198,9 @@
     <Float64 name="vehicle.keel.buoyancy" valueReference="106" causality="parameter" variability="fixed" initial="exact" description="Component keel: buoyancy" unit="N" min="0.0" start="0.0165"/>
     <Float64 name="vehicle.keel.x" valueReference="107" causality="parameter" variability="fixed" initial="exact" description="Component keel: position forward from the aft end of the hull" unit="m" start="0.4549"/>
     <Float64 name="vehicle.keel.z" valueReference="108" causality="parameter" variability="fixed" initial="exact" description="Component keel: position down from the hull axis" unit="m" start="0.04"/>
-    <Float64 name="time" valueReference="109" causality="independent" variability="continuous" description="Simulation time (the FMU&apos;s time: the end of the last step)" unit="s"/>
+    <Boolean name="shared_pump" valueReference="109" causality="parameter" variability="fixed" initial="exact" description="One pump for both tanks, its flow directed by the selector valve (the pool prototype&apos;s topology); false: a pump per tank (the notional vehicle&apos;s). With a shared pump it is the fore side&apos;s motor and pump parameters (fore.*) that describe it" start="false"/>
+    <Int32 name="selector" valueReference="110" causality="input" variability="discrete" description="The tank the shared pump feeds: 0 fore, 1 aft (its position at boot). The pump runs at the larger of fore.voltage and aft.voltage (a controller puts it on the side it feeds and 0 on the other); ignored with a pump per tank" min="0" max="1" start="1"/>
+    <Float64 name="time" valueReference="111" causality="independent" variability="continuous" description="Simulation time (the FMU&apos;s time: the end of the last step)" unit="s"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="4"/>

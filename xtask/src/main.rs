@@ -2,7 +2,11 @@
 //! 2.0) and `modelDescription/fmi3/NAME.xml` (FMI 3.0) from the variable tables, and pack
 //! `target/fmu/NAME.fmu` (FMI 2.0 Co-Simulation) and `target/fmu/fmi3/NAME.fmu` (FMI 3.0
 //! Co-Simulation) of every model: one binary, which exports both standards' functions, in
-//! both. Exit codes: 0 built, 1 the build or packing failed, 2 bad usage.
+//! both.
+//!
+//! `cargo xtask start-values FILE.toml [MODEL]`: the start values that put the vehicle of a
+//! params file into an FMU (VbsVehicle unless MODEL is given), as JSON on stdout
+//! (`vbs_fmu::start`). Exit codes: 0 done, 1 the build, packing or params failed, 2 bad usage.
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -12,6 +16,18 @@ use vbs_fmu::Kind;
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
+        Some("start-values") if args.len() == 2 || args.len() == 3 => {
+            match start_values(&args[1], args.get(2).map_or("VbsVehicle", String::as_str)) {
+                Ok(json) => {
+                    print!("{json}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("xtask start-values: {e}");
+                    ExitCode::from(1)
+                }
+            }
+        }
         Some("fmu") => match fmu() {
             Ok(files) => {
                 for f in files {
@@ -26,12 +42,26 @@ fn main() -> ExitCode {
         },
         _ => {
             eprintln!(
-                "usage: cargo xtask fmu   (builds target/fmu/NAME.fmu, FMI 2.0, and target/fmu/fmi3/NAME.fmu, FMI 3.0, of {})",
+                "usage: cargo xtask fmu   (builds target/fmu/NAME.fmu, FMI 2.0, and target/fmu/fmi3/NAME.fmu, FMI 3.0, of {})\n       cargo xtask start-values FILE.toml [MODEL]   (the start values that make MODEL, VbsVehicle by default, the vehicle of FILE.toml: JSON)",
                 Kind::ALL.map(|k| k.info().name).join(", ")
             );
             ExitCode::from(2)
         }
     }
+}
+
+/// The start values of the vehicle of `file` for the FMU `model`, as JSON.
+fn start_values(file: &str, model: &str) -> Result<String, String> {
+    let Some(kind) = Kind::ALL.into_iter().find(|k| k.info().name == model) else {
+        return Err(format!(
+            "unknown model {model} (allowed: {})",
+            Kind::ALL.map(|k| k.info().name).join(", ")
+        ));
+    };
+    let path = Path::new(file);
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{file}: {e}"))?;
+    let p = vbs_model::params::Params::parse(&text, file).map_err(|e| e.to_string())?;
+    vbs_fmu::start::start_values_json(kind, &p)
 }
 
 fn root() -> PathBuf {

@@ -90,22 +90,22 @@ impl Limits {
     pub fn beyond(&self, prefix: &str, voltage: f64, vent_ratio: f64) -> Vec<Saturated> {
         let mut out = Vec::new();
         if voltage > self.supply {
-            out.push(Saturated {
-                input: format!("{prefix}voltage"),
-                value: voltage,
-                limit: format!("{prefix}supply_voltage"),
-                at: self.supply,
-                what: "the motor gets the supply's full voltage",
-            });
+            out.push(Saturated::beyond(
+                format!("{prefix}voltage"),
+                voltage,
+                format!("{prefix}supply_voltage"),
+                self.supply,
+                "the motor gets the supply's full voltage",
+            ));
         }
         if vent_ratio > self.vent_max {
-            out.push(Saturated {
-                input: format!("{prefix}vent_ratio"),
-                value: vent_ratio,
-                limit: format!("{prefix}vent_ratio_max"),
-                at: self.vent_max,
-                what: "the valve is fully open",
-            });
+            out.push(Saturated::beyond(
+                format!("{prefix}vent_ratio"),
+                vent_ratio,
+                format!("{prefix}vent_ratio_max"),
+                self.vent_max,
+                "the valve is fully open",
+            ));
         }
         out
     }

@@ -3,6 +3,7 @@
 //! instance drives; [`Kind`] is the catalog of them. The physics is `vbs-model`'s.
 
 pub mod actuator;
+pub mod controller;
 pub mod hull;
 pub mod model;
 pub mod table;
@@ -24,11 +25,13 @@ pub enum Kind {
     Hull,
     /// `VbsVehicle`: both actuators and the hull in one.
     Vehicle,
+    /// `VbsController`: the depth and pitch controller, sampled.
+    Controller,
 }
 
 impl Kind {
     /// Every FMU.
-    pub const ALL: [Kind; 3] = [Kind::Actuator, Kind::Hull, Kind::Vehicle];
+    pub const ALL: [Kind; 4] = [Kind::Actuator, Kind::Hull, Kind::Vehicle, Kind::Controller];
 
     /// Its model name and description.
     pub fn info(self) -> ModelInfo {
@@ -51,6 +54,12 @@ impl Kind {
                 stop_time: 60.0,
                 step_size: 0.01,
             },
+            Kind::Controller => ModelInfo {
+                name: "VbsController",
+                description: "Depth and pitch hold with the VBS alone (the VBS repository's docs/model.md, section 13): measured depth, pitch, pitch rate and pump current and the setpoints in; the pump voltages, vent ratios and selector out, each named as the VbsVehicle input it drives. Sampled every period; designed from its parameters.",
+                stop_time: 60.0,
+                step_size: controller::PERIOD_S,
+            },
         }
     }
 
@@ -60,6 +69,7 @@ impl Kind {
             Kind::Actuator => 1,
             Kind::Hull => 2,
             Kind::Vehicle => 3,
+            Kind::Controller => 4,
         }
     }
 
@@ -71,6 +81,7 @@ impl Kind {
             Kind::Actuator => actuator::variables(&p),
             Kind::Hull => hull::variables(&p),
             Kind::Vehicle => vehicle::variables(&p),
+            Kind::Controller => controller::variables(&p),
         };
         for v in &mut vars {
             v.start = v.start.map(crate::vars::as_written);
@@ -91,6 +102,7 @@ impl Kind {
             Kind::Actuator => Box::new(actuator::ActuatorFmu::build(table)?),
             Kind::Hull => Box::new(hull::HullFmu::build(table)?),
             Kind::Vehicle => Box::new(vehicle::VehicleFmu::build(table)?),
+            Kind::Controller => Box::new(controller::ControllerFmu::build(table)?),
         })
     }
 

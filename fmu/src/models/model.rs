@@ -26,28 +26,29 @@ pub struct LoggedEvent {
 
 /// An input beyond what the hardware can do, taken as what the hardware does: a vent command
 /// above the fully open valve is the valve fully open, a voltage above the supply is the
-/// supply's voltage. The instance says so once per input (logEvents, a warning).
+/// supply's voltage; or an input the hardware reads otherwise than its name says (a voltage
+/// on the side a shared pump's selector does not feed). The instance says so once per input
+/// (logEvents, a warning).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Saturated {
-    /// The input, e.g. `fore.vent_ratio`.
+    /// The input, e.g. `fore.vent_ratio` (what it is said once for).
     pub input: String,
-    /// The value the master set.
-    pub value: f64,
-    /// The parameter that bounds it, e.g. `fore.vent_ratio_max`.
-    pub limit: String,
-    /// Its value: what the model uses.
-    pub at: f64,
-    /// What the hardware does there.
-    pub what: &'static str,
+    /// What is said.
+    pub text: String,
 }
 
 impl Saturated {
+    /// `input` = `value` beyond `limit` = `at`, taken as `at`: `what` the hardware does there.
+    pub fn beyond(input: String, value: f64, limit: String, at: f64, what: &str) -> Self {
+        let text = format!(
+            "{input} = {value} is beyond {limit} = {at}: taken as {at} ({what}; said once)"
+        );
+        Self { input, text }
+    }
+
     /// The message.
     pub fn message(&self) -> String {
-        format!(
-            "{} = {} is beyond {} = {}: taken as {} ({}; said once)",
-            self.input, self.value, self.limit, self.at, self.at, self.what
-        )
+        self.text.clone()
     }
 }
 

@@ -159,6 +159,29 @@ macro_rules! group {
                 })
             }
 
+            /// Look the group's variables up by their full names (`names[i]` for the i-th
+            /// field: names a field cannot spell, such as `fore.voltage` for `fore_voltage`).
+            #[allow(dead_code)] // not every group needs it
+            pub fn from_names(
+                table: &$crate::models::table::Table<'_>,
+                names: &[&str],
+            ) -> Result<Self, String> {
+                let fields = [$(stringify!($field)),+];
+                if names.len() != fields.len() {
+                    return Err(format!("internal: {} names for the fields {fields:?}", names.len()));
+                }
+                let mut vrs = [0usize; [$(stringify!($field)),+].len()];
+                for (vr, name) in vrs.iter_mut().zip(names) {
+                    *vr = table.vr(name, $causality)?;
+                }
+                let [$($field),+] = vrs;
+                let contiguous = vrs.windows(2).all(|w| w[1] == w[0] + 1);
+                Ok(Self {
+                    $($field,)+
+                    contiguous_from: contiguous.then_some(vrs[0]),
+                })
+            }
+
             /// The group's values.
             #[inline]
             pub fn read(&self, values: &[f64]) -> $values {

@@ -15,7 +15,7 @@ use vbs_model::actuator::Actuator;
 use vbs_model::maneuver::{
     ENERGY0, Inputs, Q, Start, Stepper, THETA, U, VOLUME0, Vehicle, W, X, Z,
 };
-use vbs_model::params::{Params, Rule, Tank};
+use vbs_model::params::{Params, Rule, Tank, Topology};
 use vbs_model::vehicle::Body;
 use vbs_model::words::Reader;
 
@@ -55,7 +55,26 @@ pub fn variables(p: &Params) -> Vec<Var> {
         v.extend(supply_parameter(Some(side), p));
     }
     v.extend(body_parameters(p));
+    v.push(Var::bool_parameter(
+        "shared_pump",
+        p.actuator.topology == Topology::SharedPump,
+        "One pump for both tanks, its flow directed by the selector valve (the pool prototype's topology); false: a pump per tank (the notional vehicle's). With a shared pump it is the fore side's motor and pump parameters (fore.*) that describe it",
+    ));
+    v.push(Var::int_input(
+        "selector",
+        (0, 1),
+        SELECTOR_AT_BOOT,
+        "The tank the shared pump feeds: 0 fore, 1 aft (its position at boot). The pump runs at the larger of fore.voltage and aft.voltage (a controller puts it on the side it feeds and 0 on the other); ignored with a pump per tank",
+    ));
     v
+}
+
+/// `selector` at boot: the aft tank (the model's default).
+pub const SELECTOR_AT_BOOT: i32 = 1;
+
+/// The tank of a `selector` value (0 fore, anything else aft: the table allows 0 and 1).
+pub fn selector_tank(x: f64) -> Tank {
+    if x == 0.0 { Tank::Fore } else { Tank::Aft }
 }
 
 /// The outputs of the body (shared with VbsHull).
@@ -153,33 +172,58 @@ struct SideRefs {
     depth: TankDepthRefs,
 }
 
+/// How the inputs reach the vehicle: each side's, and with a shared pump the selector's.
+#[derive(Debug, Clone, Copy)]
+struct InputMap {
+    sides: [SideRefs; 2],
+    limits: [Limits; 2],
+    /// The value reference of `selector` when the pump is shared.
+    shared: Option<usize>,
+}
+
+impl InputMap {
+    /// The model's inputs: with a pump per tank, each side's voltage and vent; with a shared
+    /// pump, the larger of the two voltages on the pump (within the fore side's supply),
+    /// feeding the tank of `selector`.
+    fn inputs(&self, values: &[f64]) -> Inputs {
+        let mut u = Inputs::default();
+        for (k, side) in self.sides.iter().enumerate() {
+            let s = side.inputs.read(values);
+            let applied = self.limits[k].apply(s.voltage, s.vent_ratio);
+            u.voltage[k] = applied.voltage;
+            u.vent_ratio[k] = applied.vent_ratio;
+        }
+        if let Some(sel) = self.shared {
+            let [f, a] = self.sides.map(|s| s.inputs.read(values).voltage);
+            u.voltage = [self.limits[0].apply(f.max(a), 0.0).voltage, 0.0];
+            u.selector = selector_tank(values[sel]);
+        }
+        u
+    }
+}
+
 /// The built model.
 #[derive(Debug, Clone)]
 pub struct VehicleFmu {
     /// The vehicle and its integrator.
     pub stepper: Stepper,
     vw0: [f64; 2],
-    limits: [Limits; 2],
     body: BodyOutRefs,
-    sides: [SideRefs; 2],
-}
-
-fn inputs(sides: &[SideRefs; 2], values: &[f64], limits: [Limits; 2]) -> Inputs {
-    let mut u = Inputs::default();
-    for (k, side) in sides.iter().enumerate() {
-        let s = side.inputs.read(values);
-        let applied = limits[k].apply(s.voltage, s.vent_ratio);
-        u.voltage[k] = applied.voltage;
-        u.vent_ratio[k] = applied.vent_ratio;
-    }
-    u.selector = Tank::Aft;
-    u
+    map: InputMap,
 }
 
 impl FmuModel for VehicleFmu {
     fn build(table: &Table<'_>) -> Result<Self, String> {
-        let pf = table.params(Some(Tank::Fore))?;
-        let pa = table.params(Some(Tank::Aft))?;
+        let mut pf = table.params(Some(Tank::Fore))?;
+        let mut pa = table.params(Some(Tank::Aft))?;
+        let shared = table.flag("shared_pump")?;
+        let topology = if shared {
+            Topology::SharedPump
+        } else {
+            Topology::PumpPerTank
+        };
+        pf.actuator.topology = topology;
+        pa.actuator.topology = topology;
         let mut vehicle = Vehicle::from_params(&pf).map_err(|e| e.to_string())?;
         vehicle.act_aft = Actuator::from_params(&pa);
         let limits = [Limits::of(&pf), Limits::of(&pa)];
@@ -222,28 +266,72 @@ impl FmuModel for VehicleFmu {
                 depth: TankDepthRefs::resolve(table, prefix)?,
             })
         };
-        let sides = [side("fore.")?, side("aft.")?];
-        let u = inputs(&sides, table.values(), limits);
+        let map = InputMap {
+            sides: [side("fore.")?, side("aft.")?],
+            limits,
+            shared: if shared {
+                Some(table.vr("selector", Causality::Input)?)
+            } else {
+                None
+            },
+        };
+        let u = map.inputs(table.values());
         let stepper = Stepper::new(vehicle, start, u, options()).map_err(|e| e.to_string())?;
         Ok(Self {
             stepper,
             vw0,
-            limits,
             body: BodyOutRefs::resolve(table, "")?,
-            sides,
+            map,
         })
     }
 
     fn set_inputs(&mut self, t: f64, values: &[f64]) -> Result<(), String> {
-        let u = inputs(&self.sides, values, self.limits);
+        let u = self.map.inputs(values);
         self.stepper.set_inputs(t, u).map_err(|e| e.to_string())
     }
 
     fn saturated(&self, values: &[f64]) -> Vec<Saturated> {
         let mut out = Vec::new();
-        for (side, limits) in self.sides.iter().zip(&self.limits) {
+        let m = &self.map;
+        let Some(sel) = m.shared else {
+            for (side, limits) in m.sides.iter().zip(&m.limits) {
+                let s = side.inputs.read(values);
+                out.extend(limits.beyond(side.prefix, s.voltage, s.vent_ratio));
+            }
+            return out;
+        };
+        // Each tank's own vent valve; the one pump within the fore side's supply.
+        for (side, limits) in m.sides.iter().zip(&m.limits) {
             let s = side.inputs.read(values);
-            out.extend(limits.beyond(side.prefix, s.voltage, s.vent_ratio));
+            out.extend(limits.beyond(side.prefix, 0.0, s.vent_ratio));
+        }
+        let volts = m.sides.map(|s| s.inputs.read(values).voltage);
+        let k = usize::from(volts[1] > volts[0]);
+        out.extend(
+            m.limits[0]
+                .beyond(m.sides[k].prefix, volts[k], 0.0)
+                .into_iter()
+                .map(|mut b| {
+                    b.text = b.text.replace(
+                        &format!("{}supply_voltage", m.sides[k].prefix),
+                        "fore.supply_voltage (the shared pump's)",
+                    );
+                    b
+                }),
+        );
+        let fed = selector_tank(values[sel]);
+        let other = usize::from(fed == Tank::Fore);
+        if volts[other] > 0.0 {
+            let input = format!("{}voltage", m.sides[other].prefix);
+            out.push(Saturated {
+                text: format!(
+                    "{input} = {} while selector = {} feeds the {fed} tank: the shared pump runs at the larger of fore.voltage and aft.voltage ({} V) into the {fed} tank (said once)",
+                    volts[other],
+                    values[sel],
+                    volts[0].max(volts[1])
+                ),
+                input: format!("{input} (selector)"),
+            });
         }
         out
     }
@@ -264,7 +352,7 @@ impl FmuModel for VehicleFmu {
             heave_velocity: o.heave_velocity,
         };
         self.body.write(&body, values);
-        for (k, side) in self.sides.iter().enumerate() {
+        for (k, side) in self.map.sides.iter().enumerate() {
             let act = self.stepper.system.actuator(k);
             let vw = y[VOLUME0 + 3 * k];
             let tank = TankOut {
