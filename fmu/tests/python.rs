@@ -85,3 +85,8 @@ fn libcosim_runs_the_vehicle_and_the_coupled_system() {
 fn the_controller_fmu_wired_to_the_vehicle_fmu_is_vbs_simulates_closed_loop() {
     run("check_controller.py");
 }
+
+#[test]
+fn fmi3_fmus_validate_equal_their_fmi2_twins_return_early_and_restore_across_processes() {
+    run("check_fmi3.py");
+}
