@@ -8,6 +8,16 @@ use crate::snapshot::Snapshot;
 use crate::state::{Status, mask};
 use std::ffi::{c_uint, c_void};
 
+/// The message for a NULL state, in the standard's spelling of the function `f`'s version
+/// (FMI 2.0 `FMUstate`, FMI 3.0 `FMUState`).
+fn null_state(f: &str) -> &'static str {
+    if f.starts_with("fmi3") {
+        "FMUState is NULL"
+    } else {
+        "FMUstate is NULL"
+    }
+}
+
 /// Get a state into `*state` (a new one, or the one it points to reused).
 ///
 /// # Safety
@@ -18,7 +28,7 @@ pub(crate) unsafe fn get(c: *mut c_void, f: &str, allowed: u32, state: *mut *mut
     unsafe {
         call(c, f, allowed, |inst| {
             if state.is_null() {
-                return inst.fail(f, "FMUstate is NULL");
+                return inst.fail(f, null_state(f));
             }
             let snap = inst.snapshot();
             if (*state).is_null() {
@@ -41,7 +51,7 @@ pub(crate) unsafe fn set(c: *mut c_void, f: &str, allowed: u32, state: *mut c_vo
     unsafe {
         call(c, f, allowed, |inst| {
             if state.is_null() {
-                return inst.fail(f, "FMUstate is NULL");
+                return inst.fail(f, null_state(f));
             }
             inst.restore(&*(state as *const Snapshot))
         })
@@ -109,7 +119,7 @@ pub(crate) unsafe fn serialize(
     unsafe {
         call(c, f, allowed, |inst| {
             if state.is_null() {
-                return inst.fail(f, "FMUstate is NULL");
+                return inst.fail(f, null_state(f));
             }
             let data = (*(state as *const Snapshot)).to_bytes();
             if size < data.len() {
@@ -146,7 +156,7 @@ pub(crate) unsafe fn deserialize(
     unsafe {
         call(c, f, allowed, |inst| {
             if state.is_null() {
-                return inst.fail(f, "FMUstate is NULL");
+                return inst.fail(f, null_state(f));
             }
             let Some(data) = arr(bytes, size) else {
                 return inst.fail(f, "serializedState is NULL");
