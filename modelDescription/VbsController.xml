@@ -115,7 +115,7 @@
     <ScalarVariable name="aft.vent_ratio" valueReference="10" causality="output" variability="continuous" description="Command: the aft vent&apos;s area ratio (0 closed … vent_ratio_max); to VbsVehicle&apos;s aft.vent_ratio">
       <Real min="0.0" max="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="selector" valueReference="11" causality="output" variability="discrete" description="Command: the tank the shared pump feeds, 0 fore, 1 aft (it moves only while the pump is off); to VbsVehicle&apos;s selector">
+    <ScalarVariable name="selector" valueReference="11" causality="output" variability="discrete" description="Command: the tank the shared pump feeds, 1 fore, 0 aft (it moves only while the pump is off); to VbsVehicle&apos;s selector">
       <Integer min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="estimated_depth" valueReference="12" causality="output" variability="continuous" description="The observer&apos;s depth">

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="VbsVehicle" guid="{3769cdf4-33ef-3426-1cc9-b508add2226b}" description="The notional VBS vehicle: fore and aft actuators and the 3-DOF longitudinal dynamics, integrated monolithically (the VBS repository&apos;s docs/model.md, sections 2 and 7)." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="VbsVehicle" guid="{7aab2548-74e3-f861-1086-6daba564acec}" description="The notional VBS vehicle: fore and aft actuators and the 3-DOF longitudinal dynamics, integrated monolithically (the VBS repository&apos;s docs/model.md, sections 2 and 7)." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="VbsVehicle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -419,8 +419,8 @@
     <ScalarVariable name="shared_pump" valueReference="109" causality="parameter" variability="fixed" initial="exact" description="One pump for both tanks, its flow directed by the selector valve (the pool prototype&apos;s topology); false: a pump per tank (the notional vehicle&apos;s). With a shared pump it is the fore side&apos;s motor and pump parameters (fore.*) that describe it">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="selector" valueReference="110" causality="input" variability="discrete" description="The tank the shared pump feeds: 0 fore, 1 aft (its position at boot). The pump runs at the larger of fore.voltage and aft.voltage (a controller puts it on the side it feeds and 0 on the other); ignored with a pump per tank">
-      <Integer min="0" max="1" start="1"/>
+    <ScalarVariable name="selector" valueReference="110" causality="input" variability="discrete" description="The tank the shared pump feeds: 1 fore, 0 aft (at boot: aft), as the selector column of vbs simulate&apos;s CSV and the selector servo. The pump runs at the larger of fore.voltage and aft.voltage (a controller puts it on the side it feeds and 0 on the other); ignored with a pump per tank">
+      <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -93,7 +93,7 @@
     <Float64 name="fore.vent_ratio" valueReference="8" causality="output" variability="continuous" description="Command: the fore vent&apos;s area ratio (0 closed … vent_ratio_max); to VbsVehicle&apos;s fore.vent_ratio" min="0.0" max="1.0"/>
     <Float64 name="aft.voltage" valueReference="9" causality="output" variability="continuous" description="Command: the aft pump&apos;s voltage (with a shared pump: the pump&apos;s, on the tank it feeds, 0 on the other); to VbsVehicle&apos;s aft.voltage" unit="V"/>
     <Float64 name="aft.vent_ratio" valueReference="10" causality="output" variability="continuous" description="Command: the aft vent&apos;s area ratio (0 closed … vent_ratio_max); to VbsVehicle&apos;s aft.vent_ratio" min="0.0" max="1.0"/>
-    <Int32 name="selector" valueReference="11" causality="output" variability="discrete" description="Command: the tank the shared pump feeds, 0 fore, 1 aft (it moves only while the pump is off); to VbsVehicle&apos;s selector" min="0" max="1"/>
+    <Int32 name="selector" valueReference="11" causality="output" variability="discrete" description="Command: the tank the shared pump feeds, 1 fore, 0 aft (it moves only while the pump is off); to VbsVehicle&apos;s selector" min="0" max="1"/>
     <Float64 name="estimated_depth" valueReference="12" causality="output" variability="continuous" description="The observer&apos;s depth" unit="m"/>
     <Float64 name="estimated_descent_rate" valueReference="13" causality="output" variability="continuous" description="The observer&apos;s descent rate (down &gt; 0)" unit="m/s"/>
     <Float64 name="estimated_buoyancy" valueReference="14" causality="output" variability="continuous" description="The observer&apos;s unmodelled net buoyancy beta (up &gt; 0)" unit="N"/>

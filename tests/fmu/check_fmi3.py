@@ -4,14 +4,17 @@
 2. Each FMI 3.0 FMU through fmpy's simulate_fmu gives the outputs of its FMI 2.0 twin, the
    same inputs and start values, to 1e-9 (relative, floor 1e-9): the same model code behind
    both shims.
-3. Early return (earlyReturnAllowed, with and without Event Mode): VbsVehicle rising light
-   from 2 m returns early from the 1 s step in which its centre of buoyancy breaks the
-   surface, lastSuccessfulTime the time of `vbs simulate`'s `surface` event of the same run
-   (to 1e-6 s, the event located to the solution's accuracy) and the depth there 0 (to
-   1e-6 m); in maneuver 1 (fore pump at 18 V) it returns early at the stall, at `vbs
-   simulate`'s `stall` time. Continued from lastSuccessfulTime to the next communication
-   point, the run equals, bit for bit at every communication point, the run without early
-   return.
+3. Early return (earlyReturnAllowed, with and without Event Mode) at every event of the
+   model that returns early, at `vbs simulate`'s times of the same run (to 1e-6 s, the event
+   located to the solution's accuracy). The notional vehicle floating has its centre of
+   buoyancy 3.5-5 cm under water (it never crosses the surface), so for the surfacing it is
+   made light (the electronics 0.25 kg lighter, both tanks empty) and rises from rest at 2 m:
+   the step in which its centre of buoyancy breaks the surface (and each later crossing as it
+   bobs) returns early there, the depth there 0 (to 1e-6 m). In maneuver 1 (fore pump at
+   18 V, aft vent open) it returns early when the aft tank empties and at the fore pump's
+   stall. In Event Mode eventHandlingNeeded is set and the outputs there are the event's.
+   Continued from lastSuccessfulTime to the next communication point, the run equals, bit for
+   bit at every communication point, the run without early return.
 4. A state serialised at 1.5 s is deserialised into a fresh instance in another process (this
    script, run again as a child), which runs on to 3 s: its outputs equal the uninterrupted
    run's bit for bit.
@@ -84,11 +87,15 @@ class Vehicle3:
                     break
                 if not (t < last < target):
                     raise RuntimeError(f"early return at {last!r} outside the step {t}..{target}")
-                early.append((last, self.get()[self.outputs.index("depth")]))
+                at_return = self.get()
+                early.append((last, at_return[self.outputs.index("depth")]))
                 if self.event_mode:
                     if not needed:
                         raise RuntimeError(f"early return at {last} without eventHandlingNeeded")
                     self.fmu.enterEventMode()
+                    # The event's values, readable in Event Mode.
+                    if self.get() != at_return:
+                        raise RuntimeError(f"the outputs in Event Mode at {last} are not the event's")
                     self.fmu.updateDiscreteStates()
                     self.fmu.enterStepMode()
                 t = last

@@ -18,7 +18,7 @@ use crate::vars::{
     Causality, Var, actuator_parameters, body_parameters, environment_parameters, supply_parameter,
 };
 use vbs_control::{Command, Controller, Design, LawKind, Measurement, Setpoint};
-use vbs_model::params::{Params, Rule, Tank, Topology};
+use vbs_model::params::{Params, Rule, Topology};
 use vbs_model::words::Reader;
 
 /// The control period of `vbs simulate`'s closed loop [s].
@@ -74,7 +74,7 @@ pub fn variables(p: &Params) -> Vec<Var> {
     v.push(Var::int_output(
         "selector",
         (0, 1),
-        "Command: the tank the shared pump feeds, 0 fore, 1 aft (it moves only while the pump is off); to VbsVehicle's selector",
+        "Command: the tank the shared pump feeds, 1 fore, 0 aft (it moves only while the pump is off); to VbsVehicle's selector",
     ));
     for (name, unit, what) in [
         ("estimated_depth", Some("m"), "The observer's depth"),
@@ -377,10 +377,7 @@ impl FmuModel for ControllerFmu {
                 fore_vent_ratio: cmd.vent_ratio[0],
                 aft_voltage: cmd.voltage[1],
                 aft_vent_ratio: cmd.vent_ratio[1],
-                selector: match cmd.selector {
-                    Tank::Fore => 0.0,
-                    Tank::Aft => 1.0,
-                },
+                selector: super::vehicle::selector_value(cmd.selector),
             },
             values,
         );

@@ -64,17 +64,26 @@ pub fn variables(p: &Params) -> Vec<Var> {
         "selector",
         (0, 1),
         SELECTOR_AT_BOOT,
-        "The tank the shared pump feeds: 0 fore, 1 aft (its position at boot). The pump runs at the larger of fore.voltage and aft.voltage (a controller puts it on the side it feeds and 0 on the other); ignored with a pump per tank",
+        "The tank the shared pump feeds: 1 fore, 0 aft (at boot: aft), as the selector column of vbs simulate's CSV and the selector servo. The pump runs at the larger of fore.voltage and aft.voltage (a controller puts it on the side it feeds and 0 on the other); ignored with a pump per tank",
     ));
     v
 }
 
-/// `selector` at boot: the aft tank (the model's default).
-pub const SELECTOR_AT_BOOT: i32 = 1;
+/// `selector` at boot: the aft tank (the model's default), 0.
+pub const SELECTOR_AT_BOOT: i32 = 0;
 
-/// The tank of a `selector` value (0 fore, anything else aft: the table allows 0 and 1).
+/// The tank of a `selector` value: 1 fore, 0 aft (as vbs simulate's CSV and the selector
+/// servo say it, docs/interfaces.md; the table allows only 0 and 1).
 pub fn selector_tank(x: f64) -> Tank {
-    if x == 0.0 { Tank::Fore } else { Tank::Aft }
+    if x == 1.0 { Tank::Fore } else { Tank::Aft }
+}
+
+/// The `selector` value of a tank (the inverse of [`selector_tank`]).
+pub fn selector_value(t: Tank) -> f64 {
+    match t {
+        Tank::Fore => 1.0,
+        Tank::Aft => 0.0,
+    }
 }
 
 /// The outputs of the body (shared with VbsHull).
