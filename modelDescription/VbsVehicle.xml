@@ -83,8 +83,8 @@
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Model events: pump start and stop, stall, empty tank, warnings of the model&apos;s validity"/>
-    <Category name="logStatusWarning" description="Calls that return fmi2Warning"/>
-    <Category name="logStatusError" description="Calls that return fmi2Error (always passed to the logger)"/>
+    <Category name="logStatusWarning" description="Calls that return a warning (fmi2Warning, fmi3Warning)"/>
+    <Category name="logStatusError" description="Calls that return an error (fmi2Error, fmi3Error; always passed to the logger)"/>
     <Category name="logAll" description="Everything, including each call"/>
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="60.0" stepSize="0.01"/>

@@ -53,8 +53,10 @@ impl LogCategory {
             LogCategory::Events => {
                 "Model events: pump start and stop, stall, empty tank, warnings of the model's validity"
             }
-            LogCategory::StatusWarning => "Calls that return fmi2Warning",
-            LogCategory::StatusError => "Calls that return fmi2Error (always passed to the logger)",
+            LogCategory::StatusWarning => "Calls that return a warning (fmi2Warning, fmi3Warning)",
+            LogCategory::StatusError => {
+                "Calls that return an error (fmi2Error, fmi3Error; always passed to the logger)"
+            }
             LogCategory::All => "Everything, including each call",
         }
     }
