@@ -1,6 +1,6 @@
 """fmpy drives the FMUs (docs/interfaces.md §4 conformance, run by fmu/tests/python.rs).
 
-1. `fmpy validate` finds no problems in any of the three FMUs.
+1. `fmpy validate` finds no problems in any of the four FMI 2.0 FMUs.
 2. VbsVehicle through fmpy's simulate_fmu, the three Fig. 14 maneuvers and a dive from floating
    and surfacing (initial_floating) as input step changes,
    at 1 ms, 100 ms and the default output interval, agrees with `vbs simulate` of a scenario
@@ -25,7 +25,7 @@ fmu_dir, vbs, work = sys.argv[1], sys.argv[2], sys.argv[3]
 os.makedirs(work, exist_ok=True)
 failures = []
 
-for name in ["VbsActuator", "VbsHull", "VbsVehicle"]:
+for name in ["VbsActuator", "VbsHull", "VbsVehicle", "VbsController"]:
     problems = validate_fmu(os.path.join(fmu_dir, name + ".fmu"))
     if problems:
         failures.append(f"fmpy validate {name}: {problems}")
