@@ -35,6 +35,35 @@ pub(crate) fn initial(v: &Var) -> Option<&'static str> {
     (v.causality == Causality::Parameter).then_some("exact")
 }
 
+/// The type's attributes of a variable (FMI 2.0 on its type element, FMI 3.0 on the variable):
+/// a Real's `unit`, `displayUnit`, `min`, `max`, `start`; a Boolean's `start`; an Integer's
+/// `min`, `max`, `start`.
+pub(crate) fn type_attributes(v: &Var) -> String {
+    let mut a = String::new();
+    match v.ty {
+        Type::Real => {
+            if let Some(u) = v.unit {
+                let _ = write!(a, r#" unit="{}""#, escape(u));
+            }
+            if let Some(d) = v.display_unit {
+                let _ = write!(a, r#" displayUnit="{}""#, escape(d));
+            }
+            for (name, value) in [("min", v.min), ("max", v.max), ("start", v.start)] {
+                if let Some(x) = value {
+                    let _ = write!(a, r#" {name}="{}""#, real(x));
+                }
+            }
+        }
+        Type::Boolean => {
+            if let Some(s) = v.start {
+                let _ = write!(a, r#" start="{}""#, s != 0.0);
+            }
+        }
+        Type::Integer => a.push_str(&integer_attributes(v)),
+    }
+    a
+}
+
 /// The `min`, `max` and `start` attributes of an Integer variable.
 pub(crate) fn integer_attributes(v: &Var) -> String {
     let mut a = String::new();
@@ -137,37 +166,7 @@ pub fn model_description(info: &ModelInfo, vars: &[Var], guid: &str) -> String {
         }
         let _ = write!(attrs, r#" description="{}""#, escape(&v.description));
         let _ = writeln!(x, "    <ScalarVariable {attrs}>");
-        match v.ty {
-            Type::Real => {
-                let mut a = String::new();
-                if let Some(u) = v.unit {
-                    let _ = write!(a, r#" unit="{}""#, escape(u));
-                }
-                if let Some(d) = v.display_unit {
-                    let _ = write!(a, r#" displayUnit="{}""#, escape(d));
-                }
-                if let Some(m) = v.min {
-                    let _ = write!(a, r#" min="{}""#, real(m));
-                }
-                if let Some(m) = v.max {
-                    let _ = write!(a, r#" max="{}""#, real(m));
-                }
-                if let Some(s) = v.start {
-                    let _ = write!(a, r#" start="{}""#, real(s));
-                }
-                let _ = writeln!(x, "      <Real{a}/>");
-            }
-            Type::Boolean => {
-                let start = v
-                    .start
-                    .map(|s| format!(r#" start="{}""#, s != 0.0))
-                    .unwrap_or_default();
-                let _ = writeln!(x, "      <Boolean{start}/>");
-            }
-            Type::Integer => {
-                let _ = writeln!(x, "      <Integer{}/>", integer_attributes(v));
-            }
-        }
+        let _ = writeln!(x, "      <{}{}/>", v.ty.fmi2_name(), type_attributes(v));
         let _ = writeln!(x, "    </ScalarVariable>");
     }
     let _ = writeln!(x, "  </ModelVariables>");

@@ -7,10 +7,9 @@
 
 use crate::info::ModelInfo;
 use crate::md::{
-    categories_and_experiment, escape, initial, integer_attributes, real, unit_definitions,
-    variability,
+    categories_and_experiment, escape, initial, type_attributes, unit_definitions, variability,
 };
-use crate::vars::{Causality, Type, Var};
+use crate::vars::{Causality, Var};
 use std::fmt::Write as _;
 
 /// The Co-Simulation capability flags, as written (the README explains each).
@@ -66,31 +65,7 @@ pub fn model_description(info: &ModelInfo, vars: &[Var], token: &str) -> String 
             let _ = write!(a, r#" initial="{i}""#);
         }
         let _ = write!(a, r#" description="{}""#, escape(&v.description));
-        match v.ty {
-            Type::Real => {
-                if let Some(u) = v.unit {
-                    let _ = write!(a, r#" unit="{}""#, escape(u));
-                }
-                if let Some(d) = v.display_unit {
-                    let _ = write!(a, r#" displayUnit="{}""#, escape(d));
-                }
-                if let Some(m) = v.min {
-                    let _ = write!(a, r#" min="{}""#, real(m));
-                }
-                if let Some(m) = v.max {
-                    let _ = write!(a, r#" max="{}""#, real(m));
-                }
-                if let Some(s) = v.start {
-                    let _ = write!(a, r#" start="{}""#, real(s));
-                }
-            }
-            Type::Boolean => {
-                if let Some(s) = v.start {
-                    let _ = write!(a, r#" start="{}""#, s != 0.0);
-                }
-            }
-            Type::Integer => a.push_str(&integer_attributes(v)),
-        }
+        a.push_str(&type_attributes(v));
         let _ = writeln!(x, "    <{} {a}/>", v.ty.fmi3_name());
     }
     let _ = writeln!(x, "  </ModelVariables>");
