@@ -3,7 +3,8 @@
 //! (tests/importer.rs) in its FMI 3.0 form, and those FMI 3.0 adds (NULL result pointers,
 //! Event Mode not announced, value counts, types, Model Exchange calls, garbage states), each
 //! fmi3Error with a message through the host's logMessage, never a crash; after it the
-//! instance refuses to step until fmi3Reset, and then steps again.
+//! instance refuses to step until fmi3Reset, and then steps again. fmi3Reset reruns the same
+//! bit for bit; a seeded fuzz of valid and invalid calls crashes nothing.
 #![allow(clippy::unwrap_used, clippy::expect_used, unsafe_code)] // tests drive a C API
 
 use fmi::fmi3::binding as b;
@@ -525,4 +526,179 @@ fn fmi3_reset_runs_the_same_again_bit_for_bit() {
     assert_eq!(early, early_again);
     // SAFETY: c is live, freed once.
     unsafe { raw.b.fmi3FreeInstance(c) };
+}
+
+/// A seeded random walk through the FMI 3.0 API, valid and invalid calls mixed (50 000 per
+/// FMU, 4 s; `VBS_FUZZ_CALLS` for more), instances with and without early return and Event Mode:
+/// every status a valid fmi3Status, every Float64 got finite, an early return inside its step,
+/// and nothing crashes.
+#[test]
+fn fmi3_fuzz_50k_calls_per_fmu() {
+    let n_calls: usize = std::env::var("VBS_FUZZ_CALLS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(50_000);
+    for kind in Kind::ALL {
+        let raw = Raw::new(kind);
+        let f = &raw.b;
+        let vars = kind.variables().unwrap();
+        let nv = vars.len() as u32;
+        let time_vr = vr(kind, "time");
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64 ^ u64::from(kind.code());
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let id = 5000 + kind.code() as usize;
+        let mut c = raw.instantiate(id, false, false);
+        let mut t = 0.0_f64;
+        let mut states: Vec<b::fmi3FMUState> = Vec::new();
+        let (mut ok, mut errors, mut early) = (0usize, 0usize, 0usize);
+        let (mut n1, mut n2, mut n3, mut n4, mut n5, mut te) =
+            (false, false, false, false, false, 0.0);
+        for _ in 0..n_calls {
+            let r = rnd();
+            let vr = (r >> 8) as u32 % (nv + 3);
+            let x = match (r >> 20) % 6 {
+                0 => 0.0,
+                1 => f64::NAN,
+                2 => -1.0,
+                3 => ((r >> 30) % 1000) as f64 * 1e-3,
+                4 => 1e300,
+                _ => vars.get(vr as usize).and_then(|v| v.start).unwrap_or(0.5),
+            };
+            // SAFETY: c is a live instance; arrays and pointers valid for the calls.
+            let status = unsafe {
+                match r % 22 {
+                    0 => f.fmi3EnterInitializationMode(c, r >> 5 & 1 == 1, 1e-6, 0.0, false, 0.0),
+                    1 => f.fmi3ExitInitializationMode(c),
+                    2..=5 => {
+                        let h = [0.001, 0.01, 0.1, 0.5, 5.0, -0.1, 0.0][(r >> 40) as usize % 7];
+                        let (s, _, returned, last) = raw.step(c, t, h);
+                        if s == OK {
+                            if returned {
+                                assert!(
+                                    t < last && last < t + h,
+                                    "{kind:?}: {last} outside {t}+{h}"
+                                );
+                                early += 1;
+                                t = last;
+                            } else {
+                                t += h;
+                            }
+                        }
+                        s
+                    }
+                    6 | 7 => f.fmi3SetFloat64(c, [vr].as_ptr(), 1, [x].as_ptr(), 1),
+                    8 | 9 => {
+                        let mut v = [0.0];
+                        let s = f.fmi3GetFloat64(c, [vr].as_ptr(), 1, v.as_mut_ptr(), 1);
+                        if s == OK {
+                            assert!(v[0].is_finite(), "{kind:?}: vr {vr} = {}", v[0]);
+                        }
+                        s
+                    }
+                    10 => {
+                        let mut v = [false];
+                        f.fmi3GetBoolean(c, [vr].as_ptr(), 1, v.as_mut_ptr(), 1)
+                    }
+                    11 => f.fmi3SetBoolean(c, [vr].as_ptr(), 1, [true].as_ptr(), 1),
+                    12 => {
+                        let v = [(r >> 44) as i32 % 3];
+                        f.fmi3SetInt32(c, [vr].as_ptr(), 1, v.as_ptr(), 1)
+                    }
+                    13 => {
+                        let mut s = std::ptr::null_mut();
+                        let st = f.fmi3GetFMUState(c, &mut s);
+                        if st == OK {
+                            states.push(s);
+                        }
+                        st
+                    }
+                    14 => match states.last() {
+                        Some(&s) => {
+                            let st = f.fmi3SetFMUState(c, s);
+                            let mut v = [0.0];
+                            if st == OK
+                                && f.fmi3GetFloat64(c, [time_vr].as_ptr(), 1, v.as_mut_ptr(), 1)
+                                    == OK
+                            {
+                                t = v[0];
+                            }
+                            st
+                        }
+                        None => f.fmi3GetFloat64(c, std::ptr::null(), 1, std::ptr::null_mut(), 1),
+                    },
+                    15 => match states.pop() {
+                        Some(mut s) => f.fmi3FreeFMUState(c, &mut s),
+                        None => f.fmi3Terminate(c),
+                    },
+                    16 => {
+                        t = 0.0;
+                        f.fmi3Reset(c)
+                    }
+                    17 => match states.last() {
+                        Some(&s) => {
+                            let mut size = 0usize;
+                            let st = f.fmi3SerializedFMUStateSize(c, s, &mut size);
+                            if st == OK {
+                                let mut buf = vec![0u8; size];
+                                f.fmi3SerializeFMUState(c, s, buf.as_mut_ptr(), size);
+                                let cut = (r >> 33) as usize % (size + 1);
+                                let mut out = std::ptr::null_mut();
+                                let d = f.fmi3DeserializeFMUState(c, buf.as_ptr(), cut, &mut out);
+                                if d == OK {
+                                    states.push(out);
+                                }
+                                d
+                            } else {
+                                st
+                            }
+                        }
+                        None => f.fmi3EnterEventMode(c),
+                    },
+                    18 => f.fmi3EnterEventMode(c),
+                    19 => {
+                        let s = f.fmi3UpdateDiscreteStates(
+                            c, &mut n1, &mut n2, &mut n3, &mut n4, &mut n5, &mut te,
+                        );
+                        f.fmi3EnterStepMode(c).max(s)
+                    }
+                    20 => f.fmi3Terminate(c),
+                    _ => {
+                        // Now and then a fresh instance, early return and Event Mode drawn.
+                        for mut s in states.drain(..) {
+                            f.fmi3FreeFMUState(c, &mut s);
+                        }
+                        f.fmi3FreeInstance(c);
+                        c = raw.instantiate(id, r >> 45 & 1 == 1, r >> 46 & 1 == 1);
+                        assert!(!c.is_null());
+                        t = 0.0;
+                        OK
+                    }
+                }
+            };
+            assert!((0..=4).contains(&status), "{kind:?}: status {status}");
+            if status == OK {
+                ok += 1;
+            } else {
+                errors += 1;
+            }
+        }
+        // SAFETY: live instance and its states.
+        unsafe {
+            for mut s in states.drain(..) {
+                f.fmi3FreeFMUState(c, &mut s);
+            }
+            f.fmi3FreeInstance(c);
+        }
+        LOG.lock().unwrap().retain(|(i, _)| *i != id);
+        assert!(
+            ok > n_calls / 10 && errors > n_calls / 10,
+            "{kind:?}: a mix of valid and invalid calls ({ok} ok, {errors} errors)"
+        );
+        eprintln!("{kind:?}: {n_calls} calls, {ok} ok, {errors} errors, {early} early returns");
+    }
 }
