@@ -14,8 +14,9 @@ use std::sync::Mutex;
 use vbs_fmu::Kind;
 
 /// The binary of the packed FMU, unpacked into a directory of this test process (the `fmi`
-/// crate's importer cannot read these modelDescriptions: fmi-schema 0.8's FMI 3.0 BaseUnit
-/// has no ampere exponent `A`, and its parser refuses unknown attributes).
+/// crate's importer cannot read these modelDescriptions: fmi-schema 0.8 spells FMI 3.0's
+/// BaseUnit exponents `A` and `K` as `a` and `k`, and its strict parser refuses the standard's
+/// `A`).
 fn binding(kind: Kind) -> b::Fmi3Binding {
     let name = kind.info().name;
     let p =
