@@ -396,7 +396,7 @@ impl Instance {
             if self.vars[i].ty != ty {
                 let name = self.vars[i].name.clone();
                 let msg = format!(
-                    "value reference {vr} ({name}) is a {}, not a {}",
+                    "value reference {vr} ({name}) is of type {}, not {}",
                     self.type_name(self.vars[i].ty),
                     self.type_name(ty)
                 );
@@ -424,7 +424,7 @@ impl Instance {
             let v = &self.vars[i];
             if v.ty != ty {
                 let msg = format!(
-                    "value reference {vr} ({}) is a {}, not a {}",
+                    "value reference {vr} ({}) is of type {}, not {}",
                     v.name,
                     self.type_name(v.ty),
                     self.type_name(ty)
@@ -734,7 +734,7 @@ mod tests {
             inst.get("fmi2GetReal", Type::Real, &[s], &mut out),
             Status::Error
         );
-        assert!(log.borrow().last().unwrap().contains("is a Boolean"));
+        assert!(log.borrow().last().unwrap().contains("is of type Boolean"));
         // A fixed parameter after initialisation.
         inst.reset();
         initialise(&mut inst);
