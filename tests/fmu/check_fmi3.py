@@ -19,6 +19,10 @@
    script, run again as a child), which runs on to 3 s: its outputs equal the uninterrupted
    run's bit for bit.
 
+5. The states are the same bytes in both standards: one serialised by the FMI 2.0 VbsVehicle
+   at 1.5 s restores into the FMI 3.0 one, which runs on to 3 s bit for bit as the FMI 2.0
+   one does.
+
 usage: check_fmi3.py FMU_DIR VBS_BINARY WORK_DIR START_DIR
        check_fmi3.py --child STATE_FILE OUT_FILE   (the other process of 4)
 """
@@ -29,6 +33,7 @@ import sys
 
 import numpy as np
 from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
@@ -265,6 +270,34 @@ if differ or len(got) != K_END - K_STATE:
 else:
     print(f"state serialised at {K_STATE * H:g} s ({os.path.getsize(state_file)} bytes), restored in another "
           f"process, run to {K_END * H:g} s: {len(want[K_END])} outputs at {len(got)} points bit for bit")
+
+# 5. The same bytes in both standards: a state serialised by the FMI 2.0 VbsVehicle at 1.5 s
+# restores into the FMI 3.0 one, which runs to 3 s as the FMI 2.0 one does, bit for bit.
+vehicle2 = fmu_path(fmu_dir, "VbsVehicle", 2)
+md2 = read_model_description(vehicle2)
+vrs2 = {x.name: x.valueReference for x in md2.modelVariables}
+two = FMU2Slave(guid=md2.guid, unzipDirectory=extract(vehicle2), modelIdentifier="VbsVehicle", instanceName="two")
+two.instantiate()
+two.setupExperiment(startTime=0.0)
+two.enterInitializationMode()
+two.exitInitializationMode()
+changes = dict(SCHEDULE)
+for k in range(K_END):
+    for name, x in changes.get(k, {}).items():
+        two.setReal([vrs2[name]], [x])
+    if k == K_STATE:
+        bytes2 = two.serializeFMUstate(two.getFMUstate())
+    two.doStep(k * H, (k + 1) * H - k * H)  # to the points Vehicle3.run steps to
+outs2 = [vrs2[o] for o in v.outputs]
+want2 = [float(x).hex() for x in two.getReal(outs2)]
+three = Vehicle3(vehicle3, "from FMI 2.0")
+three.fmu.setFMUState(three.fmu.deserializeFMUState(bytes(bytes2)))
+rows3, _ = three.run(SCHEDULE, H, K_STATE, K_END)
+if [float(x).hex() for x in rows3[K_END]] != want2:
+    failures.append("a state of the FMI 2.0 FMU restored into the FMI 3.0 one continues differently")
+else:
+    print(f"a state serialised by the FMI 2.0 VbsVehicle at {K_STATE * H:g} s restored into the FMI 3.0 one: "
+          f"at {K_END * H:g} s all {len(want2)} outputs bit for bit the FMI 2.0 run's")
 
 if failures:
     print("FAILURES:\n  " + "\n  ".join(failures))
