@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="VbsActuator" guid="{cb935b67-7a52-3495-a350-d2981277dec8}" description="One VBS ballast tank: DC motor, pump, captive air and vent valve (MacLeod 2015; the VBS repository&apos;s docs/model.md, section 2). Input the tank&apos;s depth from a vehicle simulator; outputs include the water mass and the buoyancy change." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="VbsActuator" guid="{04458461-6cb2-9e7c-a4fa-a8d07869aa0b}" description="One VBS ballast tank: DC motor, pump, captive air and vent valve (MacLeod 2015; the VBS repository&apos;s docs/model.md, section 2). Input the tank&apos;s depth from a vehicle simulator; outputs include the water mass and the buoyancy change." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="VbsActuator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -19,6 +19,9 @@
     <Unit name="m3/rev">
       <BaseUnit m="3" rad="-1" factor="0.15915494309189535"/>
       <DisplayUnit name="ml/rev" factor="1000000.0"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
     </Unit>
     <Unit name="m/s2">
       <BaseUnit m="1" s="-2"/>
@@ -73,8 +76,8 @@
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Model events: pump start and stop, stall, empty tank, warnings of the model&apos;s validity"/>
-    <Category name="logStatusWarning" description="Calls that return fmi2Warning"/>
-    <Category name="logStatusError" description="Calls that return fmi2Error (always passed to the logger)"/>
+    <Category name="logStatusWarning" description="Calls that return a warning (fmi2Warning, fmi3Warning)"/>
+    <Category name="logStatusError" description="Calls that return an error (fmi2Error, fmi3Error; always passed to the logger)"/>
     <Category name="logAll" description="Everything, including each call"/>
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="60.0" stepSize="0.01"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="VbsVehicle" guid="{38ae67d8-2296-fffa-efab-3d177f1c0aaf}" description="The notional VBS vehicle: fore and aft actuators and the 3-DOF longitudinal dynamics, integrated monolithically (the VBS repository&apos;s docs/model.md, sections 2 and 7)." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="VbsVehicle" guid="{7aab2548-74e3-f861-1086-6daba564acec}" description="The notional VBS vehicle: fore and aft actuators and the 3-DOF longitudinal dynamics, integrated monolithically (the VBS repository&apos;s docs/model.md, sections 2 and 7)." generationTool="vbs-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="VbsVehicle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -19,6 +19,9 @@
     <Unit name="m3/rev">
       <BaseUnit m="3" rad="-1" factor="0.15915494309189535"/>
       <DisplayUnit name="ml/rev" factor="1000000.0"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
     </Unit>
     <Unit name="m/s">
       <BaseUnit m="1" s="-1"/>
@@ -80,8 +83,8 @@
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Model events: pump start and stop, stall, empty tank, warnings of the model&apos;s validity"/>
-    <Category name="logStatusWarning" description="Calls that return fmi2Warning"/>
-    <Category name="logStatusError" description="Calls that return fmi2Error (always passed to the logger)"/>
+    <Category name="logStatusWarning" description="Calls that return a warning (fmi2Warning, fmi3Warning)"/>
+    <Category name="logStatusError" description="Calls that return an error (fmi2Error, fmi3Error; always passed to the logger)"/>
     <Category name="logAll" description="Everything, including each call"/>
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="60.0" stepSize="0.01"/>
@@ -412,6 +415,12 @@
     </ScalarVariable>
     <ScalarVariable name="vehicle.keel.z" valueReference="108" causality="parameter" variability="fixed" initial="exact" description="Component keel: position down from the hull axis">
       <Real unit="m" start="0.04"/>
+    </ScalarVariable>
+    <ScalarVariable name="shared_pump" valueReference="109" causality="parameter" variability="fixed" initial="exact" description="One pump for both tanks, its flow directed by the selector valve (the pool prototype&apos;s topology); false: a pump per tank (the notional vehicle&apos;s). With a shared pump it is the fore side&apos;s motor and pump parameters (fore.*) that describe it">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="selector" valueReference="110" causality="input" variability="discrete" description="The tank the shared pump feeds: 1 fore, 0 aft (at boot: aft), as the selector column of vbs simulate&apos;s CSV and the selector servo. The pump runs at the larger of fore.voltage and aft.voltage (a controller puts it on the side it feeds and 0 on the other); ignored with a pump per tank">
+      <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
