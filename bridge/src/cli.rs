@@ -23,6 +23,9 @@ pub enum Command {
     Record(RecordArgs),
     /// Run the virtual prototype behind a pseudo-terminal or a serial port.
     SimVehicle(SimArgs),
+    /// Be ArduPilot SITL's physics (`--model JSON`): the vehicle model flown by the real
+    /// firmware.
+    SitlPhysics(SitlArgs),
 }
 
 /// `vbs-bridge record`.
@@ -150,7 +153,58 @@ pub struct SimArgs {
     pub quiet: bool,
 }
 
-/// The vehicle's options, shared by the commands that run a vehicle: same names, same
+/// `vbs-bridge sitl-physics`.
+#[derive(Debug, Args)]
+pub struct SitlArgs {
+    /// Where the firmware's servo frames come (UDP; ArduPilot sends to port 9002).
+    #[arg(long, default_value = "127.0.0.1:9002", value_name = "ADDR:PORT")]
+    pub listen: std::net::SocketAddr,
+    /// A SITL serial port (TCP, e.g. 127.0.0.1:5762 for ArduSub's SERIAL1) to join the
+    /// vehicle's MAVLink as a component sending the pump's current (NAMED_VALUE_FLOAT PUMP_I
+    /// on the vehicle's clock); none by default.
+    #[arg(long, value_name = "ADDR:PORT")]
+    pub mavlink: Option<std::net::SocketAddr>,
+    /// The vehicle.
+    #[command(flatten)]
+    pub vehicle: VehicleArgs,
+    /// What position and velocity down are: `pressure` (the depth at which ArduSub SITL's
+    /// sea-water barometer reads the pool's pressure at the CB, so the firmware's sensors read
+    /// what the vehicle's would in the params' water) or `depth` (the CB's depth itself).
+    #[arg(long, value_enum, default_value_t = PositionDown::Pressure)]
+    pub position_down: PositionDown,
+    /// Send position down exactly (by default it is dithered by up to one centimetre, SITL's
+    /// altitude resolution, so that ArduSub's barometer, which truncates the altitude to
+    /// whole centimetres, reads the depth without a bias).
+    #[arg(long)]
+    pub no_dither: bool,
+    /// Write the firmware's outputs to this CSV whenever one changes (time, frame count and
+    /// the 16 or 32 pulse widths).
+    #[arg(long, value_name = "FILE.csv")]
+    pub outputs_csv: Option<PathBuf>,
+    /// No status on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `--position-down`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PositionDown {
+    /// The depth of equal pressure in ArduSub SITL's sea water.
+    Pressure,
+    /// The CB's depth.
+    Depth,
+}
+
+impl From<PositionDown> for vbs_bridge::sitl::DownAxis {
+    fn from(p: PositionDown) -> Self {
+        match p {
+            PositionDown::Pressure => vbs_bridge::sitl::DownAxis::Pressure,
+            PositionDown::Depth => vbs_bridge::sitl::DownAxis::Depth,
+        }
+    }
+}
+
+/// The vehicle's options, shared by `sim-vehicle` and `sitl-physics`: same names, same
 /// meanings.
 #[derive(Debug, Args)]
 pub struct VehicleArgs {

@@ -17,6 +17,8 @@
 //!   link, with reopening.
 //! - [`port`]: serial ports and pseudo-terminal pairs.
 //! - [`sim_vehicle`]: the virtual prototype on the model's `Stepper`.
+//! - [`sitl`]: the model as ArduPilot SITL's physics (its JSON interface), and the pump's
+//!   current as a MAVLink component of the vehicle.
 //!
 //! No physics here beyond reading the model's state: the equations are `vbs-model`'s.
 #![forbid(unsafe_code)]
@@ -32,6 +34,7 @@ pub mod port;
 pub mod record;
 pub mod signing;
 pub mod sim_vehicle;
+pub mod sitl;
 
 /// The version recorded in each log's metadata.
 pub const VERSION: &str = concat!("vbs-bridge ", env!("CARGO_PKG_VERSION"));

@@ -4,6 +4,7 @@
 
 pub mod record;
 pub mod sim_vehicle;
+pub mod sitl_physics;
 
 use crate::cli::VehicleArgs;
 use std::path::Path;
@@ -97,7 +98,7 @@ pub fn stop_flag() -> Result<Arc<AtomicBool>, Failure> {
     Ok(stop)
 }
 
-/// The vehicle of the virtual prototype, checked: its parameters, its
+/// The vehicle of the virtual prototype and of the SITL physics, checked: its parameters, its
 /// start (floating, or at rest with its CB at a depth) and fills, its noise.
 pub struct VehicleSetup {
     /// The parameter set.

@@ -68,6 +68,22 @@ impl RateMeter {
         }
     }
 
+    /// A pump record from a message that is no telemetry asked for (NAMED_VALUE_FLOAT
+    /// `PUMP_I`) at vehicle time `v`.
+    pub fn on_pump(&mut self, v: f64) {
+        let Some(from) = self.from else {
+            return;
+        };
+        if v < from {
+            return;
+        }
+        self.last = self.last.max(v);
+        self.total.pump += 1;
+        if v < from + WINDOW_S {
+            self.window.pump += 1;
+        }
+    }
+
     fn achieved(t: &Tally, span_s: f64) -> Achieved {
         let hz = |n: u64| if span_s > 0.0 { n as f64 / span_s } else { 0.0 };
         Achieved {

@@ -115,6 +115,8 @@ pub const STREAM_COPIES: u32 = 2;
 pub const READ_COPIES: u32 = 3;
 /// Seconds of vehicle time after the link came up by which pump current must have arrived.
 pub const PUMP_CURRENT_WITHIN_S: f64 = 5.0;
+/// MAV_COMP_ID_AUTOPILOT1: the component requests go to once heard.
+pub const AUTOPILOT_COMPONENT: u8 = 1;
 
 /// How a rate was asked for, and what the vehicle said.
 #[derive(Debug, Clone, PartialEq)]
@@ -271,6 +273,26 @@ impl LinkSetup {
     pub fn start(&mut self, target: (u8, u8)) {
         self.target = target;
         self.started = true;
+    }
+
+    /// A frame came from `id`: the first sender is taken for the vehicle, and the vehicle's
+    /// autopilot (component 1 of that system) for it once it is heard, if the first was
+    /// another of its components (a peripheral that spoke first: a SITL physics' pump
+    /// component, a camera). Requests sent from then on go to it.
+    pub fn offer(&mut self, id: (u8, u8)) {
+        if !self.started {
+            self.start(id);
+        } else if self.target.1 != AUTOPILOT_COMPONENT
+            && id.1 == AUTOPILOT_COMPONENT
+            && id.0 == self.target.0
+        {
+            self.target = id;
+        }
+    }
+
+    /// The vehicle the requests go to (system, component).
+    pub fn target(&self) -> (u8, u8) {
+        self.target
     }
 
     /// Started.

@@ -85,61 +85,85 @@ pub struct VirtualVehicle {
     pub stats: SimStats,
 }
 
+/// The vehicle of `params` in a pool `pool_depth` deep (its floor, docs/model.md §7.9) and its
+/// start: floating at the surface at the initial fills, or at rest with its CB at
+/// `initial_depth`; refused (saying what is allowed) where the fills are out of range, it
+/// cannot float, or the pool is shallower than the start. The virtual prototype's and the
+/// SITL physics' (`vbs-bridge sitl-physics`) start alike.
+pub fn start_in_pool(
+    params: &vbs_model::params::Params,
+    floating: bool,
+    initial_depth: f64,
+    initial_fill: InitialFill,
+    pool_depth: f64,
+) -> Result<(Vehicle, Start), SimVehicleError> {
+    if !(pool_depth.is_finite() && pool_depth > 0.0) {
+        return Err(SimVehicleError::Pool(format!(
+            "--pool-depth {}: not a pool (allowed: a depth of its floor in m, > 0)",
+            pool_depth
+        )));
+    }
+    let mut in_pool = params.clone();
+    in_pool.environment.floor_depth = Some(pool_depth);
+    let vehicle =
+        Vehicle::from_params(&in_pool).map_err(|e| SimVehicleError::Vehicle(e.to_string()))?;
+    let fill = match initial_fill {
+        InitialFill::Neutral => {
+            let tanks = vehicle.act.tank_volume + vehicle.act_aft.tank_volume;
+            let h = vehicle.body.neutral_water_volume() / tanks;
+            if !(0.0..=1.0).contains(&h) {
+                return Err(SimVehicleError::Fill(format!(
+                    "--initial-fill neutral: the neutral fill is {h:.3}, outside 0-1: these parameters cannot be neutral with equal fills (give --initial-fill H or HF,HA)"
+                )));
+            }
+            [h, h]
+        }
+        InitialFill::FromParams => [params.actuator.initial_fill; 2],
+        InitialFill::Both(h) => [h, h],
+        InitialFill::Each(f, a) => [f, a],
+    };
+    let start = if floating {
+        vehicle
+            .floating_start(fill)
+            .map_err(|error| SimVehicleError::NoFloat {
+                fore: fill[0],
+                aft: fill[1],
+                error,
+            })?
+    } else {
+        Start {
+            depth: initial_depth,
+            pitch: None,
+            fill,
+        }
+    };
+    if let Some(clear) = vehicle.floor_clearance(&start)
+        && clear < 0.0
+    {
+        let lowest = pool_depth - clear;
+        return Err(SimVehicleError::Pool(format!(
+            "--pool-depth {} m is shallower than the start: the hull's lowest corner is at {lowest:.3} m with its centre of buoyancy at {:.3} m (allowed: a pool deeper than {lowest:.3} m, or a start at most {:.3} m deep)",
+            pool_depth,
+            start.depth,
+            start.depth + clear
+        )));
+    }
+    Ok((vehicle, start))
+}
+
 impl VirtualVehicle {
     /// Boot at vehicle time 0, at rest at the initial depth and fills, at the static pitch,
     /// every output at 1100 µs (pump off, selector aft, vents closed).
     pub fn new(cfg: &SimConfig) -> Result<Self, SimVehicleError> {
-        if !(cfg.pool_depth.is_finite() && cfg.pool_depth > 0.0) {
-            return Err(SimVehicleError::Pool(format!(
-                "--pool-depth {}: not a pool (allowed: a depth of its floor in m, > 0)",
-                cfg.pool_depth
-            )));
-        }
+        let (vehicle, start) = start_in_pool(
+            &cfg.params,
+            cfg.floating,
+            cfg.initial_depth,
+            cfg.initial_fill,
+            cfg.pool_depth,
+        )?;
         let mut params = cfg.params.clone();
         params.environment.floor_depth = Some(cfg.pool_depth);
-        let vehicle =
-            Vehicle::from_params(&params).map_err(|e| SimVehicleError::Vehicle(e.to_string()))?;
-        let fill = match cfg.initial_fill {
-            InitialFill::Neutral => {
-                let tanks = vehicle.act.tank_volume + vehicle.act_aft.tank_volume;
-                let h = vehicle.body.neutral_water_volume() / tanks;
-                if !(0.0..=1.0).contains(&h) {
-                    return Err(SimVehicleError::Fill(format!(
-                        "--initial-fill neutral: the neutral fill is {h:.3}, outside 0-1: these parameters cannot be neutral with equal fills (give --initial-fill H or HF,HA)"
-                    )));
-                }
-                [h, h]
-            }
-            InitialFill::FromParams => [cfg.params.actuator.initial_fill; 2],
-            InitialFill::Both(h) => [h, h],
-            InitialFill::Each(f, a) => [f, a],
-        };
-        let start = if cfg.floating {
-            vehicle
-                .floating_start(fill)
-                .map_err(|error| SimVehicleError::NoFloat {
-                    fore: fill[0],
-                    aft: fill[1],
-                    error,
-                })?
-        } else {
-            Start {
-                depth: cfg.initial_depth,
-                pitch: None,
-                fill,
-            }
-        };
-        if let Some(clear) = vehicle.floor_clearance(&start)
-            && clear < 0.0
-        {
-            let lowest = cfg.pool_depth - clear;
-            return Err(SimVehicleError::Pool(format!(
-                "--pool-depth {} m is shallower than the start: the hull's lowest corner is at {lowest:.3} m with its centre of buoyancy at {:.3} m (allowed: a pool deeper than {lowest:.3} m, or a start at most {:.3} m deep)",
-                cfg.pool_depth,
-                start.depth,
-                start.depth + clear
-            )));
-        }
         let stepper = Stepper::new(vehicle, start, Inputs::default(), Options::with_rtol(1e-8))
             .map_err(|e| SimVehicleError::Model {
                 t: 0.0,

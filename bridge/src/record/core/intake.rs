@@ -26,9 +26,7 @@ impl<W: Write + Seek> Recorder<W> {
         let Some(f) = frame.filter(|f| !Self::ours(f)) else {
             return;
         };
-        if !self.setup.started() {
-            self.setup.start((f.system_id, f.component_id));
-        }
+        self.setup.offer((f.system_id, f.component_id));
         let mut handled = false;
         let mut decision = None;
         if let Ok(msg) = f.decode() {

@@ -226,9 +226,7 @@ impl<W: Write + Seek> Recorder<W> {
         self.counters.counts.frames += 1;
         self.counters
             .sequence((f.system_id, f.component_id), f.sequence);
-        if !self.setup.started() {
-            self.setup.start((f.system_id, f.component_id));
-        }
+        self.setup.offer((f.system_id, f.component_id));
         let signed = match &self.verifier {
             None => None,
             Some(v) => match v.check(f.bytes, f.signed) {
@@ -269,9 +267,14 @@ impl<W: Write + Seek> Recorder<W> {
             }
         };
         let decoded = self.decoder.decode(&msg);
-        if let (Some(m), Some(v)) = (Telemetry::of_id(f.message_id), self.clock.at(t)) {
-            self.meter
-                .on_message(v, m, matches!(decoded, Decoded::Pump(..)));
+        if let Some(v) = self.clock.at(t) {
+            let pump = matches!(decoded, Decoded::Pump(..));
+            match Telemetry::of_id(f.message_id) {
+                Some(m) => self.meter.on_message(v, m, pump),
+                // PUMP_I: the pump's current, on no stream the recorder asks for.
+                None if pump => self.meter.on_pump(v),
+                None => {}
+            }
         }
         match decoded {
             Decoded::Depth(mut d) => {
