@@ -35,11 +35,24 @@ I="${SITL_INSTANCE:-0}"
 SPEEDUP="${SITL_SPEEDUP:-1}"
 HOME_AT="${SITL_HOME:--35.363261,149.165230,0,0}"
 P0=$((5760 + 10 * I)); P1=$((5762 + 10 * I)); PJ=$((9002 + 10 * I))
+for p in $P0 $P1; do
+  if (exec 3<>"/dev/tcp/127.0.0.1/$p") 2>/dev/null; then
+    echo "ardusub_sitl.sh: tcp port $p is taken (another SITL running? give SITL_INSTANCE=1 for ports 5770/5772/9012)" >&2
+    exit 2
+  fi
+done
 WORK="${SITL_WORK:-$(mktemp -d -t vbs-ardusub-XXXXXX)}"
 mkdir -p "$WORK"
 PIDS=()
 stop() {
   trap - INT TERM EXIT
+  # ArduSub first, while the physics still answers: SITL sees its SIGTERM between frames, and
+  # blocked waiting for a physics that is gone it never would (then SIGKILL after 3 s).
+  if [ "${#PIDS[@]}" -gt 1 ]; then
+    kill "${PIDS[1]}" 2>/dev/null || true
+    for _ in $(seq 30); do kill -0 "${PIDS[1]}" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "${PIDS[1]}" 2>/dev/null || true
+  fi
   for p in "${PIDS[@]}"; do kill "$p" 2>/dev/null || true; done
   for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null || true; done
 }

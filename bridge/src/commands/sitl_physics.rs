@@ -75,6 +75,16 @@ impl Observer for Watch {
         if let Some(w) = self.csv.as_mut()
             && p.pwm() != self.last_pwm.as_slice()
         {
+            if self.last_pwm.is_empty() {
+                // The header once the first frame says how many channels it has (16 or 32).
+                let mut head = "t_s,frame_count".to_string();
+                for k in 1..=p.pwm().len() {
+                    head.push_str(&format!(",servo{k}_us"));
+                }
+                if let Err(e) = writeln!(w, "{head}") {
+                    self.csv_error.get_or_insert(e.to_string());
+                }
+            }
             self.last_pwm = p.pwm().to_vec();
             let mut line = format!("{},{count}", p.time());
             for v in p.pwm() {
@@ -123,17 +133,12 @@ pub fn run(a: &SitlArgs) -> Result<(), Failure> {
                     path.display()
                 ))
             })?;
-            let mut w = std::io::BufWriter::new(f);
-            let n = 16;
-            let mut head = "t_s,frame_count".to_string();
-            for k in 1..=n {
-                head.push_str(&format!(",servo{k}_us"));
-            }
-            writeln!(w, "{head}").map_err(work)?;
+            let w = std::io::BufWriter::new(f);
             Some(w)
         }
         None => None,
     };
+    let socket = vbs_bridge::sitl::run::bind(a.listen).map_err(usage)?;
     let stop = stop_flag()?;
     if !a.quiet {
         eprintln!(
@@ -157,20 +162,12 @@ pub fn run(a: &SitlArgs) -> Result<(), Failure> {
         last_pwm: Vec::new(),
         last_status: Instant::now(),
     };
-    let r = vbs_bridge::sitl::run::run(
-        &mut physics,
-        a.listen,
-        component.as_mut(),
-        &stop,
-        &mut watch,
-    );
+    let r =
+        vbs_bridge::sitl::run::run(&mut physics, &socket, component.as_mut(), &stop, &mut watch);
     if let Some(e) = watch.csv_error {
         return Err(work(format!("--outputs-csv: {e}")));
     }
-    r.map_err(|e| match e {
-        vbs_bridge::sitl::run::SitlError::Listen { .. } => usage(e),
-        other => work(other),
-    })?;
+    r.map_err(work)?;
     if !a.quiet {
         let s = physics.stats;
         eprintln!(

@@ -120,24 +120,32 @@ impl ComponentLink {
     }
 }
 
-/// Answer the firmware on `listen` until `stop` (or the model fails).
+/// The physics' socket, bound to `listen` (with a read timeout, so that the loop sees `stop`
+/// and services the component while the firmware is silent).
+pub fn bind(listen: SocketAddr) -> Result<UdpSocket, SitlError> {
+    let err = |source| SitlError::Listen {
+        addr: listen,
+        source,
+    };
+    let socket = UdpSocket::bind(listen).map_err(err)?;
+    socket
+        .set_read_timeout(Some(Duration::from_millis(50)))
+        .map_err(err)?;
+    Ok(socket)
+}
+
+/// Answer the firmware on `socket` (from [`bind`]) until `stop` (or the model fails): each
+/// reply goes back to the address its frame came from.
 pub fn run(
     physics: &mut SitlPhysics,
-    listen: SocketAddr,
+    socket: &UdpSocket,
     mut component: Option<&mut ComponentLink>,
     stop: &AtomicBool,
     obs: &mut dyn Observer,
 ) -> Result<(), SitlError> {
-    let socket = UdpSocket::bind(listen).map_err(|source| SitlError::Listen {
-        addr: listen,
-        source,
-    })?;
-    socket
-        .set_read_timeout(Some(Duration::from_millis(50)))
-        .map_err(|source| SitlError::Listen {
-            addr: listen,
-            source,
-        })?;
+    let listen = socket
+        .local_addr()
+        .unwrap_or_else(|_| SocketAddr::from(([0, 0, 0, 0], 0)));
     // A frame is 40 or 72 bytes; anything up to a datagram's size is read whole, so an
     // oversized one is seen as such (and refused) rather than cut to a frame's length.
     let mut buf = vec![0u8; 65_536];

@@ -1,0 +1,211 @@
+//! The whole chain on the real firmware (issue 22): ArduSub SITL flying the VBS vehicle with
+//! `vbs-bridge sitl-physics` as its physics (scripts/ardusub_sitl.sh), `vbs-bridge record`
+//! running the identification plan (data/identification_plan.toml) over the script's pty
+//! from a floating start, then `vbs fit` (vbs-fit) of that log. The physics runs the "pool
+//! vehicle" of data/virtual_pool_vehicle.sets (the file's values 5 to 20 % off); the fit
+//! starts from the file and must recover them within 3 %, the truth inside its 95 %
+//! intervals.
+//!
+//! Runs when `VBS_ARDUSUB` names ArduSub SITL's binary (PATH/build/sitl/bin/ardusub, built
+//! with ../shared/tools/build_ardusub.sh); skipped, saying so, otherwise (CI has no ArduSub).
+//! `VBS_ARDUSUB_SPEEDUP` (default 1) runs SITL and the recorder that many times faster than
+//! real time. It takes the plan's 61 s of vehicle time, and uses SITL instance 3 (tcp
+//! 5790/5792, udp 9032) so as not to meet a SITL someone runs by hand.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use common::{bridge, repo};
+use mavlink::dialects::ardupilotmega::{MavMessage, MavModeFlag};
+use std::io::{BufRead, BufReader};
+use std::process::{Child, Command, Stdio};
+use vbs_bridge::frame::{FrameParser, Item};
+use vbs_fit::{FitOptions, default_free, extract, fit};
+use vbs_model::params::Params;
+
+fn truth_sets() -> Vec<(String, f64)> {
+    include_str!(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../data/virtual_pool_vehicle.sets"
+    ))
+    .lines()
+    .map(str::trim)
+    .filter(|l| !l.is_empty() && !l.starts_with('#'))
+    .map(|l| {
+        let (k, v) = l.split_once('=').unwrap();
+        (k.trim().to_string(), v.trim().parse().unwrap())
+    })
+    .collect()
+}
+
+/// The script's process group, stopped as Ctrl-C would (SIGTERM to the script, which stops
+/// what it started).
+struct Script(Child);
+
+impl Drop for Script {
+    fn drop(&mut self) {
+        let _ = Command::new("kill")
+            .args(["-TERM", &self.0.id().to_string()])
+            .status();
+        let _ = self.0.wait();
+    }
+}
+
+#[test]
+fn ardusub_sitl_flies_the_identification_plan_and_the_fit_recovers_the_physics() {
+    let Ok(ardusub) = std::env::var("VBS_ARDUSUB") else {
+        eprintln!(
+            "skipped: VBS_ARDUSUB is not set (it names ArduSub SITL's binary, PATH/build/sitl/bin/ardusub, from ../shared/tools/build_ardusub.sh)"
+        );
+        return;
+    };
+    assert!(
+        std::path::Path::new(&ardusub).is_file(),
+        "VBS_ARDUSUB={ardusub} is no file"
+    );
+    let speed = std::env::var("VBS_ARDUSUB_SPEEDUP").unwrap_or_else(|_| "1".into());
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("ardusub_sitl");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let sets: Vec<String> = truth_sets()
+        .iter()
+        .flat_map(|(k, v)| ["--set".to_string(), format!("{k}={v}")])
+        .collect();
+    let mut script = Script(
+        Command::new(repo().join("scripts/ardusub_sitl.sh"))
+            .env("ARDUSUB", &ardusub)
+            .env("VBS_BRIDGE", bridge())
+            .env("SITL_INSTANCE", "3")
+            .env("SITL_SPEEDUP", &speed)
+            .env("SITL_WORK", dir.join("sitl"))
+            // Floating at the params' initial fill, as the plan starts (sitl-physics' default).
+            .args(["--seed", "1", "--quiet"])
+            .args(&sets)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .unwrap(),
+    );
+    let mut line = String::new();
+    BufReader::new(script.0.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let pty = line.trim().to_string();
+    assert!(pty.starts_with("/dev/"), "the script printed {line:?}");
+    let out = dir.join("identification.mcap");
+    let clock = std::time::Instant::now();
+    let o = Command::new(bridge())
+        .args(["record", "--quiet", "--port", &pty, "--speed", &speed])
+        .args(["--duration", "61"])
+        .arg("--out")
+        .arg(&out)
+        .arg("--script")
+        .arg(repo().join("data/identification_plan.toml"))
+        .output()
+        .unwrap();
+    let summary = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "record: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    drop(script);
+    let host_s = clock.elapsed().as_secs_f64();
+    let report: serde_json::Value = serde_json::from_str(&summary).unwrap();
+    eprintln!("record's summary: {summary}");
+
+    // Every command acked; the rates identification asks for achieved (docs/interfaces.md
+    // §5.1), the pump's current from the physics' component at its 10 Hz.
+    let c = &report["commands"];
+    assert_eq!(c["acked"], c["total"], "{summary}");
+    assert!(c["total"].as_u64().unwrap() >= 50, "{summary}");
+    for r in report["rates"].as_array().unwrap() {
+        let (want, got) = (
+            r["requested_hz"].as_f64().unwrap(),
+            r["achieved_hz"].as_f64().unwrap(),
+        );
+        assert!(got >= 0.9 * want, "{}: {got} Hz of {want}", r["message"]);
+    }
+    let pump_hz = report["pump_current_hz"].as_f64().unwrap();
+    assert!(pump_hz > 9.0, "pump current at {pump_hz} Hz");
+
+    let bytes = std::fs::read(&out).unwrap();
+    let log = vbs_telemetry::read_log(&bytes).unwrap();
+    // What the firmware was: ArduSub's heartbeats, armed or not.
+    let mut parser = FrameParser::new();
+    let (mut heartbeats, mut armed) = (0u32, 0u32);
+    for r in log.topic("/mavlink/raw") {
+        parser.push(&r.data, |it| {
+            if let Item::Frame(f) = it
+                && f.component_id == 1
+                && let Ok(MavMessage::HEARTBEAT(h)) = f.decode()
+            {
+                heartbeats += 1;
+                if h.base_mode
+                    .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED)
+                {
+                    armed += 1;
+                }
+            }
+        });
+    }
+    assert!(heartbeats > 50, "{heartbeats} heartbeats of the autopilot");
+    let depths: Vec<f64> = log
+        .topic("/vbs/depth")
+        .filter_map(|r| r.json.as_ref()?["depth_m"].as_f64())
+        .collect();
+    let deepest = depths.iter().copied().fold(0.0f64, f64::max);
+    assert!(
+        depths[0] < 0.1 && deepest > 1.0,
+        "a dive from the surface: first {} m, deepest {deepest} m",
+        depths[0]
+    );
+
+    let mut truth = Params::demo_platform().unwrap();
+    for (k, v) in truth_sets() {
+        truth.set(&k, v).unwrap();
+    }
+    let base = Params::demo_platform().unwrap();
+    let free = default_free(&base);
+    let data = extract(&log, &base).unwrap();
+    let r = fit(&base, &free, &data, &FitOptions::default(), &|_| {}).unwrap();
+    eprintln!(
+        "ArduSub SITL (speedup {speed}, {armed} of {heartbeats} heartbeats armed): {:.1} s of host time; depth from {:.3} m to {deepest:.3} m; fit {} (floating start {}), rmse {:?}",
+        host_s,
+        depths[0],
+        if r.converged {
+            "converged"
+        } else {
+            "NOT converged"
+        },
+        r.floating,
+        r.rmse
+    );
+    let mut bad = Vec::new();
+    for (key, e) in &r.estimates {
+        let t = truth.get(key).unwrap();
+        let rel = (e.value - t) / t;
+        let ci = e.ci95;
+        let inside = ci.is_some_and(|[lo, hi]| lo <= t && t <= hi);
+        eprintln!(
+            "  {key}: {:.6} (true {t}, {:+.2} %), 95 % [{}], truth {}",
+            e.value,
+            100.0 * rel,
+            ci.map_or("undetermined".into(), |[lo, hi]| format!(
+                "{lo:.6}, {hi:.6}"
+            )),
+            if inside { "inside" } else { "OUTSIDE" }
+        );
+        if rel.abs() >= 0.03 || !inside {
+            bad.push(key.clone());
+        }
+    }
+    assert!(r.converged, "{:?}", r.warnings);
+    assert!(r.floating, "the log's start not taken as floating");
+    assert!(
+        bad.is_empty(),
+        "off by 3 % or more, or outside the interval: {bad:?}; warnings {:?}",
+        r.warnings
+    );
+}
