@@ -685,6 +685,33 @@ mod tests {
                 .any(|a| matches!(a, SetupAction::Event(_, t) if t.contains("not answered")))
         );
     }
+    #[test]
+    fn requests_go_to_the_autopilot_once_heard_even_if_another_component_spoke_first() {
+        // A SITL physics' pump component (1/25) may be heard before the autopilot (1/1).
+        let mut s = LinkSetup::new(&[(Telemetry::Attitude, 20.0)], &[]);
+        s.offer((1, 25));
+        assert!(s.started());
+        assert_eq!(s.target(), (1, 25));
+        s.offer((1, 1));
+        assert_eq!(s.target(), (1, 1));
+        // Once the autopilot is the target, nothing takes its place: neither another of its
+        // components nor another system's autopilot.
+        s.offer((1, 25));
+        s.offer((2, 1));
+        assert_eq!(s.target(), (1, 1));
+        let mut out = Vec::new();
+        s.poll(0.0, &mut out);
+        let MavMessage::COMMAND_LONG(c) = &sent(&out)[0] else {
+            panic!()
+        };
+        assert_eq!((c.target_system, c.target_component), (1, 1));
+        // A vehicle whose first sender is another system's component keeps it (no autopilot
+        // of that system heard).
+        let mut t = LinkSetup::new(&[], &[]);
+        t.offer((7, 42));
+        t.offer((1, 1));
+        assert_eq!(t.target(), (7, 42));
+    }
 }
 
 /// Watches for the pump's current: a warning when none has come

@@ -178,3 +178,135 @@ impl PumpComponent {
         self.stats.samples += 1;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mavlink::dialects::ardupilotmega::ATTITUDE_DATA;
+
+    /// What the component sent: (system, component, name, time_boot_ms, value).
+    fn sent(bytes: &[u8]) -> Vec<(u8, u8, String, u32, f32)> {
+        let mut out = Vec::new();
+        FrameParser::new().push(bytes, |it| {
+            if let Item::Frame(f) = it
+                && let Ok(MavMessage::NAMED_VALUE_FLOAT(n)) = f.decode()
+            {
+                let name = n
+                    .name
+                    .to_str()
+                    .unwrap_or("")
+                    .trim_end_matches('\0')
+                    .to_string();
+                out.push((f.system_id, f.component_id, name, n.time_boot_ms, n.value));
+            }
+        });
+        out
+    }
+
+    fn autopilot_attitude(ms: u32) -> Vec<u8> {
+        let mut enc = Encoder::new(SYSTEM_ID, AUTOPILOT_COMPONENT, None);
+        let mut b = Vec::new();
+        enc.encode_into(
+            &MavMessage::ATTITUDE(ATTITUDE_DATA {
+                time_boot_ms: ms,
+                ..ATTITUDE_DATA::default()
+            }),
+            &mut b,
+        );
+        b
+    }
+
+    #[test]
+    fn samples_at_10_hz_on_the_vehicles_clock_once_it_is_known() {
+        let mut c = PumpComponent::new(false, 0.0, 1);
+        let mut out = Vec::new();
+        c.poll(0.5, [1.5, 0.0], &mut out);
+        assert!(
+            out.is_empty(),
+            "nothing before the vehicle's clock is known"
+        );
+        // The autopilot's ATTITUDE stamped 5 000 ms read at physics time 2.0 s, and one that
+        // waited 30 ms on the way (read later than sent): the offset is the largest, 3 000 ms.
+        let mut b = autopilot_attitude(5_000);
+        b.extend(autopilot_attitude(5_010));
+        c.receive(2.04, &b);
+        assert_eq!(c.offset_ms(), Some(3_000.0 - 30.0));
+        c.receive(2.0, &autopilot_attitude(5_000));
+        assert_eq!(c.offset_ms(), Some(3_000.0));
+        // Another component's stamped messages (ours echoed back, a camera) teach nothing.
+        let mut other = Encoder::new(SYSTEM_ID, 100, None);
+        let mut ob = Vec::new();
+        other.encode_into(
+            &MavMessage::ATTITUDE(ATTITUDE_DATA {
+                time_boot_ms: 90_000,
+                ..ATTITUDE_DATA::default()
+            }),
+            &mut ob,
+        );
+        c.receive(2.0, &ob);
+        assert_eq!(c.offset_ms(), Some(3_000.0));
+        // Polled every frame of 1200 Hz for 1 s of physics time: 10 samples, each at the
+        // vehicle's time of its physics time, from component 1/25, the shared pump's current.
+        let mut out = Vec::new();
+        for k in 0..1200 {
+            let t = 2.0 + f64::from(k) / 1200.0;
+            c.poll(t, [1.5 + t, 0.0], &mut out);
+        }
+        let s = sent(&out);
+        assert_eq!(s.len(), 10, "{s:?}");
+        for (k, (sys, comp, name, ms, v)) in s.iter().enumerate() {
+            assert_eq!((*sys, *comp, name.as_str()), (1, 25, "PUMP_I"));
+            let t = 2.0 + 0.1 * k as f64;
+            assert!(
+                (f64::from(*ms) - (t * 1e3 + 3_000.0)).abs() <= 1.0,
+                "{ms} at {t}"
+            );
+            assert!((f64::from(*v) - (1.5 + t)).abs() < 1e-3, "{v} at {t}");
+        }
+        assert_eq!(c.stats.samples, 10);
+        // A SITL restart or a new link: the clock is learnt again before anything is sent.
+        c.reset();
+        let mut out = Vec::new();
+        c.poll(3.5, [1.0, 0.0], &mut out);
+        assert!(out.is_empty());
+    }
+
+    #[test]
+    fn a_pump_per_tank_sends_each_pumps_current_and_the_total() {
+        let mut c = PumpComponent::new(true, 0.0, 1);
+        c.receive(1.0, &autopilot_attitude(1_000));
+        let mut out = Vec::new();
+        c.poll(1.0, [0.75, 0.5], &mut out);
+        let s = sent(&out);
+        let named: Vec<(&str, f32)> = s.iter().map(|x| (x.2.as_str(), x.4)).collect();
+        assert_eq!(
+            named,
+            [("PUMP_IF", 0.75), ("PUMP_IA", 0.5), ("PUMP_I", 1.25)]
+        );
+    }
+
+    #[test]
+    fn the_noise_is_seeded_and_of_the_asked_size() {
+        let run = |seed| {
+            let mut c = PumpComponent::new(false, 0.01, seed);
+            c.receive(0.0, &autopilot_attitude(0));
+            let mut out = Vec::new();
+            for k in 0..2000 {
+                c.poll(f64::from(k) * 0.1, [1.0, 0.0], &mut out);
+            }
+            sent(&out)
+                .iter()
+                .map(|x| f64::from(x.4) - 1.0)
+                .collect::<Vec<_>>()
+        };
+        let a = run(3);
+        assert_eq!(a, run(3));
+        assert_ne!(a, run(4));
+        let n = a.len() as f64;
+        let mean = a.iter().sum::<f64>() / n;
+        let sd = (a.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        // 2000 draws: the sample s.d. within 5 % of 0.01 A (its standard error is 1.6 %).
+        assert!((sd - 0.01).abs() < 0.0005, "sd {sd}");
+        assert!(mean.abs() < 0.001, "mean {mean}");
+    }
+}
