@@ -9,8 +9,8 @@
 //! Runs when `VBS_ARDUSUB` names ArduSub SITL's binary (PATH/build/sitl/bin/ardusub, built
 //! with ../shared/tools/build_ardusub.sh); skipped, saying so, otherwise (CI has no ArduSub).
 //! `VBS_ARDUSUB_SPEEDUP` (default 1) runs SITL and the recorder that many times faster than
-//! real time. It takes the plan's 61 s of vehicle time, and uses SITL instance 3 (tcp
-//! 5790/5792, udp 9032) so as not to meet a SITL someone runs by hand.
+//! real time. They take the plan's 61 s of vehicle time and 15 s, and use SITL instances 3 and 4
+//! (tcp 5790/5792, udp 9032; 5800/5802, 9042) so as not to meet a SITL someone runs by hand.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
@@ -51,35 +51,44 @@ impl Drop for Script {
     }
 }
 
-#[test]
-fn ardusub_sitl_flies_the_identification_plan_and_the_fit_recovers_the_physics() {
+/// `VBS_ARDUSUB`, or None after saying why the test is skipped.
+fn ardusub() -> Option<String> {
     let Ok(ardusub) = std::env::var("VBS_ARDUSUB") else {
         eprintln!(
             "skipped: VBS_ARDUSUB is not set (it names ArduSub SITL's binary, PATH/build/sitl/bin/ardusub, from ../shared/tools/build_ardusub.sh)"
         );
-        return;
+        return None;
     };
     assert!(
         std::path::Path::new(&ardusub).is_file(),
         "VBS_ARDUSUB={ardusub} is no file"
     );
-    let speed = std::env::var("VBS_ARDUSUB_SPEEDUP").unwrap_or_else(|_| "1".into());
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("ardusub_sitl");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    Some(ardusub)
+}
+
+/// scripts/ardusub_sitl.sh on SITL instance `instance` with the pool vehicle's truth and `extra`
+/// sitl-physics options, its work folder `work`; the script and the pty it printed.
+fn start_sitl(
+    ardusub: &str,
+    instance: u32,
+    speed: &str,
+    work: &std::path::Path,
+    extra: &[&str],
+) -> (Script, String) {
     let sets: Vec<String> = truth_sets()
         .iter()
         .flat_map(|(k, v)| ["--set".to_string(), format!("{k}={v}")])
         .collect();
     let mut script = Script(
         Command::new(repo().join("scripts/ardusub_sitl.sh"))
-            .env("ARDUSUB", &ardusub)
+            .env("ARDUSUB", ardusub)
             .env("VBS_BRIDGE", bridge())
-            .env("SITL_INSTANCE", "3")
-            .env("SITL_SPEEDUP", &speed)
-            .env("SITL_WORK", dir.join("sitl"))
+            .env("SITL_INSTANCE", instance.to_string())
+            .env("SITL_SPEEDUP", speed)
+            .env("SITL_WORK", work)
             // Floating at the params' initial fill, as the plan starts (sitl-physics' default).
-            .args(["--seed", "1", "--quiet"])
+            .args(["--seed", "1"])
+            .args(extra)
             .args(&sets)
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())
@@ -92,11 +101,28 @@ fn ardusub_sitl_flies_the_identification_plan_and_the_fit_recovers_the_physics()
         .unwrap();
     let pty = line.trim().to_string();
     assert!(pty.starts_with("/dev/"), "the script printed {line:?}");
+    (script, pty)
+}
+
+#[test]
+fn ardusub_sitl_flies_the_identification_plan_and_the_fit_recovers_the_physics() {
+    let Some(ardusub) = ardusub() else {
+        return;
+    };
+    let speed = std::env::var("VBS_ARDUSUB_SPEEDUP").unwrap_or_else(|_| "1".into());
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("ardusub_sitl");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let (script, pty) = start_sitl(&ardusub, 3, &speed, &dir.join("sitl"), &["--quiet"]);
     let out = dir.join("identification.mcap");
     let clock = std::time::Instant::now();
     let o = Command::new(bridge())
         .args(["record", "--quiet", "--port", &pty, "--speed", &speed])
         .args(["--duration", "61"])
+        // ArduSub streams SERVO_OUTPUT_RAW at a rate, not at each change: at the recorder's
+        // default 10 Hz an input change is placed up to 0.1 s off, and the 0.5 s alternation
+        // that dives the vehicle from the surface is then not the one the physics had.
+        .args(["--rate", "SERVO_OUTPUT_RAW=50"])
         .arg("--out")
         .arg(&out)
         .arg("--script")
@@ -208,4 +234,105 @@ fn ardusub_sitl_flies_the_identification_plan_and_the_fit_recovers_the_physics()
         "off by 3 % or more, or outside the interval: {bad:?}; warnings {:?}",
         r.warnings
     );
+}
+
+/// What ArduSub does to the VBS outputs, read from the physics' record of them
+/// (`--outputs-csv`): at boot no pulse (SITL's 1000 µs, then 0) on 9-12, never a trim, until a
+/// DO_SET_SERVO names an output, disarmed all along; a DO_SET_SERVO obeyed disarmed;
+/// and when the ground station goes silent its GCS failsafe (`FS_GCS_ENABLE 1`, 3 s) leaves the
+/// pump running: ArduSub only warns while disarmed, and armed its failsafe changes modes, never
+/// an output DO_SET_SERVO set (ArduSub/failsafe.cpp). The fix is on the vehicle
+/// (bridge/README.md).
+#[test]
+fn ardusub_at_boot_and_on_a_gcs_failsafe_leaves_the_pump_running() {
+    let Some(ardusub) = ardusub() else {
+        return;
+    };
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("ardusub_failsafe");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("outputs.csv");
+    let csv_arg = csv.to_string_lossy().into_owned();
+    let work = dir.join("sitl");
+    let (script, pty) = start_sitl(&ardusub, 4, "1", &work, &["--outputs-csv", &csv_arg]);
+    let plan = dir.join("pump.toml");
+    std::fs::write(
+        &plan,
+        "[[command]]\nt_s = 1.0\noutput = \"pump\"\nvalue = 1.0\n",
+    )
+    .unwrap();
+    let o = Command::new(bridge())
+        .args(["record", "--quiet", "--port", &pty, "--duration", "3"])
+        .arg("--out")
+        .arg(dir.join("pump.mcap"))
+        .arg("--script")
+        .arg(&plan)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // The ground station gone: 20 s of host time without a heartbeat (on a loaded machine
+    // SITL's clock runs slower than the host's: what counts is the vehicle time below).
+    std::thread::sleep(std::time::Duration::from_secs(20));
+    drop(script);
+    let log = std::fs::read_to_string(work.join("sitl-physics.log")).unwrap();
+    let end_s: f64 = log
+        .lines()
+        .find_map(|l| {
+            l.split("stopped at t = ")
+                .nth(1)?
+                .split(' ')
+                .next()?
+                .parse()
+                .ok()
+        })
+        .unwrap_or_else(|| panic!("no stop line in {log}"));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    // Columns: t_s, frame_count, servo1..16: servo n at column n + 1.
+    let vbs = |r: &Vec<f64>| [r[10], r[11], r[12], r[13]];
+    // Before the firmware runs SITL sends 1000 µs, then no pulse (0): ArduSub never drives an
+    // output of function 0 until a DO_SET_SERVO names it (no trim at boot). Both are below
+    // 1100 µs: off in the physics (and on a real ESC: no pulse, no run).
+    let on_at = rows
+        .iter()
+        .position(|r| r[10] == 1900.0)
+        .expect("the pump commanded on");
+    for r in &rows[..on_at] {
+        assert!(
+            vbs(r).iter().all(|p| *p == 0.0 || *p == 1000.0),
+            "at boot, before the command: {r:?}"
+        );
+    }
+    assert!(
+        rows[..on_at].iter().any(|r| vbs(r) == [0.0; 4]),
+        "no pulse at boot"
+    );
+    let trim = &rows[on_at];
+    assert_eq!(
+        &vbs(trim)[1..],
+        &[0.0; 3],
+        "outputs never commanded stay without a pulse"
+    );
+    let on = rows
+        .iter()
+        .find(|r| r[10] == 1900.0)
+        .expect("the pump commanded on");
+    let last = rows.last().unwrap();
+    assert_eq!(last[10], 1900.0, "the pump stopped: {last:?}");
+    let held = end_s - on[0];
+    eprintln!(
+        "ArduSub SITL: outputs 9-12 without a pulse until the pump's DO_SET_SERVO at {:.2} s (disarmed), the others still without one; the pump still on at the end, {held:.1} s of vehicle time later (the GCS silent from about 2 s after it)",
+        on[0]
+    );
+    // The recorder's last heartbeat about 2 s after the pump went on; the failsafe's 3 s later.
+    assert!(held > 8.0, "held {held} s of vehicle time only");
 }
