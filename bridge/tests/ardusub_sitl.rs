@@ -15,28 +15,13 @@
 
 mod common;
 
-use common::{bridge, repo};
+use common::{bridge, repo, truth_sets};
 use mavlink::dialects::ardupilotmega::{MavMessage, MavModeFlag};
 use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Stdio};
 use vbs_bridge::frame::{FrameParser, Item};
 use vbs_fit::{FitOptions, default_free, extract, fit};
 use vbs_model::params::Params;
-
-fn truth_sets() -> Vec<(String, f64)> {
-    include_str!(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../data/virtual_pool_vehicle.sets"
-    ))
-    .lines()
-    .map(str::trim)
-    .filter(|l| !l.is_empty() && !l.starts_with('#'))
-    .map(|l| {
-        let (k, v) = l.split_once('=').unwrap();
-        (k.trim().to_string(), v.trim().parse().unwrap())
-    })
-    .collect()
-}
 
 /// The script's process group, stopped as Ctrl-C would (SIGTERM to the script, which stops
 /// what it started).

@@ -11,28 +11,11 @@
 
 mod common;
 
-use common::{bridge, repo};
+use common::{bridge, repo, truth_sets};
 use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Stdio};
 use vbs_fit::{FitOptions, default_free, extract, fit};
 use vbs_model::params::Params;
-
-/// The "pool vehicle" the virtual prototype runs: data/virtual_pool_vehicle.sets, the demo
-/// platform's keys and the values that replace the file's (5 to 20 % off).
-fn truth_sets() -> Vec<(String, f64)> {
-    include_str!(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../data/virtual_pool_vehicle.sets"
-    ))
-    .lines()
-    .map(str::trim)
-    .filter(|l| !l.is_empty() && !l.starts_with('#'))
-    .map(|l| {
-        let (k, v) = l.split_once('=').unwrap();
-        (k.trim().to_string(), v.trim().parse().unwrap())
-    })
-    .collect()
-}
 
 /// The virtual prototype and the recorder run this many times faster than real time.
 const SPEED: &str = "10";

@@ -251,3 +251,21 @@ pub fn meta() -> FileMetadata {
         ..FileMetadata::default()
     }
 }
+
+/// The "pool vehicle" the virtual prototype and the SITL physics run in the identification
+/// tests: data/virtual_pool_vehicle.sets, the demo platform's keys and the values that
+/// replace the file's (5 to 20 % off).
+pub fn truth_sets() -> Vec<(String, f64)> {
+    include_str!(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../data/virtual_pool_vehicle.sets"
+    ))
+    .lines()
+    .map(str::trim)
+    .filter(|l| !l.is_empty() && !l.starts_with('#'))
+    .map(|l| {
+        let (k, v) = l.split_once('=').unwrap();
+        (k.trim().to_string(), v.trim().parse().unwrap())
+    })
+    .collect()
+}
