@@ -16,8 +16,8 @@ struct Tally {
 }
 
 impl Tally {
-    fn add(&mut self, msg: Telemetry, pump: bool) {
-        if let Some(k) = Telemetry::ALL.iter().position(|m| *m == msg) {
+    fn add(&mut self, msg: Option<Telemetry>, pump: bool) {
+        if let Some(k) = msg.and_then(|msg| Telemetry::ALL.iter().position(|m| *m == msg)) {
             self.counts[k] += 1;
         }
         if pump {
@@ -55,6 +55,16 @@ impl RateMeter {
 
     /// A message received at vehicle time `v` (`pump`: it gave `/vbs/pump` a record).
     pub fn on_message(&mut self, v: f64, msg: Telemetry, pump: bool) {
+        self.count(v, Some(msg), pump);
+    }
+
+    /// A pump record from a message that is no telemetry asked for (NAMED_VALUE_FLOAT
+    /// `PUMP_I`) at vehicle time `v`.
+    pub fn on_pump(&mut self, v: f64) {
+        self.count(v, None, true);
+    }
+
+    fn count(&mut self, v: f64, msg: Option<Telemetry>, pump: bool) {
         let Some(from) = self.from else {
             return;
         };
@@ -65,22 +75,6 @@ impl RateMeter {
         self.total.add(msg, pump);
         if v < from + WINDOW_S {
             self.window.add(msg, pump);
-        }
-    }
-
-    /// A pump record from a message that is no telemetry asked for (NAMED_VALUE_FLOAT
-    /// `PUMP_I`) at vehicle time `v`.
-    pub fn on_pump(&mut self, v: f64) {
-        let Some(from) = self.from else {
-            return;
-        };
-        if v < from {
-            return;
-        }
-        self.last = self.last.max(v);
-        self.total.pump += 1;
-        if v < from + WINDOW_S {
-            self.window.pump += 1;
         }
     }
 
@@ -153,5 +147,29 @@ mod tests {
         // [1, 5): 80 messages in 4 s.
         assert_eq!(w.rates[1], (Telemetry::ScaledPressure2, 20.0));
         assert_eq!(w.pump_hz, 20.0);
+    }
+
+    #[test]
+    fn pump_records_of_no_stream_asked_for_count_as_the_pumps_only() {
+        // NAMED_VALUE_FLOAT PUMP_I at 10 Hz beside 20 Hz of attitude (the SITL physics'
+        // component): the pump's rate 10 Hz, no message's rate changed.
+        let mut m = RateMeter::default();
+        m.on_pump(0.5);
+        m.settled(0.0);
+        for k in 0..200 {
+            let v = 0.05 * f64::from(k);
+            m.on_message(v, Telemetry::Attitude, false);
+            if k % 2 == 0 {
+                m.on_pump(v);
+            }
+        }
+        let w = m.window_over(5.0).unwrap();
+        assert_eq!(w.pump_hz, 10.0);
+        assert_eq!(w.rates[0], (Telemetry::Attitude, 20.0));
+        assert!(
+            w.rates[1..].iter().all(|(_, hz)| *hz == 0.0),
+            "{:?}",
+            w.rates
+        );
     }
 }
