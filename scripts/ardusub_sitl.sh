@@ -17,7 +17,9 @@
 # Environment: VBS_BRIDGE (default target/release/vbs-bridge, built if missing),
 # SITL_INSTANCE (default 0: ports 5760/5762/9002), SITL_SPEEDUP (default 1; record with
 # --speed the same), SITL_HOME (default -35.363261,149.165230,0,0), SITL_WORK (default a new
-# temporary folder: ArduSub's eeprom, logs and the processes' output, kept at the end).
+# temporary folder: ArduSub's eeprom, logs and the processes' output, kept at the end),
+# VBS_LUA_FAILSAFE=1 (install data/vbs_gcs_failsafe.lua, the VBS's GCS failsafe, with
+# SCR_ENABLE 1; default 0: ArduSub's own failsafe only, which leaves the pump running).
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 ROOT="$(cd "$HERE/.." && pwd)"
@@ -43,6 +45,13 @@ for p in $P0 $P1; do
 done
 WORK="${SITL_WORK:-$(mktemp -d -t vbs-ardusub-XXXXXX)}"
 mkdir -p "$WORK"
+DEFAULTS="$STOCK,$ROOT/data/ardusub_vbs.parm,$ROOT/data/ardusub_sitl.parm"
+if [ "${VBS_LUA_FAILSAFE:-0}" = 1 ]; then
+  mkdir -p "$WORK/scripts"
+  cp "$ROOT/data/vbs_gcs_failsafe.lua" "$WORK/scripts/"
+  printf 'SCR_ENABLE 1\n' >"$WORK/lua.parm"
+  DEFAULTS="$DEFAULTS,$WORK/lua.parm"
+fi
 PIDS=()
 stop() {
   trap - INT TERM EXIT
@@ -66,7 +75,7 @@ sleep 0.3
 kill -0 "${PIDS[0]}" 2>/dev/null || { echo "ardusub_sitl.sh: sitl-physics did not start (see above)" >&2; exit 2; }
 (cd "$WORK" && exec "$ARDUSUB" --model JSON:127.0.0.1 --speedup "$SPEEDUP" --home "$HOME_AT" \
   -I "$I" --serial0 tcp:0:wait --serial1 tcp:2 \
-  --defaults "$STOCK,$ROOT/data/ardusub_vbs.parm,$ROOT/data/ardusub_sitl.parm" \
+  --defaults "$DEFAULTS" \
   >"$WORK/ardusub.log" 2>&1) &
 PIDS+=($!)
 # socat connects once ArduSub listens (it waits for this connection before it runs).

@@ -59,6 +59,7 @@ fn start_sitl(
     speed: &str,
     work: &std::path::Path,
     extra: &[&str],
+    env: &[(&str, &str)],
 ) -> (Script, String) {
     let sets: Vec<String> = truth_sets()
         .iter()
@@ -71,6 +72,7 @@ fn start_sitl(
             .env("SITL_INSTANCE", instance.to_string())
             .env("SITL_SPEEDUP", speed)
             .env("SITL_WORK", work)
+            .envs(env.iter().copied())
             // Floating at the params' initial fill, as the plan starts (sitl-physics' default).
             .args(["--seed", "1"])
             .args(extra)
@@ -98,7 +100,7 @@ fn ardusub_sitl_flies_the_identification_plan_and_the_fit_recovers_the_physics()
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("ardusub_sitl");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    let (script, pty) = start_sitl(&ardusub, 3, &speed, &dir.join("sitl"), &["--quiet"]);
+    let (script, pty) = start_sitl(&ardusub, 3, &speed, &dir.join("sitl"), &["--quiet"], &[]);
     let out = dir.join("identification.mcap");
     let clock = std::time::Instant::now();
     let o = Command::new(bridge())
@@ -221,25 +223,29 @@ fn ardusub_sitl_flies_the_identification_plan_and_the_fit_recovers_the_physics()
     );
 }
 
-/// What ArduSub does to the VBS outputs, read from the physics' record of them
-/// (`--outputs-csv`): at boot no pulse (SITL's 1000 µs, then 0) on 9-12, never a trim, until a
-/// DO_SET_SERVO names an output, disarmed all along; a DO_SET_SERVO obeyed disarmed;
-/// and when the ground station goes silent its GCS failsafe (`FS_GCS_ENABLE 1`, 3 s) leaves the
-/// pump running: ArduSub only warns while disarmed, and armed its failsafe changes modes, never
-/// an output DO_SET_SERVO set (ArduSub/failsafe.cpp). The fix is on the vehicle
-/// (bridge/README.md).
-#[test]
-fn ardusub_at_boot_and_on_a_gcs_failsafe_leaves_the_pump_running() {
-    let Some(ardusub) = ardusub() else {
-        return;
-    };
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("ardusub_failsafe");
+/// The pump switched on by a recording of 3 s, then the ground station silent for 20 s of
+/// host time, on SITL instance `instance` (`lua`: with data/vbs_gcs_failsafe.lua): the
+/// outputs' rows (`t_s, frame_count, servo1..16`) and the physics' time at the end.
+fn pump_left_on(ardusub: &str, instance: u32, name: &str, lua: bool) -> (Vec<Vec<f64>>, f64) {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let csv = dir.join("outputs.csv");
     let csv_arg = csv.to_string_lossy().into_owned();
     let work = dir.join("sitl");
-    let (script, pty) = start_sitl(&ardusub, 4, "1", &work, &["--outputs-csv", &csv_arg]);
+    let env: &[(&str, &str)] = if lua {
+        &[("VBS_LUA_FAILSAFE", "1")]
+    } else {
+        &[]
+    };
+    let (script, pty) = start_sitl(
+        ardusub,
+        instance,
+        "1",
+        &work,
+        &["--outputs-csv", &csv_arg],
+        env,
+    );
     let plan = dir.join("pump.toml");
     std::fs::write(
         &plan,
@@ -277,13 +283,32 @@ fn ardusub_at_boot_and_on_a_gcs_failsafe_leaves_the_pump_running() {
         })
         .unwrap_or_else(|| panic!("no stop line in {log}"));
     let text = std::fs::read_to_string(&csv).unwrap();
-    let rows: Vec<Vec<f64>> = text
+    let rows = text
         .lines()
         .skip(1)
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
         .collect();
-    // Columns: t_s, frame_count, servo1..16: servo n at column n + 1.
-    let vbs = |r: &Vec<f64>| [r[10], r[11], r[12], r[13]];
+    (rows, end_s)
+}
+
+/// Servos 9-12 of an outputs row (servo n at column n + 1).
+fn vbs(r: &[f64]) -> [f64; 4] {
+    [r[10], r[11], r[12], r[13]]
+}
+
+/// What ArduSub does to the VBS outputs, read from the physics' record of them
+/// (`--outputs-csv`): at boot no pulse (SITL's 1000 µs, then 0) on 9-12, never a trim, until a
+/// DO_SET_SERVO names an output, disarmed all along; a DO_SET_SERVO obeyed disarmed;
+/// and when the ground station goes silent its GCS failsafe (`FS_GCS_ENABLE 1`, 3 s) leaves the
+/// pump running: ArduSub only warns while disarmed, and armed its failsafe changes modes, never
+/// an output DO_SET_SERVO set (ArduSub/failsafe.cpp). The fix is on the vehicle
+/// (bridge/README.md).
+#[test]
+fn ardusub_at_boot_and_on_a_gcs_failsafe_leaves_the_pump_running() {
+    let Some(ardusub) = ardusub() else {
+        return;
+    };
+    let (rows, end_s) = pump_left_on(&ardusub, 4, "ardusub_failsafe", false);
     // Before the firmware runs SITL sends 1000 µs, then no pulse (0): ArduSub never drives an
     // output of function 0 until a DO_SET_SERVO names it (no trim at boot). Both are below
     // 1100 µs: off in the physics (and on a real ESC: no pulse, no run).
@@ -315,9 +340,42 @@ fn ardusub_at_boot_and_on_a_gcs_failsafe_leaves_the_pump_running() {
     assert_eq!(last[10], 1900.0, "the pump stopped: {last:?}");
     let held = end_s - on[0];
     eprintln!(
-        "ArduSub SITL: outputs 9-12 without a pulse until the pump's DO_SET_SERVO at {:.2} s (disarmed), the others still without one; the pump still on at the end, {held:.1} s of vehicle time later (the GCS silent from about 2 s after it)",
+        "ArduSub SITL: outputs 9-12 without a pulse until the pump's DO_SET_SERVO at {:.2} s (disarmed), the others still without one; the pump still on at the end, {held:.1} s of vehicle time later (the GCS silent from the recording's end soon after it)",
         on[0]
     );
-    // The recorder's last heartbeat about 2 s after the pump went on; the failsafe's 3 s later.
+    // The recording ends at most 3 s after the pump went on; the failsafe's 3 s later.
     assert!(held > 8.0, "held {held} s of vehicle time only");
+}
+
+/// The fix on the vehicle (data/vbs_gcs_failsafe.lua, installed by the script with
+/// `VBS_LUA_FAILSAFE=1`): the pump goes off and the vents stay closed once the ground station
+/// has been silent for FS_GCS_TIMEOUT (3 s), and nothing drives them again.
+#[test]
+fn ardusub_with_the_vbs_lua_failsafe_stops_the_pump_when_the_gcs_goes_silent() {
+    let Some(ardusub) = ardusub() else {
+        return;
+    };
+    let (rows, end_s) = pump_left_on(&ardusub, 5, "ardusub_lua_failsafe", true);
+    let on_at = rows
+        .iter()
+        .position(|r| r[10] == 1900.0)
+        .expect("the pump commanded on");
+    let off_at = rows[on_at..]
+        .iter()
+        .position(|r| vbs(r) == [1100.0; 4])
+        .map(|k| k + on_at)
+        .unwrap_or_else(|| panic!("the pump never went off: last {:?}", rows.last()));
+    let on_for = rows[off_at][0] - rows[on_at][0];
+    eprintln!(
+        "ArduSub SITL with data/vbs_gcs_failsafe.lua: pump on at {:.2} s, off with 9-12 at 1100 us at {:.2} s ({on_for:.2} s later: the recording ended soon after the command, then FS_GCS_TIMEOUT 3 s), still off at the end ({end_s:.1} s)",
+        rows[on_at][0], rows[off_at][0]
+    );
+    // Not before the timeout after the last heartbeat (1 Hz: at most 1 s before the command),
+    // nor much after the recording's end (3 s of recording) and the timeout.
+    assert!((2.0..7.0).contains(&on_for), "the pump ran {on_for} s");
+    assert!(
+        rows[off_at..].iter().all(|r| vbs(r) == [1100.0; 4]),
+        "driven again after the failsafe"
+    );
+    assert!(end_s - rows[off_at][0] > 5.0, "not watched long enough");
 }
