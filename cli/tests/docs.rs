@@ -114,7 +114,7 @@ fn every_topic_and_field_of_the_log_is_in_the_interfaces() {
 #[test]
 fn every_fmu_variable_is_in_the_interfaces() {
     let doc = read("docs/interfaces.md");
-    for model in ["VbsActuator", "VbsHull", "VbsVehicle"] {
+    for model in ["VbsActuator", "VbsHull", "VbsVehicle", "VbsController"] {
         assert!(doc.contains(model), "lacks {model}");
         let xml = read(&format!("modelDescription/{model}.xml"));
         let names: BTreeSet<&str> = xml
