@@ -137,105 +137,11 @@ impl HoldScenario {
         let scenario = Scenario::from_table(name, &table, params, true)?;
         let duration = scenario.plan.duration;
         let max_depth = params.actuator.depth_limit.unwrap_or(MAX_SETPOINT_DEPTH_M);
-        let mut setpoints = Vec::new();
-        let mut last = f64::NEG_INFINITY;
-        for (i, t) in tables(
-            name,
-            "setpoints",
-            &sp_value,
-            &["t_s", "depth_m", "pitch_deg"],
-        )?
-        .into_iter()
-        .enumerate()
-        {
-            let k = format!("setpoints[{}]", i + 1);
-            let ts = number(name, &format!("{k}.t_s"), t.get("t_s"))?;
-            if ts < 0.0 || ts >= duration {
-                return Err(err(
-                    name,
-                    &format!("{k}.t_s"),
-                    format!("{ts} s (allowed: 0 <= t_s < duration = {duration})"),
-                ));
-            }
-            if i == 0 && ts != 0.0 {
-                return Err(err(
-                    name,
-                    &format!("{k}.t_s"),
-                    format!("{ts} s: the first setpoint must be at t_s = 0"),
-                ));
-            }
-            if ts <= last {
-                return Err(err(
-                    name,
-                    &format!("{k}.t_s"),
-                    format!("{ts} s is not after the previous setpoint ({last} s)"),
-                ));
-            }
-            last = ts;
-            let depth = number(name, &format!("{k}.depth_m"), t.get("depth_m"))?;
-            if !(0.0..=max_depth).contains(&depth) {
-                return Err(err(
-                    name,
-                    &format!("{k}.depth_m"),
-                    format!(
-                        "{depth} m (allowed: 0 <= depth_m <= {max_depth}: the design depth limit, else the pool's {MAX_SETPOINT_DEPTH_M} m)"
-                    ),
-                ));
-            }
-            let pitch = match t.get("pitch_deg") {
-                None => 0.0,
-                v => number(name, &format!("{k}.pitch_deg"), v)?,
-            };
-            if pitch.abs() > MAX_SETPOINT_PITCH_DEG {
-                return Err(err(
-                    name,
-                    &format!("{k}.pitch_deg"),
-                    format!(
-                        "{pitch} deg (allowed: -{MAX_SETPOINT_PITCH_DEG} <= pitch_deg <= {MAX_SETPOINT_PITCH_DEG})"
-                    ),
-                ));
-            }
-            setpoints.push(TimedSetpoint {
-                t_s: ts,
-                setpoint: Setpoint {
-                    depth_m: depth,
-                    pitch_rad: pitch.to_radians(),
-                },
-            });
-        }
-        if setpoints.is_empty() {
-            return Err(err(
-                name,
-                "setpoints",
-                "empty: give at least one setpoint at t_s = 0",
-            ));
-        }
-        let mut disturbances = Vec::new();
-        if let Some(v) = dist_value {
-            let mut last = f64::NEG_INFINITY;
-            for (i, t) in tables(name, "disturbances", &v, &["t_s", "buoyancy_n"])?
-                .into_iter()
-                .enumerate()
-            {
-                let k = format!("disturbances[{}]", i + 1);
-                let ts = number(name, &format!("{k}.t_s"), t.get("t_s"))?;
-                if ts < 0.0 || ts > duration || ts < last {
-                    return Err(err(
-                        name,
-                        &format!("{k}.t_s"),
-                        format!(
-                            "{ts} s (allowed: 0 <= t_s <= duration = {duration}, in time order)"
-                        ),
-                    ));
-                }
-                last = ts;
-                let b = number(name, &format!("{k}.buoyancy_n"), t.get("buoyancy_n"))?;
-                disturbances.push(Disturbance {
-                    t_s: ts,
-                    buoyancy_n: b,
-                });
-            }
-        }
+        let setpoints = read_setpoints(name, &sp_value, duration, max_depth)?;
+        let disturbances = match dist_value {
+            Some(v) => read_disturbances(name, &v, duration)?,
+            None => Vec::new(),
+        };
         let plan = HoldPlan {
             start: scenario.plan.start,
             setpoints,
@@ -244,6 +150,108 @@ impl HoldScenario {
         };
         Ok(Self { scenario, plan })
     }
+}
+
+/// `setpoints = [{ t_s, depth_m, pitch_deg }, ...]`: the first at 0, in time order, before
+/// the end, each depth within `0..=max_depth` and pitch within ±[`MAX_SETPOINT_PITCH_DEG`].
+fn read_setpoints(
+    name: &str,
+    value: &toml::Value,
+    duration: f64,
+    max_depth: f64,
+) -> Result<Vec<TimedSetpoint>, ScenarioError> {
+    let mut setpoints = Vec::new();
+    let mut last = f64::NEG_INFINITY;
+    let entries = tables(name, "setpoints", value, &["t_s", "depth_m", "pitch_deg"])?;
+    for (i, t) in entries.into_iter().enumerate() {
+        let k = format!("setpoints[{}]", i + 1);
+        let ts = number(name, &format!("{k}.t_s"), t.get("t_s"))?;
+        let refuse = |field: &str, why: String| Err(err(name, &format!("{k}.{field}"), why));
+        if ts < 0.0 || ts >= duration {
+            return refuse(
+                "t_s",
+                format!("{ts} s (allowed: 0 <= t_s < duration = {duration})"),
+            );
+        }
+        if i == 0 && ts != 0.0 {
+            return refuse(
+                "t_s",
+                format!("{ts} s: the first setpoint must be at t_s = 0"),
+            );
+        }
+        if ts <= last {
+            return refuse(
+                "t_s",
+                format!("{ts} s is not after the previous setpoint ({last} s)"),
+            );
+        }
+        last = ts;
+        let depth = number(name, &format!("{k}.depth_m"), t.get("depth_m"))?;
+        if !(0.0..=max_depth).contains(&depth) {
+            return refuse(
+                "depth_m",
+                format!(
+                    "{depth} m (allowed: 0 <= depth_m <= {max_depth}: the design depth limit, else the pool's {MAX_SETPOINT_DEPTH_M} m)"
+                ),
+            );
+        }
+        let pitch = match t.get("pitch_deg") {
+            None => 0.0,
+            v => number(name, &format!("{k}.pitch_deg"), v)?,
+        };
+        if pitch.abs() > MAX_SETPOINT_PITCH_DEG {
+            return refuse(
+                "pitch_deg",
+                format!(
+                    "{pitch} deg (allowed: -{MAX_SETPOINT_PITCH_DEG} <= pitch_deg <= {MAX_SETPOINT_PITCH_DEG})"
+                ),
+            );
+        }
+        setpoints.push(TimedSetpoint {
+            t_s: ts,
+            setpoint: Setpoint {
+                depth_m: depth,
+                pitch_rad: pitch.to_radians(),
+            },
+        });
+    }
+    if setpoints.is_empty() {
+        return Err(err(
+            name,
+            "setpoints",
+            "empty: give at least one setpoint at t_s = 0",
+        ));
+    }
+    Ok(setpoints)
+}
+
+/// `disturbances = [{ t_s, buoyancy_n }, ...]`: in time order, within the run.
+fn read_disturbances(
+    name: &str,
+    value: &toml::Value,
+    duration: f64,
+) -> Result<Vec<Disturbance>, ScenarioError> {
+    let mut disturbances = Vec::new();
+    let mut last = f64::NEG_INFINITY;
+    let entries = tables(name, "disturbances", value, &["t_s", "buoyancy_n"])?;
+    for (i, t) in entries.into_iter().enumerate() {
+        let k = format!("disturbances[{}]", i + 1);
+        let ts = number(name, &format!("{k}.t_s"), t.get("t_s"))?;
+        if ts < 0.0 || ts > duration || ts < last {
+            return Err(err(
+                name,
+                &format!("{k}.t_s"),
+                format!("{ts} s (allowed: 0 <= t_s <= duration = {duration}, in time order)"),
+            ));
+        }
+        last = ts;
+        let b = number(name, &format!("{k}.buoyancy_n"), t.get("buoyancy_n"))?;
+        disturbances.push(Disturbance {
+            t_s: ts,
+            buoyancy_n: b,
+        });
+    }
+    Ok(disturbances)
 }
 
 /// The figures of one setpoint segment.
