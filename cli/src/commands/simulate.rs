@@ -321,15 +321,25 @@ fn load_scenario(
         ))
     })?;
     let mut sel = args.p.clone();
+    let mut from_scenario = None;
     if let Some(file) = Scenario::params_key(&text) {
         if sel.params.is_some() {
             eprintln!("vbs: warning: --params overrides the scenario's params = \"{file}\"");
         } else {
             let base = path.parent().unwrap_or(Path::new("."));
-            sel.params = Some(base.join(file));
+            sel.params = Some(base.join(&file));
+            from_scenario = Some(file);
         }
     }
-    let params = load_params(&sel)?;
+    // The scenario's own `params = "FILE"` (relative to the scenario file) named as such.
+    let params = load_params(&sel).map_err(|e| match (&from_scenario, e) {
+        (Some(file), CliError::BadInput(m)) => CliError::BadInput(format!(
+            "--scenario {}: its params = \"{file}\" (relative to the scenario file): {}",
+            path.display(),
+            m.strip_prefix("--params ").unwrap_or(&m)
+        )),
+        (_, e) => e,
+    })?;
     let name = path.display().to_string();
     if vbs_control::hold::is_hold(&text) {
         let hs = vbs_control::hold::HoldScenario::parse(&text, &name, &params)
