@@ -127,6 +127,79 @@ struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
+    /// `initial_depth`: `"float"` (and then 0) or a depth by the rule of
+    /// [`check_initial_depth`]; absent, at the surface (0). Whether it floats, and the depth.
+    fn initial_depth(&self, v: Option<&toml::Value>) -> Result<(bool, f64), ScenarioError> {
+        match v {
+            Some(toml::Value::String(s)) if s == "float" => Ok((true, 0.0)),
+            Some(toml::Value::String(s)) => Err(self.err(
+                "initial_depth",
+                format!("\"{s}\": must be a depth in m or \"float\" (at rest at the floating equilibrium of the initial fills)"),
+            )),
+            Some(v) => {
+                let z = self.number("initial_depth", v)?;
+                check_initial_depth(self.params, z).map_err(|m| self.err("initial_depth", m))?;
+                Ok((false, z))
+            }
+            None => Ok((false, 0.0)),
+        }
+    }
+
+    /// The `[[step]]` tables: in time order within the run, each naming what changes; a step
+    /// at 0 changes the `initial` inputs, the others are the plan's changes.
+    fn steps(
+        &self,
+        v: &toml::Value,
+        duration: f64,
+        initial: &mut Inputs,
+    ) -> Result<Vec<Change>, ScenarioError> {
+        let steps = v
+            .as_array()
+            .ok_or_else(|| self.err("step", "must be an array of [[step]] tables"))?;
+        let mut changes = Vec::new();
+        let mut current = *initial;
+        let mut last_t = f64::NEG_INFINITY;
+        for (i, s) in steps.iter().enumerate() {
+            let key = format!("step[{}]", i + 1);
+            let st = self.table(&key, s, &["t_s", "fore", "aft", "pump"])?;
+            self.check_keys(&key, st, &["t_s", "fore", "aft", "pump"])?;
+            let ts = match st.get("t_s") {
+                Some(v) => self.number(&format!("{key}.t_s"), v)?,
+                None => {
+                    return Err(
+                        self.err(&format!("{key}.t_s"), "missing: when the step applies [s]")
+                    );
+                }
+            };
+            if ts < 0.0 || ts > duration {
+                return Err(self.err(
+                    &format!("{key}.t_s"),
+                    format!(
+                        "{ts} s is outside the run (allowed: 0 <= t_s <= duration = {duration})"
+                    ),
+                ));
+            }
+            if ts <= last_t {
+                return Err(self.err(&format!("{key}.t_s"), format!("{ts} s is not after the previous step ({last_t} s): steps must be in time order")));
+            }
+            last_t = ts;
+            for side in ["fore", "aft", "pump"] {
+                if let Some(v) = st.get(side) {
+                    self.apply(&format!("{key}.{side}"), side, v, &mut current)?;
+                }
+            }
+            if ts == 0.0 {
+                *initial = current;
+            } else {
+                changes.push(Change {
+                    t: ts,
+                    inputs: current,
+                });
+            }
+        }
+        Ok(changes)
+    }
+
     fn err(&self, key: &str, message: impl Into<String>) -> ScenarioError {
         ScenarioError {
             scenario: self.scenario.to_string(),
@@ -382,23 +455,7 @@ impl Scenario {
         };
         let allowed: &[&str] = if file { &FILE_KEYS } else { &SCENARIO_KEYS };
         cx.check_keys("", t, allowed)?;
-        let floating =
-            matches!(t.get("initial_depth"), Some(toml::Value::String(s)) if s == "float");
-        let initial_depth = match t.get("initial_depth") {
-            Some(toml::Value::String(s)) if s == "float" => 0.0,
-            Some(toml::Value::String(s)) => {
-                return Err(cx.err(
-                    "initial_depth",
-                    format!("\"{s}\": must be a depth in m or \"float\" (at rest at the floating equilibrium of the initial fills)"),
-                ));
-            }
-            Some(v) => {
-                let z = cx.number("initial_depth", v)?;
-                check_initial_depth(params, z).map_err(|m| cx.err("initial_depth", m))?;
-                z
-            }
-            None => 0.0,
-        };
+        let (floating, initial_depth) = cx.initial_depth(t.get("initial_depth"))?;
         let duration = match t.get("duration") {
             Some(v) => cx.number("duration", v)?,
             None => return Err(cx.err("duration", "missing: how long to simulate [s]")),
@@ -427,52 +484,10 @@ impl Scenario {
                 cx.apply(side, side, v, &mut initial)?;
             }
         }
-        let mut changes: Vec<Change> = Vec::new();
-        if let Some(v) = t.get("step") {
-            let steps = v
-                .as_array()
-                .ok_or_else(|| cx.err("step", "must be an array of [[step]] tables"))?;
-            let mut current = initial;
-            let mut last_t = f64::NEG_INFINITY;
-            for (i, s) in steps.iter().enumerate() {
-                let key = format!("step[{}]", i + 1);
-                let st = cx.table(&key, s, &["t_s", "fore", "aft", "pump"])?;
-                cx.check_keys(&key, st, &["t_s", "fore", "aft", "pump"])?;
-                let ts = match st.get("t_s") {
-                    Some(v) => cx.number(&format!("{key}.t_s"), v)?,
-                    None => {
-                        return Err(
-                            cx.err(&format!("{key}.t_s"), "missing: when the step applies [s]")
-                        );
-                    }
-                };
-                if ts < 0.0 || ts > duration {
-                    return Err(cx.err(
-                        &format!("{key}.t_s"),
-                        format!(
-                            "{ts} s is outside the run (allowed: 0 <= t_s <= duration = {duration})"
-                        ),
-                    ));
-                }
-                if ts <= last_t {
-                    return Err(cx.err(&format!("{key}.t_s"), format!("{ts} s is not after the previous step ({last_t} s): steps must be in time order")));
-                }
-                last_t = ts;
-                for side in ["fore", "aft", "pump"] {
-                    if let Some(v) = st.get(side) {
-                        cx.apply(&format!("{key}.{side}"), side, v, &mut current)?;
-                    }
-                }
-                if ts == 0.0 {
-                    initial = current;
-                } else {
-                    changes.push(Change {
-                        t: ts,
-                        inputs: current,
-                    });
-                }
-            }
-        }
+        let changes = match t.get("step") {
+            Some(v) => cx.steps(v, duration, &mut initial)?,
+            None => Vec::new(),
+        };
         let params_file = t.get("params").map(|v| {
             v.as_str()
                 .map(str::to_string)
