@@ -212,6 +212,11 @@ pub struct ParamsArgs {
     /// Print as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Print a complete parameter file instead: every key with its value, unit, provenance,
+    /// allowed range and what it is, the components and the scenarios; loadable as it is
+    /// (`--params FILE`), the template to edit for a new vehicle.
+    #[arg(long, conflicts_with = "json")]
+    pub toml: bool,
     #[command(flatten)]
     pub p: ParamsSel,
 }

@@ -18,8 +18,20 @@ pub fn line(args: std::fmt::Arguments<'_>) -> Result<(), CliError> {
     let mut out = std::io::stdout().lock();
     out.write_fmt(args)
         .and_then(|()| out.write_all(b"\n"))
-        .map_err(|e| match e.kind() {
-            std::io::ErrorKind::BrokenPipe => CliError::Closed,
-            _ => CliError::Failed(format!("cannot write the result to stdout: {e}")),
-        })
+        .map_err(write_error)
+}
+
+/// Write text as it is (its own newlines) to stdout.
+pub fn text(s: &str) -> Result<(), CliError> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(s.as_bytes())
+        .and_then(|()| out.flush())
+        .map_err(write_error)
+}
+
+fn write_error(e: std::io::Error) -> CliError {
+    match e.kind() {
+        std::io::ErrorKind::BrokenPipe => CliError::Closed,
+        _ => CliError::Failed(format!("cannot write the result to stdout: {e}")),
+    }
 }

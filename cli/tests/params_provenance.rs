@@ -65,3 +65,64 @@ fn a_set_component_value_says_so_and_its_line_keeps_the_files() {
     // data/notional_vehicle.toml: the keel is Table 3's lost sixth point mass, assumed.
     assert!(prov("vehicle.keel.x").starts_with("assumed: Table 3's sixth point mass is lost"));
 }
+
+/// `vbs params --toml` is a parameter file: written for both shipped files and a `--set`
+/// changed set, loaded back with `--params`, it gives the same parameters (every value, unit
+/// and provenance of `vbs params --json`, the numbers bit for bit), the topology's provenance
+/// aside (a plain string: the file keeps it in a comment).
+#[test]
+fn the_toml_template_loads_back_to_the_same_parameters() {
+    let dir = std::env::temp_dir().join(format!("vbs-params-toml-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let sets: [&[&str]; 3] = [
+        &[],
+        &["--params", DEMO],
+        &[
+            "--set",
+            "actuator.nozzle_efficiency=0.1234567890123",
+            "--set",
+            "vehicle.keel.mass=0.0203",
+            "--set",
+            "actuator.pump_displacement=7.000000000000001e-8",
+        ],
+    ];
+    for (i, sel) in sets.iter().enumerate() {
+        let mut a = vec!["params", "--toml"];
+        a.extend_from_slice(sel);
+        let text = vbs(&a);
+        assert!(text.ends_with('\n') && !text.ends_with("\n\n"), "{text}");
+        let file = dir.join(format!("set{i}.toml"));
+        std::fs::write(&file, &text).unwrap();
+        let mut first = vec!["params", "--json"];
+        first.extend_from_slice(sel);
+        let first: Value = serde_json::from_str(&vbs(&first)).unwrap();
+        let back = vbs(&["params", "--json", "--params", file.to_str().unwrap()]);
+        let back: Value = serde_json::from_str(&back).unwrap();
+        let (first, back) = (first.as_object().unwrap(), back.as_object().unwrap());
+        let keys = |m: &serde_json::Map<String, Value>| m.keys().cloned().collect::<Vec<_>>();
+        assert_eq!(keys(first), keys(back), "set {i}");
+        for (k, v) in first {
+            if k == "actuator.topology" {
+                assert_eq!(v[0], back[k][0], "{k}");
+                continue;
+            }
+            assert_eq!(v, &back[k], "set {i}: {k}");
+            if let (Some(x), Some(y)) = (v[0].as_f64(), back[k][0].as_f64()) {
+                assert_eq!(x.to_bits(), y.to_bits(), "set {i}: {k}");
+            }
+        }
+        // And written again from the file, the same text but for the line naming the source.
+        let again = vbs(&["params", "--toml", "--params", file.to_str().unwrap()]);
+        let body = |t: &str| t.lines().skip(1).map(str::to_string).collect::<Vec<_>>();
+        let strip = |v: Vec<String>| {
+            v.into_iter()
+                .map(|l| match l.split_once("  # ") {
+                    Some((e, _)) if l.starts_with("topology") => e.to_string(),
+                    _ => l,
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(strip(body(&again)), strip(body(&text)), "set {i}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

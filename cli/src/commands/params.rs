@@ -1,4 +1,5 @@
-//! `vbs params`: the parameter set in use, every value with its unit and provenance.
+//! `vbs params`: the parameter set in use, every value with its unit and provenance; with
+//! `--toml`, as a complete parameter file (the model's writer, annotated from the schema).
 
 use crate::cli::ParamsArgs;
 use crate::commands::load_params;
@@ -13,6 +14,10 @@ const NO_PROVENANCE: &str = "(no provenance given in the file)";
 /// Run it.
 pub fn run(args: &ParamsArgs) -> Result<(), CliError> {
     let p = load_params(&args.p)?;
+    if args.toml {
+        // The writer ends every line, the last included.
+        return crate::out::text(&p.to_toml());
+    }
     let mut rows = Vec::new();
     for key in p.keys() {
         let value = p.get(&key)?;
