@@ -1,4 +1,5 @@
-//! The command line (clap types).
+//! The command line (clap types). A module of the library too, so that `cargo xtask man` writes
+//! the man pages from these definitions.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -23,6 +24,18 @@ pub enum Command {
     Record(RecordArgs),
     /// Run the virtual prototype behind a pseudo-terminal or a serial port.
     SimVehicle(SimArgs),
+    /// Print a shell completion script for vbs-bridge (bash, zsh, fish, elvish, powershell).
+    ///
+    /// Install as `vbs completions` (the README's "Completions and man pages").
+    Completions(CompletionsArgs),
+}
+
+/// `vbs-bridge completions`.
+#[derive(Debug, Args)]
+pub struct CompletionsArgs {
+    /// The shell to complete in.
+    #[arg(value_enum, value_name = "SHELL")]
+    pub shell: clap_complete::Shell,
 }
 
 /// `vbs-bridge record`.
@@ -89,6 +102,10 @@ pub struct RecordArgs {
     /// flush (at most 0.5 s).
     #[arg(long, value_enum, default_value_t = LogCompression::None)]
     pub compression: LogCompression,
+    /// Once the log is written, draw it to this file (.png or .svg): the measured depth,
+    /// pitch, pump current and commanded inputs against time, the events marked.
+    #[arg(long, value_name = "FILE.png|FILE.svg")]
+    pub plot: Option<PathBuf>,
     /// No status line on stderr.
     #[arg(long)]
     pub quiet: bool,

@@ -3,6 +3,7 @@
 //! The serial MAVLink link to the pool prototype, recorded to the MCAP log of
 //! docs/interfaces.md §7, and the virtual prototype behind a pseudo-terminal (§5.2).
 //!
+//! - [`cli`]: the command line's clap types (the binary parses them; `cargo xtask man`).
 //! - [`frame`]: finding MAVLink 1/2 frames in a byte stream (resync on garbage, CRC errors
 //!   counted, every byte kept), encoding outgoing frames.
 //! - [`signing`]: MAVLink 2 signing keys, signing and verification.
@@ -24,6 +25,7 @@
 
 pub mod ardupilot;
 pub mod background;
+pub mod cli;
 pub mod decode;
 pub mod frame;
 pub mod params_text;

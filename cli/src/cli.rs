@@ -1,5 +1,6 @@
 //! The command line: clap types only. Parsing turns into validated configurations in the
-//! command modules; `main.rs` alone maps outcomes to exit codes.
+//! command modules; `main.rs` alone maps outcomes to exit codes. A module of the crate's library
+//! too, so that `cargo xtask man` writes the man pages from these definitions.
 
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
@@ -35,6 +36,20 @@ pub enum Command {
     /// Sweep a design: a grid or a seeded random design over params keys and analysis flags,
     /// each case a scenario or an analysis, one CSV row per case (in case order).
     Sweep(SweepArgs),
+    /// Print a shell completion script for vbs (bash, zsh, fish, elvish, powershell).
+    ///
+    /// Install: bash `vbs completions bash > ~/.local/share/bash-completion/completions/vbs`;
+    /// zsh `vbs completions zsh > ~/.zfunc/_vbs` (with `fpath+=~/.zfunc` before `compinit`);
+    /// fish `vbs completions fish > ~/.config/fish/completions/vbs.fish`.
+    Completions(CompletionsArgs),
+}
+
+/// `vbs completions`.
+#[derive(Debug, Args)]
+pub struct CompletionsArgs {
+    /// The shell to complete in.
+    #[arg(value_enum, value_name = "SHELL")]
+    pub shell: clap_complete::Shell,
 }
 
 /// Parameter selection, shared by every command.
@@ -67,55 +82,73 @@ pub struct OutputSel {
 pub enum Analyze {
     /// Stall fill-fraction limit, eq. 14.
     FillLimit {
+        /// The analysis' own options.
         #[command(flatten)]
         a: analysis::FillLimit,
+        /// The parameter set.
         #[command(flatten)]
         p: ParamsSel,
+        /// The output.
         #[command(flatten)]
         out: OutputSel,
     },
     /// Maximum bidirectional force, eq. 13 (Fig. 2).
     Force {
+        /// The analysis' own options.
         #[command(flatten)]
         a: analysis::Force,
+        /// The parameter set.
         #[command(flatten)]
         p: ParamsSel,
+        /// The output.
         #[command(flatten)]
         out: OutputSel,
     },
     /// Venting time between two fills (Fig. 5).
     VentTime {
+        /// The analysis' own options.
         #[command(flatten)]
         a: analysis::VentTime,
+        /// The parameter set.
         #[command(flatten)]
         p: ParamsSel,
+        /// The output.
         #[command(flatten)]
         out: OutputSel,
     },
     /// Efficiency along a fill at constant voltage, eqs. 15–16 (Figs. 6–7).
     Efficiency {
+        /// The analysis' own options.
         #[command(flatten)]
         a: analysis::Efficiency,
+        /// The parameter set.
         #[command(flatten)]
         p: ParamsSel,
+        /// The output.
         #[command(flatten)]
         out: OutputSel,
     },
     /// Against a consumable compressed-air system, eqs. 19–21 (Figs. 8–9).
     Cabs {
+        /// The analysis' own options.
         #[command(flatten)]
         a: analysis::Cabs,
+        /// The parameter set.
         #[command(flatten)]
         p: ParamsSel,
+        /// The output.
         #[command(flatten)]
         out: OutputSel,
     },
     /// Size the tank from two of V0,NB, Fmax, Vt: eq. 29 (Fig. 11).
     Size {
+        /// The analysis' own options.
         #[command(flatten)]
         a: analysis::Size,
+        /// The parameter set.
         #[command(flatten)]
         p: ParamsSel,
+        /// The output.
         #[command(flatten)]
         out: OutputSel,
     },
@@ -186,6 +219,7 @@ pub struct SimulateArgs {
     /// Closed loop: the time from a measurement to the controller [s].
     #[arg(long, value_name = "S", default_value_t = 0.0)]
     pub latency: f64,
+    /// The parameter set.
     #[command(flatten)]
     pub p: ParamsSel,
 }
@@ -202,6 +236,7 @@ pub struct FiguresArgs {
     /// No progress on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// The parameter set.
     #[command(flatten)]
     pub p: ParamsSel,
 }
@@ -217,6 +252,7 @@ pub struct ParamsArgs {
     /// (`--params FILE`), the template to edit for a new vehicle.
     #[arg(long, conflicts_with = "json")]
     pub toml: bool,
+    /// The parameter set.
     #[command(flatten)]
     pub p: ParamsSel,
 }

@@ -3,7 +3,6 @@
 //! Results go to stdout (JSON with `--json`), diagnostics and progress to stderr. Exit codes:
 //! 0 success, 1 a failure of the work, 2 bad usage or bad input.
 
-mod cli;
 mod commands;
 mod error;
 mod out;
@@ -11,6 +10,7 @@ mod progress;
 
 use clap::Parser;
 use std::process::ExitCode;
+use vbs_cli::cli;
 
 fn main() -> ExitCode {
     let args = cli::Cli::parse();
@@ -21,6 +21,7 @@ fn main() -> ExitCode {
         cli::Command::Params(p) => commands::params::run(&p),
         cli::Command::Fit(f) => commands::fit::run(&f),
         cli::Command::Sweep(s) => commands::sweep::run(&s),
+        cli::Command::Completions(c) => commands::completions::run(&c),
     };
     match outcome {
         Ok(()) | Err(error::CliError::Closed) => ExitCode::SUCCESS,

@@ -1,6 +1,7 @@
 //! The VBS figures: [`plot`], a small engine that draws a [`plot::Figure`] (panels of curves)
 //! as PNG, SVG and the CSV of its data; [`thesis`], the thesis' figures as the model computes
-//! them; [`analysis`], the plot of each design analysis around the point asked for.
+//! them; [`analysis`], the plot of each design analysis around the point asked for;
+//! [`trajectory`], a run's plot; [`log`], a recorded log's plot (measured).
 //!
 //! Builders compute with `vbs-model` and return a [`plot::Figure`]; nothing here parses a
 //! command line or chooses an exit code (`vbs` does, from [`FigureError::is_bad_input`]).
@@ -8,6 +9,7 @@
 pub mod analysis;
 pub mod design;
 mod error;
+pub mod log;
 pub mod plot;
 pub mod thesis;
 pub mod trajectory;

@@ -25,10 +25,10 @@ pub struct Trajectory {
 }
 
 /// The palette colours of the events' kinds, in order of first appearance.
-const EVENT_COLOURS: [usize; 6] = [5, 3, 6, 1, 0, 7];
+pub(crate) const EVENT_COLOURS: [usize; 6] = [5, 3, 6, 1, 0, 7];
 
 /// `v` at time `at`, linearly between the samples of `t` (NaN outside them).
-fn at_time(t: &[f64], v: &[f64], at: f64) -> f64 {
+pub(crate) fn at_time(t: &[f64], v: &[f64], at: f64) -> f64 {
     let k = t.partition_point(|&x| x < at);
     match (
         k.checked_sub(1).and_then(|i| t.get(i).zip(v.get(i))),

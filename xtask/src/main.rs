@@ -1,6 +1,9 @@
 //! `cargo xtask fmu`: build the FMU binary (release), write `modelDescription/NAME.xml` from
 //! the variable tables, and pack `target/fmu/NAME.fmu` for VbsActuator, VbsHull and VbsVehicle.
+//! `cargo xtask man`: write the man pages of `vbs` and `vbs-bridge` into `target/man/`.
 //! Exit codes: 0 built, 1 the build or packing failed, 2 bad usage.
+
+mod man;
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -22,9 +25,24 @@ fn main() -> ExitCode {
                 ExitCode::from(1)
             }
         },
+        Some("man") => {
+            let dir = target_dir().join("man");
+            match man::write_all(&dir) {
+                Ok(files) => {
+                    for f in files {
+                        println!("{}", f.display());
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("xtask man: {e}");
+                    ExitCode::from(1)
+                }
+            }
+        }
         _ => {
             eprintln!(
-                "usage: cargo xtask fmu   (builds target/fmu/{{VbsActuator,VbsHull,VbsVehicle}}.fmu)"
+                "usage: cargo xtask fmu   (builds target/fmu/{{VbsActuator,VbsHull,VbsVehicle}}.fmu)\n       cargo xtask man   (writes the man pages into target/man/)"
             );
             ExitCode::from(2)
         }
@@ -33,6 +51,13 @@ fn main() -> ExitCode {
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// The build's target directory (`CARGO_TARGET_DIR`, else `target/`).
+fn target_dir() -> PathBuf {
+    std::env::var("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| root().join("target"))
 }
 
 fn fmu() -> Result<Vec<PathBuf>, String> {
@@ -46,9 +71,7 @@ fn fmu() -> Result<Vec<PathBuf>, String> {
     if !status.success() {
         return Err(format!("cargo build of vbs-fmu failed ({status})"));
     }
-    let target = std::env::var("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| root.join("target"));
+    let target = target_dir();
     let so = target.join("release").join("libvbs_fmu.so");
     let binary = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
     let out_dir = target.join("fmu");

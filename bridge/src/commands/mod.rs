@@ -2,6 +2,7 @@
 //! opens anything, then runs it. What they share: the outcome type (mapped to exit codes in
 //! `main` only), the parameter set, the number checks, the signal flag.
 
+pub mod completions;
 pub mod record;
 pub mod sim_vehicle;
 

@@ -64,6 +64,10 @@ impl RecordSetup {
         if let Some(d) = a.duration {
             check("--duration", d, "a number of seconds > 0", d > 0.0)?;
         }
+        if let Some(p) = &a.plot {
+            vbs_figures::plot::check_extension(p)
+                .map_err(|e| usage(format!("--plot {}: {e}", p.display())))?;
+        }
         if let Some(p) = a.surface_pressure {
             check(
                 "--surface-pressure",
@@ -350,12 +354,20 @@ pub fn run(a: &RecordArgs) -> Result<(), Failure> {
         eprintln!("vbs-bridge: {notice}");
     }
     let report = Report::new(out_name, t, &summary, a.pump_battery_id);
-    let json = serde_json::to_string(&report).map_err(work)?;
+    let json = serde_json::to_string_pretty(&report).map_err(work)?;
     // A closed stdout (`| head -c0`) is no failure of the recording: the file is written.
     let mut out = std::io::stdout();
     let _ = writeln!(out, "{json}").and_then(|()| out.flush());
     if !a.quiet {
         eprintln!("{}", s.line());
+    }
+    if let Some(p) = &a.plot {
+        vbs_figures::log::plot_file(&a.out, p).map_err(|e| {
+            Failure::Work(format!(
+                "{e} (the log {out_name} is written)",
+                out_name = a.out.display()
+            ))
+        })?;
     }
     if summary.failures.is_empty() {
         Ok(())

@@ -18,7 +18,7 @@ use vbs_telemetry::InitialState;
 /// The JSON of a fit.
 #[derive(Debug, Serialize)]
 struct Report {
-    parameters: BTreeMap<String, Estimate>,
+    parameters: BTreeMap<String, Reported>,
     rmse: Rmse,
     converged: bool,
     /// The fitted model explains the log: on every signal residuals within 10 times the noise.
@@ -29,7 +29,7 @@ struct Report {
     correlation: Correlation,
     /// The start fitted alongside (a nuisance: the logged first samples are noisy), or, for a
     /// floating start, the floating pose of the fitted set (derived: no errors).
-    start: BTreeMap<String, Estimate>,
+    start: BTreeMap<String, Reported>,
     /// Whether the run was taken to start floating at the surface.
     start_floating: bool,
     /// What was taken from the log's metadata (how the run was made): `params`,
@@ -68,6 +68,88 @@ struct Correlation {
     names: Vec<String>,
     /// Null where a parameter is undetermined.
     matrix: Vec<Vec<Option<f64>>>,
+    /// Which parameters have no correlations, and why (absent when all have).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    null_reason: Option<String>,
+}
+
+/// An estimate as reported: where its error and interval are null, why.
+#[derive(Debug, Serialize)]
+struct Reported {
+    #[serde(flatten)]
+    estimate: Estimate,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    null_reason: Option<String>,
+}
+
+/// The correlation matrix, null where a parameter is undetermined, saying which.
+fn correlation(result: &FitResult) -> Correlation {
+    let names: Vec<String> = result.estimates.iter().map(|e| e.0.clone()).collect();
+    let matrix: Vec<Vec<Option<f64>>> = result
+        .correlation
+        .iter()
+        .map(|row| row.iter().map(|c| c.is_finite().then_some(*c)).collect())
+        .collect();
+    let without: Vec<&str> = names
+        .iter()
+        .zip(&matrix)
+        .filter(|(_, row)| row.iter().any(Option::is_none))
+        .map(|(n, _)| n.as_str())
+        .collect();
+    let null_reason = (!without.is_empty()).then(|| {
+        format!(
+            "null where a parameter the log does not determine meets another: {} (see \
+             parameters)",
+            without.join(", ")
+        )
+    });
+    Correlation {
+        names,
+        matrix,
+        null_reason,
+    }
+}
+
+/// Why the log cannot determine `name`: the fit's warning about it, else the general reason.
+fn undetermined(name: &str, warnings: &[String]) -> String {
+    let head = format!("{name}: ");
+    match warnings.iter().find_map(|w| w.strip_prefix(&head)) {
+        Some(w) => format!("the log does not determine it: {w}"),
+        None => "the log does not determine it (the residuals do not change with it, or only as \
+                 with the other free parameters)"
+            .to_string(),
+    }
+}
+
+/// The estimates with a reason beside each null error; a start derived rather than fitted (a
+/// floating start's pose) says so.
+fn reported(
+    estimates: &[(String, Estimate)],
+    warnings: &[String],
+    derived: bool,
+) -> BTreeMap<String, Reported> {
+    estimates
+        .iter()
+        .map(|(name, e)| {
+            let null = e.std_error.is_none() || e.ci95.is_none();
+            let null_reason = null.then(|| {
+                if derived {
+                    "derived, not fitted: the floating pose of the fitted set, so it has no \
+                     error of its own"
+                        .to_string()
+                } else {
+                    undetermined(name, warnings)
+                }
+            });
+            (
+                name.clone(),
+                Reported {
+                    estimate: e.clone(),
+                    null_reason,
+                },
+            )
+        })
+        .collect()
 }
 
 #[derive(Debug, Serialize)]
@@ -291,22 +373,15 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
     }
     let plot_path = plot_path.map(|p| p.display().to_string());
     let report = Report {
-        parameters: result.estimates.iter().cloned().collect(),
+        parameters: reported(&result.estimates, &result.warnings, false),
         rmse: Rmse::from(result.rmse),
         converged: result.converged,
         explains_log: result.explains_log(),
         iterations: result.iterations,
         residual_plot: plot_path,
         warnings: result.warnings.clone(),
-        correlation: Correlation {
-            names: result.estimates.iter().map(|e| e.0.clone()).collect(),
-            matrix: result
-                .correlation
-                .iter()
-                .map(|row| row.iter().map(|c| c.is_finite().then_some(*c)).collect())
-                .collect(),
-        },
-        start: result.start.iter().cloned().collect(),
+        correlation: correlation(&result),
+        start: reported(&result.start, &result.warnings, result.floating),
         start_floating: result.floating,
         from_log_metadata: from_log,
         sigma: Rmse::from(result.sigma),
@@ -359,6 +434,7 @@ fn beside(log: &Path, suffix: &str) -> PathBuf {
 
 fn print_summary(r: &Report) -> Result<(), CliError> {
     for (k, e) in &r.parameters {
+        let e = &e.estimate;
         match (e.std_error, e.ci95) {
             (Some(se), Some([lo, hi])) => outln!(
                 "{k} = {:.6e} ± {se:.2e} (95 %: {lo:.6e} … {hi:.6e}; from {:.6e})",

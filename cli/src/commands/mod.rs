@@ -1,6 +1,7 @@
 //! One module per command.
 
 pub mod analyze;
+pub mod completions;
 pub mod figures;
 pub mod fit;
 pub mod params;
