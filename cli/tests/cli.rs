@@ -173,7 +173,8 @@ fn efficiency_json() {
         curve["fill"].as_array().unwrap().len(),
         curve["efficiency"].as_array().unwrap().len()
     );
-    // Where the pump cannot start every field but fill_fraction_limit is null.
+    // Where the pump cannot start every field but fill_fraction_limit is null, and
+    // null_reason says why (docs/interfaces.md §1, §3.1).
     let v = json(&[
         "analyze",
         "efficiency",
@@ -187,11 +188,17 @@ fn efficiency_json() {
     for (k, val) in obj {
         if k == "fill_fraction_limit" {
             assert!(val.as_f64().unwrap() < 0.0);
+        } else if k == "null_reason" {
+            assert!(
+                val.as_str().unwrap().starts_with("the pump cannot start"),
+                "{v}"
+            );
         } else {
             assert!(val.is_null(), "{k} should be null: {v}");
         }
     }
     assert!(obj.contains_key("curve") && obj.contains_key("average_efficiency_04_08"));
+    assert!(obj.contains_key("null_reason"), "{v}");
 }
 
 #[test]
