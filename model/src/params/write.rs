@@ -54,7 +54,6 @@ impl Params {
         let header = format!("[{}]", section.name());
         doc.line_or_commented(present, &header);
         let specs: Vec<&KeySpec> = KEYS.iter().filter(|k| k.section == section).collect();
-        let width = specs.iter().map(|k| k.key.len()).max().unwrap_or(0);
         for spec in specs {
             doc.comment(&about_key(spec));
             let (given, value) = if !present {
@@ -72,7 +71,8 @@ impl Params {
                     None => (false, self.stand_in(spec)),
                 }
             };
-            doc.line_or_commented(given, &format!("{:<width$} = {value}", spec.key));
+            // `key = value`, unaligned: what a reader greps for.
+            doc.line_or_commented(given, &format!("{} = {value}", spec.key));
         }
     }
 
