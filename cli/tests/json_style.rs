@@ -184,6 +184,18 @@ fn every_vbs_json_is_one_style() {
         "--json",
     ];
     json_style::assert_style("sweep", &stdout(&sweep));
-    assert_eq!(checked + 2, 15);
+    // A random design's summary of one case, whose spreads have no sample deviation.
+    std::fs::write(
+        &spec,
+        "run = \"analyze:efficiency\"\nargs = { curve_points = 11 }\n[random]\nn = 1\nseed = 1\n\"args.voltage\" = { uniform = [11.0, 12.0] }\n",
+    )
+    .unwrap();
+    let text = stdout(&sweep);
+    json_style::assert_style("sweep (random)", &text);
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let eff = &v["summary"]["average_efficiency"];
+    assert_eq!(eff["n"], 1, "{v}");
+    assert!(eff["sd"].is_null() && eff["null_reason"].is_string(), "{v}");
+    assert_eq!(checked + 3, 16);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -59,6 +59,10 @@ pub struct Spread {
     pub q95: Option<f64>,
     /// How many cases gave a finite value.
     pub n: usize,
+    /// Why some of the numbers are null (absent where none is): no case gave a finite value,
+    /// or one did (no sample deviation from one value).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub null_reason: Option<&'static str>,
 }
 
 /// Quantile `p` of sorted `x`, interpolated linearly between order statistics (numpy's
@@ -90,6 +94,11 @@ pub fn spread(values: &[f64]) -> Spread {
         q50: quantile(&x, 0.50),
         q95: quantile(&x, 0.95),
         n,
+        null_reason: match n {
+            0 => Some("no case gave a finite value of this output"),
+            1 => Some("sd: one case gave a finite value (a sample deviation needs two)"),
+            _ => None,
+        },
     }
 }
 
@@ -150,5 +159,17 @@ mod tests {
         assert!((s.sd.unwrap() - 12.5f64.sqrt()).abs() < 1e-12);
         assert_eq!(spread(&[]).mean, None);
         assert_eq!(spread(&[2.0]).sd, None);
+        // Each null is explained; a full spread has no reason to give.
+        assert!(
+            spread(&[f64::NAN])
+                .null_reason
+                .is_some_and(|r| r.starts_with("no case"))
+        );
+        assert!(
+            spread(&[2.0])
+                .null_reason
+                .is_some_and(|r| r.starts_with("sd: one case"))
+        );
+        assert_eq!(s.null_reason, None);
     }
 }
