@@ -50,7 +50,11 @@ fn main() -> ExitCode {
 }
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    let xtask = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // The workspace: xtask's parent (`xtask/..` where it has none).
+    xtask
+        .parent()
+        .map_or_else(|| xtask.join(".."), Path::to_path_buf)
 }
 
 /// The build's target directory (`CARGO_TARGET_DIR`, else `target/`).

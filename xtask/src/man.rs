@@ -15,6 +15,13 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, String> {
         vbs_bridge::cli::Cli::command(),
     ] {
         let mut cmd = cmd.disable_help_subcommand(true);
+        // The crate's description says `vbs: …`; the page's NAME line names the command itself.
+        let name = cmd.get_name().to_string();
+        if let Some(about) = cmd.get_about().map(ToString::to_string)
+            && let Some(rest) = about.strip_prefix(&format!("{name}: "))
+        {
+            cmd = cmd.about(rest.to_string());
+        }
         // Built, each subcommand's display name is its path (`vbs-analyze-fill-limit`): its
         // page's name.
         cmd.build();
@@ -75,7 +82,10 @@ mod tests {
         assert!(!names.iter().any(|n| n.contains("help")), "{names:?}");
         // Each page is roff naming its command, and a command's flags are on its page.
         for (page, needles) in [
-            ("vbs.1", &["simulate", "params", "completions"][..]),
+            (
+                "vbs.1",
+                &["simulate", "params", "completions", "vbs \\- the VBS model"][..],
+            ),
             (
                 "vbs-params.1",
                 &["\\-\\-toml", "\\-\\-params", "\\-\\-set"][..],
