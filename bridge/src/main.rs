@@ -2,12 +2,12 @@
 //! prototype. This is the only place that turns outcomes into exit codes: 0 success, 1 a
 //! failure of the work, 2 bad usage or input. Each command is a module of `commands`.
 
-mod cli;
 mod commands;
 
 use clap::Parser;
 use commands::Failure;
 use std::process::ExitCode;
+use vbs_bridge::cli;
 
 fn main() -> ExitCode {
     let args = cli::Cli::parse();
@@ -15,6 +15,7 @@ fn main() -> ExitCode {
         cli::Command::Record(a) => commands::record::run(&a),
         cli::Command::SimVehicle(a) => commands::sim_vehicle::run(&a),
         cli::Command::SitlPhysics(a) => commands::sitl_physics::run(&a),
+        cli::Command::Completions(a) => commands::completions::run(&a),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

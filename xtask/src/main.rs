@@ -4,9 +4,13 @@
 //! Co-Simulation) of every model: one binary, which exports both standards' functions, in
 //! both.
 //!
+//! `cargo xtask man`: write the man pages of `vbs` and `vbs-bridge` into `target/man/`.
+//!
 //! `cargo xtask start-values FILE.toml [MODEL]`: the start values that put the vehicle of a
 //! params file into an FMU (VbsVehicle unless MODEL is given), as JSON on stdout
 //! (`vbs_fmu::start`). Exit codes: 0 done, 1 the build, packing or params failed, 2 bad usage.
+
+mod man;
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -40,9 +44,24 @@ fn main() -> ExitCode {
                 ExitCode::from(1)
             }
         },
+        Some("man") => {
+            let dir = target_dir().join("man");
+            match man::write_all(&dir) {
+                Ok(files) => {
+                    for f in files {
+                        println!("{}", f.display());
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("xtask man: {e}");
+                    ExitCode::from(1)
+                }
+            }
+        }
         _ => {
             eprintln!(
-                "usage: cargo xtask fmu   (builds target/fmu/NAME.fmu, FMI 2.0, and target/fmu/fmi3/NAME.fmu, FMI 3.0, of {})\n       cargo xtask start-values FILE.toml [MODEL]   (the start values that make MODEL, VbsVehicle by default, the vehicle of FILE.toml: JSON)",
+                "usage: cargo xtask fmu   (builds target/fmu/NAME.fmu, FMI 2.0, and target/fmu/fmi3/NAME.fmu, FMI 3.0, of {})\n       cargo xtask start-values FILE.toml [MODEL]   (the start values that make MODEL, VbsVehicle by default, the vehicle of FILE.toml: JSON)\n       cargo xtask man   (writes the man pages of vbs and vbs-bridge into target/man/)",
                 Kind::ALL.map(|k| k.info().name).join(", ")
             );
             ExitCode::from(2)
@@ -65,7 +84,18 @@ fn start_values(file: &str, model: &str) -> Result<String, String> {
 }
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    let xtask = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // The workspace: xtask's parent (`xtask/..` where it has none).
+    xtask
+        .parent()
+        .map_or_else(|| xtask.join(".."), Path::to_path_buf)
+}
+
+/// The build's target directory (`CARGO_TARGET_DIR`, else `target/`).
+fn target_dir() -> PathBuf {
+    std::env::var("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| root().join("target"))
 }
 
 fn fmu() -> Result<Vec<PathBuf>, String> {
@@ -79,9 +109,7 @@ fn fmu() -> Result<Vec<PathBuf>, String> {
     if !status.success() {
         return Err(format!("cargo build of vbs-fmu failed ({status})"));
     }
-    let target = std::env::var("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| root.join("target"));
+    let target = target_dir();
     let so = target.join("release").join("libvbs_fmu.so");
     let binary = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
     let mut written = Vec::new();
