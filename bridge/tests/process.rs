@@ -128,6 +128,8 @@ fn a_full_session_sim_vehicle_and_record_over_a_pty_read_back_in_rust_and_python
     let j = stdout_json(&o);
     assert_eq!(j["commands"]["acked"], 4, "{j}");
     assert_eq!(j["crc_errors"], 0);
+    // A clean pty loses no frame: no gap in the vehicle's sequence numbers (docs §5.1).
+    assert_eq!(j["frames_lost"], 0, "{j}");
     assert!(
         stderr.contains("link ok") && stderr.contains("cmds 4/4 acked"),
         "{stderr}"

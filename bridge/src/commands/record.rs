@@ -187,6 +187,8 @@ pub struct Report {
     pub pump_current_hz: Option<f64>,
     /// Frames recorded raw only, as a stale backlog.
     pub stale_frames: u64,
+    /// Frames lost on the link: the gaps in each sender's MAVLink sequence numbers.
+    pub frames_lost: u64,
     /// Reboots of the vehicle seen (its time going back).
     pub vehicle_reboots: u32,
     /// Vehicle messages kept out of the decoded topics for being older than their topic's last.
@@ -247,6 +249,7 @@ impl Report {
             pump_battery_id,
             pump_current_hz: achieved.map(|a| hundredths(a.pump_hz)),
             stale_frames: summary.stale_frames,
+            frames_lost: summary.frames_lost,
             vehicle_reboots: summary.timing.reboots,
             out_of_order_messages: summary.timing.out_of_order,
             untimed_messages: summary.timing.untimed,
