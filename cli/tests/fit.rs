@@ -453,3 +453,280 @@ fn a_stall_cut_is_in_the_log_at_its_instant() {
         v["rmse"]
     );
 }
+
+/// The virtual prototype's sensor noise (`vbs-bridge sim-vehicle`: depth 2 mm, attitude 0.1°,
+/// current 10 mA sent in 10 mA steps) added to a `vbs simulate` log, seeded; the rest of the
+/// log (its metadata, its inputs, every time) as it was.
+fn add_noise(log: &Path, out: &Path, seed: u64) {
+    let bytes = std::fs::read(log).unwrap();
+    let log = vbs_telemetry::read_log(&bytes).unwrap();
+    let mut m = log.metadata[vbs_telemetry::METADATA_NAME].clone();
+    let mut take = |k: &str| m.remove(k).unwrap_or_default();
+    let meta = FileMetadata {
+        version: take("version"),
+        port: take("port"),
+        baud: take("baud"),
+        output_map: take("output_map"),
+        params: take("params"),
+        extra: m,
+    };
+    let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+    let mut gauss = move || {
+        let mut u = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            ((state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        let (a, b) = (u(), u());
+        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
+    };
+    let mut w = LogWriter::new(Cursor::new(Vec::new()), &meta).unwrap();
+    for r in &log.records {
+        let (Some(topic), Some(json)) = (Topic::from_name(&r.topic), &r.json) else {
+            continue;
+        };
+        let mut j = json.clone();
+        let mut add = |field: &str, sigma: f64, step: Option<f64>| {
+            let v = j[field].as_f64().unwrap() + sigma * gauss();
+            j[field] = json!(step.map_or(v, |s| (v / s).round() * s));
+        };
+        match topic {
+            Topic::Depth => add("depth_m", 0.002, None),
+            Topic::Attitude => add("pitch_rad", 0.1f64.to_radians(), None),
+            Topic::Pump => add("current_a", 0.01, Some(0.01)),
+            _ => {}
+        }
+        w.write(topic, r.log_time, r.publish_time, &j).unwrap();
+    }
+    std::fs::write(out, w.finish().unwrap().into_inner()).unwrap();
+}
+
+/// The fit of one noisy log from the file's values: its JSON's fields and numbers as the
+/// single-log fit gave them before fits of several logs (captured with `vbs fit` at 14e5d46,
+/// on this log: the fields, the values and intervals to 1e-9 relative, the iterations and
+/// starts exactly). One log is fitted exactly as it was. The simulations to 3 %: the first
+/// start (far off, out of patience) wanders a path whose length hangs on the last bit of the
+/// math library's functions: the same code built by `cargo build` and by `cargo test`
+/// (other features unified) counts 753 and 741 simulations, with the same optimum.
+#[test]
+fn one_log_is_fitted_exactly_as_before_fits_of_several() {
+    let dir = tmpdir("golden");
+    let clean = simulated_log(&dir);
+    let log = dir.join("noisy.mcap");
+    add_noise(&clean, &log, 3);
+    let v = ok_json(&[
+        "fit",
+        log.to_str().unwrap(),
+        "--params",
+        &repo("data/demo_platform.toml"),
+        "--no-plot",
+        "--json",
+        "--quiet",
+    ]);
+    let golden: Value = serde_json::from_str(GOLDEN).unwrap();
+    let mut keys: Vec<&String> = v.as_object().unwrap().keys().collect();
+    let mut want: Vec<&String> = golden.as_object().unwrap().keys().collect();
+    keys.sort();
+    want.sort();
+    assert_eq!(keys, want, "the JSON's fields");
+    same(&v, &golden, "");
+}
+
+/// `a` and `b` the same JSON: numbers to 1e-9 relative (exactly for integers, the simulations
+/// to 3 %), the wall time and the params file's path aside.
+fn same(a: &Value, b: &Value, at: &str) {
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            for (k, vb) in y {
+                if k == "wall_time_s" || k == "params" {
+                    continue;
+                }
+                same(&x[k], vb, &format!("{at}.{k}"));
+            }
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{at}");
+            for (k, (p, q)) in x.iter().zip(y).enumerate() {
+                same(p, q, &format!("{at}[{k}]"));
+            }
+        }
+        (Value::Number(p), Value::Number(q)) if at == ".simulations" => {
+            let (p, q) = (p.as_f64().unwrap(), q.as_f64().unwrap());
+            assert!((p - q).abs() <= 0.03 * q, "{at}: {p} (was {q})");
+        }
+        (Value::Number(p), Value::Number(q)) if q.is_u64() => assert_eq!(p, q, "{at}"),
+        (Value::Number(p), Value::Number(q)) => {
+            let (p, q) = (p.as_f64().unwrap(), q.as_f64().unwrap());
+            assert!(
+                (p - q).abs() <= 1e-9 * q.abs().max(1e-300),
+                "{at}: {p} (was {q})"
+            );
+        }
+        _ => assert_eq!(a, b, "{at}"),
+    }
+}
+
+const GOLDEN: &str = r#"{
+ "parameters": {
+  "actuator.motor_resistance": {
+   "value": 0.40389604335418666,
+   "initial": 0.35,
+   "std_error": 0.002731102852354502,
+   "ci95": [
+    0.39854308176357184,
+    0.4092490049448015
+   ]
+  },
+  "actuator.motor_torque_constant": {
+   "value": 0.010004641194373956,
+   "initial": 0.0095,
+   "std_error": 1.1628023678912693e-05,
+   "ci95": [
+    0.009981850267963287,
+    0.010027432120784625
+   ]
+  },
+  "actuator.nozzle_efficiency": {
+   "value": 0.11990172366653815,
+   "initial": 0.1,
+   "std_error": 6.765408072732543e-05,
+   "ci95": [
+    0.11976912166831259,
+    0.1200343256647637
+   ]
+  },
+  "actuator.pump_displacement": {
+   "value": 1.1005714522008224e-07,
+   "initial": 1e-07,
+   "std_error": 4.301075592497744e-11,
+   "ci95": [
+    1.0997284413846928e-07,
+    1.101414463016952e-07
+   ]
+  },
+  "vehicle.enclosure.buoyancy": {
+   "value": 10.450697160133561,
+   "initial": 10.5,
+   "std_error": 0.0006522976790841074,
+   "ci95": [
+    10.449418656682557,
+    10.451975663584566
+   ]
+  },
+  "vehicle.enclosure.x": {
+   "value": 0.3350017422480183,
+   "initial": 0.32,
+   "std_error": 4.360729691545135e-06,
+   "ci95": [
+    0.3349931952178229,
+    0.33501028927821375
+   ]
+  }
+ },
+ "rmse": {
+  "depth_m": 0.002040741339707197,
+  "pitch_rad": 0.001749689758909179,
+  "current_a": 0.010195927990971616
+ },
+ "converged": true,
+ "explains_log": true,
+ "iterations": 6,
+ "residual_plot": null,
+ "warnings": [],
+ "correlation": {
+  "names": [
+   "actuator.nozzle_efficiency",
+   "vehicle.enclosure.buoyancy",
+   "vehicle.enclosure.x",
+   "actuator.motor_torque_constant",
+   "actuator.motor_resistance",
+   "actuator.pump_displacement"
+  ],
+  "matrix": [
+   [
+    1.0,
+    -0.8348897634891868,
+    0.7620938851562541,
+    -0.6293293990980479,
+    -0.7225913442447878,
+    -0.9274938263048492
+   ],
+   [
+    -0.8348897634891914,
+    1.0,
+    -0.662930120536593,
+    0.7296658179654822,
+    0.3764347454416167,
+    0.9382965949902022
+   ],
+   [
+    0.762093885156255,
+    -0.6629301205365891,
+    1.0,
+    -0.5188022381728737,
+    -0.7415830838950214,
+    -0.8206449352037644
+   ],
+   [
+    -0.6293293990980541,
+    0.7296658179654831,
+    -0.5188022381728791,
+    1.0,
+    0.3971267419189393,
+    0.7011541422781411
+   ],
+   [
+    -0.7225913442447777,
+    0.37643474544160077,
+    -0.7415830838950137,
+    0.3971267419189246,
+    1.0,
+    0.6691820361664361
+   ],
+   [
+    -0.9274938263048491,
+    0.9382965949901964,
+    -0.8206449352037644,
+    0.7011541422781352,
+    0.6691820361664487,
+    1.0
+   ]
+  ]
+ },
+ "start": {
+  "start.depth_m": {
+   "value": 0.03496073622570432,
+   "initial": 0.035279607065008926,
+   "std_error": null,
+   "ci95": null
+  },
+  "start.pitch_rad": {
+   "value": 0.03445076542050174,
+   "initial": 0.03434855409199508,
+   "std_error": null,
+   "ci95": null
+  }
+ },
+ "start_floating": true,
+ "from_log_metadata": [
+  "initial_fill",
+  "start"
+ ],
+ "sigma": {
+  "depth_m": 0.0020590036947608337,
+  "pitch_rad": 0.0017856144951167564,
+  "current_a": 0.011022221268969653
+ },
+ "simulations": 753,
+ "starts": 2,
+ "samples": {
+  "depth": 1201,
+  "pitch": 1201,
+  "current": 1201,
+  "input_changes": 46
+ },
+ "input_source": "/vbs/actuators",
+ "params": "data/demo_platform.toml",
+ "wall_time_s": 14.028975983
+}"#;

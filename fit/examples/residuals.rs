@@ -7,7 +7,7 @@
 //! `cargo run --release -p vbs-fit --example residuals -- LOG.mcap [--window S] [KEY=VALUE ...]`
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use vbs_fit::problem::predict;
+use vbs_fit::predict::predict;
 use vbs_fit::{extract, fit::logged_start, fit::starts_at_surface};
 use vbs_model::maneuver::Vehicle;
 use vbs_model::params::Params;

@@ -1,77 +1,61 @@
 //! # vbs-fit
 //!
-//! Identification of the VBS model's unknown parameters from a log — a pool recording by
-//! `vbs-bridge` or a `vbs simulate --out x.mcap` run, one schema: the input history is rebuilt
-//! from `/vbs/actuators` (or `/vbs/command`), the model of a parameter set is driven with it
-//! from the logged start, and the chosen free parameters are fitted by weighted nonlinear
-//! least squares to depth, pitch and pump current, with standard errors, 95 % intervals and
-//! correlations from the Jacobian at the optimum, and warnings for what the log cannot
-//! determine. Pure: bytes in, numbers out.
+//! Identification of the VBS model's unknown parameters from logs — pool recordings by
+//! `vbs-bridge` or `vbs simulate --out x.mcap` runs, one schema: each log's input history is
+//! rebuilt from `/vbs/actuators` (or `/vbs/command`), the model of a parameter set is driven
+//! with it from the logged start, and the chosen free parameters are fitted by weighted
+//! nonlinear least squares to depth, pitch and pump current — of one log, or of several at
+//! once, with parameters shared by every run and others fitted once per run (the trim) — with
+//! standard errors, 95 % intervals (linear, or from the profile likelihood) and correlations,
+//! held-out runs predicted, and warnings for what the logs cannot determine. Pure: bytes in,
+//! numbers out.
 
+pub mod channels;
+pub mod coords;
+pub mod error;
 pub mod fit;
+pub mod joint;
 pub mod log;
+mod polish;
+pub mod predict;
 pub mod problem;
-pub mod uncertainty;
+pub mod profile;
+pub mod result;
+mod search;
+pub mod start;
+mod uncertainty;
 
-pub use fit::{Estimate, FitOptions, FitResult, InitialFill, fit};
+pub use channels::{Channels, Signal};
+pub use error::{FailedStage, Failure, FitError, KeyList, SimFailure};
+pub use fit::{FitOptions, fit};
+pub use joint::{JointOptions, Run, RunOptions, default_per_run, fit_runs};
 pub use log::{LogData, LogError, extract};
+pub use result::{Estimate, FitResult, JointResult, Residuals, RunResult};
+pub use start::{InitialFill, Pose};
 
-use vbs_model::params::{Field, Key, ParamKey, Params};
+use vbs_model::params::{Key, ParamKey, Params};
 
 /// Check the keys to fit before any work: each a numeric parameter of `params`, named once.
-pub fn check_free(params: &Params, keys: &[String]) -> Result<(), String> {
+pub fn check_free(params: &Params, keys: &[String]) -> Result<(), FitError> {
     if keys.is_empty() {
-        return Err("--free: no parameter to fit".into());
+        return Err(FitError::NothingToFit);
     }
-    for key in keys {
-        if keys.iter().filter(|k| *k == key).count() > 1 {
-            return Err(format!("--free {key}: named twice"));
-        }
-        let numeric = params
-            .key(key)
-            .and_then(|k| {
-                if k == ParamKey::Table(Key::Topology) {
-                    return Ok(None);
-                }
-                params.get(&k).map(Some)
-            })
-            .map_err(|e| {
-                format!("--free {key}: {e} (the numeric keys are listed by `vbs params`)")
-            })?;
-        if numeric.is_none() {
-            return Err(format!(
-                "--free {key}: not a number, cannot be fitted (the topology is a choice: give it in the params file or with --params)"
-            ));
-        }
-    }
-    Ok(())
+    coords::check_keys(params, keys, KeyList::Free)
 }
 
 /// The default free parameters: the vent nozzle efficiency, the neutral-buoyancy trim (the
 /// buoyancy of the largest non-tank component and its position along the hull), and the motor
 /// and pump constants the current shows (torque constant, resistance, displacement).
 pub fn default_free(params: &Params) -> Vec<String> {
-    let mut keys = vec![ParamKey::Table(Key::NozzleEfficiency)];
-    if let Some(c) = params
-        .components
-        .iter()
-        .filter(|c| c.tank.is_none())
-        .max_by(|a, b| a.buoyancy.total_cmp(&b.buoyancy))
-    {
-        for field in [Field::Buoyancy, Field::X] {
-            keys.push(ParamKey::Component {
-                name: c.name.clone(),
-                field,
-            });
-        }
-    }
+    let mut keys = vec![ParamKey::Table(Key::NozzleEfficiency).to_string()];
+    keys.extend(default_per_run(params));
     keys.extend(
         [
             Key::MotorTorqueConstant,
             Key::MotorResistance,
             Key::PumpDisplacement,
         ]
-        .map(ParamKey::Table),
+        .map(|k| ParamKey::Table(k).to_string()),
     );
-    keys.iter().map(ToString::to_string).collect()
+    keys
 }

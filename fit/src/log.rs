@@ -6,6 +6,7 @@
 //! time from the messages that have both (so a recording of a virtual vehicle running at
 //! `--speed X` is fitted in vehicle time). Time 0 is the first depth sample.
 
+use crate::channels::Channels;
 use vbs_link::{Fractions, Link};
 use vbs_model::maneuver::Inputs;
 use vbs_model::params::Params;
@@ -64,6 +65,16 @@ impl Series {
 }
 
 impl LogData {
+    /// The three measured signals.
+    pub fn signals(&self) -> Channels<&Series> {
+        Channels::new(&self.depth, &self.pitch, &self.current)
+    }
+
+    /// The number of samples of all three signals.
+    pub fn samples(&self) -> usize {
+        self.depth.len() + self.pitch.len() + self.current.len()
+    }
+
     /// The log's first `t` seconds: its samples and input changes at or before `t`.
     pub fn until(&self, t: f64) -> LogData {
         LogData {

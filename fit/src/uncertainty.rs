@@ -2,8 +2,8 @@
 //! optimum, after setting aside the coordinates it does not determine (an unexcited channel, a
 //! near-null direction, an interval wider than the value), and the warnings that name them.
 
+use crate::coords::{Free, Transform};
 use crate::log::LogData;
-use crate::problem::{Free, Transform};
 use nalgebra::{DMatrix, DVector};
 use vbs_model::params::Channel;
 
@@ -31,32 +31,38 @@ pub const ERROR_MARGIN: f64 = 3.0;
 pub const RANK_FLOOR: f64 = 1e-8;
 
 /// Why the channel of `f` (the logged signal it shows in, from the parameter table) is not
-/// excited by the log's inputs, if it is not: the pump's and motor's parameters show only
-/// while the pump runs, the vent's only while a vent is open.
-pub(crate) fn unexcited_channel(f: &Free, data: &LogData) -> Option<String> {
+/// excited by the inputs of any of the logs `data`, if it is not: the pump's and motor's
+/// parameters show only while the pump runs, the vent's only while a vent is open.
+pub(crate) fn unexcited_channel(f: &Free, data: &[&LogData]) -> Option<String> {
+    let pump_runs = |d: &&LogData| {
+        d.inputs
+            .iter()
+            .any(|(_, u)| u.voltage.iter().any(|v| *v > 0.0))
+    };
+    let vent_opens = |d: &&LogData| {
+        d.inputs
+            .iter()
+            .any(|(_, u)| u.vent_ratio.iter().any(|k| *k > 0.0))
+    };
+    let sources = || {
+        let mut s: Vec<&str> = data.iter().map(|d| d.input_source).collect();
+        s.dedup();
+        s.join(", ")
+    };
+    let logs = if data.len() == 1 {
+        "this log".to_string()
+    } else {
+        format!("any of the {} logs", data.len())
+    };
     match f.channel()? {
-        Channel::Pump
-            if !data
-                .inputs
-                .iter()
-                .any(|(_, u)| u.voltage.iter().any(|v| *v > 0.0)) =>
-        {
-            Some(format!(
-                "the pump never runs in this log (every voltage in {} is 0), and the pump and motor show only while it runs",
-                data.input_source
-            ))
-        }
-        Channel::Vent
-            if !data
-                .inputs
-                .iter()
-                .any(|(_, u)| u.vent_ratio.iter().any(|k| *k > 0.0)) =>
-        {
-            Some(format!(
-                "no vent opens in this log (every vent ratio in {} is 0), and the vent shows only while one is open",
-                data.input_source
-            ))
-        }
+        Channel::Pump if !data.iter().any(pump_runs) => Some(format!(
+            "the pump never runs in {logs} (every voltage in {} is 0), and the pump and motor show only while it runs",
+            sources()
+        )),
+        Channel::Vent if !data.iter().any(vent_opens) => Some(format!(
+            "no vent opens in {logs} (every vent ratio in {} is 0), and the vent shows only while one is open",
+            sources()
+        )),
         _ => None,
     }
 }
@@ -82,7 +88,7 @@ pub(crate) fn uncertainty(
     unexcited: &[Option<String>],
 ) -> Uncertainty {
     let (m, n) = jx.shape();
-    let names: Vec<&str> = free.iter().map(|f| f.key.as_str()).collect();
+    let names: Vec<&str> = free.iter().map(|f| f.name.as_str()).collect();
     // Columns in physical units: J_p = J_x / (dp/dx).
     let slopes: Vec<f64> = free
         .iter()
@@ -240,7 +246,7 @@ pub(crate) fn uncertainty(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::problem::Target;
+    use crate::coords::Target;
     use vbs_model::params::{Key, ParamKey};
 
     /// Two parameters of value 1 (log transform: x = 0) whose Jacobian columns are nearly
@@ -250,9 +256,11 @@ mod tests {
             .iter()
             .map(|(k, param)| Free {
                 key: k.to_string(),
+                name: k.to_string(),
                 target: Target::Param(ParamKey::Table(*param)),
                 transform: Transform::Log,
                 initial: 1.0,
+                scope: crate::coords::Scope::Shared,
             })
             .collect();
         let m = 200;

@@ -11,7 +11,10 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use vbs_fit::{Estimate, FitOptions, FitResult, InitialFill, LogData, default_free, extract, fit};
+use vbs_fit::{
+    Channels, Estimate, FitError, FitOptions, FitResult, InitialFill, KeyList, LogData,
+    default_free, extract, fit,
+};
 use vbs_model::params::{DEMO_PLATFORM_TOML, NOTIONAL_VEHICLE_TOML, Params};
 use vbs_telemetry::{InitialState, META_INITIAL_STATE, META_PARAMS_TOML};
 
@@ -52,13 +55,12 @@ struct Rmse {
     current_a: f64,
 }
 
-impl From<[f64; 3]> for Rmse {
-    /// From `[depth, pitch, current]`, the order of vbs-fit's arrays.
-    fn from([depth_m, pitch_rad, current_a]: [f64; 3]) -> Self {
+impl From<Channels<f64>> for Rmse {
+    fn from(c: Channels<f64>) -> Self {
         Self {
-            depth_m,
-            pitch_rad,
-            current_a,
+            depth_m: c.depth,
+            pitch_rad: c.pitch,
+            current_a: c.current,
         }
     }
 }
@@ -171,6 +173,30 @@ fn initial_fill(text: &str) -> Result<InitialFill, CliError> {
     }
 }
 
+/// The user's words for a fit that cannot be made: the flag a refused key came from, what is
+/// allowed, what to do.
+fn refusal(e: FitError) -> CliError {
+    let flag = |list: KeyList| match list {
+        KeyList::Free => "--free",
+        KeyList::PerRun => "--per-run",
+    };
+    CliError::BadInput(match e {
+        FitError::NothingToFit => "--free: no parameter to fit".into(),
+        FitError::NoRuns => "no log to fit: give one or more LOG.mcap".into(),
+        FitError::NamedTwice { list, key } => format!("{} {key}: named twice", flag(list)),
+        FitError::UnknownKey { list, key, source } => format!(
+            "{} {key}: {source} (the numeric keys are listed by `vbs params`)",
+            flag(list)
+        ),
+        FitError::NotANumber { list, key } => format!(
+            "{} {key}: not a number, cannot be fitted (the topology is a choice: give it in the params file or with --params)",
+            flag(list)
+        ),
+        FitError::NeutralFloating { .. } => "--initial-fill neutral: the log starts floating at the surface, which a vehicle at its neutral fills (W = B) cannot do; give the fills (H or HF,HA), use the params' (`params`), or free actuator.initial_fill".into(),
+        FitError::Failed(f) => format!("{}", FitError::Failed(f)),
+    })
+}
+
 fn sigma(name: &str, v: Option<f64>) -> Result<Option<f64>, CliError> {
     match v {
         Some(s) if !(s.is_finite() && s > 0.0) => Err(CliError::BadInput(format!(
@@ -216,7 +242,7 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
     } else {
         args.free.clone()
     };
-    vbs_fit::check_free(&params, &free).map_err(CliError::BadInput)?;
+    vbs_fit::check_free(&params, &free).map_err(refusal)?;
     let logged = logged_initial_state(&log);
     let explicit_fill = args.initial_fill.as_deref().map(initial_fill).transpose()?;
     let (fill, fill_from_log) = match (explicit_fill, logged) {
@@ -247,11 +273,11 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
         ));
     }
     let opts = FitOptions {
-        sigma: [
+        sigma: Channels::new(
             sigma("sigma-depth", args.sigma_depth)?,
             sigma("sigma-pitch", args.sigma_pitch)?,
             sigma("sigma-current", args.sigma_current)?,
-        ],
+        ),
         max_starts: args.starts,
         start: None,
         initial_fill: fill,
@@ -293,7 +319,7 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
             b.tick();
         }
     };
-    let result = fit(&params, &free, &data, &opts, &progress).map_err(CliError::BadInput)?;
+    let result = fit(&params, &free, &data, &opts, &progress).map_err(refusal)?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -431,7 +457,7 @@ fn draw(path: &Path, log: &Path, data: &LogData, r: &FitResult) -> Result<(), Cl
             &data.depth,
             &r.prediction.depth,
             1.0,
-            r.rmse[0],
+            r.rmse.depth,
         ),
         (
             "Pitch",
@@ -439,7 +465,7 @@ fn draw(path: &Path, log: &Path, data: &LogData, r: &FitResult) -> Result<(), Cl
             &data.pitch,
             &r.prediction.pitch,
             deg,
-            r.rmse[1],
+            r.rmse.pitch,
         ),
         (
             "Pump current",
@@ -447,7 +473,7 @@ fn draw(path: &Path, log: &Path, data: &LogData, r: &FitResult) -> Result<(), Cl
             &data.current,
             &r.prediction.current,
             1.0,
-            r.rmse[2],
+            r.rmse.current,
         ),
     ];
     for (name, unit, measured, fitted, scale, rmse) in signals {
