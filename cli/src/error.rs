@@ -1,9 +1,11 @@
 //! The command line's error: what went wrong, and whether it was the input (exit 2) or the
 //! work (exit 1).
 
-use crate::plot::PlotError;
+use vbs_figures::FigureError;
+use vbs_figures::plot::PlotError;
 use vbs_model::analysis::AnalysisError;
 use vbs_model::params::ParamError;
+use vbs_sweep::SweepError;
 
 /// An error to report on stderr.
 #[derive(Debug, thiserror::Error)]
@@ -36,9 +38,10 @@ impl From<ParamError> for CliError {
     }
 }
 
-impl From<AnalysisError> for CliError {
-    fn from(e: AnalysisError) -> Self {
-        if e.is_bad_input() {
+impl CliError {
+    /// The input's fault (exit 2) or the work's (exit 1), as the error says.
+    fn by_fault(bad_input: bool, e: &dyn std::fmt::Display) -> Self {
+        if bad_input {
             CliError::BadInput(e.to_string())
         } else {
             CliError::Failed(e.to_string())
@@ -46,8 +49,26 @@ impl From<AnalysisError> for CliError {
     }
 }
 
+impl From<AnalysisError> for CliError {
+    fn from(e: AnalysisError) -> Self {
+        CliError::by_fault(e.is_bad_input(), &e)
+    }
+}
+
 impl From<PlotError> for CliError {
     fn from(e: PlotError) -> Self {
         CliError::Failed(e.to_string())
+    }
+}
+
+impl From<FigureError> for CliError {
+    fn from(e: FigureError) -> Self {
+        CliError::by_fault(e.is_bad_input(), &e)
+    }
+}
+
+impl From<SweepError> for CliError {
+    fn from(e: SweepError) -> Self {
+        CliError::by_fault(e.is_bad_input(), &e)
     }
 }

@@ -261,7 +261,7 @@ fn synthetic_log(
         baud: "0".into(),
         output_map: "{}".into(),
         params: "built-in demo platform (data/demo_platform.toml)".into(),
-        extra: Default::default(),
+        ..FileMetadata::default()
     };
     let mut w = LogWriter::new(Cursor::new(Vec::new()), &meta).unwrap();
     let epoch = 1_700_000_000_000_000_000u64;
@@ -460,16 +460,7 @@ fn a_stall_cut_is_in_the_log_at_its_instant() {
 fn add_noise(log: &Path, out: &Path, seed: u64) {
     let bytes = std::fs::read(log).unwrap();
     let log = vbs_telemetry::read_log(&bytes).unwrap();
-    let mut m = log.metadata[vbs_telemetry::METADATA_NAME].clone();
-    let mut take = |k: &str| m.remove(k).unwrap_or_default();
-    let meta = FileMetadata {
-        version: take("version"),
-        port: take("port"),
-        baud: take("baud"),
-        output_map: take("output_map"),
-        params: take("params"),
-        extra: m,
-    };
+    let meta = FileMetadata::from_record(&log.metadata[vbs_telemetry::METADATA_NAME]);
     let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
     let mut gauss = move || {
         let mut u = || {
