@@ -219,15 +219,34 @@ pub struct ParamsArgs {
 /// `vbs fit`.
 #[derive(Debug, Args)]
 pub struct FitArgs {
-    /// The log: an MCAP file recorded by `vbs-bridge record` or written by `vbs simulate`.
-    #[arg(value_name = "LOG.mcap")]
-    pub log: PathBuf,
+    /// The logs: MCAP files recorded by `vbs-bridge record` or written by `vbs simulate`. One
+    /// log is fitted alone; several jointly (the free parameters shared by every run, the
+    /// `--per-run` ones fitted once per run, each run with its own start, noise and inputs).
+    #[arg(value_name = "LOG.mcap", required = true, num_args = 1..)]
+    pub logs: Vec<PathBuf>,
     /// The parameters to fit, by their keys (comma-separated; e.g.
     /// `actuator.nozzle_efficiency,vehicle.enclosure.buoyancy`). Default: the vent nozzle
     /// efficiency, the buoyancy and position of the largest non-tank component, and the
     /// motor torque constant, resistance and pump displacement.
     #[arg(long, value_delimiter = ',', value_name = "KEY,...")]
     pub free: Vec<String>,
+    /// Of several logs, the parameters fitted once per run (comma-separated; `none`: none).
+    /// Default: the trim, the buoyancy and position of the largest non-tank component; each
+    /// run's fills at the start are fitted too where its start needs them.
+    #[arg(long, value_delimiter = ',', value_name = "KEY,...")]
+    pub per_run: Vec<String>,
+    /// Held-out logs, each predicted with the shared estimates fixed and only its per-run
+    /// parameters fitted: RMSE and NRMSE per signal, whether the model explains it.
+    #[arg(long, value_name = "HELD.mcap", num_args = 1..)]
+    pub validate: Vec<PathBuf>,
+    /// Of several logs, refit without each run in turn: how far each shared estimate moves,
+    /// and how well the left-out run is predicted.
+    #[arg(long)]
+    pub leave_one_out: bool,
+    /// Write the parameter set with the fitted values to this file (each marked in its
+    /// provenance with the logs and its 95 % interval), loadable by every command.
+    #[arg(long, value_name = "FITTED.toml")]
+    pub params_out: Option<PathBuf>,
     /// The fills of both tanks at the start of the log: `params` (the params'
     /// `actuator.initial_fill`), `neutral` (where W = B), `H` or `HF,HA` (default: the fills
     /// the log's metadata gives, as `vbs simulate` writes them, else `params`).

@@ -721,3 +721,171 @@ const GOLDEN: &str = r#"{
  "params": "data/demo_platform.toml",
  "wall_time_s": 14.028975983
 }"#;
+
+/// `vbs simulate` of the truth with the trim `trim` (enclosure buoyancy [N], x [m]) through
+/// the identification scenario, its sensors' noise added with seed `seed`.
+fn noisy_run(dir: &Path, name: &str, trim: (f64, f64), seed: u64) -> PathBuf {
+    let clean = dir.join(format!("{name}_clean.mcap"));
+    let mut args: Vec<String> = ["simulate", "--params", &repo("data/demo_platform.toml")]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    args.extend([
+        "--scenario".into(),
+        repo("data/identification_scenario.toml"),
+    ]);
+    for (k, v) in truth_sets() {
+        let v = match k.as_str() {
+            "vehicle.enclosure.buoyancy" => trim.0,
+            "vehicle.enclosure.x" => trim.1,
+            _ => v,
+        };
+        args.extend(["--set".to_string(), format!("{k}={v}")]);
+    }
+    args.extend(
+        [
+            "--out",
+            clean.to_str().unwrap(),
+            "--output-interval",
+            "0.05",
+            "--quiet",
+        ]
+        .map(String::from),
+    );
+    let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+    let o = vbs(&a);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let log = dir.join(format!("{name}.mcap"));
+    add_noise(&clean, &log, seed);
+    log
+}
+
+/// Three runs of the pool vehicle with three trims fitted jointly from the file's values
+/// (issue 24): the shared parameters (vent, motor, pump) inside their 95 % intervals, each
+/// run's trim found (the buoyancy within 0.5 %, its truth inside its interval); a fourth
+/// run, held out, predicted with the shared estimates and only its trim fitted, its depth
+/// NRMSE within 2 %; the fitted parameter file loads, with the estimates and their
+/// provenance.
+#[test]
+fn three_runs_fitted_jointly_predict_a_fourth() {
+    let dir = tmpdir("joint");
+    let trims = [
+        (10.45, 0.335),
+        (10.43, 0.331),
+        (10.47, 0.338),
+        (10.44, 0.337),
+    ];
+    let logs: Vec<PathBuf> = trims
+        .iter()
+        .enumerate()
+        .map(|(k, t)| noisy_run(&dir, &format!("run{k}"), *t, 11 + k as u64))
+        .collect();
+    let fitted = dir.join("fitted.toml");
+    let mut args: Vec<&str> = vec!["fit"];
+    args.extend(logs[..3].iter().map(|l| l.to_str().unwrap()));
+    let params = repo("data/demo_platform.toml");
+    args.extend([
+        "--params",
+        &params,
+        "--validate",
+        logs[3].to_str().unwrap(),
+        "--params-out",
+        fitted.to_str().unwrap(),
+        "--no-plot",
+        "--json",
+        "--quiet",
+    ]);
+    let v = ok_json(&args);
+    let truth = truth();
+    let shared = v["parameters"].as_object().unwrap();
+    assert_eq!(shared.len(), 4, "{shared:?}");
+    for (key, e) in shared {
+        let t = truth.get(key.as_str()).unwrap();
+        let [lo, hi] = [
+            e["ci95"][0].as_f64().unwrap(),
+            e["ci95"][1].as_f64().unwrap(),
+        ];
+        assert!(lo <= t && t <= hi, "{key}: truth {t} outside [{lo}, {hi}]");
+    }
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 3);
+    for (run, (b, x)) in runs.iter().zip(trims) {
+        assert!(run["explains_log"].as_bool().unwrap(), "{run}");
+        let e = &run["parameters"]["vehicle.enclosure.buoyancy"];
+        let value = e["value"].as_f64().unwrap();
+        assert!(
+            ((value - b) / b).abs() < 0.005,
+            "buoyancy {value} (true {b})"
+        );
+        for (key, t) in [
+            ("vehicle.enclosure.buoyancy", b),
+            ("vehicle.enclosure.x", x),
+        ] {
+            let ci = &run["parameters"][key]["ci95"];
+            let [lo, hi] = [ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap()];
+            assert!(lo <= t && t <= hi, "{key}: truth {t} outside [{lo}, {hi}]");
+        }
+    }
+    let held = &v["validation"][0];
+    let nrmse = held["nrmse"]["depth"].as_f64().unwrap();
+    assert!(nrmse <= 0.02, "held-out depth NRMSE {nrmse}");
+    assert!(held["explains_log"].as_bool().unwrap(), "{held}");
+    let text = std::fs::read_to_string(&fitted).unwrap();
+    let back = Params::parse(&text, "fitted.toml").unwrap();
+    for (key, e) in shared {
+        let value = e["value"].as_f64().unwrap();
+        assert_eq!(back.get(key.as_str()).unwrap(), value, "{key}");
+        let p = &back.provenance[key];
+        assert!(
+            p.starts_with("fitted: ") && p.contains("95 % ["),
+            "{key}: {p}"
+        );
+    }
+}
+
+/// A fit that cannot be made says why, with what it had and what to do (issue 24): a log
+/// taken to start floating with both tanks 99 % full — a vehicle heavy at those fills, which
+/// floats at no start the search tries, stepped back or not — is exit 1 with the JSON of the
+/// failure (the last estimates, the failing simulation's log and reason) and a next step, on
+/// stdout and in the message.
+#[test]
+fn a_fit_that_cannot_start_prints_what_it_has_and_a_next_step() {
+    let dir = tmpdir("nostart");
+    let log = simulated_log(&dir);
+    let o = vbs(&[
+        "fit",
+        log.to_str().unwrap(),
+        "--params",
+        &repo("data/demo_platform.toml"),
+        "--start",
+        "float",
+        "--initial-fill",
+        "0.99",
+        "--no-plot",
+        "--json",
+        "--quiet",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("Next: "), "{err}");
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["failed"], "no_start", "{v}");
+    assert!(
+        v["reason"]
+            .as_str()
+            .unwrap()
+            .contains("could not be simulated"),
+        "{v}"
+    );
+    let estimates = v["estimates"].as_object().unwrap();
+    let eta = estimates["actuator.nozzle_efficiency"].as_f64().unwrap();
+    assert!(
+        (eta - 0.10).abs() < 1e-12,
+        "the start, the file's value: {v}"
+    );
+    let sim = &v["simulation"];
+    assert_eq!(sim["log"].as_str(), log.to_str(), "{v}");
+    assert!(sim["t_s"].is_null(), "{v}");
+    assert!(!sim["reason"].as_str().unwrap().is_empty(), "{v}");
+    assert!(!v["next_step"].as_str().unwrap().is_empty(), "{v}");
+}
