@@ -844,10 +844,11 @@ fn three_runs_fitted_jointly_predict_a_fourth() {
 }
 
 /// A fit that cannot be made says why, with what it had and what to do (issue 24): a log
-/// taken to start floating with both tanks 99 % full — a vehicle heavy at those fills, which
-/// floats at no start the search tries, stepped back or not — is exit 1 with the JSON of the
-/// failure (the last estimates, the failing simulation's log and reason) and a next step, on
-/// stdout and in the message.
+/// taken to start floating with both tanks 99 % full — a vehicle heavy at those fills, and
+/// only the nozzle efficiency free, which does not make it lighter: it floats at no start the
+/// search tries, stepped back or not — is exit 1 with the JSON of the failure (the last
+/// estimates, the failing simulation's log and reason) and a next step, on stdout and in the
+/// message.
 #[test]
 fn a_fit_that_cannot_start_prints_what_it_has_and_a_next_step() {
     let dir = tmpdir("nostart");
@@ -861,6 +862,8 @@ fn a_fit_that_cannot_start_prints_what_it_has_and_a_next_step() {
         "float",
         "--initial-fill",
         "0.99",
+        "--free",
+        "actuator.nozzle_efficiency",
         "--no-plot",
         "--json",
         "--quiet",
