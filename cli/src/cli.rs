@@ -243,6 +243,16 @@ pub struct FitArgs {
     /// and how well the left-out run is predicted.
     #[arg(long)]
     pub leave_one_out: bool,
+    /// The 95 % intervals of the shared parameters: `linear` (from the Jacobian at the
+    /// optimum) or `profile` (from the profile likelihood, the others re-optimised along each:
+    /// where the model is strongly nonlinear; a parameter whose profile stays flat is not
+    /// identifiable).
+    #[arg(long, default_value = "linear", value_parser = ["linear", "profile"])]
+    pub intervals: String,
+    /// Draw each profile (Δχ² against the parameter, the 3.84 threshold) into this directory,
+    /// `KEY_profile.png` (needs `--intervals profile`).
+    #[arg(long, value_name = "DIR")]
+    pub plot_profiles: Option<PathBuf>,
     /// Write the parameter set with the fitted values to this file (each marked in its
     /// provenance with the logs and its 95 % interval), loadable by every command.
     #[arg(long, value_name = "FITTED.toml")]

@@ -892,3 +892,67 @@ fn a_fit_that_cannot_start_prints_what_it_has_and_a_next_step() {
     assert!(!sim["reason"].as_str().unwrap().is_empty(), "{v}");
     assert!(!v["next_step"].as_str().unwrap().is_empty(), "{v}");
 }
+
+/// `--intervals profile`: the interval from the profile likelihood (the parameter's own, its
+/// linear one kept beside it, the profile's points with Δχ² rising through 3.84 on both
+/// sides), and `--plot-profiles` draws it; without `--intervals profile` it is refused
+/// before any work.
+#[test]
+fn profile_intervals_are_reported_and_drawn() {
+    let dir = tmpdir("profile");
+    let log = simulated_log(&dir);
+    let plots = dir.join("profiles");
+    let params = repo("data/demo_platform.toml");
+    let base = [
+        "fit",
+        log.to_str().unwrap(),
+        "--params",
+        &params,
+        "--free",
+        "actuator.nozzle_efficiency",
+        "--no-plot",
+        "--json",
+        "--quiet",
+        "--plot-profiles",
+        plots.to_str().unwrap(),
+    ];
+    let o = vbs(&base);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--intervals profile"));
+    // The other parameters the log's vehicle's.
+    let sets: Vec<String> = truth_sets()
+        .into_iter()
+        .filter(|(k, _)| k != "actuator.nozzle_efficiency")
+        .map(|(k, v)| format!("{k}={v}"))
+        .collect();
+    let mut args = base.to_vec();
+    args.extend(["--intervals", "profile"]);
+    for s in &sets {
+        args.extend(["--set", s.as_str()]);
+    }
+    let v = ok_json(&args);
+    let e = &v["parameters"]["actuator.nozzle_efficiency"];
+    let p = &e["profile"];
+    assert_eq!(e["ci95"], p["ci95"], "{e}");
+    assert!(p["linear_ci95"].is_array(), "{e}");
+    let points = p["points"].as_array().unwrap();
+    let chi2: Vec<f64> = points.iter().map(|q| q[1].as_f64().unwrap()).collect();
+    assert!(
+        chi2.first().unwrap() >= &3.84 && chi2.last().unwrap() >= &3.84,
+        "{chi2:?}"
+    );
+    let [lo, hi] = [
+        e["ci95"][0].as_f64().unwrap(),
+        e["ci95"][1].as_f64().unwrap(),
+    ];
+    let value = e["value"].as_f64().unwrap();
+    assert!(lo < value && value < hi, "{e}");
+    let png = plots.join("actuator.nozzle_efficiency_profile.png");
+    assert!(png.is_file());
+    assert_eq!(v["profile_plots"][0].as_str(), png.to_str());
+}

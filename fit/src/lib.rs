@@ -30,6 +30,7 @@ pub use error::{FailedStage, Failure, FitError, KeyList, SimFailure};
 pub use fit::{FitOptions, fit};
 pub use joint::{JointOptions, Run, RunOptions, default_per_run, fit_runs};
 pub use log::{LogData, LogError, extract};
+pub use profile::{CHI2_95, ProfileSummary, profile_intervals};
 pub use result::{Estimate, FitResult, JointResult, Residuals, RunResult};
 pub use start::{InitialFill, Pose};
 

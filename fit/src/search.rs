@@ -54,7 +54,7 @@ pub(crate) struct Found {
     pub starts: usize,
 }
 
-fn optimiser(patience: usize) -> LevenbergMarquardt<f64> {
+pub(crate) fn optimiser(patience: usize) -> LevenbergMarquardt<f64> {
     LevenbergMarquardt::new()
         .with_patience(patience)
         .with_ftol(LM_TOLERANCE)

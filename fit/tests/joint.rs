@@ -5,7 +5,9 @@
 mod common;
 
 use common::{log_of, plan, truth};
-use vbs_fit::{InitialFill, JointOptions, Run, RunOptions, extract, fit_runs};
+use vbs_fit::{
+    CHI2_95, InitialFill, JointOptions, Run, RunOptions, extract, fit_runs, profile_intervals,
+};
 
 /// Two 20 s runs with two trims, neither opening a vent: the nozzle efficiency (shared) has no
 /// interval and a warning saying no vent opens in any run, while the motor torque constant
@@ -82,4 +84,90 @@ fn what_no_run_excites_is_not_identifiable_with_the_reason() {
             run.label
         );
     }
+}
+
+/// The profile likelihood's 95 % interval of the nozzle efficiency from one short vent pulse
+/// (0.15 s of the fore vent in a 20 s log, depth noise 5 mm: a strongly nonlinear case)
+/// against a brute-force profile: the cost on a grid of efficiencies, the trim re-optimised
+/// at each (a fit with the efficiency fixed), Δχ² = 2 ΔC / s² crossing 3.84 found by
+/// interpolation of √Δχ² between grid points. The endpoints agree within 5 % of the
+/// half-widths.
+#[test]
+fn profile_intervals_agree_with_a_brute_force_profile() {
+    let t = truth();
+    let mut plan = plan(&t);
+    plan.duration = 20.0;
+    plan.changes.retain(|c| c.t <= 20.0);
+    // The first vent pulse (18.0-19.4 s) cut to 0.15 s.
+    for c in &mut plan.changes {
+        if (c.t - 19.4).abs() < 1e-9 {
+            c.t = 18.15;
+        }
+    }
+    plan.changes.sort_by(|a, b| a.t.total_cmp(&b.t));
+    let log = log_of(&t, &plan, 20.0, [0.005, 0.3f64.to_radians(), 0.01], 9);
+    let mut base = t.clone();
+    base.set("actuator.nozzle_efficiency", 0.10).unwrap();
+    let data = extract(&log, &base).unwrap();
+    let options = RunOptions {
+        initial_fill: InitialFill::Params,
+        search_fills: false,
+        ..RunOptions::default()
+    };
+    let run = || Run {
+        label: "short".into(),
+        data: &data,
+        options: options.clone(),
+    };
+    let eta = "actuator.nozzle_efficiency".to_string();
+    let trim = "vehicle.enclosure.buoyancy".to_string();
+    let free = [eta.clone(), trim.clone()];
+    let mut r = fit_runs(&base, &free, &[run()], &JointOptions::default(), &|_| {}).unwrap();
+    let (cost, s2) = (r.cost, r.reduced_chi_square());
+    profile_intervals(&base, &[run()], &mut r, &|_| {});
+    let e = r.shared[0].1.clone();
+    let [lo, hi] = e.ci95.expect("an interval");
+    let linear = e.profile.as_ref().unwrap().linear_ci95.unwrap();
+    // Brute force: the efficiency fixed on a grid, the trim fitted.
+    let chi2 = |v: f64| {
+        let mut p = base.clone();
+        p.set(eta.as_str(), v).unwrap();
+        let fixed = fit_runs(
+            &p,
+            std::slice::from_ref(&trim),
+            &[run()],
+            &JointOptions::default(),
+            &|_| {},
+        )
+        .unwrap();
+        (2.0 * (fixed.cost - cost) / s2).max(0.0)
+    };
+    let crossing = |from: f64, to: f64| {
+        let n = 24;
+        let (mut v_prev, mut q_prev) = (from, 0.0);
+        for k in 1..=n {
+            let v = from + (to - from) * k as f64 / n as f64;
+            let q = chi2(v).sqrt();
+            if q >= CHI2_95.sqrt() {
+                return v_prev + (v - v_prev) * (CHI2_95.sqrt() - q_prev) / (q - q_prev);
+            }
+            (v_prev, q_prev) = (v, q);
+        }
+        panic!("no crossing between {from} and {to}");
+    };
+    let v = e.value;
+    let lo_b = crossing(v, v - 1.6 * (v - lo));
+    let hi_b = crossing(v, v + 1.6 * (hi - v));
+    eprintln!(
+        "nozzle efficiency {v:.5}: profile [{lo:.5}, {hi:.5}], brute force [{lo_b:.5}, {hi_b:.5}], linear [{:.5}, {:.5}]",
+        linear[0], linear[1]
+    );
+    assert!(
+        ((lo - lo_b) / (v - lo_b)).abs() < 0.05,
+        "low end {lo} (brute force {lo_b})"
+    );
+    assert!(
+        ((hi - hi_b) / (hi_b - v)).abs() < 0.05,
+        "high end {hi} (brute force {hi_b})"
+    );
 }

@@ -110,3 +110,73 @@ pub(super) fn draw(
         other => CliError::Failed(format!("cannot draw {}: {other}", path.display())),
     })
 }
+
+/// Each profile of `estimates` (Δχ² along the parameter, the others re-optimised; the 95 %
+/// threshold 3.84) into `dir` as `KEY_profile.png`: the paths drawn.
+pub(super) fn profiles(
+    dir: &Path,
+    estimates: &[(String, vbs_fit::Estimate)],
+) -> Result<Vec<String>, CliError> {
+    let mut out = Vec::new();
+    for (key, e) in estimates {
+        let Some(p) = &e.profile else { continue };
+        // In linear standard errors from the estimate: a scale every parameter shares (a
+        // noise-free log's interval is a millionth of the value wide).
+        let scale = e
+            .std_error
+            .filter(|s| *s > 0.0)
+            .unwrap_or(e.value.abs().max(1e-300));
+        let unit = if e.std_error.is_some_and(|s| s > 0.0) {
+            format!(
+                "({key} − {}) / its linear standard error {}",
+                three_digits(e.value),
+                three_digits(scale)
+            )
+        } else {
+            format!(
+                "({key} − {}) / {}",
+                three_digits(e.value),
+                three_digits(scale)
+            )
+        };
+        let (x, y): (Vec<f64>, Vec<f64>) = p
+            .points
+            .iter()
+            .map(|q| ((q[0] - e.value) / scale, q[1]))
+            .unzip();
+        let (lo, hi) = x
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(*v), b.max(*v))
+            });
+        let threshold = Series::new(
+            "95 % threshold (Δχ² = 3.84)",
+            vec![lo, hi],
+            vec![vbs_fit::CHI2_95; 2],
+        )
+        .color(3)
+        .width(1);
+        let interval = match p.ci95 {
+            Some([a, b]) => format!("95 % [{a:.6e}, {b:.6e}]"),
+            None => "not identifiable".into(),
+        };
+        let fig = Figure::new(
+            format!("{key}_profile"),
+            format!("Profile likelihood of {key}: {interval}"),
+        )
+        .panel(
+            Panel::new(
+                format!("{key}: the others re-optimised at each point"),
+                unit,
+                "Δχ² = 2 ΔC / s²",
+            )
+            .series(Series::new("profile", x, y).color(0).width(2))
+            .series(threshold),
+        );
+        let path = dir.join(format!("{key}_profile.png"));
+        plot::render_to(&fig, &path)
+            .map_err(|e| CliError::Failed(format!("cannot draw {}: {e}", path.display())))?;
+        out.push(path.display().to_string());
+    }
+    Ok(out)
+}

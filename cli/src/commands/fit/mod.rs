@@ -20,8 +20,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use vbs_figures::plot;
 use vbs_fit::{
-    Estimate, FailedStage, Failure, FitError, FitOptions, JointOptions, KeyList, Run, default_free,
-    default_per_run, fit, fit_runs,
+    Estimate, FailedStage, Failure, FitError, FitResult, JointOptions, KeyList, Run, default_free,
+    default_per_run, fit_runs,
 };
 use vbs_model::params::Params;
 
@@ -169,6 +169,19 @@ fn setup(args: &FitArgs) -> Result<Setup, CliError> {
     let plots = plot_paths(args)?;
     if let Some(path) = &args.params_out {
         check_output(path, "--params-out")?;
+    }
+    if let Some(dir) = &args.plot_profiles {
+        if args.intervals != "profile" {
+            return Err(CliError::BadInput(
+                "--plot-profiles: draws the profiles of --intervals profile; give that too".into(),
+            ));
+        }
+        std::fs::create_dir_all(dir).map_err(|e| {
+            CliError::BadInput(format!(
+                "--plot-profiles {}: cannot create the directory: {e}",
+                dir.display()
+            ))
+        })?;
     }
     let first = args.logs.first().ok_or_else(|| refusal(FitError::NoRuns))?;
     let logs: Vec<vbs_telemetry::Log> = args
@@ -413,17 +426,19 @@ fn single(
     started: Instant,
 ) -> Result<Outcome, Fail> {
     let run = &s.runs[0];
-    let o = &run.options;
-    let opts = FitOptions {
-        sigma: o.sigma,
+    let runs = [Run {
+        label: "the log".into(),
+        data: &run.data,
+        options: run.options.clone(),
+    }];
+    // As vbs_fit::fit does, and the profiles where asked for.
+    let opts = JointOptions {
         max_starts: args.starts,
-        start: o.start,
-        initial_fill: o.initial_fill,
-        floating: o.floating,
-        search_fills: o.search_fills,
-        fit_fills: o.fit_fills,
+        per_run: Vec::new(),
     };
-    let result = fit(&s.params, &s.free, &run.data, &opts, progress)?;
+    let mut j = fit_runs(&s.params, &s.free, &runs, &opts, progress)?;
+    let profile_plots = profiles(args, s, &runs, &mut j, progress)?;
+    let result = FitResult::from(j);
     if let Some(path) = &s.plots[0] {
         draw::draw(path, &run.path, &run.data, &result.prediction, result.rmse)?;
     }
@@ -452,6 +467,7 @@ fn single(
         params: s.params.source.clone(),
         validation,
         params_out,
+        profile_plots,
         wall_time_s: started.elapsed().as_secs_f64(),
     };
     print(args, &report, || summary::single(&report))?;
@@ -497,7 +513,8 @@ fn joint(
         max_starts: args.starts,
         per_run: s.per_run.clone(),
     };
-    let j = fit_runs(&s.params, &s.free, &runs, &opts, progress)?;
+    let mut j = fit_runs(&s.params, &s.free, &runs, &opts, progress)?;
+    let profile_plots = profiles(args, s, &runs, &mut j, progress)?;
     for ((r, l), path) in j.runs.iter().zip(&s.runs).zip(&s.plots) {
         if let Some(path) = path {
             draw::draw(path, &l.path, &l.data, &r.prediction, r.residuals.rmse)?;
@@ -540,6 +557,7 @@ fn joint(
         validation,
         leave_one_out,
         params_out,
+        profile_plots,
         wall_time_s: started.elapsed().as_secs_f64(),
     };
     print(args, &report, || summary::joint(&report))?;
@@ -557,6 +575,25 @@ fn joint(
         starts: report.starts,
         unvalidated: unvalidated(&report.validation),
     })
+}
+
+/// With `--intervals profile`, the shared parameters' profile intervals in place of the
+/// linear ones, and their plots where `--plot-profiles` asks (the paths drawn).
+fn profiles(
+    args: &FitArgs,
+    s: &Setup,
+    runs: &[Run<'_>],
+    j: &mut vbs_fit::JointResult,
+    progress: &dyn Fn(usize),
+) -> Result<Option<Vec<String>>, CliError> {
+    if args.intervals != "profile" {
+        return Ok(None);
+    }
+    vbs_fit::profile_intervals(&s.params, runs, j, progress);
+    match &args.plot_profiles {
+        Some(dir) => draw::profiles(dir, &j.shared).map(Some),
+        None => Ok(None),
+    }
 }
 
 fn beside(log: &Path, suffix: &str) -> PathBuf {

@@ -39,6 +39,9 @@ pub(super) struct Report {
     /// The fitted parameter file written (only where `--params-out` asked).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub params_out: Option<String>,
+    /// The profiles drawn (only where `--plot-profiles` asked).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub profile_plots: Option<Vec<String>>,
     pub wall_time_s: f64,
 }
 
@@ -68,6 +71,8 @@ pub(super) struct JointReport {
     pub leave_one_out: Option<Vec<LeftOut>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub params_out: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub profile_plots: Option<Vec<String>>,
     pub wall_time_s: f64,
 }
 
