@@ -23,7 +23,7 @@ for trim in "10.45 0.335" "10.43 0.331" "10.47 0.338"; do
   set -- $trim
   "$vbs" simulate --params data/demo_platform.toml --scenario data/identification_scenario.toml \
     "${sets[@]}" --set vehicle.enclosure.buoyancy="$1" --set vehicle.enclosure.x="$2" \
-    --out "$dir/run$k.mcap" --output-interval 0.05 --quiet
+    --out "$dir/run$k.mcap" --output-interval 0.05 --quiet > /dev/null
   k=$((k + 1))
 done
 best() { # best wall time [s] of $n runs of the command
@@ -42,8 +42,8 @@ common=(--params data/demo_platform.toml --no-plot --json --quiet)
 one=$(best "$vbs" fit "$dir/run0.mcap" "${common[@]}")
 joint=$(best "$vbs" fit "$dir/run0.mcap" "$dir/run1.mcap" "$dir/run2.mcap" "${common[@]}")
 "$vbs" fit "$dir/run0.mcap" "$dir/run1.mcap" "$dir/run2.mcap" "${common[@]}" \
-  | python3 -c 'import json,sys; r=json.load(sys.stdin); print(f"joint fit: {r[\"simulations\"]} simulations, {r[\"iterations\"]} iterations, {r[\"starts\"]} starts")'
-echo "cores: $(nproc)"
+  | python3 -c 'import json,sys; r=json.load(sys.stdin); print("joint fit: %d simulations, %d iterations, %d starts" % (r["simulations"], r["iterations"], r["starts"]))'
+echo "cores: $(nproc), load average: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "one run:    ${one} s"
 echo "three runs: ${joint} s (target: under 2 s)"
 echo "ratio three / one: $(echo "scale=2; $joint / $one" | bc)"
