@@ -28,10 +28,6 @@ pub use crate::start::{InitialFill, fills_for_pose, held_fills};
 pub const ITERATION_STEP: f64 = 1e-4;
 /// Relative step of the central-difference Jacobian to start from (≈ ∛[`FIT_RTOL`]).
 pub const CENTRAL_STEP: f64 = 2e-3;
-/// The weighted residual the optimiser is shown where a trial point cannot be simulated: far
-/// above any a simulated point gives, so that it steps back from there (its trust region
-/// shrinks) instead of stopping.
-pub const UNSIMULATED_RESIDUAL: f64 = 1e10;
 
 /// One run of the fit: its log, the noise levels its signals are weighted with, its start.
 #[derive(Debug, Clone, Copy)]
@@ -147,11 +143,10 @@ impl<'a> Problem<'a> {
         ok
     }
 
-    /// Whether `cost` (an optimiser's objective: half the sum of squared residuals) is that of
-    /// simulated residuals, not of [`UNSIMULATED_RESIDUAL`]'s stand-ins (half of whose cost is
-    /// far above any a simulated point gives).
+    /// Whether `cost` (an optimiser's objective: half the sum of squared residuals) is that
+    /// of a point that was simulated.
     pub fn simulated_cost(&self, cost: f64) -> bool {
-        cost.is_finite() && cost < 0.25 * self.rows as f64 * UNSIMULATED_RESIDUAL.powi(2)
+        cost.is_finite()
     }
 
     /// The last simulation that failed, if any did.
@@ -415,8 +410,9 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
     fn params(&self) -> DVector<f64> {
         self.x.clone()
     }
-    /// The residuals at the current point; where it cannot be simulated, residuals of
-    /// [`UNSIMULATED_RESIDUAL`]: the optimiser steps back from there.
+    /// The residuals at the current point; None where it cannot be simulated: the optimiser
+    /// stops there with the best point it had (as the fit always did; a start that cannot be
+    /// simulated is stepped back from before the optimiser runs).
     fn residuals(&self) -> Option<DVector<f64>> {
         if self.r.borrow().is_none() {
             let r = self.residuals_at(&self.x);
@@ -424,7 +420,7 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
         }
         match self.r.borrow().as_ref() {
             Some(Ok(r)) => Some(r.clone()),
-            _ => Some(DVector::from_element(self.rows, UNSIMULATED_RESIDUAL)),
+            _ => None,
         }
     }
     fn jacobian(&self) -> Option<DMatrix<f64>> {
