@@ -231,26 +231,33 @@ impl Clock {
     }
 }
 
-/// Read the fit's data from a log, with the params giving the topology, supply voltage and
-/// valve range (for logs whose inputs come from commands).
-pub fn extract(log: &Log, params: &Params) -> Result<LogData, LogError> {
-    let (segment, notes) = longest_segment(log);
-    let log = segment.as_ref().unwrap_or(log);
-    // A recorder shifts a later segment's publish times to continue the log's clock: the
-    // vehicle's own times are those less the shift.
-    let shift_ns = log
-        .topic(Topic::Depth.name())
+/// A recorder shifts a later segment's publish times to continue the log's clock: the
+/// vehicle's own times are those less the shift [ns].
+fn publish_shift_ns(log: &Log) -> u64 {
+    log.topic(Topic::Depth.name())
         .find_map(|r| {
             let ms = r.json.as_ref()?.get("time_boot_ms")?.as_u64()?;
             let own = ms.checked_mul(1_000_000)?;
             (r.publish_time != r.log_time && r.publish_time >= own).then(|| r.publish_time - own)
         })
-        .unwrap_or(0);
-    // Host times relative to the first message, subtracted in integers: epoch nanoseconds
-    // (1.7e18) do not fit an f64 to the nanosecond.
-    let ns_ref = log.records.iter().map(|r| r.log_time).min().unwrap_or(0);
-    let host = move |ns: u64| (ns as i128 - ns_ref as i128) as f64 * 1e-9;
-    // Vehicle clock from depth and attitude.
+        .unwrap_or(0)
+}
+
+/// Host times relative to the first message [s], subtracted in integers: epoch nanoseconds
+/// (1.7e18) do not fit an f64 to the nanosecond.
+#[derive(Clone, Copy)]
+struct HostClock {
+    ns_ref: u64,
+}
+
+impl HostClock {
+    fn at(self, ns: u64) -> f64 {
+        (ns as i128 - self.ns_ref as i128) as f64 * 1e-9
+    }
+}
+
+/// The vehicle clock against the host's, from depth and attitude; an empty log refused.
+fn vehicle_clock(log: &Log, host: HostClock) -> Result<Clock, LogError> {
     let mut pairs = Vec::new();
     for topic in [Topic::Depth, Topic::Attitude] {
         for r in log.topic(topic.name()) {
@@ -260,7 +267,7 @@ pub fn extract(log: &Log, params: &Params) -> Result<LogData, LogError> {
                 .and_then(|j| j.get("time_boot_ms"))
                 .and_then(|v| v.as_f64())
             {
-                pairs.push((host(r.log_time), ms * 1e-3));
+                pairs.push((host.at(r.log_time), ms * 1e-3));
             }
         }
     }
@@ -271,44 +278,53 @@ pub fn extract(log: &Log, params: &Params) -> Result<LogData, LogError> {
             "no messages".into()
         }));
     }
-    let clock = Clock::fit(&pairs);
-    // A message's vehicle time: its time_boot_ms; else its publish time where the recorder
-    // set one from the vehicle (it then differs from the log time); else the host log time
-    // is that of the timestamped vehicle message received just before it (telemetry leaves
-    // the vehicle in time order; a host clock cannot do better: one read's messages share a
-    // host instant, and at a virtual vehicle's --speed 10 reads are 0.1 s of vehicle time
-    // apart); failing one within a second, the host log time put on the vehicle clock, kept
-    // between the vehicle times of the timestamped messages around it in the file.
-    // /vbs/actuators has the vehicle's time as its publish time (SERVO_OUTPUT_RAW's
-    // time_usec), and /vbs/pump where it came with a time_boot_ms (NAMED_VALUE_FLOAT): a
-    // publish time apart from the log time; commands and events are the host's.
-    let stamped = |r: &vbs_telemetry::Record| -> Option<f64> {
-        match r
-            .json
-            .as_ref()
-            .and_then(|j| j.get("time_boot_ms"))
-            .and_then(|v| v.as_f64())
+    Ok(Clock::fit(&pairs))
+}
+
+/// A `/vbs/` record's own vehicle time [s]: its time_boot_ms; else its publish time where the
+/// recorder set one from the vehicle (/vbs/actuators has SERVO_OUTPUT_RAW's time_usec,
+/// /vbs/pump a NAMED_VALUE_FLOAT's time_boot_ms: a publish time apart from the log time).
+fn stamped(r: &vbs_telemetry::Record, shift_ns: u64) -> Option<f64> {
+    if !r.topic.starts_with("/vbs/") {
+        return None;
+    }
+    match r
+        .json
+        .as_ref()
+        .and_then(|j| j.get("time_boot_ms"))
+        .and_then(|v| v.as_f64())
+    {
+        Some(ms) => Some(ms * 1e-3),
+        None if (r.topic == Topic::Actuators.name() || r.topic == Topic::Pump.name())
+            && r.publish_time != r.log_time =>
         {
-            Some(ms) => Some(ms * 1e-3),
-            None if (r.topic == Topic::Actuators.name() || r.topic == Topic::Pump.name())
-                && r.publish_time != r.log_time =>
-            {
-                Some(r.publish_time.saturating_sub(shift_ns) as f64 * 1e-9)
-            }
-            None => None,
+            Some(r.publish_time.saturating_sub(shift_ns) as f64 * 1e-9)
         }
-    };
-    let own: Vec<Option<f64>> = log
-        .records
-        .iter()
-        .map(|r| {
-            if r.topic.starts_with("/vbs/") {
-                stamped(r)
-            } else {
-                None
-            }
-        })
-        .collect();
+        None => None,
+    }
+}
+
+/// Each record's vehicle time, by the record (its address in the log): in the vehicle's
+/// stream order (telemetry and acks) and by the host clock (what the host itself did: the
+/// commands it sent).
+struct RecordTimes {
+    by_stream: std::collections::HashMap<usize, f64>,
+    by_host: std::collections::HashMap<usize, f64>,
+}
+
+/// A record's key in [`RecordTimes`].
+fn key(r: &vbs_telemetry::Record) -> usize {
+    r as *const vbs_telemetry::Record as usize
+}
+
+/// A message's vehicle time: its own (see [`stamped`]); else the host log time is that of the
+/// timestamped vehicle message received just before it (telemetry leaves the vehicle in time
+/// order; a host clock cannot do better: one read's messages share a host instant, and at a
+/// virtual vehicle's --speed 10 reads are 0.1 s of vehicle time apart); failing one within a
+/// second, the host log time put on the vehicle clock, kept between the vehicle times of the
+/// timestamped messages around it in the file. Commands and events are the host's.
+fn record_times(log: &Log, clock: &Clock, host: HostClock, shift_ns: u64) -> RecordTimes {
+    let own: Vec<Option<f64>> = log.records.iter().map(|r| stamped(r, shift_ns)).collect();
     let mut before = vec![f64::NEG_INFINITY; own.len()];
     let mut after = vec![f64::INFINITY; own.len()];
     // The last timestamped message before each (its host and vehicle times).
@@ -330,14 +346,13 @@ pub fn extract(log: &Log, params: &Params) -> Result<LogData, LogError> {
             next = next.min(*t);
         }
     }
-    let key = |r: &vbs_telemetry::Record| r as *const vbs_telemetry::Record as usize;
-    // In the vehicle's stream order (telemetry and acks), and by the host clock (what the
-    // host itself did: the commands it sent).
-    let mut by_stream = std::collections::HashMap::with_capacity(own.len());
-    let mut by_host = std::collections::HashMap::with_capacity(own.len());
+    let mut times = RecordTimes {
+        by_stream: std::collections::HashMap::with_capacity(own.len()),
+        by_host: std::collections::HashMap::with_capacity(own.len()),
+    };
     for (k, r) in log.records.iter().enumerate() {
         let host_t = own[k].unwrap_or_else(|| {
-            let t = clock.at(host(r.log_time));
+            let t = clock.at(host.at(r.log_time));
             if before[k] <= after[k] {
                 t.clamp(before[k], after[k])
             } else {
@@ -358,56 +373,80 @@ pub fn extract(log: &Log, params: &Params) -> Result<LogData, LogError> {
             }
             _ => host_t,
         };
-        by_stream.insert(key(r), stream_t);
-        by_host.insert(key(r), host_t);
+        times.by_stream.insert(key(r), stream_t);
+        times.by_host.insert(key(r), host_t);
     }
-    let vt = |r: &vbs_telemetry::Record| -> f64 {
-        by_stream
-            .get(&key(r))
-            .copied()
-            .unwrap_or_else(|| clock.at(host(r.log_time)))
-    };
-    let vt_host = |r: &vbs_telemetry::Record| -> f64 {
-        by_host
-            .get(&key(r))
-            .copied()
-            .unwrap_or_else(|| clock.at(host(r.log_time)))
-    };
-    let series = |topic: Topic, name: &str, scale: f64| -> Result<Series, LogError> {
-        let mut s = Series::default();
-        let mut any = false;
-        for r in log.topic(topic.name()) {
-            any = true;
-            let t = vt(r);
-            let Some(j) = &r.json else {
-                return Err(LogError::NotFinite {
-                    topic: topic.name().into(),
-                    field: name.into(),
-                    t,
-                    value: "undecodable JSON".into(),
-                });
-            };
-            if !t.is_finite() {
-                return Err(LogError::NotFinite {
-                    topic: topic.name().into(),
-                    field: "time".into(),
-                    t,
-                    value: t.to_string(),
-                });
-            }
-            s.t.push(t);
-            s.v.push(field(topic.name(), j, name, t)? * scale);
-        }
-        if !any {
-            return Err(LogError::MissingTopic {
+    times
+}
+
+/// The series of `field` (times `vt`) on `topic`: refused where a sample is undecodable or
+/// its time not finite, or the topic missing.
+fn read_series(
+    log: &Log,
+    topic: Topic,
+    name: &str,
+    vt: &dyn Fn(&vbs_telemetry::Record) -> f64,
+) -> Result<Series, LogError> {
+    let mut s = Series::default();
+    let mut any = false;
+    for r in log.topic(topic.name()) {
+        any = true;
+        let t = vt(r);
+        let Some(j) = &r.json else {
+            return Err(LogError::NotFinite {
                 topic: topic.name().into(),
+                field: name.into(),
+                t,
+                value: "undecodable JSON".into(),
+            });
+        };
+        if !t.is_finite() {
+            return Err(LogError::NotFinite {
+                topic: topic.name().into(),
+                field: "time".into(),
+                t,
+                value: t.to_string(),
             });
         }
-        Ok(s)
+        s.t.push(t);
+        s.v.push(field(topic.name(), j, name, t)?);
+    }
+    if !any {
+        return Err(LogError::MissingTopic {
+            topic: topic.name().into(),
+        });
+    }
+    Ok(s)
+}
+
+/// Read the fit's data from a log, with the params giving the topology, supply voltage and
+/// valve range (for logs whose inputs come from commands).
+pub fn extract(log: &Log, params: &Params) -> Result<LogData, LogError> {
+    let (segment, notes) = longest_segment(log);
+    let log = segment.as_ref().unwrap_or(log);
+    let shift_ns = publish_shift_ns(log);
+    let host = HostClock {
+        ns_ref: log.records.iter().map(|r| r.log_time).min().unwrap_or(0),
     };
-    let mut depth = series(Topic::Depth, "depth_m", 1.0)?;
-    let mut pitch = series(Topic::Attitude, "pitch_rad", 1.0)?;
-    let mut current = series(Topic::Pump, "current_a", 1.0)?;
+    let clock = vehicle_clock(log, host)?;
+    let times = record_times(log, &clock, host, shift_ns);
+    let vt = |r: &vbs_telemetry::Record| -> f64 {
+        times
+            .by_stream
+            .get(&key(r))
+            .copied()
+            .unwrap_or_else(|| clock.at(host.at(r.log_time)))
+    };
+    let vt_host = |r: &vbs_telemetry::Record| -> f64 {
+        times
+            .by_host
+            .get(&key(r))
+            .copied()
+            .unwrap_or_else(|| clock.at(host.at(r.log_time)))
+    };
+    let mut depth = read_series(log, Topic::Depth, "depth_m", &vt)?;
+    let mut pitch = read_series(log, Topic::Attitude, "pitch_rad", &vt)?;
+    let mut current = read_series(log, Topic::Pump, "current_a", &vt)?;
     let t0 = depth
         .t
         .first()

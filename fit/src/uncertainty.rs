@@ -74,6 +74,201 @@ pub(crate) struct Uncertainty {
     pub(crate) warnings: Vec<String>,
 }
 
+/// The Jacobian at the optimum as the uncertainty needs it: the coordinates, their values,
+/// the columns (in the optimiser's coordinates) and their errors, each column's norm and its
+/// coordinate's slope dp/dx.
+struct Columns<'a> {
+    free: &'a [Free],
+    x: &'a DVector<f64>,
+    jx: &'a DMatrix<f64>,
+    jerr: &'a DMatrix<f64>,
+    norms: Vec<f64>,
+    slopes: Vec<f64>,
+}
+
+impl Columns<'_> {
+    fn name(&self, k: usize) -> &str {
+        &self.free[k].name
+    }
+
+    fn names(&self, ks: &[usize]) -> String {
+        ks.iter()
+            .map(|&k| self.name(k))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// The coordinates whose channel is not excited, or whose column is zero: undetermined,
+    /// each with its warning.
+    fn unexcited(&self, unexcited: &[Option<String>], undetermined: &mut [bool]) -> Vec<String> {
+        let mut warnings = Vec::new();
+        let scale = self.norms.iter().cloned().fold(0.0, f64::max);
+        for (k, norm) in self.norms.iter().enumerate() {
+            if let Some(why) = &unexcited[k] {
+                undetermined[k] = true;
+                warnings.push(format!("{}: no excitation — {why}", self.name(k)));
+                continue;
+            }
+            if *norm <= 1e-9 * scale.max(1e-300) || *norm == 0.0 {
+                undetermined[k] = true;
+                warnings.push(format!(
+                    "{}: no excitation — the log's depth, pitch and current do not change with it (is its part of the system exercised?)",
+                    self.name(k)
+                ));
+            }
+        }
+        warnings
+    }
+
+    /// The near-null directions of the column-scaled Jacobian of the coordinates still
+    /// determined: the combinations the log does not determine (undetermined, a warning
+    /// each), until none is left.
+    fn inseparable(&self, undetermined: &mut [bool]) -> Vec<String> {
+        let m = self.jx.nrows();
+        let n = self.free.len();
+        let mut warnings = Vec::new();
+        loop {
+            let live: Vec<usize> = (0..n).filter(|k| !undetermined[*k]).collect();
+            if live.is_empty() {
+                break;
+            }
+            let scaled = |j: &DMatrix<f64>| {
+                DMatrix::from_fn(m, live.len(), |i, c| j[(i, live[c])] / self.norms[live[c]])
+            };
+            let (js, es) = (scaled(self.jx), scaled(self.jerr));
+            let svd = js.svd(false, true);
+            let smax = svd.singular_values.max();
+            let Some(vt) = &svd.v_t else { break };
+            let mut found = false;
+            for (i, sv) in svd.singular_values.iter().enumerate() {
+                // The log's sensitivity along this direction, against the Jacobian's error
+                // along it.
+                let v = vt.row(i).transpose();
+                let error = (&es * &v).norm();
+                if *sv < RANK_FLOOR * smax
+                    || (*sv < RANK_TOLERANCE * smax && *sv < ERROR_MARGIN * error)
+                {
+                    let involved: Vec<usize> = (0..live.len())
+                        .filter(|&j| vt[(i, j)].abs() > 0.1)
+                        .map(|j| live[j])
+                        .collect();
+                    if involved.is_empty() {
+                        continue;
+                    }
+                    warnings.push(format!(
+                        "{}: not separable from this log — only a combination of them is determined (the Jacobian is rank-deficient)",
+                        self.names(&involved)
+                    ));
+                    for k in involved {
+                        undetermined[k] = true;
+                    }
+                    found = true;
+                }
+            }
+            if !found {
+                break;
+            }
+        }
+        warnings
+    }
+
+    /// The covariance in physical units, `s2 (JᵀJ)⁻¹` of the determined coordinates (NaN for
+    /// the others); a coordinate whose standard error exceeds its value is undetermined too,
+    /// and the rest is inverted again without it.
+    fn covariance(&self, s2: f64, undetermined: &mut [bool]) -> (DMatrix<f64>, Vec<String>) {
+        let m = self.jx.nrows();
+        let n = self.free.len();
+        let mut warnings = Vec::new();
+        let mut cov = DMatrix::from_element(n, n, f64::NAN);
+        loop {
+            let det: Vec<usize> = (0..n).filter(|k| !undetermined[*k]).collect();
+            cov.fill(f64::NAN);
+            if det.is_empty() {
+                break;
+            }
+            let jd = DMatrix::from_fn(m, det.len(), |i, j| {
+                self.jx[(i, det[j])] / self.norms[det[j]]
+            });
+            let Some(inv) = (jd.transpose() * &jd).try_inverse() else {
+                warnings.push(format!(
+                    "{}: the normal matrix is singular — none of them is determined",
+                    self.names(&det)
+                ));
+                for k in det {
+                    undetermined[k] = true;
+                }
+                break;
+            };
+            for (a, &ka) in det.iter().enumerate() {
+                for (b, &kb) in det.iter().enumerate() {
+                    cov[(ka, kb)] = s2 * inv[(a, b)] / (self.norms[ka] * self.norms[kb])
+                        * self.slopes[ka]
+                        * self.slopes[kb];
+                }
+            }
+            let mut dropped = false;
+            for &k in &det {
+                let se = cov[(k, k)].sqrt();
+                let value = self.free[k].transform.to_p(self.x[k]);
+                let vague = match self.free[k].transform {
+                    Transform::Log | Transform::Logit => se > value.abs(),
+                    Transform::Linear(_) => false,
+                };
+                if !se.is_finite() || vague {
+                    warnings.push(format!(
+                        "{}: the log does not determine it (standard error {se:.3e} against a value of {value:.4e})",
+                        self.name(k)
+                    ));
+                    undetermined[k] = true;
+                    dropped = true;
+                }
+            }
+            if !dropped {
+                break;
+            }
+        }
+        (cov, warnings)
+    }
+
+    /// The correlations of the determined coordinates (NaN for the others), and warnings for
+    /// those above [`CORRELATION_LIMIT`] that cost precision.
+    fn correlations(
+        &self,
+        cov: &DMatrix<f64>,
+        undetermined: &[bool],
+    ) -> (DMatrix<f64>, Vec<String>) {
+        let n = self.free.len();
+        let mut warnings = Vec::new();
+        let mut correlation = DMatrix::from_element(n, n, f64::NAN);
+        for a in 0..n {
+            for b in 0..n {
+                if !undetermined[a] && !undetermined[b] {
+                    correlation[(a, b)] = cov[(a, b)] / (cov[(a, a)] * cov[(b, b)]).sqrt();
+                }
+            }
+        }
+        for a in 0..n {
+            for b in a + 1..n {
+                let spread =
+                    |k: usize| cov[(k, k)].sqrt() / self.free[k].transform.to_p(self.x[k]).abs();
+                let worst = spread(a).max(spread(b));
+                if correlation[(a, b)].abs() > CORRELATION_LIMIT
+                    && (worst.is_nan() || worst > CORRELATED_SPREAD)
+                {
+                    warnings.push(format!(
+                        "{} and {}: correlation {:.4} — the log barely separates them (relative standard error up to {:.2} %)",
+                        self.name(a),
+                        self.name(b),
+                        correlation[(a, b)],
+                        100.0 * worst
+                    ));
+                }
+            }
+        }
+        (correlation, warnings)
+    }
+}
+
 /// From the residuals' Jacobian in the optimiser's coordinates `jx` at `x` and the residual
 /// variance `s2`: covariance `s2 (JᵀJ)⁻¹` in physical units, after setting aside the
 /// coordinates the log does not determine (no excitation: a zero column; not separable: a
@@ -87,154 +282,29 @@ pub(crate) fn uncertainty(
     s2: f64,
     unexcited: &[Option<String>],
 ) -> Uncertainty {
-    let (m, n) = jx.shape();
-    let names: Vec<&str> = free.iter().map(|f| f.name.as_str()).collect();
-    // Columns in physical units: J_p = J_x / (dp/dx).
-    let slopes: Vec<f64> = free
-        .iter()
-        .zip(x.iter())
-        .map(|(f, xi)| f.transform.slope(*xi))
-        .collect();
-    let mut warnings = Vec::new();
-    let norms: Vec<f64> = (0..n).map(|k| jx.column(k).norm()).collect();
-    let scale = norms.iter().cloned().fold(0.0, f64::max);
+    let n = jx.ncols();
+    let c = Columns {
+        free,
+        x,
+        jx,
+        jerr,
+        norms: (0..n).map(|k| jx.column(k).norm()).collect(),
+        // Columns in physical units: J_p = J_x / (dp/dx).
+        slopes: free
+            .iter()
+            .zip(x.iter())
+            .map(|(f, xi)| f.transform.slope(*xi))
+            .collect(),
+    };
     let mut undetermined = vec![false; n];
-    for k in 0..n {
-        if let Some(why) = &unexcited[k] {
-            undetermined[k] = true;
-            warnings.push(format!("{}: no excitation — {why}", names[k]));
-            continue;
-        }
-        if norms[k] <= 1e-9 * scale.max(1e-300) || norms[k] == 0.0 {
-            undetermined[k] = true;
-            warnings.push(format!(
-                "{}: no excitation — the log's depth, pitch and current do not change with it (is its part of the system exercised?)",
-                names[k]
-            ));
-        }
-    }
-    // Column-scaled Jacobian of the excited coordinates; its near-null directions are the
-    // combinations the log does not determine.
-    loop {
-        let live: Vec<usize> = (0..n).filter(|k| !undetermined[*k]).collect();
-        if live.is_empty() {
-            break;
-        }
-        let js = DMatrix::from_fn(m, live.len(), |i, j| jx[(i, live[j])] / norms[live[j]]);
-        let es = DMatrix::from_fn(m, live.len(), |i, j| jerr[(i, live[j])] / norms[live[j]]);
-        let svd = js.svd(false, true);
-        let smax = svd.singular_values.max();
-        let Some(vt) = &svd.v_t else { break };
-        let mut found = false;
-        for (i, sv) in svd.singular_values.iter().enumerate() {
-            // The log's sensitivity along this direction, against the Jacobian's error along it.
-            let v = vt.row(i).transpose();
-            let error = (&es * &v).norm();
-            if *sv < RANK_FLOOR * smax
-                || (*sv < RANK_TOLERANCE * smax && *sv < ERROR_MARGIN * error)
-            {
-                let involved: Vec<usize> = (0..live.len())
-                    .filter(|&j| vt[(i, j)].abs() > 0.1)
-                    .map(|j| live[j])
-                    .collect();
-                if involved.is_empty() {
-                    continue;
-                }
-                warnings.push(format!(
-                    "{}: not separable from this log — only a combination of them is determined (the Jacobian is rank-deficient)",
-                    involved.iter().map(|&k| names[k]).collect::<Vec<_>>().join(", ")
-                ));
-                for k in involved {
-                    undetermined[k] = true;
-                }
-                found = true;
-            }
-        }
-        if !found {
-            break;
-        }
-    }
-    let mut cov = DMatrix::from_element(n, n, f64::NAN);
-    // Invert the normal matrix of the determined coordinates; a coordinate whose standard
-    // error exceeds its value (or its whole range) is undetermined too, and the rest is
-    // inverted again without it.
-    loop {
-        let det: Vec<usize> = (0..n).filter(|k| !undetermined[*k]).collect();
-        cov.fill(f64::NAN);
-        if det.is_empty() {
-            break;
-        }
-        let jd = DMatrix::from_fn(m, det.len(), |i, j| jx[(i, det[j])] / norms[det[j]]);
-        let Some(inv) = (jd.transpose() * &jd).try_inverse() else {
-            warnings.push(format!(
-                "{}: the normal matrix is singular — none of them is determined",
-                det.iter().map(|&k| names[k]).collect::<Vec<_>>().join(", ")
-            ));
-            for k in det {
-                undetermined[k] = true;
-            }
-            break;
-        };
-        for (a, &ka) in det.iter().enumerate() {
-            for (b, &kb) in det.iter().enumerate() {
-                cov[(ka, kb)] =
-                    s2 * inv[(a, b)] / (norms[ka] * norms[kb]) * slopes[ka] * slopes[kb];
-            }
-        }
-        let mut dropped = false;
-        for &k in &det {
-            let se = cov[(k, k)].sqrt();
-            let value = free[k].transform.to_p(x[k]);
-            let vague = match free[k].transform {
-                Transform::Log | Transform::Logit => se > value.abs(),
-                Transform::Linear(_) => false,
-            };
-            if !se.is_finite() || vague {
-                warnings.push(format!(
-                    "{}: the log does not determine it (standard error {se:.3e} against a value of {value:.4e})",
-                    names[k]
-                ));
-                undetermined[k] = true;
-                dropped = true;
-            }
-        }
-        if !dropped {
-            break;
-        }
-    }
-    let mut correlation = DMatrix::from_element(n, n, f64::NAN);
-    for a in 0..n {
-        for b in 0..n {
-            if !undetermined[a] && !undetermined[b] {
-                correlation[(a, b)] = cov[(a, b)] / (cov[(a, a)] * cov[(b, b)]).sqrt();
-            }
-        }
-    }
-    for a in 0..n {
-        for b in a + 1..n {
-            let spread = |k: usize| cov[(k, k)].sqrt() / free[k].transform.to_p(x[k]).abs();
-            let worst = spread(a).max(spread(b));
-            if correlation[(a, b)].abs() > CORRELATION_LIMIT
-                && (worst.is_nan() || worst > CORRELATED_SPREAD)
-            {
-                warnings.push(format!(
-                    "{} and {}: correlation {:.4} — the log barely separates them (relative standard error up to {:.2} %)",
-                    names[a],
-                    names[b],
-                    correlation[(a, b)],
-                    100.0 * worst
-                ));
-            }
-        }
-    }
+    let mut warnings = c.unexcited(unexcited, &mut undetermined);
+    warnings.extend(c.inseparable(&mut undetermined));
+    let (cov, w) = c.covariance(s2, &mut undetermined);
+    warnings.extend(w);
+    let (correlation, w) = c.correlations(&cov, &undetermined);
+    warnings.extend(w);
     let std_error = (0..n)
-        .map(|k| {
-            if undetermined[k] {
-                None
-            } else {
-                Some(cov[(k, k)].sqrt())
-            }
-        })
+        .map(|k| (!undetermined[k]).then(|| cov[(k, k)].sqrt()))
         .collect();
     Uncertainty {
         std_error,
