@@ -764,8 +764,9 @@ fn noisy_run(dir: &Path, name: &str, trim: (f64, f64), seed: u64) -> PathBuf {
 /// (issue 24): the shared parameters (vent, motor, pump) inside their 95 % intervals, each
 /// run's trim found (the buoyancy within 0.5 %, its truth inside its interval); a fourth
 /// run, held out, predicted with the shared estimates and only its trim fitted, its depth
-/// NRMSE within 2 %; the fitted parameter file loads, with the estimates and their
-/// provenance.
+/// NRMSE within 2 %; each run left out in turn moving the shared estimates by under 4 of their
+/// standard errors and predicted within 2 %; the fitted parameter file loads, with the
+/// estimates and their provenance.
 #[test]
 fn three_runs_fitted_jointly_predict_a_fourth() {
     let dir = tmpdir("joint");
@@ -791,6 +792,7 @@ fn three_runs_fitted_jointly_predict_a_fourth() {
         logs[3].to_str().unwrap(),
         "--params-out",
         fitted.to_str().unwrap(),
+        "--leave-one-out",
         "--no-plot",
         "--json",
         "--quiet",
@@ -830,6 +832,22 @@ fn three_runs_fitted_jointly_predict_a_fourth() {
     let nrmse = held["nrmse"]["depth"].as_f64().unwrap();
     assert!(nrmse <= 0.02, "held-out depth NRMSE {nrmse}");
     assert!(held["explains_log"].as_bool().unwrap(), "{held}");
+    // Each run left out: the shared estimates move by a few standard errors at most, and the
+    // left-out run is predicted as a held-out one.
+    let loo = v["leave_one_out"].as_array().unwrap();
+    assert_eq!(loo.len(), 3);
+    for (l, log) in loo.iter().zip(&logs) {
+        assert_eq!(l["log"].as_str(), log.to_str());
+        for (key, m) in l["parameters"].as_object().unwrap() {
+            let shift = m["shift_in_std_errors"].as_f64().unwrap();
+            assert!(
+                shift.abs() < 4.0,
+                "without {log:?}: {key} moves {shift} standard errors"
+            );
+        }
+        let nrmse = l["prediction"]["nrmse"]["depth"].as_f64().unwrap();
+        assert!(nrmse <= 0.02, "left out {log:?}: depth NRMSE {nrmse}");
+    }
     let text = std::fs::read_to_string(&fitted).unwrap();
     let back = Params::parse(&text, "fitted.toml").unwrap();
     for (key, e) in shared {

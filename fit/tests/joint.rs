@@ -171,3 +171,88 @@ fn profile_intervals_agree_with_a_brute_force_profile() {
         "high end {hi} (brute force {hi_b})"
     );
 }
+
+/// Three noisy runs of the pool vehicle with three trims fitted jointly from the file's values,
+/// 20 seeds (issue 24; `cargo test --release -p vbs-fit --test joint -- --ignored`, about 5
+/// minutes on 2 cores): each shared parameter's truth inside its 95 % interval at least 17
+/// times in 20 (for correct intervals fewer happens with probability 1.6 %), each run's trim
+/// likewise, the buoyancy always within 0.5 %. Prints the counts.
+#[test]
+#[ignore = "a study: 20 joint fits"]
+fn twenty_seeds_of_three_runs_give_honest_intervals() {
+    let trims = [(10.45, 0.335), (10.43, 0.331), (10.47, 0.338)];
+    let mut base = truth();
+    for (k, v) in [
+        ("actuator.nozzle_efficiency", 0.10),
+        ("vehicle.enclosure.buoyancy", 10.5),
+        ("vehicle.enclosure.x", 0.32),
+        ("actuator.motor_torque_constant", 0.0095),
+        ("actuator.motor_resistance", 0.35),
+        ("actuator.pump_displacement", 1.0e-7),
+    ] {
+        base.set(k, v).unwrap();
+    }
+    let free = vbs_fit::default_free(&base);
+    let mut inside: std::collections::BTreeMap<String, usize> = Default::default();
+    let sigma = [0.002, 0.1f64.to_radians(), 0.01];
+    for seed in 0..20u64 {
+        let mut truths = Vec::new();
+        let mut logs = Vec::new();
+        for (k, (b, x)) in trims.iter().enumerate() {
+            let mut t = truth();
+            t.set("vehicle.enclosure.buoyancy", *b).unwrap();
+            t.set("vehicle.enclosure.x", *x).unwrap();
+            logs.push(log_of(
+                &t,
+                &plan(&t),
+                20.0,
+                sigma,
+                100 * seed + k as u64 + 1,
+            ));
+            truths.push(t);
+        }
+        let data: Vec<_> = logs.iter().map(|l| extract(l, &base).unwrap()).collect();
+        let runs: Vec<Run<'_>> = data
+            .iter()
+            .enumerate()
+            .map(|(k, d)| Run {
+                label: format!("run{k}"),
+                data: d,
+                options: RunOptions {
+                    initial_fill: InitialFill::Params,
+                    ..RunOptions::default()
+                },
+            })
+            .collect();
+        let opts = JointOptions {
+            per_run: vbs_fit::default_per_run(&base),
+            ..JointOptions::default()
+        };
+        let r = fit_runs(&base, &free, &runs, &opts, &|_| {}).unwrap();
+        let hit = |e: &vbs_fit::Estimate, t: f64| e.ci95.is_some_and(|[lo, hi]| lo <= t && t <= hi);
+        for (key, e) in &r.shared {
+            let t = truths[0].get(key.as_str()).unwrap();
+            *inside.entry(key.clone()).or_default() += usize::from(hit(e, t));
+        }
+        for (run, t) in r.runs.iter().zip(&truths) {
+            for (key, e) in &run.per_run {
+                let tv = t.get(key.as_str()).unwrap();
+                *inside.entry(format!("{key} ({})", run.label)).or_default() +=
+                    usize::from(hit(e, tv));
+                if key == "vehicle.enclosure.buoyancy" {
+                    assert!(
+                        ((e.value - tv) / tv).abs() < 0.005,
+                        "seed {seed}: {e:?} (true {tv})"
+                    );
+                }
+            }
+        }
+        eprintln!("seed {seed}: {inside:?}");
+    }
+    for (key, n) in &inside {
+        assert!(
+            *n >= 17,
+            "{key}: the truth inside its interval {n} times in 20"
+        );
+    }
+}
