@@ -453,3 +453,524 @@ fn a_stall_cut_is_in_the_log_at_its_instant() {
         v["rmse"]
     );
 }
+
+/// The virtual prototype's sensor noise (`vbs-bridge sim-vehicle`: depth 2 mm, attitude 0.1°,
+/// current 10 mA sent in 10 mA steps) added to a `vbs simulate` log, seeded; the rest of the
+/// log (its metadata, its inputs, every time) as it was.
+fn add_noise(log: &Path, out: &Path, seed: u64) {
+    let bytes = std::fs::read(log).unwrap();
+    let log = vbs_telemetry::read_log(&bytes).unwrap();
+    let meta = FileMetadata::from_record(&log.metadata[vbs_telemetry::METADATA_NAME]);
+    let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+    let mut gauss = move || {
+        let mut u = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            ((state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        let (a, b) = (u(), u());
+        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
+    };
+    let mut w = LogWriter::new(Cursor::new(Vec::new()), &meta).unwrap();
+    for r in &log.records {
+        let (Some(topic), Some(json)) = (Topic::from_name(&r.topic), &r.json) else {
+            continue;
+        };
+        let mut j = json.clone();
+        let mut add = |field: &str, sigma: f64, step: Option<f64>| {
+            let v = j[field].as_f64().unwrap() + sigma * gauss();
+            j[field] = json!(step.map_or(v, |s| (v / s).round() * s));
+        };
+        match topic {
+            Topic::Depth => add("depth_m", 0.002, None),
+            Topic::Attitude => add("pitch_rad", 0.1f64.to_radians(), None),
+            Topic::Pump => add("current_a", 0.01, Some(0.01)),
+            _ => {}
+        }
+        w.write(topic, r.log_time, r.publish_time, &j).unwrap();
+    }
+    std::fs::write(out, w.finish().unwrap().into_inner()).unwrap();
+}
+
+/// The fit of one noisy log from the file's values: its JSON's fields and numbers as the
+/// single-log fit gave them before fits of several logs (captured with `vbs fit` at 14e5d46,
+/// on this log: the fields, the values and intervals to 1e-9 relative, the iterations and
+/// starts exactly). One log is fitted exactly as it was. The simulations to 3 %: the first
+/// start (far off, out of patience) wanders a path whose length hangs on the last bit of the
+/// math library's functions: the same code built by `cargo build` and by `cargo test`
+/// (other features unified) counts 753 and 741 simulations, with the same optimum.
+#[test]
+fn one_log_is_fitted_exactly_as_before_fits_of_several() {
+    let dir = tmpdir("golden");
+    let clean = simulated_log(&dir);
+    let log = dir.join("noisy.mcap");
+    add_noise(&clean, &log, 3);
+    let v = ok_json(&[
+        "fit",
+        log.to_str().unwrap(),
+        "--params",
+        &repo("data/demo_platform.toml"),
+        "--no-plot",
+        "--json",
+        "--quiet",
+    ]);
+    let golden: Value = serde_json::from_str(GOLDEN).unwrap();
+    let mut keys: Vec<&String> = v.as_object().unwrap().keys().collect();
+    let mut want: Vec<&String> = golden.as_object().unwrap().keys().collect();
+    keys.sort();
+    want.sort();
+    assert_eq!(keys, want, "the JSON's fields");
+    same(&v, &golden, "");
+}
+
+/// `a` and `b` the same JSON: numbers to 1e-9 relative (exactly for integers, the simulations
+/// to 3 %), the wall time and the params file's path aside.
+fn same(a: &Value, b: &Value, at: &str) {
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            for (k, vb) in y {
+                if k == "wall_time_s" || k == "params" {
+                    continue;
+                }
+                same(&x[k], vb, &format!("{at}.{k}"));
+            }
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{at}");
+            for (k, (p, q)) in x.iter().zip(y).enumerate() {
+                same(p, q, &format!("{at}[{k}]"));
+            }
+        }
+        (Value::Number(p), Value::Number(q)) if at == ".simulations" => {
+            let (p, q) = (p.as_f64().unwrap(), q.as_f64().unwrap());
+            assert!((p - q).abs() <= 0.03 * q, "{at}: {p} (was {q})");
+        }
+        (Value::Number(p), Value::Number(q)) if q.is_u64() => assert_eq!(p, q, "{at}"),
+        (Value::Number(p), Value::Number(q)) => {
+            let (p, q) = (p.as_f64().unwrap(), q.as_f64().unwrap());
+            assert!(
+                (p - q).abs() <= 1e-9 * q.abs().max(1e-300),
+                "{at}: {p} (was {q})"
+            );
+        }
+        _ => assert_eq!(a, b, "{at}"),
+    }
+}
+
+const GOLDEN: &str = r#"{
+ "parameters": {
+  "actuator.motor_resistance": {
+   "value": 0.40389604335418666,
+   "initial": 0.35,
+   "std_error": 0.002731102852354502,
+   "ci95": [
+    0.39854308176357184,
+    0.4092490049448015
+   ]
+  },
+  "actuator.motor_torque_constant": {
+   "value": 0.010004641194373956,
+   "initial": 0.0095,
+   "std_error": 1.1628023678912693e-05,
+   "ci95": [
+    0.009981850267963287,
+    0.010027432120784625
+   ]
+  },
+  "actuator.nozzle_efficiency": {
+   "value": 0.11990172366653815,
+   "initial": 0.1,
+   "std_error": 6.765408072732543e-05,
+   "ci95": [
+    0.11976912166831259,
+    0.1200343256647637
+   ]
+  },
+  "actuator.pump_displacement": {
+   "value": 1.1005714522008224e-07,
+   "initial": 1e-07,
+   "std_error": 4.301075592497744e-11,
+   "ci95": [
+    1.0997284413846928e-07,
+    1.101414463016952e-07
+   ]
+  },
+  "vehicle.enclosure.buoyancy": {
+   "value": 10.450697160133561,
+   "initial": 10.5,
+   "std_error": 0.0006522976790841074,
+   "ci95": [
+    10.449418656682557,
+    10.451975663584566
+   ]
+  },
+  "vehicle.enclosure.x": {
+   "value": 0.3350017422480183,
+   "initial": 0.32,
+   "std_error": 4.360729691545135e-06,
+   "ci95": [
+    0.3349931952178229,
+    0.33501028927821375
+   ]
+  }
+ },
+ "rmse": {
+  "depth_m": 0.002040741339707197,
+  "pitch_rad": 0.001749689758909179,
+  "current_a": 0.010195927990971616
+ },
+ "converged": true,
+ "explains_log": true,
+ "iterations": 6,
+ "residual_plot": null,
+ "warnings": [],
+ "correlation": {
+  "names": [
+   "actuator.nozzle_efficiency",
+   "vehicle.enclosure.buoyancy",
+   "vehicle.enclosure.x",
+   "actuator.motor_torque_constant",
+   "actuator.motor_resistance",
+   "actuator.pump_displacement"
+  ],
+  "matrix": [
+   [
+    1.0,
+    -0.8348897634891868,
+    0.7620938851562541,
+    -0.6293293990980479,
+    -0.7225913442447878,
+    -0.9274938263048492
+   ],
+   [
+    -0.8348897634891914,
+    1.0,
+    -0.662930120536593,
+    0.7296658179654822,
+    0.3764347454416167,
+    0.9382965949902022
+   ],
+   [
+    0.762093885156255,
+    -0.6629301205365891,
+    1.0,
+    -0.5188022381728737,
+    -0.7415830838950214,
+    -0.8206449352037644
+   ],
+   [
+    -0.6293293990980541,
+    0.7296658179654831,
+    -0.5188022381728791,
+    1.0,
+    0.3971267419189393,
+    0.7011541422781411
+   ],
+   [
+    -0.7225913442447777,
+    0.37643474544160077,
+    -0.7415830838950137,
+    0.3971267419189246,
+    1.0,
+    0.6691820361664361
+   ],
+   [
+    -0.9274938263048491,
+    0.9382965949901964,
+    -0.8206449352037644,
+    0.7011541422781352,
+    0.6691820361664487,
+    1.0
+   ]
+  ]
+ },
+ "start": {
+  "start.depth_m": {
+   "value": 0.03496073622570432,
+   "initial": 0.035279607065008926,
+   "std_error": null,
+   "ci95": null
+  },
+  "start.pitch_rad": {
+   "value": 0.03445076542050174,
+   "initial": 0.03434855409199508,
+   "std_error": null,
+   "ci95": null
+  }
+ },
+ "start_floating": true,
+ "from_log_metadata": [
+  "initial_fill",
+  "start"
+ ],
+ "sigma": {
+  "depth_m": 0.0020590036947608337,
+  "pitch_rad": 0.0017856144951167564,
+  "current_a": 0.011022221268969653
+ },
+ "simulations": 753,
+ "starts": 2,
+ "samples": {
+  "depth": 1201,
+  "pitch": 1201,
+  "current": 1201,
+  "input_changes": 46
+ },
+ "input_source": "/vbs/actuators",
+ "params": "data/demo_platform.toml",
+ "wall_time_s": 14.028975983
+}"#;
+
+/// `vbs simulate` of the truth with the trim `trim` (enclosure buoyancy [N], x [m]) through
+/// the identification scenario, its sensors' noise added with seed `seed`.
+fn noisy_run(dir: &Path, name: &str, trim: (f64, f64), seed: u64) -> PathBuf {
+    let clean = dir.join(format!("{name}_clean.mcap"));
+    let mut args: Vec<String> = ["simulate", "--params", &repo("data/demo_platform.toml")]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    args.extend([
+        "--scenario".into(),
+        repo("data/identification_scenario.toml"),
+    ]);
+    for (k, v) in truth_sets() {
+        let v = match k.as_str() {
+            "vehicle.enclosure.buoyancy" => trim.0,
+            "vehicle.enclosure.x" => trim.1,
+            _ => v,
+        };
+        args.extend(["--set".to_string(), format!("{k}={v}")]);
+    }
+    args.extend(
+        [
+            "--out",
+            clean.to_str().unwrap(),
+            "--output-interval",
+            "0.05",
+            "--quiet",
+        ]
+        .map(String::from),
+    );
+    let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+    let o = vbs(&a);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let log = dir.join(format!("{name}.mcap"));
+    add_noise(&clean, &log, seed);
+    log
+}
+
+/// Three runs of the pool vehicle with three trims fitted jointly from the file's values
+/// (issue 24): the shared parameters (vent, motor, pump) inside their 95 % intervals, each
+/// run's trim found (the buoyancy within 0.5 %, its truth inside its interval); a fourth
+/// run, held out, predicted with the shared estimates and only its trim fitted, its depth
+/// NRMSE within 2 %; each run left out in turn moving the shared estimates by under 4 of their
+/// standard errors and predicted within 2 %; the fitted parameter file loads, with the
+/// estimates and their provenance.
+#[test]
+fn three_runs_fitted_jointly_predict_a_fourth() {
+    let dir = tmpdir("joint");
+    let trims = [
+        (10.45, 0.335),
+        (10.43, 0.331),
+        (10.47, 0.338),
+        (10.44, 0.337),
+    ];
+    let logs: Vec<PathBuf> = trims
+        .iter()
+        .enumerate()
+        .map(|(k, t)| noisy_run(&dir, &format!("run{k}"), *t, 11 + k as u64))
+        .collect();
+    let fitted = dir.join("fitted.toml");
+    let mut args: Vec<&str> = vec!["fit"];
+    args.extend(logs[..3].iter().map(|l| l.to_str().unwrap()));
+    let params = repo("data/demo_platform.toml");
+    args.extend([
+        "--params",
+        &params,
+        "--validate",
+        logs[3].to_str().unwrap(),
+        "--params-out",
+        fitted.to_str().unwrap(),
+        "--leave-one-out",
+        "--no-plot",
+        "--json",
+        "--quiet",
+    ]);
+    let v = ok_json(&args);
+    let truth = truth();
+    let shared = v["parameters"].as_object().unwrap();
+    assert_eq!(shared.len(), 4, "{shared:?}");
+    for (key, e) in shared {
+        let t = truth.get(key.as_str()).unwrap();
+        let [lo, hi] = [
+            e["ci95"][0].as_f64().unwrap(),
+            e["ci95"][1].as_f64().unwrap(),
+        ];
+        assert!(lo <= t && t <= hi, "{key}: truth {t} outside [{lo}, {hi}]");
+    }
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 3);
+    for (run, (b, x)) in runs.iter().zip(trims) {
+        assert!(run["explains_log"].as_bool().unwrap(), "{run}");
+        let e = &run["parameters"]["vehicle.enclosure.buoyancy"];
+        let value = e["value"].as_f64().unwrap();
+        assert!(
+            ((value - b) / b).abs() < 0.005,
+            "buoyancy {value} (true {b})"
+        );
+        for (key, t) in [
+            ("vehicle.enclosure.buoyancy", b),
+            ("vehicle.enclosure.x", x),
+        ] {
+            let ci = &run["parameters"][key]["ci95"];
+            let [lo, hi] = [ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap()];
+            assert!(lo <= t && t <= hi, "{key}: truth {t} outside [{lo}, {hi}]");
+        }
+    }
+    let held = &v["validation"][0];
+    let nrmse = held["nrmse"]["depth"].as_f64().unwrap();
+    assert!(nrmse <= 0.02, "held-out depth NRMSE {nrmse}");
+    assert!(held["explains_log"].as_bool().unwrap(), "{held}");
+    // Each run left out: the shared estimates move by a few standard errors at most, and the
+    // left-out run is predicted as a held-out one.
+    let loo = v["leave_one_out"].as_array().unwrap();
+    assert_eq!(loo.len(), 3);
+    for (l, log) in loo.iter().zip(&logs) {
+        assert_eq!(l["log"].as_str(), log.to_str());
+        for (key, m) in l["parameters"].as_object().unwrap() {
+            let shift = m["shift_in_std_errors"].as_f64().unwrap();
+            assert!(
+                shift.abs() < 4.0,
+                "without {log:?}: {key} moves {shift} standard errors"
+            );
+        }
+        let nrmse = l["prediction"]["nrmse"]["depth"].as_f64().unwrap();
+        assert!(nrmse <= 0.02, "left out {log:?}: depth NRMSE {nrmse}");
+    }
+    let text = std::fs::read_to_string(&fitted).unwrap();
+    let back = Params::parse(&text, "fitted.toml").unwrap();
+    for (key, e) in shared {
+        let value = e["value"].as_f64().unwrap();
+        assert_eq!(back.get(key.as_str()).unwrap(), value, "{key}");
+        let p = &back.provenance[key];
+        assert!(
+            p.starts_with("fitted: ") && p.contains("95 % ["),
+            "{key}: {p}"
+        );
+    }
+}
+
+/// A fit that cannot be made says why, with what it had and what to do (issue 24): a log
+/// taken to start floating with both tanks 99 % full — a vehicle heavy at those fills, and
+/// only the nozzle efficiency free, which does not make it lighter: it floats at no start the
+/// search tries, stepped back or not — is exit 1 with the JSON of the failure (the last
+/// estimates, the failing simulation's log and reason) and a next step, on stdout and in the
+/// message.
+#[test]
+fn a_fit_that_cannot_start_prints_what_it_has_and_a_next_step() {
+    let dir = tmpdir("nostart");
+    let log = simulated_log(&dir);
+    let o = vbs(&[
+        "fit",
+        log.to_str().unwrap(),
+        "--params",
+        &repo("data/demo_platform.toml"),
+        "--start",
+        "float",
+        "--initial-fill",
+        "0.99",
+        "--free",
+        "actuator.nozzle_efficiency",
+        "--no-plot",
+        "--json",
+        "--quiet",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("Next: "), "{err}");
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["failed"], "no_start", "{v}");
+    assert!(
+        v["reason"]
+            .as_str()
+            .unwrap()
+            .contains("could not be simulated"),
+        "{v}"
+    );
+    let estimates = v["estimates"].as_object().unwrap();
+    let eta = estimates["actuator.nozzle_efficiency"].as_f64().unwrap();
+    assert!(
+        (eta - 0.10).abs() < 1e-12,
+        "the start, the file's value: {v}"
+    );
+    let sim = &v["simulation"];
+    assert_eq!(sim["log"].as_str(), log.to_str(), "{v}");
+    assert!(sim["t_s"].is_null(), "{v}");
+    assert!(!sim["reason"].as_str().unwrap().is_empty(), "{v}");
+    assert!(!v["next_step"].as_str().unwrap().is_empty(), "{v}");
+}
+
+/// `--intervals profile`: the interval from the profile likelihood (the parameter's own, its
+/// linear one kept beside it, the profile's points with Δχ² rising through 3.84 on both
+/// sides), and `--plot-profiles` draws it; without `--intervals profile` it is refused
+/// before any work.
+#[test]
+fn profile_intervals_are_reported_and_drawn() {
+    let dir = tmpdir("profile");
+    let log = simulated_log(&dir);
+    let plots = dir.join("profiles");
+    let params = repo("data/demo_platform.toml");
+    let base = [
+        "fit",
+        log.to_str().unwrap(),
+        "--params",
+        &params,
+        "--free",
+        "actuator.nozzle_efficiency",
+        "--no-plot",
+        "--json",
+        "--quiet",
+        "--plot-profiles",
+        plots.to_str().unwrap(),
+    ];
+    let o = vbs(&base);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--intervals profile"));
+    // The other parameters the log's vehicle's.
+    let sets: Vec<String> = truth_sets()
+        .into_iter()
+        .filter(|(k, _)| k != "actuator.nozzle_efficiency")
+        .map(|(k, v)| format!("{k}={v}"))
+        .collect();
+    let mut args = base.to_vec();
+    args.extend(["--intervals", "profile"]);
+    for s in &sets {
+        args.extend(["--set", s.as_str()]);
+    }
+    let v = ok_json(&args);
+    let e = &v["parameters"]["actuator.nozzle_efficiency"];
+    let p = &e["profile"];
+    assert_eq!(e["ci95"], p["ci95"], "{e}");
+    assert!(p["linear_ci95"].is_array(), "{e}");
+    let points = p["points"].as_array().unwrap();
+    let chi2: Vec<f64> = points.iter().map(|q| q[1].as_f64().unwrap()).collect();
+    assert!(
+        chi2.first().unwrap() >= &3.84 && chi2.last().unwrap() >= &3.84,
+        "{chi2:?}"
+    );
+    let [lo, hi] = [
+        e["ci95"][0].as_f64().unwrap(),
+        e["ci95"][1].as_f64().unwrap(),
+    ];
+    let value = e["value"].as_f64().unwrap();
+    assert!(lo < value && value < hi, "{e}");
+    let png = plots.join("actuator.nozzle_efficiency_profile.png");
+    assert!(png.is_file());
+    assert_eq!(v["profile_plots"][0].as_str(), png.to_str());
+}
