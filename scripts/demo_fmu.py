@@ -15,7 +15,7 @@ import sys
 import tomllib
 
 import numpy as np
-from fmpy import simulate_fmu
+from fmpy import read_model_description, simulate_fmu
 
 fmu, params_file, fit_file, out = sys.argv[1:5]
 os.makedirs(out, exist_ok=True)
@@ -29,7 +29,10 @@ FMU_KEYS = {"tank_volume", "tank_area", "precharge", "pressure_limit", "initial_
             "volumetric_efficiency", "motor_torque_constant", "motor_speed_constant", "motor_resistance",
             "motor_inductance", "inertia", "viscous_damping"}
 base = {k: v[0] for k, v in params["actuator"].items() if k in FMU_KEYS}
-base.update({k: v[0] for k, v in params["environment"].items()})
+# The environment's values that the FMU has as parameters (rho, g, p_atm; a pool's floor is the
+# vehicle's, not the actuator's).
+names = {v.name for v in read_model_description(fmu).modelVariables}
+base.update({k: v[0] for k, v in params["environment"].items() if k in names})
 supply = params["actuator"]["supply_voltage"][0]
 fitted = dict(base)
 for name, e in fit["parameters"].items():

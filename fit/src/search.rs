@@ -1,6 +1,7 @@
 //! The search for the minimum: Levenberg–Marquardt (the `levenberg-marquardt` crate) from the
-//! parameter set's values, then — while the fit stays poor — from a staged start and from
-//! points spread about it; starts that cannot be simulated are stepped back from.
+//! parameter set's values, then — while the fit stays poor — from a growing horizon, from a
+//! staged start and from points spread about it; a best point that ran out of patience is
+//! taken on from; starts that cannot be simulated are stepped back from.
 
 use crate::channels::Channels;
 use crate::coords::Free;
@@ -29,6 +30,11 @@ pub const STEP_BACKS: usize = 4;
 /// The spread starts, as fractions of each parameter's transformed value (alternating in sign
 /// from one parameter to the next).
 const SPREADS: [f64; 4] = [0.0, 0.3, -0.3, 0.6];
+/// The horizons of the growing-horizon start, as fractions of each log.
+const HORIZONS: [f64; 3] = [0.25, 0.5, 0.75];
+/// How often a best point that ran out of patience is taken on from, with a fresh trust
+/// region, while that lowers the cost by more than the polishing's threshold.
+const RESUMES: usize = 3;
 
 /// The whole problem's pieces, for a search and its partial fits.
 pub(crate) struct Search<'a> {
@@ -164,6 +170,14 @@ impl Search<'_> {
         }
         let max_starts = max_starts.max(1);
         if s.quality(n) >= POOR_FIT && s.starts < max_starts {
+            // A growing horizon: over the whole log, a vehicle that oscillates (pitching at
+            // the surface) or drifts slowly has minima a period apart; over its first part the
+            // basin is wide, and each longer horizon starts inside the next one's.
+            let (x0, sims) = self.horizon_start(&x_file);
+            s.simulations += sims;
+            self.run_from(DVector::from_column_slice(&x0), &optimiser(PATIENCE), &mut s);
+        }
+        if s.quality(n) >= POOR_FIT && s.starts < max_starts {
             let (x0, sims) = self.staged_start(&x_file);
             s.simulations += sims;
             for spread in SPREADS.iter().take(max_starts - s.starts) {
@@ -171,6 +185,19 @@ impl Search<'_> {
                 if s.quality(n) < POOR_FIT {
                     break;
                 }
+            }
+        }
+        // Out of patience in a long, flat valley (the motor resistance along the torque
+        // constant): on from where it stopped, while that still lowers the cost.
+        for _ in 0..RESUMES {
+            let Some(b) = s.best.as_ref().filter(|b| !b.converged) else {
+                break;
+            };
+            let (x, before) = (b.x.clone(), b.cost);
+            self.run_from(x, &optimiser(PATIENCE), &mut s);
+            let after = s.best.as_ref().map_or(before, |b| b.cost);
+            if before - after < crate::polish::POLISH_DECREASE {
+                break;
             }
         }
         match s.best {
@@ -245,6 +272,40 @@ impl Search<'_> {
             }
         }
         (x, sims)
+    }
+
+    /// The start a growing horizon gives: every coordinate fitted to each log's first
+    /// quarter, then from there to its first half and three quarters. Returns the coordinates
+    /// and the simulations it took.
+    fn horizon_start(&self, x_file: &[f64]) -> (Vec<f64>, usize) {
+        let all: Vec<usize> = (0..self.free.len()).collect();
+        let mut x = x_file.to_vec();
+        let mut simulations = 0;
+        for frac in HORIZONS {
+            let parts: Vec<crate::log::LogData> = self
+                .runs
+                .iter()
+                .map(|r| r.data.until(r.data.t_end * frac))
+                .collect();
+            let runs: Vec<RunSetup<'_>> = self
+                .runs
+                .iter()
+                .zip(&parts)
+                .map(|(r, data)| RunSetup { data, ..*r })
+                .collect();
+            let mut problem = Problem::new(self.params, self.free, &runs, self.progress)
+                .with_active(all.clone(), &x);
+            if !problem.try_at(&DVector::from_column_slice(&x)) {
+                simulations += problem.simulations.get();
+                break;
+            }
+            let (problem, report) = optimiser(PATIENCE).minimize(problem);
+            simulations += problem.simulations.get();
+            if problem.simulated_cost(report.objective_function) {
+                x = problem.params().iter().copied().collect();
+            }
+        }
+        (x, simulations)
     }
 
     /// The start a staged fit gives: the motor and pump constants fitted to the pump current
