@@ -92,6 +92,12 @@ pub struct RecordArgs {
     /// No status line on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// Serve the recording live to Foxglove as it is written (Foxglove's WebSocket protocol;
+    /// open a "Foxglove WebSocket" connection to ws://ADDR): every /vbs/* topic of the log,
+    /// with the model beside it when --params is given. Default address 127.0.0.1:8765
+    /// (loopback; 0.0.0.0:8765 to serve the deck's network).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = vbs_bridge::live::DEFAULT_ADDR)]
+    pub live: Option<std::net::SocketAddr>,
 }
 
 /// `--compression`.
@@ -148,6 +154,10 @@ pub struct SimArgs {
     /// No status on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// A slow loss of buoyancy, for testing the live model's divergence warning: the vehicle
+    /// grows heavier by N newtons each second (an external force, in steps of 0.1 s).
+    #[arg(long, value_name = "N/s", default_value_t = 0.0, allow_negative_numbers = true, value_parser = factor)]
+    pub leak: f64,
 }
 
 /// The vehicle's options, shared by the commands that run a vehicle: same names, same

@@ -26,6 +26,7 @@ pub mod ardupilot;
 pub mod background;
 pub mod decode;
 pub mod frame;
+pub mod live;
 pub mod params_text;
 pub mod plan;
 pub mod port;

@@ -25,8 +25,11 @@ mod writer;
 
 pub use metadata::{FileMetadata, InitialState};
 pub use reader::{Log, ReadError, Record, read_log};
-pub use topics::{Actuators, Attitude, Command, Depth, Event, Level, Pump, RAW_RX, RAW_TX, Topic};
-pub use writer::{Compression, LogWriter, WriteError};
+pub use topics::{
+    Actuators, Attitude, Command, Depth, Event, Level, ModelAttitude, ModelDepth, ModelPump, Pump,
+    RAW_RX, RAW_TX, Residual, Signal, Topic,
+};
+pub use writer::{Compression, Extra, LogWriter, Tap, WriteError};
 
 /// A vehicle time (`time_boot_ms`, `time_usec`) that goes back by more than this [s] is a
 /// reboot of the vehicle: the recorder starts a new segment of its log there (an event, and

@@ -24,6 +24,15 @@ pub enum Topic {
     Command,
     /// `/vbs/event`.
     Event,
+    /// `/vbs/model/depth`: the model's depth at each `/vbs/depth` sample (`vbs-bridge record
+    /// --live --params`).
+    ModelDepth,
+    /// `/vbs/model/attitude`: the model's pitch at each `/vbs/attitude` sample.
+    ModelAttitude,
+    /// `/vbs/model/pump`: the model's pump current at each `/vbs/pump` sample.
+    ModelPump,
+    /// `/vbs/residual`: measured − predicted, per signal, with the noise level.
+    Residual,
 }
 
 impl Topic {
@@ -37,6 +46,28 @@ impl Topic {
         Topic::Event,
     ];
 
+    /// The model's topics, beside the vehicle's (written with `--live --params`).
+    pub const MODEL: [Topic; 4] = [
+        Topic::ModelDepth,
+        Topic::ModelAttitude,
+        Topic::ModelPump,
+        Topic::Residual,
+    ];
+
+    /// Every topic a log may hold: the vehicle's ([`Topic::ALL`]) and the model's.
+    pub const EVERY: [Topic; 10] = [
+        Topic::Depth,
+        Topic::Attitude,
+        Topic::Pump,
+        Topic::Actuators,
+        Topic::Command,
+        Topic::Event,
+        Topic::ModelDepth,
+        Topic::ModelAttitude,
+        Topic::ModelPump,
+        Topic::Residual,
+    ];
+
     /// The topic name.
     pub fn name(self) -> &'static str {
         match self {
@@ -46,12 +77,16 @@ impl Topic {
             Topic::Actuators => "/vbs/actuators",
             Topic::Command => "/vbs/command",
             Topic::Event => "/vbs/event",
+            Topic::ModelDepth => "/vbs/model/depth",
+            Topic::ModelAttitude => "/vbs/model/attitude",
+            Topic::ModelPump => "/vbs/model/pump",
+            Topic::Residual => "/vbs/residual",
         }
     }
 
     /// The topic of a name.
     pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|t| t.name() == name)
+        Self::EVERY.into_iter().find(|t| t.name() == name)
     }
 
     /// The schema's name.
@@ -63,6 +98,10 @@ impl Topic {
             Topic::Actuators => "vbs.Actuators",
             Topic::Command => "vbs.Command",
             Topic::Event => "vbs.Event",
+            Topic::ModelDepth => "vbs.ModelDepth",
+            Topic::ModelAttitude => "vbs.ModelAttitude",
+            Topic::ModelPump => "vbs.ModelPump",
+            Topic::Residual => "vbs.Residual",
         }
     }
 
@@ -86,6 +125,10 @@ impl Topic {
             ],
             Topic::Command => &["output", "pwm_us", "name", "acked"],
             Topic::Event => &["level", "text"],
+            Topic::ModelDepth => &["time_boot_ms", "depth_m"],
+            Topic::ModelAttitude => &["time_boot_ms", "pitch_rad", "pitch_rate_rad_s"],
+            Topic::ModelPump => &["current_a"],
+            Topic::Residual => &["signal", "residual", "sigma", "ratio"],
         }
     }
 
@@ -194,6 +237,54 @@ impl Topic {
                     ("text", json!({"type": "string"})),
                 ],
             ),
+            Topic::ModelDepth => (
+                "The model's depth at a /vbs/depth sample (run on the echoed inputs)",
+                vec![
+                    (
+                        "time_boot_ms",
+                        json!({"type": "integer", "description": "the sample's vehicle time [ms]"}),
+                    ),
+                    ("depth_m", number("predicted depth of the CB [m]")),
+                ],
+            ),
+            Topic::ModelAttitude => (
+                "The model's pitch at an /vbs/attitude sample",
+                vec![
+                    (
+                        "time_boot_ms",
+                        json!({"type": "integer", "description": "the sample's vehicle time [ms]"}),
+                    ),
+                    ("pitch_rad", number("predicted pitch, nose up > 0 [rad]")),
+                    ("pitch_rate_rad_s", number("predicted pitch rate [rad/s]")),
+                ],
+            ),
+            Topic::ModelPump => (
+                "The model's pump current at a /vbs/pump sample",
+                vec![("current_a", number("predicted pump current, total [A]"))],
+            ),
+            Topic::Residual => (
+                "Measured − predicted of one sample, with the noise level the fit uses",
+                vec![
+                    (
+                        "signal",
+                        json!({"type": "string", "enum": ["depth", "pitch", "current"]}),
+                    ),
+                    (
+                        "residual",
+                        number("measured − predicted [m, rad or A, by signal]"),
+                    ),
+                    (
+                        "sigma",
+                        number(
+                            "the signal's noise level (second differences, as vbs fit) [m, rad or A]",
+                        ),
+                    ),
+                    ("ratio", number("residual / sigma [1]")),
+                    ("depth_m", number("the residual of a depth sample [m]")),
+                    ("pitch_rad", number("the residual of a pitch sample [rad]")),
+                    ("current_a", number("the residual of a current sample [A]")),
+                ],
+            ),
         };
         let properties: serde_json::Map<String, Value> =
             props.into_iter().map(|(k, v)| (k.to_string(), v)).collect();
@@ -204,6 +295,103 @@ impl Topic {
             "properties": properties,
             "required": self.required_fields(),
         })
+    }
+}
+
+/// `/vbs/model/depth`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ModelDepth {
+    /// The sample's vehicle time [ms].
+    pub time_boot_ms: u64,
+    /// Predicted depth [m].
+    pub depth_m: f64,
+}
+
+/// `/vbs/model/attitude`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ModelAttitude {
+    /// The sample's vehicle time [ms].
+    pub time_boot_ms: u64,
+    /// Predicted pitch [rad].
+    pub pitch_rad: f64,
+    /// Predicted pitch rate [rad/s].
+    pub pitch_rate_rad_s: f64,
+}
+
+/// `/vbs/model/pump`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ModelPump {
+    /// Predicted pump current, total [A].
+    pub current_a: f64,
+}
+
+/// A signal of the residuals.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Signal {
+    /// Depth [m].
+    Depth,
+    /// Pitch [rad].
+    Pitch,
+    /// Pump current [A].
+    Current,
+}
+
+impl Signal {
+    /// All three, in the fit's order.
+    pub const ALL: [Signal; 3] = [Signal::Depth, Signal::Pitch, Signal::Current];
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Signal::Depth => "depth",
+            Signal::Pitch => "pitch",
+            Signal::Current => "current",
+        }
+    }
+    /// Its unit.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Signal::Depth => "m",
+            Signal::Pitch => "rad",
+            Signal::Current => "A",
+        }
+    }
+}
+
+/// `/vbs/residual`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Residual {
+    /// Which signal.
+    pub signal: Signal,
+    /// Measured − predicted.
+    pub residual: f64,
+    /// The noise level.
+    pub sigma: f64,
+    /// `residual / sigma`.
+    pub ratio: f64,
+    /// The residual again under the signal's own field name, for a plot's path.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth_m: Option<f64>,
+    /// See `depth_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch_rad: Option<f64>,
+    /// See `depth_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub current_a: Option<f64>,
+}
+
+impl Residual {
+    /// The residual `r` of `signal` with noise level `sigma`.
+    pub fn new(signal: Signal, r: f64, sigma: f64) -> Self {
+        Self {
+            signal,
+            residual: r,
+            sigma,
+            ratio: r / sigma,
+            depth_m: (signal == Signal::Depth).then_some(r),
+            pitch_rad: (signal == Signal::Pitch).then_some(r),
+            current_a: (signal == Signal::Current).then_some(r),
+        }
     }
 }
 
@@ -331,7 +519,7 @@ mod tests {
 
     #[test]
     fn schemas_list_the_interface_fields_and_messages_carry_them() {
-        for t in Topic::ALL {
+        for t in Topic::EVERY {
             let s = t.schema();
             for f in t.required_fields() {
                 assert!(s["properties"].get(*f).is_some(), "{} lacks {f}", t.name());

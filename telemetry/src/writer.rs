@@ -81,11 +81,36 @@ impl std::str::FromStr for Compression {
     }
 }
 
+/// A message a [`Tap`] asks to be written beside the one it saw: its topic, log time,
+/// publish time [ns] and JSON.
+pub type Extra = (Topic, u64, u64, Vec<u8>);
+
+/// Sees every JSON message as it is written (`vbs-bridge record --live`: the live server's
+/// feed, the model run beside the vehicle). What it pushes to `extra` is written right after
+/// the message, and not shown to it again.
+pub trait Tap: Send {
+    /// `json` was just written on `topic` at `log_time_ns` (host) and `publish_time_ns`
+    /// (vehicle).
+    fn written(
+        &mut self,
+        topic: Topic,
+        log_time_ns: u64,
+        publish_time_ns: u64,
+        json: &[u8],
+        extra: &mut Vec<Extra>,
+    );
+
+    /// The log is being finished: the last messages to write (what the tap held back).
+    fn finish(&mut self, _extra: &mut Vec<Extra>) {}
+}
+
 /// A log being written.
 pub struct LogWriter<W: Write + Seek> {
     inner: Writer<W>,
     channels: HashMap<&'static str, u16>,
     sequence: u32,
+    tap: Option<Box<dyn Tap>>,
+    extra: Vec<Extra>,
 }
 
 impl<W: Write + Seek> LogWriter<W> {
@@ -116,7 +141,42 @@ impl<W: Write + Seek> LogWriter<W> {
             inner,
             channels: HashMap::new(),
             sequence: 0,
+            tap: None,
+            extra: Vec::new(),
         })
+    }
+
+    /// Show every JSON message written from now on to `tap` (see [`Tap`]).
+    pub fn set_tap(&mut self, tap: Box<dyn Tap>) {
+        self.tap = Some(tap);
+    }
+
+    /// The tap, taken back.
+    pub fn take_tap(&mut self) -> Option<Box<dyn Tap>> {
+        self.tap.take()
+    }
+
+    /// A JSON message written: shown to the tap, and what it asks for written after it.
+    fn tapped(
+        &mut self,
+        topic: Topic,
+        log_time_ns: u64,
+        publish_time_ns: u64,
+        json: &[u8],
+    ) -> Result<(), WriteError> {
+        let Some(tap) = self.tap.as_mut() else {
+            return Ok(());
+        };
+        let mut extra = std::mem::take(&mut self.extra);
+        tap.written(topic, log_time_ns, publish_time_ns, json, &mut extra);
+        let mut r = Ok(());
+        for (t, lt, pt, data) in extra.drain(..) {
+            if r.is_ok() {
+                r = self.channel(t).and_then(|id| self.put(id, lt, pt, &data));
+            }
+        }
+        self.extra = extra;
+        r
     }
 
     fn channel(&mut self, topic: Topic) -> Result<u16, WriteError> {
@@ -161,7 +221,8 @@ impl<W: Write + Seek> LogWriter<W> {
             source,
         })?;
         let channel_id = self.channel(topic)?;
-        self.put(channel_id, log_time_ns, publish_time_ns, &data)
+        self.put(channel_id, log_time_ns, publish_time_ns, &data)?;
+        self.tapped(topic, log_time_ns, publish_time_ns, &data)
     }
 
     /// Write a message already encoded as JSON (a copy of another log's message, byte for
@@ -174,7 +235,8 @@ impl<W: Write + Seek> LogWriter<W> {
         json: &[u8],
     ) -> Result<(), WriteError> {
         let channel_id = self.channel(topic)?;
-        self.put(channel_id, log_time_ns, publish_time_ns, json)
+        self.put(channel_id, log_time_ns, publish_time_ns, json)?;
+        self.tapped(topic, log_time_ns, publish_time_ns, json)
     }
 
     /// Write a raw MAVLink frame, received (`rx`) or sent.
@@ -220,6 +282,14 @@ impl<W: Write + Seek> LogWriter<W> {
 
     /// Finish the file (summary, footer) and give the writer back.
     pub fn finish(mut self) -> Result<W, WriteError> {
+        if let Some(mut tap) = self.tap.take() {
+            let mut extra = Vec::new();
+            tap.finish(&mut extra);
+            for (t, lt, pt, data) in extra {
+                let id = self.channel(t)?;
+                self.put(id, lt, pt, &data)?;
+            }
+        }
         self.inner.finish()?;
         Ok(self.inner.into_inner())
     }

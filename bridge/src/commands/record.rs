@@ -24,6 +24,9 @@ pub struct RecordSetup {
     pub meta: FileMetadata,
     /// The session's options (the duration in host seconds).
     pub session: SessionOptions,
+    /// The parameter set of `--params` (with its `--set`s), when one was given: `--live` runs
+    /// its model beside the vehicle.
+    pub model_params: Option<vbs_model::params::Params>,
 }
 
 /// `--rate MESSAGE=HZ` over the defaults.
@@ -127,7 +130,9 @@ impl RecordSetup {
         cfg.heartbeat_interval_s = 1.0 / (a.heartbeat_hz * a.speed);
         cfg.vehicle_speed = a.speed;
         cfg.compression = a.compression.into();
+        let model_params = a.params.as_ref().map(|_| loaded.params.clone());
         Ok(Self {
+            model_params,
             recorder: cfg,
             meta,
             session: SessionOptions {
@@ -207,6 +212,9 @@ pub struct Report {
     pub commands: Commands,
     /// The plan's failures, each described.
     pub failures: Vec<String>,
+    /// The live feed (`--live`).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub live: Option<vbs_bridge::live::LiveReport>,
 }
 
 fn hundredths(x: f64) -> f64 {
@@ -259,6 +267,7 @@ impl Report {
                 total: s.commands.2,
             },
             failures: summary.failures.clone(),
+            live: None,
         }
     }
 }
@@ -313,6 +322,26 @@ pub fn run(a: &RecordArgs) -> Result<(), Failure> {
         epoch_ns,
     )
     .map_err(|e| failed(&e))?;
+    // --live: the log's messages served to Foxglove as they are written.
+    let live = a
+        .live
+        .map(vbs_bridge::live::Live::start)
+        .transpose()
+        .map_err(usage)?;
+    let mut live = live;
+    if let Some(l) = live.as_mut() {
+        let model = setup
+            .model_params
+            .clone()
+            .map(vbs_bridge::live::LiveModel::new)
+            .transpose()
+            .map_err(|e| usage(format!("--params: the model cannot run: {e}")))?;
+        rec.set_tap(l.tap(model));
+        eprintln!(
+            "vbs-bridge: live: serving ws://{} (Foxglove: Open connection, Foxglove WebSocket)",
+            l.addr()
+        );
+    }
     let stop = stop_flag()?;
     let mut clock = HostClock::start();
     let mut connector = SerialConnector {
@@ -349,7 +378,8 @@ pub fn run(a: &RecordArgs) -> Result<(), Failure> {
     for notice in &s.notices {
         eprintln!("vbs-bridge: {notice}");
     }
-    let report = Report::new(out_name, t, &summary, a.pump_battery_id);
+    let mut report = Report::new(out_name, t, &summary, a.pump_battery_id);
+    report.live = live.map(vbs_bridge::live::Live::finish);
     let json = serde_json::to_string(&report).map_err(work)?;
     // A closed stdout (`| head -c0`) is no failure of the recording: the file is written.
     let mut out = std::io::stdout();

@@ -60,6 +60,13 @@ impl SimSetup {
         cfg.floating = v.floating;
         cfg.initial_fill = v.initial_fill;
         cfg.signing = key;
+        super::check(
+            "--leak",
+            a.leak,
+            "a loss of buoyancy ≥ 0 N/s",
+            a.leak >= 0.0,
+        )?;
+        cfg.leak_n_per_s = a.leak;
         for p in &a.ardupilot_params {
             cfg.ardupilot_params.push(ardupilot_param(p)?);
         }

@@ -102,7 +102,14 @@ pub struct SimConfig {
     pub battery_capacity_mah: f32,
     /// ArduSub parameters set at boot (`--param NAME=VALUE`), after the above.
     pub ardupilot_params: Vec<(String, f32)>,
+    /// A slow loss of buoyancy (`--leak`, to test the live model's divergence warning): the
+    /// vehicle grows heavier by this much each second of vehicle time, applied as an external
+    /// force (docs/model.md §7.8) in steps of [`LEAK_STEP_S`] [N/s; 0: none].
+    pub leak_n_per_s: f64,
 }
+
+/// The step of the leak's force [s of vehicle time].
+pub const LEAK_STEP_S: f64 = 0.1;
 
 impl SimConfig {
     /// The defaults for `params`: 1 m deep, neutral fills, seed 0, the default noise, the
@@ -122,6 +129,7 @@ impl SimConfig {
             floating: false,
             initial_fill: InitialFill::Neutral,
             signing: None,
+            leak_n_per_s: 0.0,
             failsafe_timeout_s: FAILSAFE_TIMEOUT_S,
             servo_functions: super::params::SERVO_FUNCTIONS.to_vec(),
             battery_capacity_mah: super::params::BATTERY_CAPACITY_MAH,

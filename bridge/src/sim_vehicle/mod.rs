@@ -60,6 +60,8 @@ pub const ACCEPTED_PWM_US: (f32, f32) = (800.0, 2200.0);
 /// The virtual vehicle's core.
 pub struct VirtualVehicle {
     stepper: Stepper,
+    /// The leak [N/s] and the time of its next step [s].
+    leak: (f64, f64),
     model: LinkModel,
     noise: Noise,
     pwm: [u16; 17],
@@ -154,6 +156,7 @@ impl VirtualVehicle {
         }
         let mut v = Self {
             stepper,
+            leak: (cfg.leak_n_per_s, config::LEAK_STEP_S),
             model,
             noise: cfg.noise,
             pwm,
@@ -340,6 +343,19 @@ impl VirtualVehicle {
     }
 
     fn cover(&mut self, t: f64) -> Result<(), SimVehicleError> {
+        // The leak: the buoyancy lost so far, in steps.
+        while self.leak.0 > 0.0 && self.leak.1 <= t {
+            let (rate, at) = self.leak;
+            let model = |e: vbs_model::sim::SimError| SimVehicleError::Model {
+                t: at,
+                message: e.to_string(),
+            };
+            self.stepper.cover(at).map_err(model)?;
+            self.stepper
+                .change_system(at, |v| v.body.external_buoyancy = -rate * at)
+                .map_err(model)?;
+            self.leak.1 += config::LEAK_STEP_S;
+        }
         self.stepper
             .cover(t)
             .map(|_| ())

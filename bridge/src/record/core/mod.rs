@@ -186,6 +186,12 @@ impl<W: Write + Seek> Recorder<W> {
         }
     }
 
+    /// Show every JSON message written to the log from now on to `tap` (`--live`: the live
+    /// server's feed and the model beside the vehicle; see [`vbs_telemetry::Tap`]).
+    pub fn set_tap(&mut self, tap: Box<dyn vbs_telemetry::Tap>) {
+        self.log.set_tap(tap);
+    }
+
     /// The warnings and errors recorded since the last call (for stderr).
     pub fn take_notices(&mut self) -> Vec<String> {
         std::mem::take(&mut self.notices)
