@@ -23,6 +23,35 @@ pub enum Command {
     Record(RecordArgs),
     /// Run the virtual prototype behind a pseudo-terminal or a serial port.
     SimVehicle(SimArgs),
+    /// Serve a recorded log to Foxglove as it was recorded, the model beside it with --params.
+    Replay(ReplayArgs),
+}
+
+/// `vbs-bridge replay`.
+#[derive(Debug, Args)]
+pub struct ReplayArgs {
+    /// The MCAP log (a `vbs-bridge record` or `vbs simulate` log).
+    #[arg(value_name = "LOG.mcap")]
+    pub log: PathBuf,
+    /// Where to serve it (Foxglove WebSocket; default 127.0.0.1:8765).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_value = vbs_bridge::live::DEFAULT_ADDR, default_missing_value = vbs_bridge::live::DEFAULT_ADDR)]
+    pub live: std::net::SocketAddr,
+    /// Replay this many times faster than recorded.
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        value_name = "X",
+        allow_negative_numbers = true,
+        value_parser = factor
+    )]
+    pub speed: f64,
+    /// Run the model of this parameter file beside the log (its own model topics, if any,
+    /// are then recomputed, not served).
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Override one parameter, `section.key=value` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
 }
 
 /// `vbs-bridge record`.

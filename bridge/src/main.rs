@@ -14,6 +14,7 @@ fn main() -> ExitCode {
     let outcome = match args.command {
         cli::Command::Record(a) => commands::record::run(&a),
         cli::Command::SimVehicle(a) => commands::sim_vehicle::run(&a),
+        cli::Command::Replay(a) => commands::replay::run(&a),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -288,7 +288,19 @@ fn the_foxglove_layout_names_only_what_a_recording_has_and_foxglove_reads_it() {
     let dir = tempdir("foxglove");
     let (_sim, pty) = sim_vehicle();
     let out = dir.join("run.mcap");
-    let log = record(&pty, &out, &[]);
+    // With the model beside the vehicle: the layout's measured-vs-predicted plots and
+    // residuals have their topics.
+    let params = repo().join("data/demo_platform.toml");
+    let log = record(
+        &pty,
+        &out,
+        &[
+            "--live",
+            "127.0.0.1:0",
+            "--params",
+            params.to_str().unwrap(),
+        ],
+    );
 
     // The layout: every topic and field it names, in this recording.
     let layout: Value = serde_json::from_str(
@@ -340,6 +352,11 @@ fn the_foxglove_layout_names_only_what_a_recording_has_and_foxglove_reads_it() {
         ("/vbs/command", "pwm_us"),
         ("/vbs/event", "text"),
         ("/vbs/event", "level"),
+        ("/vbs/model/depth", "depth_m"),
+        ("/vbs/model/attitude", "pitch_rad"),
+        ("/vbs/model/pump", "current_a"),
+        ("/vbs/residual", "ratio"),
+        ("/vbs/residual", "signal"),
     ]
     .map(|(t, f)| (t.to_string(), f.to_string()))
     .into();
@@ -348,7 +365,11 @@ fn the_foxglove_layout_names_only_what_a_recording_has_and_foxglove_reads_it() {
             want.insert(("/vbs/actuators".into(), k.clone()));
         }
     }
-    assert_eq!(want.len(), 6 + 8, "the shared pump's eight actuator fields");
+    assert_eq!(
+        want.len(),
+        11 + 8,
+        "the shared pump's eight actuator fields"
+    );
     let missing: Vec<_> = want.difference(&named).collect();
     assert!(missing.is_empty(), "the layout does not show {missing:?}");
 

@@ -443,8 +443,86 @@ fn a_leak_is_flagged_within_ten_seconds_as_a_buoyancy_offset() {
     eprintln!("leak flagged at t = {t:.1} s: {text}");
     assert!(t <= 10.0, "flagged at {t} s");
     assert!(
-        text.contains("depth") && text.contains("buoyancy"),
+        text.starts_with("divergence: depth departs")
+            && text.contains("a buoyancy offset: depth drifts while pitch holds"),
         "{text}"
     );
     assert!(err.contains(text), "not on stderr: {err}");
+}
+
+/// `vbs-bridge replay LOG --live --params`: a recording served again to Foxglove's client at
+/// 8 times its pace, with the model recomputed beside it: every measured message of the log
+/// served (same log time, same JSON) and the model's depth the recording's own (the same
+/// inputs, the same model: to 1e-9 m).
+#[test]
+fn a_replay_serves_the_log_with_the_model_recomputed() {
+    let dir = tempdir("live-replay");
+    let out = dir.join("rec.mcap");
+    let params = repo().join("data/demo_platform.toml");
+    let (_sim, pty) = sim_vehicle(&["--seed", "9"]);
+    let rec = start_record(&pty, &out, "12", &["--params", params.to_str().unwrap()]);
+    let _ = rec.finish();
+    let log = read_log(&std::fs::read(&out).unwrap()).unwrap();
+
+    let mut c = Command::new(bridge())
+        .args(["replay", out.to_str().unwrap(), "--live", "127.0.0.1:0"])
+        .args(["--speed", "2", "--params", params.to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut err = BufReader::new(c.stderr.take().unwrap());
+    let mut line = String::new();
+    err.read_line(&mut line).unwrap();
+    let url = line[line.find("ws://").unwrap()..]
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .to_string();
+    // The viewer connects before the replay's first second of log time has gone by (0.5 s).
+    let v = viewer(&url, &["collect"]);
+    let o = c.wait_with_output().unwrap();
+    assert!(o.status.success(), "{line}");
+    let summary: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(summary["model"], true);
+    assert_eq!(summary["live_dropped_messages"], 0);
+    let got: Value = serde_json::from_slice(&v.wait_with_output().unwrap().stdout).unwrap();
+    let mut received: BTreeMap<String, Vec<(u64, Value)>> = BTreeMap::new();
+    for m in got["messages"].as_array().unwrap() {
+        let m = m.as_array().unwrap();
+        received
+            .entry(m[0].as_str().unwrap().into())
+            .or_default()
+            .push((
+                m[1].as_str().unwrap().parse().unwrap(),
+                serde_json::from_str(m[3].as_str().unwrap()).unwrap(),
+            ));
+    }
+    // The measured depth: the log's, from the first received on.
+    let mcap: Vec<(u64, Value)> = log
+        .topic(Topic::Depth.name())
+        .map(|r| (r.log_time, r.json.clone().unwrap()))
+        .collect();
+    let live = &received[Topic::Depth.name()];
+    let first = mcap.iter().position(|m| *m == live[0]).unwrap();
+    assert!(
+        first < mcap.len() / 2,
+        "received from {first} of {}",
+        mcap.len()
+    );
+    assert_eq!(&mcap[first..], live.as_slice());
+    // The model's depth, recomputed: the recording's.
+    let recorded: Vec<f64> = log
+        .topic(Topic::ModelDepth.name())
+        .map(|r| r.json.as_ref().unwrap()["depth_m"].as_f64().unwrap())
+        .collect();
+    let replayed: Vec<f64> = received[Topic::ModelDepth.name()]
+        .iter()
+        .map(|(_, j)| j["depth_m"].as_f64().unwrap())
+        .collect();
+    assert!(replayed.len() >= recorded.len() / 2);
+    let offset = recorded.len() - replayed.len();
+    for (a, b) in recorded[offset..].iter().zip(&replayed) {
+        assert!((a - b).abs() < 1e-9, "{a} recorded, {b} replayed");
+    }
 }

@@ -9,8 +9,8 @@
 //! flag the model's least imperfection. The threshold is max(K σ, FLOOR).
 //! When the mean stays beyond it for [`T_S`], a warning names the signal, the mean residual (in its
 //! unit and in σ), how long, and the likely causes the model can tell apart:
-//! - depth departs while pitch holds: a buoyancy offset (a leak, a tank's bladder or the
-//!   ballast not what the parameters say);
+//! - depth departs while pitch holds (or pitch departs only after it): a buoyancy offset (a
+//!   leak, a tank's bladder or the ballast not what the parameters say);
 //! - pitch departs: a trim offset (a moved mass, a tank's fill not the model's);
 //! - the current departs: a pump or vent fault (a stuck or leaking vent, a blocked or dry
 //!   pump, a motor that stalls).
@@ -44,7 +44,9 @@ pub struct Warning {
     pub since: f64,
     /// For how long [s].
     pub duration: f64,
-    /// Whether the other attitude signal holds (for depth: pitch within; for pitch: depth).
+    /// Whether the other attitude signal holds (for depth: pitch; for pitch: depth): within its
+    /// threshold, beyond it by less than a third of this one's excess, or only since after
+    /// this one departed.
     pub others_hold: bool,
 }
 
@@ -94,7 +96,8 @@ struct Track {
     beyond_since: Option<f64>,
     within_since: Option<f64>,
     warned: bool,
-    beyond: bool,
+    /// The mean over its threshold, last seen.
+    excess: f64,
 }
 
 /// The three signals' tracks.
@@ -120,8 +123,9 @@ impl Divergence {
             return None;
         }
         let mean = tr.sum / tr.window.len() as f64;
-        tr.beyond = mean.abs() > (K * sigma).max(FLOOR[k]);
-        if tr.beyond {
+        tr.excess = mean.abs() / (K * sigma).max(FLOOR[k]);
+        let excess = tr.excess;
+        if excess > 1.0 {
             tr.within_since = None;
             let since = *tr.beyond_since.get_or_insert(t);
             if !tr.warned && t - since >= T_S {
@@ -131,7 +135,15 @@ impl Divergence {
                     Signal::Pitch => Some(Signal::Depth),
                     Signal::Current => None,
                 };
-                let others_hold = other.is_none_or(|o| !self.tracks[o as usize].beyond);
+                // The other holds: within its threshold, departing less than a third as far,
+                // or only since after this one departed (a hull sinking below its model pumps
+                // and pitches otherwise too: the cause is what departed first).
+                let others_hold = other.is_none_or(|o| {
+                    let ot = &self.tracks[o as usize];
+                    ot.excess <= 1.0
+                        || ot.excess < excess / 3.0
+                        || ot.beyond_since.is_none_or(|s| s > since)
+                });
                 return Some(Warning {
                     signal,
                     mean,
