@@ -78,7 +78,8 @@ fn every_parameter_key_and_scenario_key_is_in_the_interfaces() {
 #[test]
 fn every_topic_and_field_of_the_log_is_in_the_interfaces() {
     let doc = read("docs/interfaces.md");
-    for t in Topic::ALL {
+    // The vehicle's topics and the model's (`record --live --params`).
+    for t in Topic::EVERY {
         assert!(
             doc.contains(&format!("`{}`", t.name())),
             "lacks {}",

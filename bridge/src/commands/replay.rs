@@ -27,9 +27,13 @@ pub struct ReplayReport {
     pub stopped: bool,
     /// The model ran beside it (`--params`).
     pub model: bool,
-    /// The live feed.
-    #[serde(flatten)]
-    pub live: vbs_bridge::live::LiveReport,
+    /// Where it served (`ws://ADDR`).
+    pub live_addr: String,
+    /// Messages handed to the viewers (the log's and the model's).
+    pub live_published_messages: u64,
+    /// Messages not served because the queue to the server was full (a replay faster than
+    /// the viewers take it).
+    pub live_dropped_messages: u64,
 }
 
 /// Run `vbs-bridge replay`.
@@ -97,6 +101,8 @@ pub fn run(a: &ReplayArgs) -> Result<(), Failure> {
     }
     tap.finish(&mut extra);
     drop(tap);
+    // (The latencies of the live report run from the log's own times: not reported here.)
+    let fed = live.finish();
     let report = ReplayReport {
         log: a.log.display().to_string(),
         messages: served,
@@ -104,7 +110,9 @@ pub fn run(a: &ReplayArgs) -> Result<(), Failure> {
         duration_host_s: start.elapsed().as_secs_f64(),
         stopped,
         model: with_model,
-        live: live.finish(),
+        live_addr: fed.live_addr,
+        live_published_messages: fed.live_published_messages,
+        live_dropped_messages: fed.live_dropped_messages,
     };
     let json = serde_json::to_string(&report).map_err(work)?;
     let mut out = std::io::stdout();
