@@ -31,6 +31,8 @@ pub enum Command {
     ///
     /// Install as `vbs completions` (the README's "Completions and man pages").
     Completions(CompletionsArgs),
+    /// Serve a recorded log to Foxglove as it was recorded, the model beside it with --params.
+    Replay(ReplayArgs),
 }
 
 /// `vbs-bridge completions`.
@@ -39,6 +41,33 @@ pub struct CompletionsArgs {
     /// The shell to complete in.
     #[arg(value_enum, value_name = "SHELL")]
     pub shell: clap_complete::Shell,
+}
+
+/// `vbs-bridge replay`.
+#[derive(Debug, Args)]
+pub struct ReplayArgs {
+    /// The MCAP log (a `vbs-bridge record` or `vbs simulate` log).
+    #[arg(value_name = "LOG.mcap")]
+    pub log: PathBuf,
+    /// Where to serve it (Foxglove WebSocket; default 127.0.0.1:8765).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_value = crate::live::DEFAULT_ADDR, default_missing_value = crate::live::DEFAULT_ADDR)]
+    pub live: std::net::SocketAddr,
+    /// Replay this many times faster than recorded.
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        value_name = "X",
+        allow_negative_numbers = true,
+        value_parser = factor
+    )]
+    pub speed: f64,
+    /// Run the model of this parameter file beside the log (its own model topics, if any,
+    /// are then recomputed, not served).
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Override one parameter, `section.key=value` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
 }
 
 /// `vbs-bridge record`.
@@ -112,6 +141,12 @@ pub struct RecordArgs {
     /// No status line on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// Serve the recording live to Foxglove as it is written (Foxglove's WebSocket protocol;
+    /// open a "Foxglove WebSocket" connection to ws://ADDR): every /vbs/* topic of the log,
+    /// with the model beside it when --params is given. Default address 127.0.0.1:8765
+    /// (loopback; 0.0.0.0:8765 to serve the deck's network).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = crate::live::DEFAULT_ADDR)]
+    pub live: Option<std::net::SocketAddr>,
 }
 
 /// `--compression`.
@@ -168,6 +203,10 @@ pub struct SimArgs {
     /// No status on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// A slow loss of buoyancy, for testing the live model's divergence warning: the vehicle
+    /// grows heavier by N newtons each second (an external force, in steps of 0.1 s).
+    #[arg(long, value_name = "N/s", default_value_t = 0.0, allow_negative_numbers = true, value_parser = factor)]
+    pub leak: f64,
 }
 
 /// `vbs-bridge sitl-physics`.

@@ -30,6 +30,7 @@ pub mod background;
 pub mod cli;
 pub mod decode;
 pub mod frame;
+pub mod live;
 pub mod params_text;
 pub mod plan;
 pub mod port;

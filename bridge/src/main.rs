@@ -16,6 +16,7 @@ fn main() -> ExitCode {
         cli::Command::SimVehicle(a) => commands::sim_vehicle::run(&a),
         cli::Command::SitlPhysics(a) => commands::sitl_physics::run(&a),
         cli::Command::Completions(a) => commands::completions::run(&a),
+        cli::Command::Replay(a) => commands::replay::run(&a),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -175,7 +175,11 @@ impl Search<'_> {
             // basin is wide, and each longer horizon starts inside the next one's.
             let (x0, sims) = self.horizon_start(&x_file);
             s.simulations += sims;
-            self.run_from(DVector::from_column_slice(&x0), &optimiser(PATIENCE), &mut s);
+            self.run_from(
+                DVector::from_column_slice(&x0),
+                &optimiser(PATIENCE),
+                &mut s,
+            );
         }
         if s.quality(n) >= POOR_FIT && s.starts < max_starts {
             let (x0, sims) = self.staged_start(&x_file);

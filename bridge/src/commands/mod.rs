@@ -4,6 +4,7 @@
 
 pub mod completions;
 pub mod record;
+pub mod replay;
 pub mod sim_vehicle;
 pub mod sitl_physics;
 
