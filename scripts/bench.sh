@@ -17,7 +17,7 @@
 #
 # BASELINE=REV (a git revision, e.g. 97cd600, the code before the speed work) also builds REV in
 # a worktree of its own (target/bench-baseline, its own target directory) and runs the same
-# model and FMU benchmarks there right after this build's, so that the README's "against"
+# model and FMU benchmarks there right after this build's, so that docs/performance.md's "against"
 # column is a ratio of one run.
 set -euo pipefail
 cd "$(dirname "$0")/.."

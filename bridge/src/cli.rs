@@ -29,7 +29,7 @@ pub enum Command {
     SitlPhysics(SitlArgs),
     /// Print a shell completion script for vbs-bridge (bash, zsh, fish, elvish, powershell).
     ///
-    /// Install as `vbs completions` (the README's "Completions and man pages").
+    /// Install as `vbs completions` (docs/guide.md, "Completions and man pages").
     Completions(CompletionsArgs),
     /// Serve a recorded log to Foxglove as it was recorded, the model beside it with --params.
     Replay(ReplayArgs),

@@ -192,6 +192,90 @@ fn anchors(md: &str) -> BTreeSet<String> {
         .collect()
 }
 
+/// The project's Markdown documents: the README (the front door), the bridge's, and docs/.
+const DOCUMENTS: [&str; 8] = [
+    "README.md",
+    "bridge/README.md",
+    "docs/model.md",
+    "docs/interfaces.md",
+    "docs/guide.md",
+    "docs/architecture.md",
+    "docs/performance.md",
+    "docs/tests.md",
+];
+
+/// Every relative link `[text](target)` of `md`, without its `#anchor`, and the anchor.
+fn relative_links(md: &str) -> Vec<(String, Option<String>)> {
+    let mut out = Vec::new();
+    let mut in_code = false;
+    for line in md.lines() {
+        if line.trim_start().starts_with("```") {
+            in_code = !in_code;
+        }
+        if in_code {
+            continue;
+        }
+        for piece in line.split("](").skip(1) {
+            let Some(target) = piece.split(')').next() else {
+                continue;
+            };
+            if target.contains("://") || target.starts_with("mailto:") || target.contains(' ') {
+                continue;
+            }
+            let (path, anchor) = match target.split_once('#') {
+                Some((p, a)) => (p.to_string(), Some(a.to_string())),
+                None => (target.to_string(), None),
+            };
+            out.push((path, anchor));
+        }
+    }
+    out
+}
+
+/// Issue 21 item 8: every relative link of every document resolves — to a file or folder of
+/// the repository, and where it names a section of a document, to a heading there.
+#[test]
+fn every_relative_link_resolves_to_a_file_and_its_section() {
+    let mut checked = 0;
+    let mut sections = 0;
+    for file in DOCUMENTS {
+        let text = read(file);
+        let dir = std::path::Path::new(file)
+            .parent()
+            .map(|d| d.to_path_buf())
+            .unwrap_or_default();
+        for (path, anchor) in relative_links(&text) {
+            let target = if path.is_empty() {
+                std::path::PathBuf::from(file)
+            } else {
+                dir.join(&path)
+            };
+            let full = repo(&target.to_string_lossy());
+            assert!(
+                full.exists(),
+                "{file}: the link to {path} reaches nothing ({})",
+                full.display()
+            );
+            checked += 1;
+            if let Some(anchor) = anchor.filter(|a| !a.is_empty())
+                && full.extension().is_some_and(|e| e == "md")
+            {
+                let set = anchors(&std::fs::read_to_string(&full).unwrap());
+                assert!(
+                    set.contains(&anchor),
+                    "{file}: {path}#{anchor} names no section of {}",
+                    target.display()
+                );
+                sections += 1;
+            }
+        }
+    }
+    assert!(checked >= 15, "only {checked} links checked");
+    assert!(sections >= 5, "only {sections} section links checked");
+}
+
+/// Every mention `model.md#section` or `interfaces.md#section` in the documents names a
+/// section of that document (links, and the references written in text).
 #[test]
 fn links_into_the_documents_reach_their_sections() {
     let docs = [
@@ -203,12 +287,7 @@ fn links_into_the_documents_reach_their_sections() {
         .map(|(p, name)| (name.to_string(), anchors(&read(p))))
         .collect();
     let mut checked = 0;
-    for file in [
-        "README.md",
-        "bridge/README.md",
-        "docs/model.md",
-        "docs/interfaces.md",
-    ] {
+    for file in DOCUMENTS {
         let text = read(file);
         for (name, set) in &targets {
             for piece in text.split(&format!("{name}#")).skip(1) {
@@ -222,6 +301,17 @@ fn links_into_the_documents_reach_their_sections() {
         }
     }
     assert!(checked >= 10, "only {checked} links checked");
+}
+
+/// The README is the front door: what a newcomer reads in five minutes (issue 21 item 8);
+/// the rest is in docs/.
+#[test]
+fn the_readme_is_a_short_front_door() {
+    let lines = read("README.md").lines().count();
+    assert!(
+        lines <= 200,
+        "README.md has {lines} lines: move the detail into docs/"
+    );
 }
 
 /// Every text file of the repository (relative paths), but build output, environments and

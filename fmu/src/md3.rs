@@ -12,7 +12,7 @@ use crate::md::{
 use crate::vars::{Causality, Var};
 use std::fmt::Write as _;
 
-/// The Co-Simulation capability flags, as written (the README explains each).
+/// The Co-Simulation capability flags, as written (docs/guide.md, FMUs, explains each).
 pub const CAPABILITIES: &[(&str, &str)] = &[
     ("needsExecutionTool", "false"),
     ("canBeInstantiatedOnlyOncePerProcess", "false"),

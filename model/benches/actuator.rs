@@ -1,6 +1,6 @@
 //! Benchmarks of the actuator model: a fill from empty to stall at rtol 1e-8.
 //!
-//! `cargo bench -p vbs-model --bench actuator` (see the README for the figures and the
+//! `cargo bench -p vbs-model --bench actuator` (see docs/performance.md for the figures and the
 //! machine they were measured on).
 #![allow(clippy::expect_used)] // a benchmark that cannot run its model should stop loudly
 

@@ -3,7 +3,7 @@
 //! `ascent` to floating) against the same inputs run deep enough (20 m) never to reach it —
 //! the cost of the free surface (issue: at most 2x).
 //!
-//! `cargo bench -p vbs-model --bench maneuvers` (figures in the README).
+//! `cargo bench -p vbs-model --bench maneuvers` (figures in docs/performance.md).
 #![allow(clippy::expect_used)] // a benchmark that cannot run its model should stop loudly
 
 use criterion::{Criterion, criterion_group, criterion_main};

@@ -516,7 +516,7 @@ mod tests {
             r.events[0].t
         );
         // Independent reference: diffsol 0.19 BDF at rtol 1e-12 on the same equations gave
-        // t_stall = 42.3941455 s and Vw/Vt = 0.798077415381 (evaluation recorded in the README).
+        // t_stall = 42.3941455 s and Vw/Vt = 0.798077415381 (evaluated once with that tolerance and recorded here).
         let t_stall = r.events[1].t;
         assert!((t_stall - 42.394_145_5).abs() < 2e-5, "t_stall = {t_stall}");
         assert!(

@@ -263,8 +263,7 @@ mod tests {
 
     /// The thesis' finding (§3): over 0.005–0.7 ml/rev, the average efficiency over fills
     /// 0.4–0.8 is highest near δ = 0.01 ml/rev. Checked at the nominal 18 V and at 28 V, on a
-    /// log grid of 25 displacements. The maximum found is reported by `vbs figures` (Fig. 7)
-    /// and in the README.
+    /// log grid of 25 displacements. The maximum found is reported by `vbs figures` (Fig. 7).
     #[test]
     fn optimum_displacement_is_near_0_01_ml_per_rev() {
         for voltage in [18.0, 28.0] {

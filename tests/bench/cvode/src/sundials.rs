@@ -504,7 +504,7 @@ unsafe extern "C" fn on_error(
 }
 
 /// SUNDIALS's dense direct solver alone, as CVODE's linear solver setup and solve use it:
-/// for timing its parts beside the model's (the floor of the README's Performance section).
+/// for timing its parts beside the model's (the floor of docs/performance.md).
 /// [`DenseSolver::factor`] is CVODE's setup with a Jacobian already at hand (`cvLsSetup`: the
 /// saved Jacobian copied, `I − γJ` formed in place, then LU-factored); [`DenseSolver::solve`]
 /// one solve with the factors.

@@ -5,7 +5,7 @@
 //! --rtol 1e-10` integrates) to 1e-6: the final state (depth, pitch, fills, x, u, w, q,
 //! relative to the absolute tolerances' scales) and every event's time, with the same events
 //! in the same order. The tolerances are the ones the bench chose (README, Performance); a
-//! change of either integrator that moves them makes this fail until the README is updated.
+//! change of either integrator that moves them makes this fail until docs/performance.md is updated.
 
 use vbs_cvode_bench::runs::{Case, REFERENCE_RTOL, grid_rtol};
 
