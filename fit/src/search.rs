@@ -30,8 +30,9 @@ pub const STEP_BACKS: usize = 4;
 /// The spread starts, as fractions of each parameter's transformed value (alternating in sign
 /// from one parameter to the next).
 const SPREADS: [f64; 4] = [0.0, 0.3, -0.3, 0.6];
-/// The horizons of the growing-horizon start, as fractions of each log.
-const HORIZONS: [f64; 3] = [0.25, 0.5, 0.75];
+/// The horizons of the growing-horizon start, as fractions of each log (the last, the whole
+/// log, is the search's own run from there).
+const HORIZONS: [f64; 4] = [0.2, 0.35, 0.5, 0.75];
 /// How often a best point that ran out of patience is taken on from, with a fresh trust
 /// region, while that lowers the cost by more than the polishing's threshold.
 const RESUMES: usize = 3;
@@ -180,6 +181,20 @@ impl Search<'_> {
                 &optimiser(PATIENCE),
                 &mut s,
             );
+            if s.quality(n) >= POOR_FIT && s.starts < max_starts {
+                // The horizon grown from the staged start instead (the pump's constants first
+                // fitted to the current): where the file's values put the first horizon's
+                // pitch a period off already.
+                let (staged, sims) = self.staged_start(&x_file);
+                s.simulations += sims;
+                let (x0, sims) = self.horizon_start(&staged);
+                s.simulations += sims;
+                self.run_from(
+                    DVector::from_column_slice(&x0),
+                    &optimiser(PATIENCE),
+                    &mut s,
+                );
+            }
         }
         if s.quality(n) >= POOR_FIT && s.starts < max_starts {
             let (x0, sims) = self.staged_start(&x_file);
@@ -278,12 +293,12 @@ impl Search<'_> {
         (x, sims)
     }
 
-    /// The start a growing horizon gives: every coordinate fitted to each log's first
-    /// quarter, then from there to its first half and three quarters. Returns the coordinates
-    /// and the simulations it took.
-    fn horizon_start(&self, x_file: &[f64]) -> (Vec<f64>, usize) {
+    /// The start a growing horizon gives from `x0`: every coordinate fitted to each log's
+    /// first fifth, then from there to each longer horizon of [`HORIZONS`]. Returns the
+    /// coordinates and the simulations it took.
+    fn horizon_start(&self, x0: &[f64]) -> (Vec<f64>, usize) {
         let all: Vec<usize> = (0..self.free.len()).collect();
-        let mut x = x_file.to_vec();
+        let mut x = x0.to_vec();
         let mut simulations = 0;
         for frac in HORIZONS {
             let parts: Vec<crate::log::LogData> = self
