@@ -495,11 +495,13 @@ fn add_noise(log: &Path, out: &Path, seed: u64) {
 
 /// The fit of one noisy log from the file's values: its JSON's fields and numbers as the
 /// single-log fit gave them before fits of several logs (captured with `vbs fit` at 14e5d46,
-/// on this log: the fields, the values and intervals to 1e-9 relative, the iterations and
-/// starts exactly). One log is fitted exactly as it was. The simulations to 3 %: the first
-/// start (far off, out of patience) wanders a path whose length hangs on the last bit of the
-/// math library's functions: the same code built by `cargo build` and by `cargo test`
-/// (other features unified) counts 753 and 741 simulations, with the same optimum.
+/// serde_json's `float_roundtrip` on as every build has it since, on this log: the fields, the
+/// values and intervals to 1e-9 relative, the iterations and starts exactly). One log is
+/// fitted exactly as it was, and by the same path: the search's costlier starts (the growing
+/// horizons) only come after the staged start that found this one. The simulations to 3 %:
+/// the first start (far off, out of patience) wanders a path whose length hangs on the last
+/// bit of every number it reads (without `float_roundtrip` in the binary, the log's JSON read
+/// a bit off here and there gave 753 simulations and the correlations 1.6e-9 off).
 #[test]
 fn one_log_is_fitted_exactly_as_before_fits_of_several() {
     let dir = tmpdir("golden");
@@ -559,167 +561,167 @@ fn same(a: &Value, b: &Value, at: &str) {
 }
 
 const GOLDEN: &str = r#"{
- "parameters": {
-  "actuator.motor_resistance": {
-   "value": 0.40389604335418666,
-   "initial": 0.35,
-   "std_error": 0.002731102852354502,
-   "ci95": [
-    0.39854308176357184,
-    0.4092490049448015
-   ]
+  "parameters": {
+    "actuator.motor_resistance": {
+      "value": 0.40389604317296784,
+      "initial": 0.35,
+      "std_error": 0.0027311028519549367,
+      "ci95": [
+        0.39854308158313617,
+        0.4092490047627995
+      ]
+    },
+    "actuator.motor_torque_constant": {
+      "value": 0.010004641194079397,
+      "initial": 0.0095,
+      "std_error": 0.000011628023677455363,
+      "ci95": [
+        0.009981850267671583,
+        0.01002743212048721
+      ]
+    },
+    "actuator.nozzle_efficiency": {
+      "value": 0.11990172366977486,
+      "initial": 0.1,
+      "std_error": 0.00006765408071359184,
+      "ci95": [
+        0.11976912167157622,
+        0.12003432566797351
+      ]
+    },
+    "actuator.pump_displacement": {
+      "value": 1.1005714521818472e-7,
+      "initial": 1e-7,
+      "std_error": 4.3010755917922343e-11,
+      "ci95": [
+        1.0997284413658559e-7,
+        1.1014144629978384e-7
+      ]
+    },
+    "vehicle.enclosure.buoyancy": {
+      "value": 10.450697160117523,
+      "initial": 10.5,
+      "std_error": 0.0006522976790358442,
+      "ci95": [
+        10.449418656666612,
+        10.451975663568433
+      ]
+    },
+    "vehicle.enclosure.x": {
+      "value": 0.3350017422482324,
+      "initial": 0.32,
+      "std_error": 4.360729689880439e-6,
+      "ci95": [
+        0.3349931952180403,
+        0.3350102892784246
+      ]
+    }
   },
-  "actuator.motor_torque_constant": {
-   "value": 0.010004641194373956,
-   "initial": 0.0095,
-   "std_error": 1.1628023678912693e-05,
-   "ci95": [
-    0.009981850267963287,
-    0.010027432120784625
-   ]
+  "rmse": {
+    "depth_m": 0.0020407413397114573,
+    "pitch_rad": 0.0017496897589438709,
+    "current_a": 0.010195927990717486
   },
-  "actuator.nozzle_efficiency": {
-   "value": 0.11990172366653815,
-   "initial": 0.1,
-   "std_error": 6.765408072732543e-05,
-   "ci95": [
-    0.11976912166831259,
-    0.1200343256647637
-   ]
+  "converged": true,
+  "explains_log": true,
+  "iterations": 6,
+  "residual_plot": null,
+  "warnings": [],
+  "correlation": {
+    "names": [
+      "actuator.nozzle_efficiency",
+      "vehicle.enclosure.buoyancy",
+      "vehicle.enclosure.x",
+      "actuator.motor_torque_constant",
+      "actuator.motor_resistance",
+      "actuator.pump_displacement"
+    ],
+    "matrix": [
+      [
+        1.0,
+        -0.8348897634780356,
+        0.762093884973089,
+        -0.6293293990486064,
+        -0.7225913440369179,
+        -0.9274938262878082
+      ],
+      [
+        -0.8348897634780383,
+        1.0,
+        -0.6629301203446312,
+        0.7296658179022332,
+        0.37643474517205844,
+        0.9382965949662501
+      ],
+      [
+        0.7620938849730905,
+        -0.662930120344634,
+        1.0,
+        -0.5188022379833508,
+        -0.7415830837466763,
+        -0.8206449350667108
+      ],
+      [
+        -0.629329399048605,
+        0.7296658179022316,
+        -0.5188022379833479,
+        1.0,
+        0.39712674169022033,
+        0.7011541422058843
+      ],
+      [
+        -0.7225913440369189,
+        0.37643474517205855,
+        -0.7415830837466744,
+        0.39712674169022055,
+        1.0,
+        0.6691820360035327
+      ],
+      [
+        -0.9274938262878082,
+        0.9382965949662503,
+        -0.8206449350667079,
+        0.701154142205886,
+        0.6691820360035327,
+        1.0
+      ]
+    ]
   },
-  "actuator.pump_displacement": {
-   "value": 1.1005714522008224e-07,
-   "initial": 1e-07,
-   "std_error": 4.301075592497744e-11,
-   "ci95": [
-    1.0997284413846928e-07,
-    1.101414463016952e-07
-   ]
+  "start": {
+    "start.depth_m": {
+      "value": 0.03496073622584639,
+      "initial": 0.035279607065008926,
+      "std_error": null,
+      "ci95": null
+    },
+    "start.pitch_rad": {
+      "value": 0.03445076542134373,
+      "initial": 0.03434855409199508,
+      "std_error": null,
+      "ci95": null
+    }
   },
-  "vehicle.enclosure.buoyancy": {
-   "value": 10.450697160133561,
-   "initial": 10.5,
-   "std_error": 0.0006522976790841074,
-   "ci95": [
-    10.449418656682557,
-    10.451975663584566
-   ]
-  },
-  "vehicle.enclosure.x": {
-   "value": 0.3350017422480183,
-   "initial": 0.32,
-   "std_error": 4.360729691545135e-06,
-   "ci95": [
-    0.3349931952178229,
-    0.33501028927821375
-   ]
-  }
- },
- "rmse": {
-  "depth_m": 0.002040741339707197,
-  "pitch_rad": 0.001749689758909179,
-  "current_a": 0.010195927990971616
- },
- "converged": true,
- "explains_log": true,
- "iterations": 6,
- "residual_plot": null,
- "warnings": [],
- "correlation": {
-  "names": [
-   "actuator.nozzle_efficiency",
-   "vehicle.enclosure.buoyancy",
-   "vehicle.enclosure.x",
-   "actuator.motor_torque_constant",
-   "actuator.motor_resistance",
-   "actuator.pump_displacement"
+  "start_floating": true,
+  "from_log_metadata": [
+    "initial_fill",
+    "start"
   ],
-  "matrix": [
-   [
-    1.0,
-    -0.8348897634891868,
-    0.7620938851562541,
-    -0.6293293990980479,
-    -0.7225913442447878,
-    -0.9274938263048492
-   ],
-   [
-    -0.8348897634891914,
-    1.0,
-    -0.662930120536593,
-    0.7296658179654822,
-    0.3764347454416167,
-    0.9382965949902022
-   ],
-   [
-    0.762093885156255,
-    -0.6629301205365891,
-    1.0,
-    -0.5188022381728737,
-    -0.7415830838950214,
-    -0.8206449352037644
-   ],
-   [
-    -0.6293293990980541,
-    0.7296658179654831,
-    -0.5188022381728791,
-    1.0,
-    0.3971267419189393,
-    0.7011541422781411
-   ],
-   [
-    -0.7225913442447777,
-    0.37643474544160077,
-    -0.7415830838950137,
-    0.3971267419189246,
-    1.0,
-    0.6691820361664361
-   ],
-   [
-    -0.9274938263048491,
-    0.9382965949901964,
-    -0.8206449352037644,
-    0.7011541422781352,
-    0.6691820361664487,
-    1.0
-   ]
-  ]
- },
- "start": {
-  "start.depth_m": {
-   "value": 0.03496073622570432,
-   "initial": 0.035279607065008926,
-   "std_error": null,
-   "ci95": null
+  "sigma": {
+    "depth_m": 0.0020590036947608363,
+    "pitch_rad": 0.001785614495116757,
+    "current_a": 0.011022221268969653
   },
-  "start.pitch_rad": {
-   "value": 0.03445076542050174,
-   "initial": 0.03434855409199508,
-   "std_error": null,
-   "ci95": null
-  }
- },
- "start_floating": true,
- "from_log_metadata": [
-  "initial_fill",
-  "start"
- ],
- "sigma": {
-  "depth_m": 0.0020590036947608337,
-  "pitch_rad": 0.0017856144951167564,
-  "current_a": 0.011022221268969653
- },
- "simulations": 753,
- "starts": 2,
- "samples": {
-  "depth": 1201,
-  "pitch": 1201,
-  "current": 1201,
-  "input_changes": 46
- },
- "input_source": "/vbs/actuators",
- "params": "data/demo_platform.toml",
- "wall_time_s": 14.028975983
+  "simulations": 741,
+  "starts": 2,
+  "samples": {
+    "depth": 1201,
+    "pitch": 1201,
+    "current": 1201,
+    "input_changes": 46
+  },
+  "input_source": "/vbs/actuators",
+  "params": "/work/wt/golden/data/demo_platform.toml",
+  "wall_time_s": 3.737353667
 }"#;
 
 /// `vbs simulate` of the truth with the trim `trim` (enclosure buoyancy [N], x [m]) through

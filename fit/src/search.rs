@@ -142,8 +142,9 @@ impl Search<'_> {
 
     /// The search: first from the params file's values (with the logged starts): a fit that
     /// starts at the answer must end there. Then, while the fit stays poor (a reduced
-    /// chi-square far above 1: a local minimum, or a model that does not fit), from a staged
-    /// start and from points spread about it.
+    /// chi-square far above 1: a local minimum, or a model that does not fit), cheapest first:
+    /// from a staged start, from a growing horizon (from the file's values, then from the
+    /// staged start), and from points spread about the staged start.
     pub fn run(&self, max_starts: usize) -> Result<Found, FitError> {
         let n = self.free.len();
         let mut s = Progress {
@@ -170,10 +171,20 @@ impl Search<'_> {
             self.run_from(x, &optimiser(PATIENCE), &mut s);
         }
         let max_starts = max_starts.max(1);
+        // The staged start (the pump's constants first fitted to the current): a few hundred
+        // simulations where a wrong pump made up for by a wrong trim held the first start.
+        let mut staged = None;
+        if s.quality(n) >= POOR_FIT && s.starts < max_starts {
+            let (x0, sims) = self.staged_start(&x_file);
+            s.simulations += sims;
+            self.run_from(self.spread(&x0, SPREADS[0]), &optimiser(PATIENCE), &mut s);
+            staged = Some(x0);
+        }
         if s.quality(n) >= POOR_FIT && s.starts < max_starts {
             // A growing horizon: over the whole log, a vehicle that oscillates (pitching at
             // the surface) or drifts slowly has minima a period apart; over its first part the
-            // basin is wide, and each longer horizon starts inside the next one's.
+            // basin is wide, and each longer horizon starts inside the next one's. Thousands
+            // of simulations: only where the staged start stayed poor.
             let (x0, sims) = self.horizon_start(&x_file);
             s.simulations += sims;
             self.run_from(
@@ -181,29 +192,27 @@ impl Search<'_> {
                 &optimiser(PATIENCE),
                 &mut s,
             );
-            if s.quality(n) >= POOR_FIT && s.starts < max_starts {
-                // The horizon grown from the staged start instead (the pump's constants first
-                // fitted to the current): where the file's values put the first horizon's
-                // pitch a period off already.
-                let (staged, sims) = self.staged_start(&x_file);
-                s.simulations += sims;
-                let (x0, sims) = self.horizon_start(&staged);
-                s.simulations += sims;
-                self.run_from(
-                    DVector::from_column_slice(&x0),
-                    &optimiser(PATIENCE),
-                    &mut s,
-                );
-            }
         }
-        if s.quality(n) >= POOR_FIT && s.starts < max_starts {
-            let (x0, sims) = self.staged_start(&x_file);
+        if let Some(staged) = staged.filter(|_| s.quality(n) >= POOR_FIT && s.starts < max_starts) {
+            // The horizon grown from the staged start instead: where the file's values put the
+            // first horizon's pitch a period off already.
+            let (x0, sims) = self.horizon_start(&staged);
             s.simulations += sims;
-            for spread in SPREADS.iter().take(max_starts - s.starts) {
-                self.run_from(self.spread(&x0, *spread), &optimiser(PATIENCE), &mut s);
+            self.run_from(
+                DVector::from_column_slice(&x0),
+                &optimiser(PATIENCE),
+                &mut s,
+            );
+            // Then points spread about the staged start.
+            for spread in SPREADS
+                .iter()
+                .skip(1)
+                .take(max_starts.saturating_sub(s.starts))
+            {
                 if s.quality(n) < POOR_FIT {
                     break;
                 }
+                self.run_from(self.spread(&staged, *spread), &optimiser(PATIENCE), &mut s);
             }
         }
         // Out of patience in a long, flat valley (the motor resistance along the torque
