@@ -976,3 +976,41 @@ fn profile_intervals_are_reported_and_drawn() {
     assert!(png.is_file());
     assert_eq!(v["profile_plots"][0].as_str(), png.to_str());
 }
+
+/// The intervals' honesty on the model's own logs (`vbs simulate` with the pool vehicle's
+/// values, the virtual prototype's white sensor noise added, 16 seeds): each parameter's
+/// estimate against the truth in its standard errors. A study, not a check (`--ignored`).
+#[test]
+#[ignore = "a study: about a minute; run with --ignored --nocapture"]
+fn study_interval_coverage_on_simulated_logs() {
+    let dir = tmpdir("coverage");
+    let clean = simulated_log(&dir);
+    let truth: std::collections::HashMap<String, f64> = truth_sets().into_iter().collect();
+    let mut z: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
+    for seed in 1..=16u64 {
+        let log = dir.join(format!("noisy{seed}.mcap"));
+        add_noise(&clean, &log, seed);
+        let v = ok_json(&[
+            "fit",
+            log.to_str().unwrap(),
+            "--params",
+            &repo("data/demo_platform.toml"),
+            "--no-plot",
+            "--json",
+            "--quiet",
+        ]);
+        for (k, p) in v["parameters"].as_object().unwrap() {
+            let (Some(t), Some(x), Some(se)) =
+                (truth.get(k), p["value"].as_f64(), p["std_error"].as_f64())
+            else {
+                continue;
+            };
+            z.entry(k.clone()).or_default().push((x - t) / se);
+        }
+    }
+    for (k, zs) in &z {
+        let rms = (zs.iter().map(|x| x * x).sum::<f64>() / zs.len() as f64).sqrt();
+        let outside = zs.iter().filter(|x| x.abs() > 1.96).count();
+        eprintln!("{k}: rms z {rms:.2}, outside {outside} of {}", zs.len());
+    }
+}

@@ -10,7 +10,7 @@ use crate::coords::{
 };
 use crate::error::{FailedStage, Failure, FitError};
 use crate::log::{LogData, noise_sigma};
-use crate::polish::{Polished, polish};
+use crate::polish::{POLISH_DECREASE, Polished, polish};
 use crate::predict::weighted;
 use crate::problem::{Problem, RunSetup};
 use crate::profile::Optimum;
@@ -290,19 +290,52 @@ fn fit_once(
         progress,
     };
     let mut found = search.run(opts.max_starts)?;
-    let (optimum, simulations) = settle(&search, &found)?;
+    let (optimum, simulations) = settle(&search, &mut found)?;
     found.simulations += simulations;
     Ok(summarise(&search, runs, found, optimum))
 }
 
+/// How often a polished point whose Gauss-Newton step promised a decrease it did not give is
+/// hopped off (see [`settle`]).
+const HOPS: usize = 4;
+/// The fractions of such a step the optimiser is restarted from, in turn.
+const HOP_FRACTIONS: [f64; 3] = [0.25, 0.5, 1.0];
+
 /// The polished optimum of a search (see [`polish`]); where the accurate Jacobian cannot be
 /// simulated around the optimum even stepped back, the failure with what was reached. With
 /// the simulations it took.
-fn settle(search: &Search<'_>, found: &Found) -> Result<(Polished, usize), FitError> {
+///
+/// Where the polishing's last Gauss-Newton step promised a decrease of the cost that no part
+/// of it gave ([`crate::polish::UNMET_DECREASE`]), the point may sit in a long valley whose
+/// floor the Jacobian does not resolve (a drawn vehicle floating at the start: the buoyancy
+/// and the pump's displacement along one another, where every point of the valley stopped
+/// the optimiser, 36 standard errors off the truth and a Δχ² of 3.4 above its minimum): the
+/// optimiser is restarted from a quarter, a half and the whole of that step, and the first
+/// that ends lower is polished in turn ([`HOPS`] at most). `found` takes the new best.
+fn settle(search: &Search<'_>, found: &mut Found) -> Result<(Polished, usize), FitError> {
     let problem = Problem::new(search.params, search.free, search.runs, search.progress);
+    let mut simulations = 0;
+    for _ in 0..HOPS {
+        let b = &found.best;
+        let Some(polished) = polish(&problem, b.x.clone(), b.cost) else {
+            break;
+        };
+        let Some((delta, _)) = polished.unmet.as_ref() else {
+            return Ok((polished, simulations + problem.simulations.get()));
+        };
+        let lower = HOP_FRACTIONS.iter().find_map(|alpha| {
+            let (c, sims) = search.descend(&polished.x + delta * *alpha);
+            simulations += sims;
+            c.filter(|c| c.cost < polished.cost - POLISH_DECREASE)
+        });
+        match lower {
+            Some(c) => found.best = c,
+            None => return Ok((polished, simulations + problem.simulations.get())),
+        }
+    }
     let b = &found.best;
     let polished = polish(&problem, b.x.clone(), b.cost);
-    let simulations = problem.simulations.get();
+    simulations += problem.simulations.get();
     polished.map(|p| (p, simulations)).ok_or_else(|| {
         FitError::Failed(Box::new(Failure {
             stage: FailedStage::AroundOptimum,
@@ -352,6 +385,12 @@ fn summarise(
         warnings.push("the optimiser did not report convergence".into());
     }
     warnings.extend(log_notes(runs));
+    let quadratic_mismatch = optimum.unmet.as_ref().map(|(_, p)| 2.0 * p / s2);
+    if let Some(d) = quadratic_mismatch {
+        warnings.push(format!(
+            "the cost's quadratic model is off at the optimum (a Gauss-Newton step predicted a fall of Δχ² {d:.1} that no part of it gave): a long, flat valley the Jacobian does not resolve, along which the linear intervals are too narrow (by 10x and more where the soak met it); --intervals profile explores the valley (slow)"
+        ));
+    }
     let reduced = s2;
     if reduced > 4.0 {
         warnings.push(format!(
@@ -383,6 +422,7 @@ fn summarise(
         warnings,
         correlation,
         cost: optimum.cost,
+        quadratic_mismatch,
         optimum: Optimum {
             free: free.to_vec(),
             x,

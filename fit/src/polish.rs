@@ -11,17 +11,25 @@ use nalgebra::{DMatrix, DVector};
 pub const POLISH_DECREASE: f64 = 0.01;
 /// At most this many polishing steps.
 pub const POLISH_STEPS: usize = 4;
+/// A Gauss-Newton step that predicts at least this decrease of the cost (Δχ² of one: a
+/// standard error along it) and no part of which lowers it says the quadratic model is off
+/// at the point: the accurate Jacobian is not accurate along some direction (a dive's timing
+/// that hangs on the last drop of water), and the linear intervals are not to be trusted.
+pub const UNMET_DECREASE: f64 = 0.5;
 
 /// Where polishing ended: the coordinates, the cost, the accurate Jacobian there with its
 /// error estimate, and whether the point is settled: the next Gauss-Newton step predicts a
 /// decrease below [`POLISH_DECREASE`], or no part of it lowers the cost (the cost as the
-/// simulations compute it is at a minimum, whatever its quadratic model says).
+/// simulations compute it is at a minimum along it, whatever its quadratic model says).
 pub(crate) struct Polished {
     pub x: DVector<f64>,
     pub cost: f64,
     pub jx: DMatrix<f64>,
     pub jerr: DMatrix<f64>,
     pub settled: bool,
+    /// The last Gauss-Newton step and the decrease it predicted, where that was at least
+    /// [`UNMET_DECREASE`] and no part of the step lowered the cost.
+    pub unmet: Option<(DVector<f64>, f64)>,
 }
 
 /// The Gauss-Newton step at `x` with residuals `r` and Jacobian `jx`, and the decrease of the
@@ -85,6 +93,7 @@ pub(crate) fn polish(
                 jx,
                 jerr,
                 settled: done,
+                unmet: None,
             });
         }
         steps += 1;
@@ -96,13 +105,15 @@ pub(crate) fn polish(
                     jx,
                     jerr,
                     settled: false,
+                    unmet: None,
                 });
                 x = xt;
                 cost = ct;
             }
             // No part of the step lowers the cost: its quadratic model is off at this scale
             // (a dive's timing hangs on the last drop of water; the simulations' tolerance),
-            // and the point is a minimum of the cost as computed.
+            // and the point is a minimum of the cost as computed along it. Where the step
+            // promised much, the Jacobian is off along it: said, for the caller to look on.
             None => {
                 return Some(Polished {
                     x,
@@ -110,6 +121,7 @@ pub(crate) fn polish(
                     jx,
                     jerr,
                     settled: true,
+                    unmet: (predicted >= UNMET_DECREASE).then_some((delta, predicted)),
                 });
             }
         }

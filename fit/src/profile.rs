@@ -148,6 +148,8 @@ pub fn profile_intervals(
         .collect();
     let simulations = std::cell::Cell::new(0);
     let cost0 = result.cost;
+    // The lowest Δχ² any profile point found: (coordinate, its value, Δχ²).
+    let lowest = std::cell::Cell::new(None::<(usize, f64, f64)>);
     // Δχ² at coordinate k fixed at xk, the others re-optimised from the optimum.
     let at = |k: usize, xk: f64| -> Option<f64> {
         let mut full = o.x.clone();
@@ -172,7 +174,11 @@ pub fn profile_intervals(
             }
             report.objective_function
         };
-        Some(2.0 * (cost - cost0) / o.s2)
+        let chi2 = 2.0 * (cost - cost0) / o.s2;
+        if lowest.get().is_none_or(|(_, _, c)| chi2 < c) {
+            lowest.set(Some((k, xk, chi2)));
+        }
+        Some(chi2)
     };
     let mut warnings = Vec::new();
     for (k, f) in o.free.iter().enumerate() {
@@ -228,6 +234,14 @@ pub fn profile_intervals(
             linear_ci95: linear,
             points,
         });
+    }
+    if let Some((k, xk, chi2)) = lowest.get().filter(|(_, _, c)| *c < -1.0) {
+        let f = &o.free[k];
+        warnings.push(format!(
+            "the profile of {} found a lower cost than the optimum's (Δχ² {chi2:.1} at {:.6e}, the others re-optimised): the optimum is not the minimum along it; the estimates lie in a long, flat valley and are uncertain by at least that much",
+            f.name,
+            f.value(xk)
+        ));
     }
     result.warnings.extend(warnings);
     result.simulations += simulations.get();

@@ -158,6 +158,11 @@ pub struct JointResult {
     pub correlation: (Vec<String>, Vec<Vec<f64>>),
     /// Half the sum of squared weighted residuals at the optimum.
     pub cost: f64,
+    /// Where the cost's quadratic model is off at the optimum: the Δχ² a Gauss-Newton step
+    /// on the accurate Jacobian predicted and no part of it gave (the optimum hopped off as
+    /// far as that lowered the cost). The linear intervals are then not to be trusted along
+    /// that step: a long valley whose floor the Jacobian does not resolve; the profile's are.
+    pub quadratic_mismatch: Option<f64>,
     /// The optimum, for profiles.
     pub(crate) optimum: crate::profile::Optimum,
 }

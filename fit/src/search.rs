@@ -140,6 +140,20 @@ impl Search<'_> {
         }
     }
 
+    /// One run of the optimiser from `x` (a hop off a polished point): where it ended, if it
+    /// could be simulated there, and the simulations it took.
+    pub fn descend(&self, x: DVector<f64>) -> (Option<Candidate>, usize) {
+        let mut s = Progress {
+            best: None,
+            simulations: 0,
+            starts: 0,
+            rows: 0,
+            last_failure: None,
+        };
+        self.run_from(x, &optimiser(PATIENCE), &mut s);
+        (s.best, s.simulations)
+    }
+
     /// The search: first from the params file's values (with the logged starts): a fit that
     /// starts at the answer must end there. Then, while the fit stays poor (a reduced
     /// chi-square far above 1: a local minimum, or a model that does not fit), cheapest first:
