@@ -33,6 +33,10 @@ pub enum Command {
     Completions(CompletionsArgs),
     /// Serve a recorded log to Foxglove as it was recorded, the model beside it with --params.
     Replay(ReplayArgs),
+    /// Hold depth and pitch with the VBS alone: the recorder with the controller in place of
+    /// a plan (the pump stopped and the vents opened at the end, below --max-depth, on a lost
+    /// link and on Ctrl-C).
+    Hold(HoldArgs),
 }
 
 /// `vbs-bridge completions`.
@@ -73,6 +77,51 @@ pub struct ReplayArgs {
 /// `vbs-bridge record`.
 #[derive(Debug, Args)]
 pub struct RecordArgs {
+    /// The link, the log and how they are made.
+    #[command(flatten)]
+    pub link: LinkArgs,
+    /// Stop after this many seconds (default: until Ctrl-C or SIGTERM).
+    #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = seconds)]
+    pub duration: Option<f64>,
+    /// A timed command plan (TOML, `[[command]]` tables).
+    #[arg(long, value_name = "PLAN.toml")]
+    pub script: Option<PathBuf>,
+}
+
+/// `vbs-bridge hold`: one of --setpoints or --depth.
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("what").required(true).args(["setpoints", "depth"])))]
+pub struct HoldArgs {
+    /// The link, the log and how they are made (as `record`'s).
+    #[command(flatten)]
+    pub link: LinkArgs,
+    /// The setpoints: a scenario file with `setpoints = [{ t_s, depth_m, pitch_deg }, ...]`
+    /// (data/hold_pool.toml; its times in vehicle seconds since the first frame; its other
+    /// keys but `params` are `vbs simulate`'s and not used here).
+    #[arg(long, value_name = "FILE.toml")]
+    pub setpoints: Option<PathBuf>,
+    /// Hold this depth of the centre of buoyancy [m] (with --pitch) for the whole duration.
+    #[arg(long, value_name = "M", allow_negative_numbers = true, value_parser = metres, requires = "pitch")]
+    pub depth: Option<f64>,
+    /// ... and this pitch, nose up positive [deg].
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = degrees, requires = "depth")]
+    pub pitch: Option<f64>,
+    /// How long to hold, in vehicle seconds (see --speed); then the pump is stopped and the
+    /// vents opened (the vehicle surfaces).
+    #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = seconds)]
+    pub duration: f64,
+    /// The law: vbs (the project's, docs/model.md §13) or pid (the plain PID baseline).
+    #[arg(long, default_value = "vbs", value_name = "vbs|pid")]
+    pub controller: String,
+    /// A depth below this stops the hold: pump stopped, vents opened [m] (default: the
+    /// params' environment.floor_depth, else 3.35 m, less 0.35 m).
+    #[arg(long, value_name = "M", allow_negative_numbers = true, value_parser = metres)]
+    pub max_depth: Option<f64>,
+}
+
+/// What `record` and `hold` share: the link, the log and how they are made.
+#[derive(Debug, Clone, Args)]
+pub struct LinkArgs {
     /// Serial port of the vehicle (e.g. /dev/ttyACM0, /dev/serial/by-id/…, a pty).
     #[arg(long, value_name = "PATH")]
     pub port: String,
@@ -82,12 +131,6 @@ pub struct RecordArgs {
     /// The MCAP file to write.
     #[arg(long, value_name = "FILE.mcap")]
     pub out: PathBuf,
-    /// Stop after this many seconds (default: until Ctrl-C or SIGTERM).
-    #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = seconds)]
-    pub duration: Option<f64>,
-    /// A timed command plan (TOML, `[[command]]` tables).
-    #[arg(long, value_name = "PLAN.toml")]
-    pub script: Option<PathBuf>,
     /// MAVLink 2 signing key file (64 hex digits, or a passphrase).
     #[arg(long, value_name = "FILE")]
     pub signing_key: Option<PathBuf>,
@@ -317,6 +360,11 @@ pub fn pascals(s: &str) -> Result<f64, String> {
 /// A rate [Hz].
 pub fn hertz(s: &str) -> Result<f64, String> {
     number_of(s, "hertz")
+}
+
+/// An angle [deg].
+pub fn degrees(s: &str) -> Result<f64, String> {
+    number_of(s, "degrees")
 }
 
 /// A length or depth [m].

@@ -17,6 +17,7 @@ fn main() -> ExitCode {
         cli::Command::SitlPhysics(a) => commands::sitl_physics::run(&a),
         cli::Command::Completions(a) => commands::completions::run(&a),
         cli::Command::Replay(a) => commands::replay::run(&a),
+        cli::Command::Hold(a) => commands::hold::run(&a),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

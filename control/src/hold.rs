@@ -288,8 +288,41 @@ pub struct Segment {
     pub pump_on_time_s: f64,
 }
 
+/// One sample of a hold, as its figures need it: the closed loop's control steps, or a
+/// recorded hold's depth samples (`vbs-bridge hold`: the logged depth, pitch, pump energy).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HoldSample {
+    /// Time since the hold's start [s].
+    pub t: f64,
+    /// Depth of the CB [m].
+    pub depth_m: f64,
+    /// Pitch [rad].
+    pub pitch_rad: f64,
+    /// Electrical energy of the pumps so far [J].
+    pub energy_j: f64,
+    /// The time with a pump powered this sample stands for [s] (its interval, if pumping).
+    pub pump_on_s: f64,
+}
+
 /// The figures of a closed-loop run: one [`Segment`] per setpoint.
 pub fn segments(plan: &HoldPlan, r: &LoopResult) -> Vec<Segment> {
+    let samples: Vec<HoldSample> = r
+        .ticks
+        .iter()
+        .map(|k| HoldSample {
+            t: k.t,
+            depth_m: k.depth_m,
+            pitch_rad: k.pitch_rad,
+            energy_j: k.energy_j,
+            pump_on_s: if k.command.pumping() { r.period_s } else { 0.0 },
+        })
+        .collect();
+    segments_of(plan, &samples)
+}
+
+/// The figures of a hold's samples (in time order) through `plan`'s setpoints: one
+/// [`Segment`] per setpoint.
+pub fn segments_of(plan: &HoldPlan, samples: &[HoldSample]) -> Vec<Segment> {
     let mut out = Vec::new();
     let n = plan.setpoints.len();
     for (i, s) in plan.setpoints.iter().enumerate() {
@@ -300,35 +333,29 @@ pub fn segments(plan: &HoldPlan, r: &LoopResult) -> Vec<Segment> {
             plan.duration
         };
         let last_segment = i + 1 == n;
-        let ticks: Vec<_> = r
-            .ticks
+        let ticks: Vec<_> = samples
             .iter()
             .filter(|k| k.t >= t0 - 1e-9 && (k.t < t1 - 1e-9 || (last_segment && k.t <= t1)))
             .collect();
-        // The energy at the segment's end: at the next segment's first step.
-        let end_energy = r
-            .ticks
+        // The energy at the segment's end: at the next segment's first sample.
+        let end_energy = samples
             .iter()
             .find(|k| k.t >= t1 - 1e-9)
-            .or(r.ticks.last())
+            .or(samples.last())
             .map_or(0.0, |k| k.energy_j);
         let sp = s.setpoint;
-        let inside = |k: &&crate::closed_loop::Tick| {
+        let inside = |k: &&HoldSample| {
             (k.depth_m - sp.depth_m).abs() <= DEPTH_BAND_M
                 && (k.pitch_rad - sp.pitch_rad).to_degrees().abs() <= PITCH_BAND_DEG
         };
-        // The last tick outside the band; settled from the one after it.
+        // The last sample outside the band; settled from the one after it.
         let settled_from = match ticks.iter().rposition(|k| !inside(k)) {
             None => Some(0),
             Some(j) if j + 1 < ticks.len() => Some(j + 1),
             Some(_) => None,
         };
         let energy_at = |j: usize| ticks[j].energy_j;
-        let pump_on: f64 = ticks
-            .iter()
-            .filter(|k| k.t < t1 && k.command.pumping())
-            .count() as f64
-            * r.period_s;
+        let pump_on: f64 = ticks.iter().filter(|k| k.t < t1).map(|k| k.pump_on_s).sum();
         let max_depth = ticks
             .iter()
             .map(|k| k.depth_m)
@@ -452,6 +479,30 @@ pub fn report(plan: &HoldPlan, r: &LoopResult, law: crate::LawKind) -> HoldRepor
             .map(|k| k.depth_m)
             .fold(f64::NEG_INFINITY, f64::max),
         pump_energy_j: r.run.last.out.energy,
+        pump_on_time_s: segments.iter().map(|s| s.pump_on_time_s).sum(),
+        segments,
+    }
+}
+
+/// The report of a recorded hold (`vbs-bridge hold`): its samples through `plan` by law `law`
+/// at `control_rate_hz`; the energy is the samples' last (counted from 0 at the start).
+pub fn report_of(
+    plan: &HoldPlan,
+    samples: &[HoldSample],
+    law: crate::LawKind,
+    control_rate_hz: f64,
+) -> HoldReport {
+    let segments = segments_of(plan, samples);
+    HoldReport {
+        controller: law.name(),
+        control_rate_hz,
+        depth_band_m: DEPTH_BAND_M,
+        pitch_band_deg: PITCH_BAND_DEG,
+        max_depth_m: samples
+            .iter()
+            .map(|k| k.depth_m)
+            .fold(f64::NEG_INFINITY, f64::max),
+        pump_energy_j: samples.last().map_or(0.0, |k| k.energy_j),
         pump_on_time_s: segments.iter().map(|s| s.pump_on_time_s).sum(),
         segments,
     }

@@ -59,6 +59,59 @@ pub struct Measured {
     pub input_source: Option<&'static str>,
     /// The events (`/vbs/event`): time [s] and level.
     pub events: Vec<(f64, Level)>,
+    /// The depth setpoint [m] (`/vbs/setpoint`, a hold's), held from one to the next.
+    pub depth_setpoint: Track,
+    /// The pitch setpoint [deg].
+    pub pitch_setpoint_deg: Track,
+    /// The pumps' electrical energy so far [J] ([`pump_energy`]).
+    pub energy: Track,
+}
+
+/// The pumps' electrical energy so far at each `/vbs/pump` sample: publish time [ns] and
+/// energy [J], each sample's power (the current times the motor voltage the last
+/// `/vbs/actuators` gave: the fore and aft currents on their pumps' voltages with a pump per
+/// tank, else the total on the voltage of the tank fed) held to the next sample.
+pub fn pump_energy(log: &Log) -> Vec<(u64, f64)> {
+    let pumps = messages::<Pump>(log, Topic::Pump);
+    let actuators = messages::<Actuators>(log, Topic::Actuators);
+    let mut k = 0;
+    let mut volts: Option<&Actuators> = None;
+    let mut energy = 0.0;
+    let mut out = Vec::with_capacity(pumps.len());
+    let mut last: Option<(u64, f64)> = None;
+    for (pt, p) in &pumps {
+        if let Some((t_prev, power)) = last {
+            energy += power * (*pt as f64 - t_prev as f64).max(0.0) * 1e-9;
+        }
+        out.push((*pt, energy));
+        while k < actuators.len() && actuators[k].0 <= *pt {
+            volts = Some(&actuators[k].1);
+            k += 1;
+        }
+        let power = volts.map_or(0.0, |a| match (p.current_fore_a, p.current_aft_a) {
+            (Some(f), Some(r)) => f * a.voltage_fore_v + r * a.voltage_aft_v,
+            _ => p.current_a * (a.voltage_fore_v + a.voltage_aft_v),
+        });
+        last = Some((*pt, power));
+    }
+    out
+}
+
+/// A setpoint's track from its messages: held from one to the next and to `end`.
+fn held(label: &str, points: &[(f64, f64)], end: f64) -> Track {
+    let mut track = Track::new(label);
+    for &(t, v) in points {
+        if let Some(&last) = track.v.last() {
+            track.push(t, last);
+        }
+        track.push(t, v);
+    }
+    if let (Some(&t), Some(&v)) = (track.t.last(), track.v.last())
+        && end > t
+    {
+        track.push(end, v);
+    }
+    track
 }
 
 /// The seconds of a publish time from `t0` [ns].
@@ -124,6 +177,21 @@ impl Measured {
             if !m.inputs.is_empty() {
                 m.input_source = Some("/vbs/command");
             }
+        }
+        let setpoints = messages::<vbs_telemetry::Setpoint>(log, Topic::Setpoint);
+        let depth_sp: Vec<(f64, f64)> = setpoints
+            .iter()
+            .map(|(pt, s)| (seconds(*pt, t0), s.depth_m))
+            .collect();
+        let pitch_sp: Vec<(f64, f64)> = setpoints
+            .iter()
+            .map(|(pt, s)| (seconds(*pt, t0), s.pitch_deg))
+            .collect();
+        m.depth_setpoint = held("setpoint", &depth_sp, end);
+        m.pitch_setpoint_deg = held("setpoint", &pitch_sp, end);
+        m.energy = Track::new("pump energy");
+        for (pt, e) in pump_energy(log) {
+            m.energy.push(seconds(pt, t0), e);
         }
         let events = messages::<Event>(log, Topic::Event);
         m.events = events
@@ -270,6 +338,17 @@ pub fn figure(name: &str, m: &Measured) -> Figure {
                 .dash(Dash::Dashed),
         )
         .series(Series::new("depth", m.depth.t.clone(), m.depth.v.clone()).color(4));
+    if !m.depth_setpoint.t.is_empty() {
+        depth = depth.series(
+            Series::new(
+                "setpoint",
+                m.depth_setpoint.t.clone(),
+                m.depth_setpoint.v.clone(),
+            )
+            .color(1)
+            .dash(Dash::Dashed),
+        );
+    }
     let mut levels: Vec<Level> = Vec::new();
     for (_, l) in &m.events {
         if !levels.contains(l) {
@@ -313,12 +392,27 @@ pub fn figure(name: &str, m: &Measured) -> Figure {
             )
         }
     };
-    let pitch = rug(
-        Panel::new("(b) Pitch (measured)", "Time t [s]", "Pitch θ [deg]")
-            .series(Series::new("pitch", m.pitch_deg.t.clone(), m.pitch_deg.v.clone()).color(4)),
-    )
-    .legend(Legend::Best);
-    let mut current = Panel::new("(c) Pump current (measured)", "Time t [s]", "Current [A]");
+    let mut pitch = Panel::new("(b) Pitch (measured)", "Time t [s]", "Pitch θ [deg]")
+        .series(Series::new("pitch", m.pitch_deg.t.clone(), m.pitch_deg.v.clone()).color(4));
+    if !m.pitch_setpoint_deg.t.is_empty() {
+        pitch = pitch.series(
+            Series::new(
+                "setpoint",
+                m.pitch_setpoint_deg.t.clone(),
+                m.pitch_setpoint_deg.v.clone(),
+            )
+            .color(1)
+            .dash(Dash::Dashed),
+        );
+    }
+    let pitch = rug(pitch).legend(Legend::Best);
+    let current_title = match m.energy.v.last() {
+        Some(e) if !m.current.is_empty() => {
+            format!("(c) Pump current (measured; pump energy {e:.1} J)")
+        }
+        _ => "(c) Pump current (measured)".to_string(),
+    };
+    let mut current = Panel::new(current_title, "Time t [s]", "Current [A]");
     for (k, tr) in m.current.iter().enumerate() {
         let s = Series::new(&tr.label, tr.t.clone(), tr.v.clone());
         current = current.series(if k == 0 {

@@ -26,8 +26,8 @@ mod writer;
 pub use metadata::{FileMetadata, InitialState};
 pub use reader::{Log, ReadError, Record, read_log};
 pub use topics::{
-    Actuators, Attitude, Command, Depth, Event, Level, ModelAttitude, ModelDepth, ModelPump, Pump,
-    RAW_RX, RAW_TX, Residual, Signal, Topic,
+    Actuators, Attitude, Command, Control, Depth, Event, Level, ModelAttitude, ModelDepth,
+    ModelPump, Pump, RAW_RX, RAW_TX, Residual, Sent, Setpoint, Signal, Topic,
 };
 pub use writer::{Compression, Extra, LogWriter, Tap, WriteError};
 

@@ -33,6 +33,12 @@ pub enum Topic {
     ModelPump,
     /// `/vbs/residual`: measured − predicted, per signal, with the noise level.
     Residual,
+    /// `/vbs/setpoint`: what the hold holds (`vbs-bridge hold`), at each change and each
+    /// second.
+    Setpoint,
+    /// `/vbs/control`: each control step of the hold: the errors, the controller's
+    /// estimates, its command and the outputs sent, and why.
+    Control,
 }
 
 impl Topic {
@@ -54,8 +60,12 @@ impl Topic {
         Topic::Residual,
     ];
 
-    /// Every topic a log may hold: the vehicle's ([`Topic::ALL`]) and the model's.
-    pub const EVERY: [Topic; 10] = [
+    /// The hold's topics (`vbs-bridge hold`).
+    pub const HOLD: [Topic; 2] = [Topic::Setpoint, Topic::Control];
+
+    /// Every topic a log may hold: the vehicle's ([`Topic::ALL`]), the model's and the
+    /// hold's.
+    pub const EVERY: [Topic; 12] = [
         Topic::Depth,
         Topic::Attitude,
         Topic::Pump,
@@ -66,6 +76,8 @@ impl Topic {
         Topic::ModelAttitude,
         Topic::ModelPump,
         Topic::Residual,
+        Topic::Setpoint,
+        Topic::Control,
     ];
 
     /// The topic name.
@@ -81,6 +93,8 @@ impl Topic {
             Topic::ModelAttitude => "/vbs/model/attitude",
             Topic::ModelPump => "/vbs/model/pump",
             Topic::Residual => "/vbs/residual",
+            Topic::Setpoint => "/vbs/setpoint",
+            Topic::Control => "/vbs/control",
         }
     }
 
@@ -102,6 +116,8 @@ impl Topic {
             Topic::ModelAttitude => "vbs.ModelAttitude",
             Topic::ModelPump => "vbs.ModelPump",
             Topic::Residual => "vbs.Residual",
+            Topic::Setpoint => "vbs.Setpoint",
+            Topic::Control => "vbs.Control",
         }
     }
 
@@ -129,6 +145,15 @@ impl Topic {
             Topic::ModelAttitude => &["time_boot_ms", "pitch_rad", "pitch_rate_rad_s"],
             Topic::ModelPump => &["current_a"],
             Topic::Residual => &["signal", "residual", "sigma", "ratio"],
+            Topic::Setpoint => &["t_s", "segment", "depth_m", "pitch_rad"],
+            Topic::Control => &[
+                "t_s",
+                "mode",
+                "depth_error_m",
+                "pitch_error_rad",
+                "why",
+                "sent",
+            ],
         }
     }
 
@@ -285,6 +310,26 @@ impl Topic {
                     ("current_a", number("the residual of a current sample [A]")),
                 ],
             ),
+            Topic::Setpoint => (
+                "The setpoint the hold holds, at each change and each second",
+                vec![
+                    (
+                        "t_s",
+                        number("time since the hold started (vehicle time) [s]"),
+                    ),
+                    (
+                        "segment",
+                        json!({"type": "integer", "description": "the setpoint's number, from 1"}),
+                    ),
+                    ("depth_m", number("depth of the CB to hold [m]")),
+                    ("pitch_rad", number("pitch to hold, nose up > 0 [rad]")),
+                    ("pitch_deg", number("the same [deg]")),
+                ],
+            ),
+            Topic::Control => (
+                "One control step of the hold: errors, estimates, command, outputs sent and why",
+                Self::control_properties(number),
+            ),
         };
         let properties: serde_json::Map<String, Value> =
             props.into_iter().map(|(k, v)| (k.to_string(), v)).collect();
@@ -296,6 +341,181 @@ impl Topic {
             "required": self.required_fields(),
         })
     }
+}
+
+impl Topic {
+    fn control_properties(number: impl Fn(&str) -> Value) -> Vec<(&'static str, Value)> {
+        vec![
+            (
+                "t_s",
+                number("time since the hold started (vehicle time) [s]"),
+            ),
+            (
+                "mode",
+                json!({"type": "string", "enum": ["hold", "surfacing"], "description": "holding, or stopped and surfacing (pump off, vents open)"}),
+            ),
+            ("depth_m", number("the latest depth measured [m]")),
+            ("pitch_rad", number("the latest pitch measured [rad]")),
+            ("depth_error_m", number("measured − setpoint depth [m]")),
+            ("pitch_error_rad", number("measured − setpoint pitch [rad]")),
+            ("depth_est_m", number("the observer's depth [m]")),
+            (
+                "descent_rate_est_m_s",
+                number("the observer's descent rate, down > 0 [m/s]"),
+            ),
+            (
+                "buoyancy_est_n",
+                number("the observer's unmodelled buoyancy, up > 0 [N]"),
+            ),
+            ("pitch_est_rad", number("the observer's pitch [rad]")),
+            (
+                "pitch_rate_est_rad_s",
+                number("the observer's pitch rate [rad/s]"),
+            ),
+            (
+                "moment_est_nm",
+                number("the observer's unmodelled moment [N m]"),
+            ),
+            (
+                "water_fore_m3",
+                number("estimated water in the fore tank [m^3]"),
+            ),
+            (
+                "water_aft_m3",
+                number("estimated water in the aft tank [m^3]"),
+            ),
+            (
+                "target_fore_m3",
+                number("the fore tank's water target [m^3]"),
+            ),
+            ("target_aft_m3", number("the aft tank's water target [m^3]")),
+            ("force_n", number("vertical force asked for, down > 0 [N]")),
+            (
+                "reference_depth_m",
+                number("the depth reference (law vbs) [m]"),
+            ),
+            (
+                "reference_speed_m_s",
+                number("the depth reference's speed (law vbs) [m/s]"),
+            ),
+            (
+                "reference_pitch_rad",
+                number("the pitch reference (law vbs) [rad]"),
+            ),
+            (
+                "why",
+                json!({"type": "string", "enum": ["holding", "pumping", "venting", "pumping_and_venting", "switching", "at_fill_limit", "surfacing"], "description": "what the water servo did and why"}),
+            ),
+            (
+                "voltage_fore_v",
+                number("commanded motor voltage, fore tank's pump [V]"),
+            ),
+            (
+                "voltage_aft_v",
+                number("commanded motor voltage, aft tank's pump [V]"),
+            ),
+            ("vent_ratio_fore", number("commanded fore vent ratio [1]")),
+            ("vent_ratio_aft", number("commanded aft vent ratio [1]")),
+            (
+                "selector",
+                json!({"type": "string", "enum": ["fore", "aft"], "description": "the tank the shared pump feeds"}),
+            ),
+            (
+                "sent",
+                json!({"type": "array", "description": "the outputs commanded at this step (DO_SET_SERVO, each on /vbs/command), with the reason", "items": {"type": "object", "properties": {
+                    "name": {"type": "string"},
+                    "pwm_us": {"type": "number"},
+                    "reason": {"type": "string", "enum": ["change", "stop", "surface"]}
+                }}}),
+            ),
+        ]
+    }
+}
+
+/// `/vbs/setpoint`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Setpoint {
+    /// Time since the hold started (vehicle time) [s].
+    pub t_s: f64,
+    /// The setpoint's number, from 1.
+    pub segment: u32,
+    /// Depth [m].
+    pub depth_m: f64,
+    /// Pitch [rad].
+    pub pitch_rad: f64,
+    /// Pitch [deg].
+    pub pitch_deg: f64,
+}
+
+/// An output commanded at a control step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Sent {
+    /// The output's name (the map's).
+    pub name: String,
+    /// Pulse width [µs].
+    pub pwm_us: f64,
+    /// Why: `change` (the controller's command moved it), `stop` (a pump or vent back to
+    /// off, sent at once), `surface` (the safe state: pump off, vents open).
+    pub reason: String,
+}
+
+/// `/vbs/control`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Control {
+    /// Time since the hold started (vehicle time) [s].
+    pub t_s: f64,
+    /// `hold` or `surfacing`.
+    pub mode: String,
+    /// The latest depth measured [m].
+    pub depth_m: f64,
+    /// The latest pitch measured [rad].
+    pub pitch_rad: f64,
+    /// Measured − setpoint depth [m].
+    pub depth_error_m: f64,
+    /// Measured − setpoint pitch [rad].
+    pub pitch_error_rad: f64,
+    /// The observer's depth [m].
+    pub depth_est_m: f64,
+    /// The observer's descent rate [m/s].
+    pub descent_rate_est_m_s: f64,
+    /// The observer's unmodelled buoyancy [N].
+    pub buoyancy_est_n: f64,
+    /// The observer's pitch [rad].
+    pub pitch_est_rad: f64,
+    /// The observer's pitch rate [rad/s].
+    pub pitch_rate_est_rad_s: f64,
+    /// The observer's unmodelled moment [N m].
+    pub moment_est_nm: f64,
+    /// Estimated water, fore [m³].
+    pub water_fore_m3: f64,
+    /// Estimated water, aft [m³].
+    pub water_aft_m3: f64,
+    /// Water target, fore [m³].
+    pub target_fore_m3: f64,
+    /// Water target, aft [m³].
+    pub target_aft_m3: f64,
+    /// Vertical force asked for [N].
+    pub force_n: f64,
+    /// Depth reference [m].
+    pub reference_depth_m: f64,
+    /// Its speed [m/s].
+    pub reference_speed_m_s: f64,
+    /// Pitch reference [rad].
+    pub reference_pitch_rad: f64,
+    /// What the water servo did.
+    pub why: String,
+    /// Commanded voltage, fore [V].
+    pub voltage_fore_v: f64,
+    /// Commanded voltage, aft [V].
+    pub voltage_aft_v: f64,
+    /// Commanded vent ratio, fore [1].
+    pub vent_ratio_fore: f64,
+    /// Commanded vent ratio, aft [1].
+    pub vent_ratio_aft: f64,
+    /// `fore` or `aft`.
+    pub selector: String,
+    /// The outputs commanded at this step.
+    pub sent: Vec<Sent>,
 }
 
 /// `/vbs/model/depth`.

@@ -3,6 +3,7 @@
 //! `main` only), the parameter set, the number checks, the signal flag.
 
 pub mod completions;
+pub mod hold;
 pub mod record;
 pub mod replay;
 pub mod sim_vehicle;

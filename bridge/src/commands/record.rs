@@ -3,7 +3,7 @@
 //! file before the port is opened; [`run`] records; [`Report`] is the summary on stdout.
 
 use super::{Failure, check, check_speed, load_params, signing_key, stop_flag, usage, work};
-use crate::cli::RecordArgs;
+use crate::cli::{LinkArgs, RecordArgs};
 use serde::Serialize;
 use std::io::{BufWriter, IsTerminal, Write};
 use vbs_bridge::background::BackgroundFile;
@@ -56,7 +56,17 @@ fn rates(args: &[String]) -> Result<Vec<(Telemetry, f64)>, Failure> {
 impl RecordSetup {
     /// Every option checked and every file read (the parameters, the plan, the key), nothing
     /// opened.
-    pub fn from_args(a: &RecordArgs) -> Result<Self, Failure> {
+    pub fn from_args(r: &RecordArgs) -> Result<Self, Failure> {
+        Self::from_link(&r.link, r.duration, r.script.as_deref())
+    }
+
+    /// The link's options checked and every file read (the parameters, the plan `script`,
+    /// the key), nothing opened; `duration` in vehicle seconds.
+    pub fn from_link(
+        a: &LinkArgs,
+        duration: Option<f64>,
+        script: Option<&std::path::Path>,
+    ) -> Result<Self, Failure> {
         let ext = a.out.extension().and_then(|e| e.to_str());
         if !ext.is_some_and(|e| e.eq_ignore_ascii_case("mcap")) {
             return Err(usage(format!(
@@ -64,7 +74,7 @@ impl RecordSetup {
                 a.out.display()
             )));
         }
-        if let Some(d) = a.duration {
+        if let Some(d) = duration {
             check("--duration", d, "a number of seconds > 0", d > 0.0)?;
         }
         if let Some(p) = &a.plot {
@@ -97,7 +107,7 @@ impl RecordSetup {
         let loaded = load_params(a.params.as_deref(), &a.sets)?;
         let params = &loaded.params;
         let model = LinkModel::from_params(params, a.surface_pressure);
-        let (plan, plan_text) = match &a.script {
+        let (plan, plan_text) = match script {
             Some(p) => {
                 let (plan, text) = Plan::read(p, &model).map_err(usage)?;
                 (Some(plan), Some(text))
@@ -120,7 +130,7 @@ impl RecordSetup {
             topology: Some(params.actuator.topology.name().to_string()),
             signing: Some(key.is_some()),
             surface_pressure_pa: Some(model.p_surface_pa),
-            plan: a.script.as_ref().map(|p| p.display().to_string()),
+            plan: script.map(|p| p.display().to_string()),
             plan_toml: plan_text,
             speed: Some(a.speed),
             ..FileMetadata::default()
@@ -140,7 +150,7 @@ impl RecordSetup {
             recorder: cfg,
             meta,
             session: SessionOptions {
-                duration_s: a.duration.map(|d| d / a.speed),
+                duration_s: duration.map(|d| d / a.speed),
                 ..SessionOptions::default()
             },
         })
@@ -307,9 +317,19 @@ impl StatusLine {
     }
 }
 
-/// Run `vbs-bridge record`.
-pub fn run(a: &RecordArgs) -> Result<(), Failure> {
-    let setup = RecordSetup::from_args(a)?;
+/// A recording made: its summary, when it ended [host s], the live feed's report.
+pub struct Recorded {
+    /// The summary.
+    pub summary: Summary,
+    /// The host time it ended [s].
+    pub t: f64,
+    /// The live feed's report (`--live`).
+    pub live: Option<vbs_bridge::live::LiveReport>,
+}
+
+/// Record the link of `a` with `setup` until the session ends (Ctrl-C, the duration, a
+/// hold's own end), the log closed and synced; notices and the last status on stderr.
+pub fn record(a: &LinkArgs, setup: RecordSetup) -> Result<Recorded, Failure> {
     let port = open_serial(&a.port, a.baud).map_err(usage)?;
     if !a.keep_backlog {
         discard_input(&port);
@@ -385,15 +405,39 @@ pub fn run(a: &RecordArgs) -> Result<(), Failure> {
     for notice in &s.notices {
         eprintln!("vbs-bridge: {notice}");
     }
-    let mut report = Report::new(out_name, t, &summary, a.pump_battery_id);
-    report.live = live.map(vbs_bridge::live::Live::finish);
-    let json = serde_json::to_string_pretty(&report).map_err(work)?;
-    // A closed stdout (`| head -c0`) is no failure of the recording: the file is written.
-    let mut out = std::io::stdout();
-    let _ = writeln!(out, "{json}").and_then(|()| out.flush());
     if !a.quiet {
         eprintln!("{}", s.line());
     }
+    Ok(Recorded {
+        summary,
+        t,
+        live: live.map(vbs_bridge::live::Live::finish),
+    })
+}
+
+/// Print `report` as JSON on stdout (a closed stdout, `| head -c0`, is no failure of the
+/// recording: the file is written).
+pub fn print_json(report: &impl Serialize) -> Result<(), Failure> {
+    let json = serde_json::to_string_pretty(report).map_err(work)?;
+    let mut out = std::io::stdout();
+    let _ = writeln!(out, "{json}").and_then(|()| out.flush());
+    Ok(())
+}
+
+/// Run `vbs-bridge record`.
+pub fn run(r: &RecordArgs) -> Result<(), Failure> {
+    let a = &r.link;
+    let setup = RecordSetup::from_args(r)?;
+    let done = record(a, setup)?;
+    let summary = &done.summary;
+    let mut report = Report::new(
+        a.out.display().to_string(),
+        done.t,
+        summary,
+        a.pump_battery_id,
+    );
+    report.live = done.live;
+    print_json(&report)?;
     if let Some(p) = &a.plot {
         vbs_figures::log::plot_file(&a.out, p).map_err(|e| {
             Failure::Work(format!(

@@ -29,6 +29,13 @@ pub enum CommandState {
     NeverAcked,
     /// The recording ended before its time (or before any frame from the vehicle).
     NeverSent,
+    /// A later command to the same servo took its place before its ack (a driver's command
+    /// made as it goes: the hold's); no more copies of it. `awaiting`: sent and not yet
+    /// answered, so the next ack of its servo is its own.
+    Superseded {
+        /// Its ack may still come.
+        awaiting: bool,
+    },
 }
 
 /// Something the recorder must do or record.
@@ -164,6 +171,10 @@ impl PlanRunner {
     /// What is due at `t` [s after the first frame from the vehicle].
     pub fn poll(&mut self, t: f64, out: &mut Vec<PlanEvent>) {
         while self.next < self.plan.commands.len() && self.plan.commands[self.next].t_s <= t {
+            if matches!(self.states[self.next], CommandState::Superseded { .. }) {
+                self.next += 1;
+                continue;
+            }
             self.states[self.next] = CommandState::Sent {
                 copies: 1,
                 last_s: t,
@@ -198,13 +209,21 @@ impl PlanRunner {
     /// A DO_SET_SERVO ack arrived: it answers the command whose servo is `result_param2` if
     /// one such is waiting (the virtual vehicle says so), else the oldest waiting command
     /// (acks come in the order of the commands on a serial link).
+    /// A command superseded while it waited for its ack takes the first ack of its servo
+    /// (the order of a serial link) and nothing comes of it.
     pub fn on_ack(&mut self, result: u32, result_param2: i32) -> Option<PlanEvent> {
-        let waiting = |s: &CommandState| matches!(s, CommandState::Sent { .. });
+        let waiting = |s: &CommandState| {
+            matches!(
+                s,
+                CommandState::Sent { .. } | CommandState::Superseded { awaiting: true }
+            )
+        };
         let by_servo = self.states.iter().enumerate().position(|(i, s)| {
             waiting(s) && i64::from(self.plan.commands[i].servo) == i64::from(result_param2)
         });
         let index = by_servo.or_else(|| self.states.iter().position(waiting))?;
         let CommandState::Sent { copies, .. } = self.states[index] else {
+            self.states[index] = CommandState::Superseded { awaiting: false };
             return None;
         };
         if result == 0 {
@@ -240,6 +259,32 @@ impl PlanRunner {
             }
         }
         out
+    }
+
+    /// Append `c`, due at its time (not before the last command's): a driver's command made
+    /// as it goes (the hold's). The commands to the same servo not yet answered are
+    /// superseded: no more copies of them, and none counts as failed.
+    pub fn push(&mut self, c: PlannedCommand) {
+        for (i, s) in self.states.iter_mut().enumerate() {
+            if self.plan.commands[i].servo != c.servo {
+                continue;
+            }
+            match s {
+                CommandState::Sent { .. } => *s = CommandState::Superseded { awaiting: true },
+                CommandState::Waiting => *s = CommandState::Superseded { awaiting: false },
+                _ => {}
+            }
+        }
+        self.plan.commands.push(c);
+        self.states.push(CommandState::Waiting);
+        self.reasons.push(None);
+    }
+
+    /// Whether a command to `servo` is sent and not yet answered.
+    pub fn awaiting(&self, servo: u32) -> bool {
+        self.states.iter().enumerate().any(|(i, s)| {
+            self.plan.commands[i].servo == servo && matches!(s, CommandState::Sent { .. })
+        })
     }
 
     /// Record what the vehicle said about refused command `index` (its STATUSTEXT).

@@ -162,12 +162,12 @@ pub fn ns(vehicle_s: f64) -> u64 {
 /// The log's topics, each kept in time order: the publish time last written on each.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct TopicClocks {
-    last: [u64; vbs_telemetry::Topic::ALL.len()],
+    last: [u64; vbs_telemetry::Topic::EVERY.len()],
 }
 
 impl TopicClocks {
     fn slot(topic: vbs_telemetry::Topic) -> usize {
-        vbs_telemetry::Topic::ALL
+        vbs_telemetry::Topic::EVERY
             .iter()
             .position(|t| *t == topic)
             .unwrap_or(0)

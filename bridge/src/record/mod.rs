@@ -7,8 +7,10 @@
 mod clock;
 mod core;
 mod counters;
+mod driver;
 mod fresh;
 mod health;
+mod hold_adapter;
 mod plan_adapter;
 mod rates;
 mod session;
@@ -17,9 +19,11 @@ mod setup;
 pub use clock::{Reboot, TopicClocks, VehicleClock};
 pub use core::Recorder;
 pub use counters::{Counters, Counts, Status, Timing};
+pub use driver::Driver;
 pub use fresh::{Decision, Freshness};
 pub use health::{HealthEvent, LinkHealth};
-pub use plan_adapter::{PlanAction, PlanAdapter};
+pub use hold_adapter::{HoldAdapter, HoldConfig, HoldOutcome, StopKind, WIND_DOWN_MAX_S};
+pub use plan_adapter::{PlanAction, PlanAdapter, StartClock};
 pub use rates::{Achieved, RateMeter};
 pub use session::{Clock, Connector, HostClock, SessionOptions, run_session};
 pub use setup::{Answer, DEFAULT_RATES, LinkSetup, PumpWatch, RateRequest, Telemetry};
@@ -41,6 +45,9 @@ pub enum RecordError {
     /// The log could not be written (disk full, file removed, …).
     #[error("{0}")]
     Log(#[from] WriteError),
+    /// The hold's controller cannot be designed.
+    #[error("the hold's controller: {0}")]
+    Hold(String),
 }
 
 /// How the recorder behaves.
@@ -52,6 +59,8 @@ pub struct RecorderConfig {
     pub signing: Option<SigningKey>,
     /// The command plan, if any.
     pub plan: Option<Plan>,
+    /// The hold, if any (in place of a plan).
+    pub hold: Option<HoldConfig>,
     /// GCS heartbeat interval [s] (1 Hz per docs/interfaces.md §6).
     pub heartbeat_interval_s: f64,
     /// Interval between flushes of the log to disk [s] (at most 1).
@@ -84,6 +93,7 @@ impl RecorderConfig {
             model,
             signing: None,
             plan: None,
+            hold: None,
             heartbeat_interval_s: 1.0,
             flush_interval_s: 0.5,
             link_timeout_s: 3.0,
@@ -118,6 +128,8 @@ pub struct Summary {
     pub timing: Timing,
     /// The vehicle time the recording spans: from its first message to its last [s].
     pub vehicle_span_s: Option<(f64, f64)>,
+    /// How the hold ended (`vbs-bridge hold`).
+    pub hold: Option<HoldOutcome>,
 }
 
 #[derive(Serialize)]

@@ -32,16 +32,85 @@ pub enum PlanAction {
     },
     /// A command failed: the text of a warning.
     Failed(String),
+    /// An event of the driver's (the hold's: why it stopped).
+    Note(vbs_telemetry::Level, String),
+    /// A message of the driver's on `topic` (the hold's `/vbs/setpoint`, `/vbs/control`) at
+    /// vehicle time `vehicle_s` on the log's clock.
+    Record {
+        /// The topic.
+        topic: vbs_telemetry::Topic,
+        /// Its time on the log's clock [s].
+        vehicle_s: f64,
+        /// The message.
+        json: serde_json::Value,
+    },
+}
+
+/// A driver's clock: vehicle time since it started, from the vehicle's own messages (see
+/// the module's text).
+#[derive(Debug, Clone, Copy)]
+pub struct StartClock {
+    vehicle_speed: f64,
+    /// The host time of the start.
+    pub start_s: Option<f64>,
+    /// The vehicle's time at the start (from its first timestamped message at or after it).
+    pub start_v: Option<f64>,
+}
+
+impl StartClock {
+    /// Not started, on a vehicle whose clock runs `vehicle_speed` times the host's.
+    pub fn new(vehicle_speed: f64) -> Self {
+        Self {
+            vehicle_speed,
+            start_s: None,
+            start_v: None,
+        }
+    }
+
+    /// Start at host time `t` (only the first call counts).
+    pub fn start(&mut self, t: f64) {
+        self.start_s.get_or_insert(t);
+    }
+
+    /// The time since the start at host time `t` with the vehicle's clock `clock` [s]: the
+    /// vehicle's time since the start run on by at most `run_on_s`, or, with no timestamped
+    /// message from it yet, the host's times the vehicle's speed. None before the start.
+    pub fn time(&mut self, t: f64, clock: &VehicleClock, run_on_s: f64) -> Option<f64> {
+        let t0 = self.start_s?;
+        if self.start_v.is_none()
+            && let Some((host, v)) = clock.last()
+            && host >= t0 - 1e-9
+        {
+            // The vehicle's time at the start: its first message at or after it.
+            self.start_v = Some(v - (host - t0).max(0.0) * self.vehicle_speed);
+        }
+        match (self.start_v, clock.run_on(t, run_on_s)) {
+            (Some(v0), Some(v)) => Some(v - v0),
+            _ => Some((t - t0) * self.vehicle_speed),
+        }
+    }
+
+    /// The host time [s] at which the time since the start reaches `due` (None before the
+    /// start).
+    pub fn host_of(&self, due: f64, clock: &VehicleClock) -> Option<f64> {
+        let t0 = self.start_s?;
+        Some(match (self.start_v, clock.last()) {
+            (Some(v0), Some((host, v))) => host + (v0 + due - v).max(0.0) / self.vehicle_speed,
+            _ => t0 + due / self.vehicle_speed,
+        })
+    }
+
+    /// The vehicle's time at the start on the log's clock [s], once known.
+    pub fn start_vehicle_s(&self) -> Option<f64> {
+        self.start_v
+    }
 }
 
 /// The plan being carried out during a recording.
 #[derive(Debug, Clone)]
 pub struct PlanAdapter {
     runner: PlanRunner,
-    vehicle_speed: f64,
-    start_s: Option<f64>,
-    /// The vehicle's time at the start (from its first timestamped message at or after it).
-    start_v: Option<f64>,
+    clock: StartClock,
     events: Vec<PlanEvent>,
     /// Refusals told once the vehicle's reason comes, or [`REASON_AFTER_S`] without one:
     /// (index, MAV_RESULT, host time of the ack).
@@ -57,9 +126,7 @@ impl PlanAdapter {
     pub fn new(plan: Plan, vehicle_speed: f64) -> Self {
         Self {
             runner: PlanRunner::new(plan),
-            vehicle_speed,
-            start_s: None,
-            start_v: None,
+            clock: StartClock::new(vehicle_speed),
             events: Vec::new(),
             awaiting: Vec::new(),
         }
@@ -68,12 +135,12 @@ impl PlanAdapter {
     /// The plan's clock starts at host time `t` (its `t_s` count from there); only the first
     /// call counts.
     pub fn start(&mut self, t: f64) {
-        self.start_s.get_or_insert(t);
+        self.clock.start(t);
     }
 
     /// The plan's clock has started.
     pub fn started(&self) -> bool {
-        self.start_s.is_some()
+        self.clock.start_s.is_some()
     }
 
     /// The number of commands.
@@ -86,39 +153,16 @@ impl PlanAdapter {
         self.len() == 0
     }
 
-    /// The plan's time at host time `t` with the vehicle's clock `clock` [s]: the vehicle's
-    /// time since the start, or, with no timestamped message from it yet, the host's times the
-    /// vehicle's speed.
-    fn plan_time(&mut self, t: f64, clock: &VehicleClock) -> Option<f64> {
-        let t0 = self.start_s?;
-        if self.start_v.is_none()
-            && let Some((host, v)) = clock.last()
-            && host >= t0 - 1e-9
-        {
-            // The vehicle's time at the start: its first message at or after it.
-            self.start_v = Some(v - (host - t0).max(0.0) * self.vehicle_speed);
-        }
-        match (self.start_v, clock.run_on(t, RUN_ON_S)) {
-            (Some(v0), Some(v)) => Some(v - v0),
-            _ => Some((t - t0) * self.vehicle_speed),
-        }
-    }
-
     /// The host time [s] at which the next command is due, if one is to come and the clock
     /// has started (the session wakes up for it).
     pub fn next_due_s(&self, clock: &VehicleClock) -> Option<f64> {
-        let t0 = self.start_s?;
-        let due = self.runner.next_due()?;
-        Some(match (self.start_v, clock.last()) {
-            (Some(v0), Some((host, v))) => host + (v0 + due - v).max(0.0) / self.vehicle_speed,
-            _ => t0 + due / self.vehicle_speed,
-        })
+        self.clock.host_of(self.runner.next_due()?, clock)
     }
 
     /// Time passes to host time `t`: the copies due.
     pub fn poll(&mut self, t: f64, clock: &VehicleClock, out: &mut Vec<PlanAction>) {
         self.tell_unexplained(t, false, out);
-        let Some(now) = self.plan_time(t, clock) else {
+        let Some(now) = self.clock.time(t, clock, RUN_ON_S) else {
             return;
         };
         let mut events = std::mem::take(&mut self.events);
@@ -215,47 +259,51 @@ impl PlanAdapter {
     }
 
     fn act(&self, ev: &PlanEvent, out: &mut Vec<PlanAction>) {
-        let commands = &self.runner.plan.commands;
-        match *ev {
-            PlanEvent::Send { index, copy } => out.push(PlanAction::Send {
-                command: commands[index].clone(),
-                copy,
-            }),
-            PlanEvent::Acked { index } => out.push(PlanAction::Acked {
-                command: commands[index].clone(),
-            }),
-            PlanEvent::GaveUp { index } => {
-                let c = &commands[index];
-                out.push(PlanAction::Failed(format!(
-                    "command {} ({} = servo {} at {} us, t_s = {}) never acked",
-                    index + 1,
-                    c.name,
-                    c.servo,
-                    c.pwm_us,
-                    c.t_s
-                )));
-            }
-            PlanEvent::Refused { index, result } => {
-                let c = &commands[index];
-                let reason = self
-                    .runner
-                    .failed()
-                    .into_iter()
-                    .find(|f| f.index == index)
-                    .and_then(|f| match f.kind {
-                        FailureKind::Refused { reason, .. } => reason,
-                        _ => None,
-                    });
-                out.push(PlanAction::Failed(format!(
-                    "command {} ({} = servo {} at {} us) refused by the vehicle: MAV_RESULT {result} ({}){}",
-                    index + 1,
-                    c.name,
-                    c.servo,
-                    c.pwm_us,
-                    crate::plan::result_name(result),
-                    reason.map(|r| format!(": \"{r}\"")).unwrap_or_default()
-                )));
-            }
+        plan_action(&self.runner, ev, out);
+    }
+}
+
+/// The action of a runner's event: a copy to send, an ack to log, a failure to tell.
+pub fn plan_action(runner: &PlanRunner, ev: &PlanEvent, out: &mut Vec<PlanAction>) {
+    let commands = &runner.plan.commands;
+    match *ev {
+        PlanEvent::Send { index, copy } => out.push(PlanAction::Send {
+            command: commands[index].clone(),
+            copy,
+        }),
+        PlanEvent::Acked { index } => out.push(PlanAction::Acked {
+            command: commands[index].clone(),
+        }),
+        PlanEvent::GaveUp { index } => {
+            let c = &commands[index];
+            out.push(PlanAction::Failed(format!(
+                "command {} ({} = servo {} at {} us, t_s = {}) never acked",
+                index + 1,
+                c.name,
+                c.servo,
+                c.pwm_us,
+                c.t_s
+            )));
+        }
+        PlanEvent::Refused { index, result } => {
+            let c = &commands[index];
+            let reason = runner
+                .failed()
+                .into_iter()
+                .find(|f| f.index == index)
+                .and_then(|f| match f.kind {
+                    FailureKind::Refused { reason, .. } => reason,
+                    _ => None,
+                });
+            out.push(PlanAction::Failed(format!(
+                "command {} ({} = servo {} at {} us) refused by the vehicle: MAV_RESULT {result} ({}){}",
+                index + 1,
+                c.name,
+                c.servo,
+                c.pwm_us,
+                crate::plan::result_name(result),
+                reason.map(|r| format!(": \"{r}\"")).unwrap_or_default()
+            )));
         }
     }
 }

@@ -93,7 +93,16 @@ pub fn run_session<W: Write + Seek, C: Connector, K: Clock>(
     let mut backoff = opts.backoff_s;
     loop {
         let t = clock.now();
-        if stop.load(Ordering::Relaxed) || opts.duration_s.is_some_and(|d| t >= d) {
+        // Asked to end: by a signal (true) or the duration (false). A hold stops first and
+        // ends once its safe state is answered; it may also end by itself (a safety stop).
+        let asked = if stop.load(Ordering::Relaxed) {
+            Some(true)
+        } else if opts.duration_s.is_some_and(|d| t >= d) {
+            Some(false)
+        } else {
+            None
+        };
+        if rec.should_end(t, asked) {
             return Ok(());
         }
         if t >= next_status {

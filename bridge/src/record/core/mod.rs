@@ -5,8 +5,10 @@ mod replies;
 
 use super::clock::{Reboot, TopicClocks, VehicleClock, ns};
 use super::counters::{Counters, Status, Timing};
+use super::driver::Driver;
 use super::fresh::{Decision, Freshness, Intake};
 use super::health::{HealthEvent, LinkHealth};
+use super::hold_adapter::HoldAdapter;
 use super::plan_adapter::{PlanAction, PlanAdapter};
 use super::rates::RateMeter;
 use super::setup::{LinkSetup, PumpWatch, Telemetry};
@@ -32,7 +34,7 @@ pub struct Recorder<W: Write + Seek> {
     decoder: Decoder,
     encoder: Encoder,
     verifier: Option<Signer>,
-    plan: Option<PlanAdapter>,
+    driver: Option<Driver>,
     health: LinkHealth,
     counters: Counters,
     intake: Intake,
@@ -67,10 +69,19 @@ impl<W: Write + Seek> Recorder<W> {
             cfg.signing.as_ref().map(Signer::new),
         );
         let verifier = cfg.signing.as_ref().map(Signer::new);
-        let plan = cfg
-            .plan
-            .clone()
-            .map(|p| PlanAdapter::new(p, cfg.vehicle_speed));
+        let driver = match (&cfg.plan, &cfg.hold) {
+            (_, Some(h)) => Some(Driver::Hold(Box::new(
+                HoldAdapter::new(
+                    h.clone(),
+                    cfg.model.link.clone(),
+                    cfg.vehicle_speed,
+                    cfg.link_timeout_s,
+                )
+                .map_err(|e| RecordError::Hold(e.to_string()))?,
+            ))),
+            (Some(p), None) => Some(Driver::Plan(PlanAdapter::new(p.clone(), cfg.vehicle_speed))),
+            (None, None) => None,
+        };
         let mut decoder = Decoder::new(cfg.model.clone());
         decoder.pump_battery_id = cfg.pump_battery_id;
         // Every output of the map and every servo the plan names: their function on the
@@ -94,7 +105,7 @@ impl<W: Write + Seek> Recorder<W> {
             decoder,
             encoder,
             verifier,
-            plan,
+            driver,
             health: LinkHealth::new(cfg.link_timeout_s),
             counters: Counters::default(),
             intake: Intake::new(
@@ -122,10 +133,18 @@ impl<W: Write + Seek> Recorder<W> {
             } else {
                 ""
             },
-            r.plan
-                .as_ref()
-                .map(|p| format!(", plan of {} commands", p.len()))
-                .unwrap_or_default()
+            match (&r.driver, &r.cfg.hold) {
+                (Some(Driver::Plan(p)), _) => format!(", plan of {} commands", p.len()),
+                (Some(Driver::Hold(_)), Some(h)) => format!(
+                    ", hold of {} setpoints over {} s (controller {}, {} Hz, floor limit {} m)",
+                    h.plan.setpoints.len(),
+                    h.plan.duration,
+                    h.design.law.name(),
+                    1.0 / h.design.period_s,
+                    h.max_depth_m
+                ),
+                _ => String::new(),
+            }
         );
         r.event(0.0, Level::Info, &text, None);
         r.check()?;
@@ -259,9 +278,9 @@ impl<W: Write + Seek> Recorder<W> {
         self.health.on_frame(t, f, &mut changes);
         for c in &changes {
             if matches!(c, HealthEvent::FirstFrame(_))
-                && let Some(p) = self.plan.as_mut()
+                && let Some(d) = self.driver.as_mut()
             {
-                p.start(t);
+                d.start(t);
             }
             self.event(t, c.level(), c.text(), None);
         }
@@ -273,6 +292,9 @@ impl<W: Write + Seek> Recorder<W> {
             }
         };
         let decoded = self.decoder.decode(&msg);
+        if let Some(d) = self.driver.as_mut() {
+            d.observe(t, &decoded);
+        }
         if let Some(v) = self.clock.at(t) {
             let pump = matches!(decoded, Decoded::Pump(..));
             match Telemetry::of_id(f.message_id) {
@@ -336,8 +358,8 @@ impl<W: Write + Seek> Recorder<W> {
             Decoded::Text(level, text) => {
                 self.event(t, level, &format!("vehicle: {text}"), signed);
                 let mut actions = Vec::new();
-                if let Some(p) = self.plan.as_mut() {
-                    p.on_text(t, &text, &mut actions);
+                if let Some(d) = self.driver.as_mut() {
+                    d.on_text(t, &text, &mut actions);
                 }
                 self.act(t, actions, signed);
                 self.setup.on_text(t, &text);
@@ -352,10 +374,10 @@ impl<W: Write + Seek> Recorder<W> {
                     self.event(t, Level::Warning, text, signed);
                     return;
                 }
-                if let Some(p) = self.plan.as_mut() {
+                if let Some(d) = self.driver.as_mut() {
                     let mut actions = Vec::new();
                     // Its reason, if the vehicle gives one, comes right after.
-                    p.on_ack(t, result as u32, result_param2, None, &mut actions);
+                    d.on_ack(t, result as u32, result_param2, &mut actions);
                     self.act(t, actions, signed);
                 }
             }
@@ -417,6 +439,17 @@ impl<W: Write + Seek> Recorder<W> {
                     self.log_command(t, &command, true, None, signed);
                 }
                 PlanAction::Failed(text) => self.event(t, Level::Warning, &text, signed),
+                PlanAction::Note(level, text) => self.event(t, level, &text, None),
+                PlanAction::Record {
+                    topic,
+                    vehicle_s,
+                    json,
+                } => {
+                    let lt = self.ns(t);
+                    let pt = self.topics.host(topic, ns(vehicle_s));
+                    let r = self.log.write(topic, lt, pt, &json);
+                    self.keep(r);
+                }
             }
         }
     }
@@ -466,15 +499,15 @@ impl<W: Write + Seek> Recorder<W> {
     /// The host time [s] at which the next plan command is due, if one is to come (the
     /// session loop wakes up for it rather than sleep past it).
     pub fn next_plan_s(&self) -> Option<f64> {
-        self.plan.as_ref()?.next_due_s(&self.clock)
+        self.driver.as_ref()?.next_due_s(&self.clock)
     }
 
     fn run_plan(&mut self, t: f64) {
-        let Some(plan) = self.plan.as_mut() else {
+        let Some(driver) = self.driver.as_mut() else {
             return;
         };
         let mut actions = Vec::new();
-        plan.poll(t, &self.clock, &mut actions);
+        driver.poll(t, &self.clock, &mut actions);
         self.act(t, actions, None);
     }
 
@@ -600,9 +633,28 @@ impl<W: Write + Seek> Recorder<W> {
         self.check()
     }
 
+    /// Whether the recording ends at `t`: when `asked` (Some: by a signal if true, else its
+    /// duration is over) and its driver may end (a hold stops first: the safe state, answered),
+    /// or when the driver ended it (a hold stopped for safety).
+    pub fn should_end(&mut self, t: f64, asked: Option<bool>) -> bool {
+        let Some(d) = self.driver.as_mut() else {
+            return asked.is_some();
+        };
+        let end = match asked {
+            Some(signal) => {
+                let mut actions = Vec::new();
+                let end = d.wind_down(t, signal, &self.clock, &mut actions);
+                self.act(t, actions, None);
+                end
+            }
+            None => d.ended(t),
+        };
+        end
+    }
+
     /// The plan is carried out completely (or there is none).
     pub fn plan_done(&self) -> bool {
-        self.plan.as_ref().is_none_or(PlanAdapter::done)
+        self.driver.as_ref().is_none_or(Driver::done)
     }
 
     /// The status now, with rates since the previous call.
@@ -621,7 +673,7 @@ impl<W: Write + Seek> Recorder<W> {
             link_up: self.health.link_up,
             port_open: self.health.port_open,
             reopens: self.health.reopens,
-            commands: self.plan.as_ref().map_or((0, 0, 0), PlanAdapter::counts),
+            commands: self.driver.as_ref().map_or((0, 0, 0), Driver::counts),
             notices: self.take_notices(),
         }
     }
@@ -636,7 +688,7 @@ impl<W: Write + Seek> Recorder<W> {
             self.decide(t, Decision::Release);
         }
         let mut failed = Vec::new();
-        if let Some(p) = self.plan.as_mut() {
+        if let Some(p) = self.driver.as_mut() {
             let mut actions = Vec::new();
             p.finish(&mut actions);
             failed = p.failed();
@@ -685,6 +737,7 @@ impl<W: Write + Seek> Recorder<W> {
                 frames_lost: self.counters.lost,
                 timing: self.timing,
                 vehicle_span_s,
+                hold: self.driver.as_ref().and_then(Driver::hold_outcome),
             },
         ))
     }
