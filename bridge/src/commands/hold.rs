@@ -1,5 +1,5 @@
 //! `vbs-bridge hold`: depth and pitch held with the VBS alone over the MAVLink link
-//! (docs/interfaces.md §5.5). The recorder of `record` with the vbs-control controller in place
+//! (docs/interfaces.md §5.1b). The recorder of `record` with the vbs-control controller in place
 //! of a plan ([`vbs_bridge::record::HoldAdapter`]); [`HoldSetup::from_args`] checks every
 //! option and reads every file before the port is opened; the summary is `record`'s with a
 //! `hold` object, the hold's figures computed from the log as written.

@@ -1,4 +1,4 @@
-//! The hold inside a recording (`vbs-bridge hold`, docs/interfaces.md §5.5): the vbs-control
+//! The hold inside a recording (`vbs-bridge hold`, docs/interfaces.md §5.1b): the vbs-control
 //! controller in place of a plan. It takes the depth, attitude and pump current the recorder
 //! decodes, steps the controller at its rate on the vehicle's clock (vehicle time since the
 //! first frame, as a plan's: see [`super::plan_adapter`]), and turns each command into
