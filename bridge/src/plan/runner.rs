@@ -388,4 +388,42 @@ mod tests {
             f.iter().map(ToString::to_string).collect::<Vec<_>>()
         );
     }
+
+    #[test]
+    fn a_pushed_command_supersedes_its_servo_s_unanswered_one_whose_late_ack_is_its_own() {
+        let c = |t_s: f64, servo: u32, pwm_us: f64| PlannedCommand {
+            t_s,
+            servo,
+            pwm_us,
+            name: format!("servo{servo}"),
+        };
+        let mut r = PlanRunner::new(Plan::default());
+        let mut ev = Vec::new();
+        r.push(c(0.0, 9, 1500.0));
+        r.push(c(0.0, 11, 1200.0));
+        r.poll(0.0, &mut ev);
+        assert_eq!(ev.len(), 2);
+        // A new pump command before the first's ack: no more copies of the first.
+        r.push(c(0.1, 9, 1100.0));
+        assert_eq!(r.states[0], CommandState::Superseded { awaiting: true });
+        ev.clear();
+        r.poll(0.1, &mut ev);
+        assert_eq!(ev, vec![PlanEvent::Send { index: 2, copy: 0 }]);
+        // The first's ack comes late: it is the first's, not the new one's.
+        assert_eq!(r.on_ack(0, 9), None);
+        assert_eq!(r.states[0], CommandState::Superseded { awaiting: false });
+        assert!(r.awaiting(9));
+        assert_eq!(r.on_ack(0, 9), Some(PlanEvent::Acked { index: 2 }));
+        assert!(!r.awaiting(9));
+        // The vent, never answered, is resent and given up as a plan's would be.
+        for k in 1..=5 {
+            ev.clear();
+            r.poll(0.5 * k as f64, &mut ev);
+        }
+        assert_eq!(ev, vec![PlanEvent::GaveUp { index: 1 }]);
+        // Superseded commands are neither acked nor failed.
+        assert_eq!(r.acked(), 1);
+        assert_eq!(r.failed().len(), 1);
+        assert!(r.done());
+    }
 }

@@ -131,11 +131,6 @@ impl Driver {
         }
     }
 
-    /// The number of commands (of a plan; a hold's so far).
-    pub fn len(&self) -> usize {
-        self.counts().2
-    }
-
     /// How the hold ended (None for a plan).
     pub fn hold_outcome(&self) -> Option<HoldOutcome> {
         match self {

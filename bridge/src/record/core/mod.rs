@@ -640,7 +640,7 @@ impl<W: Write + Seek> Recorder<W> {
         let Some(d) = self.driver.as_mut() else {
             return asked.is_some();
         };
-        let end = match asked {
+        match asked {
             Some(signal) => {
                 let mut actions = Vec::new();
                 let end = d.wind_down(t, signal, &self.clock, &mut actions);
@@ -648,8 +648,7 @@ impl<W: Write + Seek> Recorder<W> {
                 end
             }
             None => d.ended(t),
-        };
-        end
+        }
     }
 
     /// The plan is carried out completely (or there is none).
