@@ -306,25 +306,50 @@ fn check_topics_and_commands(log: &Log, out: &Path) {
     );
     // A held vehicle does not flood the link: fewer than 2 commands a second in all.
     assert!(sent.len() < 1200, "{} commands in 600 s", sent.len());
-    for name in ["pump", "vent_fore", "vent_aft"] {
-        let mine: Vec<(u64, f64)> = sent
-            .iter()
-            .filter(|(_, c)| c["name"] == name)
-            .map(|(pt, c)| (*pt, c["pwm_us"].as_f64().unwrap()))
-            .collect();
-        assert!(mine.len() > 4, "{name}: {} commands", mine.len());
-        for w in mine.windows(2) {
-            let gap = (w[1].0 as f64 - w[0].0 as f64) * 1e-9;
-            let stop = w[1].1 == 1100.0;
-            assert!(
-                stop || gap >= 0.2 - 0.051,
-                "{name}: {} us {gap} s after {} us",
-                w[1].1,
-                w[0].1
-            );
-            assert_ne!(w[0].1, w[1].1, "{name}: the same command twice");
+    // Each output's commands in the hold's own time (/vbs/control's `t_s` and `sent`):
+    // other than stops, at least 0.2 s apart; never the same value twice running.
+    let mut last: std::collections::HashMap<String, (f64, f64)> = Default::default();
+    let mut counts: std::collections::HashMap<String, usize> = Default::default();
+    for (_, c) in &control {
+        let t = c["t_s"].as_f64().unwrap();
+        for x in c["sent"].as_array().unwrap() {
+            let (name, pwm) = (x["name"].as_str().unwrap(), x["pwm_us"].as_f64().unwrap());
+            let reason = x["reason"].as_str().unwrap();
+            if let Some(&(t0, p0)) = last.get(name)
+                && reason != "surface"
+            {
+                assert_ne!(p0, pwm, "{name}: {pwm} us twice running, at {t0} and {t} s");
+                if reason == "change" && name != "selector" {
+                    assert!(
+                        t - t0 >= 0.2 - 1e-6,
+                        "{name}: {pwm} us {} s after {p0} us",
+                        t - t0
+                    );
+                } else {
+                    assert!(reason == "stop" || name == "selector", "{x}");
+                }
+            }
+            last.insert(name.to_string(), (t, pwm));
+            *counts.entry(name.to_string()).or_default() += 1;
         }
     }
+    for name in ["pump", "selector", "vent_fore", "vent_aft"] {
+        assert!(
+            counts.get(name).copied().unwrap_or(0) > 4,
+            "{name}: {counts:?}"
+        );
+    }
+    // And each goes out on /vbs/command (all but one superseded before the link's next
+    // turn, when the host caught up several steps at once).
+    let first_copies = log
+        .topic(Topic::Command.name())
+        .filter(|r| r.json.as_ref().unwrap()["copy"] == 0)
+        .count();
+    let made = counts.values().sum::<usize>();
+    assert!(
+        first_copies <= made && first_copies + 10 >= made,
+        "{first_copies} commands sent of {made} made"
+    );
 }
 
 /// The safe state's commands in the log after the stop: the pump to 1100 µs and both vents
