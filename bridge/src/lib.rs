@@ -15,7 +15,8 @@
 //!   log's metadata.
 //! - [`plan`]: timed command plans and their execution (resend until acked).
 //! - [`record`]: the recorder's core (no I/O) and the session loop over any `Read + Write`
-//!   link, with reopening.
+//!   link, with reopening; what drives the vehicle meanwhile: a plan, or the depth and pitch
+//!   hold's controller (`vbs-bridge hold`).
 //! - [`port`]: serial ports and pseudo-terminal pairs.
 //! - [`sim_vehicle`]: the virtual prototype on the model's `Stepper`.
 //! - [`sitl`]: the model as ArduPilot SITL's physics (its JSON interface), and the pump's
