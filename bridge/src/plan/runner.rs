@@ -29,6 +29,13 @@ pub enum CommandState {
     NeverAcked,
     /// The recording ended before its time (or before any frame from the vehicle).
     NeverSent,
+    /// A later command to the same servo took its place before its ack (a driver's command
+    /// made as it goes: the hold's); no more copies of it. `awaiting`: sent and not yet
+    /// answered, so the next ack of its servo is its own.
+    Superseded {
+        /// Its ack may still come.
+        awaiting: bool,
+    },
 }
 
 /// Something the recorder must do or record.
@@ -164,6 +171,10 @@ impl PlanRunner {
     /// What is due at `t` [s after the first frame from the vehicle].
     pub fn poll(&mut self, t: f64, out: &mut Vec<PlanEvent>) {
         while self.next < self.plan.commands.len() && self.plan.commands[self.next].t_s <= t {
+            if matches!(self.states[self.next], CommandState::Superseded { .. }) {
+                self.next += 1;
+                continue;
+            }
             self.states[self.next] = CommandState::Sent {
                 copies: 1,
                 last_s: t,
@@ -198,13 +209,21 @@ impl PlanRunner {
     /// A DO_SET_SERVO ack arrived: it answers the command whose servo is `result_param2` if
     /// one such is waiting (the virtual vehicle says so), else the oldest waiting command
     /// (acks come in the order of the commands on a serial link).
+    /// A command superseded while it waited for its ack takes the first ack of its servo
+    /// (the order of a serial link) and nothing comes of it.
     pub fn on_ack(&mut self, result: u32, result_param2: i32) -> Option<PlanEvent> {
-        let waiting = |s: &CommandState| matches!(s, CommandState::Sent { .. });
+        let waiting = |s: &CommandState| {
+            matches!(
+                s,
+                CommandState::Sent { .. } | CommandState::Superseded { awaiting: true }
+            )
+        };
         let by_servo = self.states.iter().enumerate().position(|(i, s)| {
             waiting(s) && i64::from(self.plan.commands[i].servo) == i64::from(result_param2)
         });
         let index = by_servo.or_else(|| self.states.iter().position(waiting))?;
         let CommandState::Sent { copies, .. } = self.states[index] else {
+            self.states[index] = CommandState::Superseded { awaiting: false };
             return None;
         };
         if result == 0 {
@@ -240,6 +259,32 @@ impl PlanRunner {
             }
         }
         out
+    }
+
+    /// Append `c`, due at its time (not before the last command's): a driver's command made
+    /// as it goes (the hold's). The commands to the same servo not yet answered are
+    /// superseded: no more copies of them, and none counts as failed.
+    pub fn push(&mut self, c: PlannedCommand) {
+        for (i, s) in self.states.iter_mut().enumerate() {
+            if self.plan.commands[i].servo != c.servo {
+                continue;
+            }
+            match s {
+                CommandState::Sent { .. } => *s = CommandState::Superseded { awaiting: true },
+                CommandState::Waiting => *s = CommandState::Superseded { awaiting: false },
+                _ => {}
+            }
+        }
+        self.plan.commands.push(c);
+        self.states.push(CommandState::Waiting);
+        self.reasons.push(None);
+    }
+
+    /// Whether a command to `servo` is sent and not yet answered.
+    pub fn awaiting(&self, servo: u32) -> bool {
+        self.states.iter().enumerate().any(|(i, s)| {
+            self.plan.commands[i].servo == servo && matches!(s, CommandState::Sent { .. })
+        })
     }
 
     /// Record what the vehicle said about refused command `index` (its STATUSTEXT).
@@ -342,5 +387,43 @@ mod tests {
             r.failures(),
             f.iter().map(ToString::to_string).collect::<Vec<_>>()
         );
+    }
+
+    #[test]
+    fn a_pushed_command_supersedes_its_servo_s_unanswered_one_whose_late_ack_is_its_own() {
+        let c = |t_s: f64, servo: u32, pwm_us: f64| PlannedCommand {
+            t_s,
+            servo,
+            pwm_us,
+            name: format!("servo{servo}"),
+        };
+        let mut r = PlanRunner::new(Plan::default());
+        let mut ev = Vec::new();
+        r.push(c(0.0, 9, 1500.0));
+        r.push(c(0.0, 11, 1200.0));
+        r.poll(0.0, &mut ev);
+        assert_eq!(ev.len(), 2);
+        // A new pump command before the first's ack: no more copies of the first.
+        r.push(c(0.1, 9, 1100.0));
+        assert_eq!(r.states[0], CommandState::Superseded { awaiting: true });
+        ev.clear();
+        r.poll(0.1, &mut ev);
+        assert_eq!(ev, vec![PlanEvent::Send { index: 2, copy: 0 }]);
+        // The first's ack comes late: it is the first's, not the new one's.
+        assert_eq!(r.on_ack(0, 9), None);
+        assert_eq!(r.states[0], CommandState::Superseded { awaiting: false });
+        assert!(r.awaiting(9));
+        assert_eq!(r.on_ack(0, 9), Some(PlanEvent::Acked { index: 2 }));
+        assert!(!r.awaiting(9));
+        // The vent, never answered, is resent and given up as a plan's would be.
+        for k in 1..=5 {
+            ev.clear();
+            r.poll(0.5 * k as f64, &mut ev);
+        }
+        assert_eq!(ev, vec![PlanEvent::GaveUp { index: 1 }]);
+        // Superseded commands are neither acked nor failed.
+        assert_eq!(r.acked(), 1);
+        assert_eq!(r.failed().len(), 1);
+        assert!(r.done());
     }
 }
