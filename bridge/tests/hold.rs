@@ -286,24 +286,12 @@ fn check_topics_and_commands(log: &Log, out: &Path) {
         .find(|(_, e)| e["text"].as_str().unwrap().starts_with("hold ended"))
         .map(|(lt, _)| *lt)
         .unwrap();
-    let commands: Vec<(u64, Value)> = log
+    let sent: Vec<Value> = log
         .topic(Topic::Command.name())
         .filter(|r| r.log_time < end_lt)
-        .map(|r| (r.publish_time, r.json.clone().unwrap()))
+        .map(|r| r.json.clone().unwrap())
+        .filter(|c| !c["acked"].as_bool().unwrap() && c["copy"] == 0)
         .collect();
-    let sent: Vec<&(u64, Value)> = commands
-        .iter()
-        .filter(|(_, c)| !c["acked"].as_bool().unwrap() && c["copy"] == 0)
-        .collect();
-    let acked = commands
-        .iter()
-        .filter(|(_, c)| c["acked"].as_bool().unwrap())
-        .count();
-    assert!(
-        acked + 8 >= sent.len(),
-        "{acked} acks of {} commands",
-        sent.len()
-    );
     // A held vehicle does not flood the link: fewer than 2 commands a second in all.
     assert!(sent.len() < 1200, "{} commands in 600 s", sent.len());
     // Each output's commands in the hold's own time (/vbs/control's `t_s` and `sent`):
@@ -339,16 +327,55 @@ fn check_topics_and_commands(log: &Log, out: &Path) {
             "{name}: {counts:?}"
         );
     }
-    // And each goes out on /vbs/command (all but one superseded before the link's next
-    // turn, when the host caught up several steps at once).
-    let first_copies = log
-        .topic(Topic::Command.name())
-        .filter(|r| r.json.as_ref().unwrap()["copy"] == 0)
-        .count();
-    let made = counts.values().sum::<usize>();
-    assert!(
-        first_copies <= made && first_copies + 10 >= made,
-        "{first_copies} commands sent of {made} made"
+    // Nothing lost between the controller, the link and the vehicle, whatever the host's
+    // load: per output, the commands sent (first copies) are the commands made, in order, but
+    // those superseded before the link's next turn (the host caught up several steps at
+    // once); the answers are the commands sent, in order, but those superseded while they
+    // waited (a superseded command's late ack is its own and is not logged as the new one's);
+    // and the last command made, the safe state's, went out and was answered.
+    let by_name = |pick: &dyn Fn(&Value) -> bool| {
+        let mut m: std::collections::HashMap<String, Vec<f64>> = Default::default();
+        for r in log.topic(Topic::Command.name()) {
+            let c = r.json.clone().unwrap();
+            if pick(&c) {
+                m.entry(c["name"].as_str().unwrap().to_string())
+                    .or_default()
+                    .push(c["pwm_us"].as_f64().unwrap());
+            }
+        }
+        m
+    };
+    let first_copies = by_name(&|c| !c["acked"].as_bool().unwrap() && c["copy"] == 0);
+    let answers = by_name(&|c| c["acked"].as_bool().unwrap());
+    let mut made: std::collections::HashMap<String, Vec<f64>> = Default::default();
+    for (_, c) in &control {
+        for x in c["sent"].as_array().unwrap() {
+            made.entry(x["name"].as_str().unwrap().to_string())
+                .or_default()
+                .push(x["pwm_us"].as_f64().unwrap());
+        }
+    }
+    let in_order = |sub: &[f64], of: &[f64]| {
+        let mut it = of.iter();
+        sub.iter().all(|x| it.any(|y| y == x))
+    };
+    for (name, m) in &made {
+        let s = first_copies.get(name).map_or(&[][..], Vec::as_slice);
+        let a = answers.get(name).map_or(&[][..], Vec::as_slice);
+        assert!(in_order(s, m), "{name}: sent {s:?} not among made {m:?}");
+        assert!(in_order(a, s), "{name}: answers {a:?} not among sent {s:?}");
+        assert_eq!(s.last(), m.last(), "{name}: the last command made not sent");
+        assert_eq!(
+            a.last(),
+            s.last(),
+            "{name}: the last command sent not answered"
+        );
+    }
+    let n_made: usize = made.values().map(Vec::len).sum();
+    let n_answered: usize = answers.values().map(Vec::len).sum();
+    eprintln!(
+        "{n_made} commands made, {} sent, {n_answered} answered",
+        first_copies.values().map(Vec::len).sum::<usize>()
     );
 }
 
