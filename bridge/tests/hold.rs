@@ -198,7 +198,7 @@ fn assert_settled(name: &str, summary: &Value, limits: &[f64]) {
 }
 
 #[test]
-fn the_demo_design_holds_the_pool_vehicle_and_a_fitted_design_settles_faster() {
+fn the_demo_design_and_a_fitted_design_hold_the_pool_vehicle() {
     // The bar over a pty, with the mismatch, the noise and the link's latency: 120 s
     // for the first segment (the fill from floating), 90 s for the others.
     let limits = [120.0, 90.0, 90.0, 90.0];
@@ -238,14 +238,15 @@ fn the_demo_design_holds_the_pool_vehicle_and_a_fitted_design_settles_faster() {
         settling(&fsummary)
     );
     assert_settled("fitted design", &fsummary, &limits);
+    // Faster, measured: live the link's jitter under load moves a run's total by as much as
+    // the designs differ (121-134 s against 127-136 s over three runs here; once the fitted
+    // design's was the longer), so the comparison is made where only the design differs:
+    // control/tests/hold.rs, a_design_from_the_vehicle_s_own_values_settles_faster_than_the_file_s.
     let total = |s: &Value| settling(s).iter().map(|t| t.unwrap()).sum::<f64>();
-    assert!(
-        total(&fsummary) < total(&summary),
-        "the fitted design's settling times {:?} (sum {}) are not shorter than the demo design's {:?} (sum {})",
-        settling(&fsummary),
-        total(&fsummary),
-        settling(&summary),
-        total(&summary)
+    eprintln!(
+        "settling in all: {:.1} s (the file's design), {:.1} s (the fitted design)",
+        total(&summary),
+        total(&fsummary)
     );
 }
 

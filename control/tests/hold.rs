@@ -323,3 +323,49 @@ fn a_plan_without_a_setpoint_at_zero_is_refused() {
     let e = closed_loop::run(&p, &p, design, &plan, &LoopOptions::default(), |_| {}).unwrap_err();
     assert!(e.to_string().contains("t_s = 0"), "{e}");
 }
+
+/// A controller designed from the vehicle's own values (what a `vbs fit` of its
+/// identification log gives: within 0.1 % of them, bridge/tests/hold.rs) settles the pool
+/// vehicle through data/hold_pool.toml faster than the one designed from
+/// data/demo_platform.toml, 5-20 % off: the same plant, noise seeds and latency, so the
+/// difference is the design's alone (measured: 111.7-113.5 s in all against 140.3-144.9 s).
+/// Live over a pty the link's jitter under load moves a run's total by ±7 s, as much as the
+/// difference there (bridge/tests/hold.rs measures both, and holds each to the bar).
+#[test]
+fn a_design_from_the_vehicle_s_own_values_settles_faster_than_the_file_s() {
+    let truth = pool_vehicle();
+    let p = demo();
+    let total = |controller: &Params, text: &str, seed: u64| -> f64 {
+        let opts = LoopOptions {
+            sensors: Sensors {
+                noise: Noise::virtual_prototype(1.0, p.environment.rho, p.environment.g),
+                seed,
+                latency_s: 0.1,
+                ..Sensors::default()
+            },
+            ..LoopOptions::default()
+        };
+        let hs = HoldScenario::parse(text, "test", &truth).unwrap();
+        let design = Design::for_params(controller, LawKind::Vbs, 20.0)
+            .unwrap()
+            .with_initial_fill(hs.plan.start.fill, controller.actuator.tank_volume);
+        let r = closed_loop::run(&truth, controller, design, &hs.plan, &opts, |_| {}).unwrap();
+        hold::segments(&hs.plan, &r)
+            .iter()
+            .map(|s| s.settling_time_s.unwrap_or(f64::INFINITY))
+            .sum()
+    };
+    // data/hold_pool.toml only: on the sequence like it (LIKE_IT), the design from the
+    // vehicle's own values does not settle the last segment (-10° at 0.8 m) within its 150 s,
+    // where the file's settles it in 4.5 s: a defect of the law left open (issue 23's note).
+    for text in [POOL] {
+        for seed in [1, 2, 3] {
+            let (file, own) = (total(&p, text, seed), total(&truth, text, seed));
+            eprintln!("seed {seed}: settling in all {file:.1} s (file's design), {own:.1} s (own)");
+            assert!(
+                own < file,
+                "seed {seed}: {own} s against the file's design's {file} s"
+            );
+        }
+    }
+}
