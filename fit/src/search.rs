@@ -1,7 +1,7 @@
 //! The search for the minimum: Levenberg–Marquardt (the `levenberg-marquardt` crate) from the
-//! parameter set's values, then — while the fit stays poor — from a growing horizon, from a
-//! staged start and from points spread about it; a best point that ran out of patience is
-//! taken on from; starts that cannot be simulated are stepped back from.
+//! parameter set's values and from a staged start, then — while the fit stays poor — from a
+//! growing horizon and from points spread about the staged start; a best point that ran out
+//! of patience is taken on from; starts that cannot be simulated are stepped back from.
 
 use crate::channels::Channels;
 use crate::coords::Free;
@@ -155,10 +155,11 @@ impl Search<'_> {
     }
 
     /// The search: first from the params file's values (with the logged starts): a fit that
-    /// starts at the answer must end there. Then, while the fit stays poor (a reduced
-    /// chi-square far above 1: a local minimum, or a model that does not fit), cheapest first:
-    /// from a staged start, from a growing horizon (from the file's values, then from the
-    /// staged start), and from points spread about the staged start.
+    /// starts at the answer must end there. Then from a staged start, always (the lower
+    /// wins). Then, while the fit stays poor (a reduced chi-square far above 1: a local
+    /// minimum, or a model that does not fit), cheapest first: from a growing horizon (from
+    /// the file's values, then from the staged start), and from points spread about the
+    /// staged start.
     pub fn run(&self, max_starts: usize) -> Result<Found, FitError> {
         let n = self.free.len();
         let mut s = Progress {
@@ -185,10 +186,14 @@ impl Search<'_> {
             self.run_from(x, &optimiser(PATIENCE), &mut s);
         }
         let max_starts = max_starts.max(1);
-        // The staged start (the pump's constants first fitted to the current): a few hundred
-        // simulations where a wrong pump made up for by a wrong trim held the first start.
+        // The staged start (the pump's constants first fitted to the current), always: a few
+        // hundred simulations, where a wrong pump made up for by a wrong trim can hold the
+        // first start in a minimum no reduced chi-square tells from the right one (a pool
+        // recording, 2 400 samples: χ² 2370 against 2320 at the staged start's end, 1.02 and
+        // 1.00 per degree of freedom, both within the noise's spread of √(2ν) = 69; the
+        // motor resistance 4.6 % and 10 standard errors off). The lower wins.
         let mut staged = None;
-        if s.quality(n) >= POOR_FIT && s.starts < max_starts {
+        if s.starts < max_starts {
             let (x0, sims) = self.staged_start(&x_file);
             s.simulations += sims;
             self.run_from(self.spread(&x0, SPREADS[0]), &optimiser(PATIENCE), &mut s);
