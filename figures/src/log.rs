@@ -406,8 +406,11 @@ pub fn figure(name: &str, m: &Measured) -> Figure {
         );
     }
     let pitch = rug(pitch).legend(Legend::Best);
+    // The energy where the log says the voltages: a current that flowed with none said
+    // (the energy still 0) leaves it unknown, not 0 J.
+    let flowed = m.current.iter().any(|tr| tr.v.iter().any(|i| *i > 0.0));
     let current_title = match m.energy.v.last() {
-        Some(e) if !m.current.is_empty() => {
+        Some(e) if !m.current.is_empty() && (*e > 0.0 || !flowed) => {
             format!("(c) Pump current (measured; pump energy {e:.1} J)")
         }
         _ => "(c) Pump current (measured)".to_string(),
