@@ -45,6 +45,11 @@ fn truth_args() -> Vec<String> {
 /// The virtual pool vehicle on a pty, floating at rest at the params' initial fill, noise
 /// seed `seed`; its path.
 fn pool_vehicle(seed: u64) -> (Guard, String) {
+    pool_vehicle_with(seed, &[])
+}
+
+/// [`pool_vehicle`] with more `sim-vehicle` options.
+fn pool_vehicle_with(seed: u64, extra: &[&str]) -> (Guard, String) {
     let mut c = Command::new(bridge())
         .args([
             "sim-vehicle",
@@ -56,6 +61,7 @@ fn pool_vehicle(seed: u64) -> (Guard, String) {
         ])
         .arg(seed.to_string())
         .args(truth_args())
+        .args(extra)
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
         .spawn()
@@ -420,8 +426,11 @@ fn assert_surfaced(name: &str, log: &Log, why: &str, acked: bool) {
 fn the_floor_limit_a_lost_link_and_sigint_each_surface_the_vehicle_with_a_readable_log() {
     let dir = tempdir("hold-safety");
     let one_metre = strings(&["--depth", "1.0", "--pitch", "0", "--duration", "300"]);
-    // The floor: a limit at the setpoint's depth, which the hold's small corrections cross.
-    let (sim_floor, pty_floor) = pool_vehicle(3);
+    // The floor: a limit at the setpoint's depth, and a leak of buoyancy (0.05 N/s: the
+    // tanks' whole water, about 4 N, vented after some 80 s) that sinks the vehicle past it
+    // whatever the hold does (a hold alone crossed it or not as its corrections fell: a loaded
+    // CI run held at 1 m for the 300 s without).
+    let (sim_floor, pty_floor) = pool_vehicle_with(3, &["--leak", "0.05"]);
     let mut floor_args = one_metre.clone();
     floor_args.extend(strings(&["--max-depth", "1.0"]));
     let floor = hold(&pty_floor, &dir.join("floor.mcap"), &floor_args);
