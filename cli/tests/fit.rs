@@ -493,6 +493,19 @@ fn add_noise(log: &Path, out: &Path, seed: u64) {
     std::fs::write(out, w.finish().unwrap().into_inner()).unwrap();
 }
 
+/// `vbs fit LOG --json` from data/demo_platform.toml's values, no plot.
+fn fit_from_the_file(log: &Path) -> Value {
+    ok_json(&[
+        "fit",
+        log.to_str().unwrap(),
+        "--params",
+        &repo("data/demo_platform.toml"),
+        "--no-plot",
+        "--json",
+        "--quiet",
+    ])
+}
+
 /// The fit of one noisy log from the file's values: its JSON's fields and numbers as the
 /// single-log fit gave them before fits of several logs (captured with `vbs fit` at 14e5d46,
 /// serde_json's `float_roundtrip` on as every build has it since, on this log: the fields, the
@@ -508,15 +521,7 @@ fn one_log_is_fitted_exactly_as_before_fits_of_several() {
     let clean = simulated_log(&dir);
     let log = dir.join("noisy.mcap");
     add_noise(&clean, &log, 3);
-    let v = ok_json(&[
-        "fit",
-        log.to_str().unwrap(),
-        "--params",
-        &repo("data/demo_platform.toml"),
-        "--no-plot",
-        "--json",
-        "--quiet",
-    ]);
+    let v = fit_from_the_file(&log);
     let golden: Value = serde_json::from_str(GOLDEN).unwrap();
     let mut keys: Vec<&String> = v.as_object().unwrap().keys().collect();
     let mut want: Vec<&String> = golden.as_object().unwrap().keys().collect();
@@ -990,15 +995,7 @@ fn study_interval_coverage_on_simulated_logs() {
     for seed in 1..=16u64 {
         let log = dir.join(format!("noisy{seed}.mcap"));
         add_noise(&clean, &log, seed);
-        let v = ok_json(&[
-            "fit",
-            log.to_str().unwrap(),
-            "--params",
-            &repo("data/demo_platform.toml"),
-            "--no-plot",
-            "--json",
-            "--quiet",
-        ]);
+        let v = fit_from_the_file(&log);
         for (k, p) in v["parameters"].as_object().unwrap() {
             let (Some(t), Some(x), Some(se)) =
                 (truth.get(k), p["value"].as_f64(), p["std_error"].as_f64())

@@ -315,35 +315,33 @@ const HOP_FRACTIONS: [f64; 3] = [0.25, 0.5, 1.0];
 fn settle(search: &Search<'_>, found: &mut Found) -> Result<(Polished, usize), FitError> {
     let problem = Problem::new(search.params, search.free, search.runs, search.progress);
     let mut simulations = 0;
-    for _ in 0..HOPS {
+    let mut hops = 0;
+    loop {
         let b = &found.best;
         let Some(polished) = polish(&problem, b.x.clone(), b.cost) else {
-            break;
+            return Err(FitError::Failed(Box::new(Failure {
+                stage: FailedStage::AroundOptimum,
+                estimates: search.named(b.x.as_slice()),
+                cost: Some(b.cost),
+                simulation: problem.last_failure(),
+            })));
         };
-        let Some((delta, _)) = polished.unmet.as_ref() else {
-            return Ok((polished, simulations + problem.simulations.get()));
+        let lower = match polished.unmet.as_ref() {
+            Some((delta, _)) if hops < HOPS => HOP_FRACTIONS.iter().find_map(|alpha| {
+                let (c, sims) = search.descend(&polished.x + delta * *alpha);
+                simulations += sims;
+                c.filter(|c| c.cost < polished.cost - POLISH_DECREASE)
+            }),
+            _ => None,
         };
-        let lower = HOP_FRACTIONS.iter().find_map(|alpha| {
-            let (c, sims) = search.descend(&polished.x + delta * *alpha);
-            simulations += sims;
-            c.filter(|c| c.cost < polished.cost - POLISH_DECREASE)
-        });
         match lower {
-            Some(c) => found.best = c,
+            Some(c) => {
+                found.best = c;
+                hops += 1;
+            }
             None => return Ok((polished, simulations + problem.simulations.get())),
         }
     }
-    let b = &found.best;
-    let polished = polish(&problem, b.x.clone(), b.cost);
-    simulations += problem.simulations.get();
-    polished.map(|p| (p, simulations)).ok_or_else(|| {
-        FitError::Failed(Box::new(Failure {
-            stage: FailedStage::AroundOptimum,
-            estimates: search.named(b.x.as_slice()),
-            cost: Some(b.cost),
-            simulation: problem.last_failure(),
-        }))
-    })
 }
 
 /// The estimates with their uncertainty, each run's prediction and residuals, the warnings.
