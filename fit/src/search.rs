@@ -18,7 +18,10 @@ use vbs_model::params::{Channel, Params};
 /// statistic sees).
 pub const LM_TOLERANCE: f64 = 1e-10;
 /// A reduced chi-square at or above this is a poor fit: the search goes on from other starts.
-pub const POOR_FIT: f64 = 4.0;
+/// Over a log's thousands of samples a right model's spreads by a few hundredths about 1, so
+/// 2 is already far off (a pool recording ended at 2.7, the nozzle efficiency 5 % off, where
+/// 4 let it stand; the growing horizon found 1.0 and 0.02 %).
+pub const POOR_FIT: f64 = 2.0;
 /// The optimiser's patience from the params file's values (its evaluations: this times the
 /// coordinates plus one), where the other starts get 60.
 pub const FIRST_START_PATIENCE: usize = 8;
